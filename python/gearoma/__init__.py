@@ -1,0 +1,25 @@
+"""gearoma: order-based operational modal analysis (OBMA) of planetary gearboxes.
+
+A Rust core (model, Newmark run-up simulation, order tracking, poly-reference LSCF) behind a thin Python
+package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/frequency axis is the last axis.
+"""
+
+from . import _core
+from .spectral import spectrogram
+
+__version__: str = _core.__version__
+
+
+def set_num_threads(n: int) -> None:
+    """Use `n` worker threads for gearoma's parallel work; ``n = 0`` restores the default (one per core)."""
+    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+        raise ValueError(f"n: expected an integer >= 0, got {n!r}")
+    _core.set_num_threads(n)
+
+
+def get_num_threads() -> int:
+    """Number of worker threads gearoma's next parallel call will use."""
+    return _core.get_num_threads()
+
+
+__all__ = ["__version__", "get_num_threads", "set_num_threads", "spectrogram"]

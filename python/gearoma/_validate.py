@@ -1,0 +1,39 @@
+"""Argument checks shared by the Python wrappers: types and shapes here, numerical checks in the Rust core."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def real_array(x, name: str, *, ndim: tuple[int, ...] = (1,)) -> np.ndarray:
+    """`x` as a C-contiguous float64 array of one of the allowed dimensions, or a TypeError/ValueError naming it."""
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name}: expected a real numeric array, got {type(x).__name__}")
+    try:
+        arr = np.asarray(x)
+    except Exception as exc:  # ragged lists and the like
+        raise TypeError(f"{name}: cannot be read as a numeric array ({exc})") from None
+    if np.iscomplexobj(arr):
+        raise TypeError(f"{name}: must be real, got a complex array")
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{name}: expected a real numeric array, got dtype {arr.dtype}")
+    if arr.ndim not in ndim:
+        allowed = " or ".join(f"{d}-D" for d in ndim)
+        raise ValueError(f"{name}: expected a {allowed} array, got shape {arr.shape}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def real_scalar(x, name: str) -> float:
+    """`x` as a Python float, or a TypeError naming it."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a real number, got {type(x).__name__}")
+    return float(x)
+
+
+def choice(x, name: str, allowed) -> str:
+    """`x` as one of the strings in `allowed`, or an error naming it."""
+    if not isinstance(x, str):
+        raise TypeError(f"{name}: expected a string, got {type(x).__name__}")
+    if x not in allowed:
+        raise ValueError(f"{name}: unknown value {x!r}; expected one of {', '.join(map(repr, allowed))}")
+    return x

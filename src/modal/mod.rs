@@ -1,0 +1,1 @@
+//! Modal parameter estimation: poly-reference LSCF, stabilization, selection, LSFD, OBMA.

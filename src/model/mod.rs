@@ -1,0 +1,1 @@
+//! The bench model: parameters, assembly of M and K, mesh stiffness, eigen-analysis (see MODEL_SPEC.md).

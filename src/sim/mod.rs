@@ -1,0 +1,1 @@
+//! Time integration of the bench: Newmark run-up with time-varying mesh stiffness, virtual sensors, tacho.
