@@ -5,7 +5,11 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod modal;
+mod model;
+mod order;
 mod signal;
+mod sim;
 
 /// `crate::Error` → `ValueError` (bad argument, or a numerical failure on the given input).
 pub(crate) fn to_pyerr(e: crate::Error) -> PyErr {
@@ -50,5 +54,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
     signal::register(m)?;
+    model::register(m)?;
+    sim::register(m)?;
+    order::register(m)?;
+    modal::register(m)?;
     Ok(())
 }
