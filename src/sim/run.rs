@@ -1,0 +1,286 @@
+//! One simulated run: a structure with time-varying mesh stiffness driven along a speed profile, integrated
+//! at `fs`, its probes decimated to `fs_out`, plus the tacho. The run advances in chunks (for a progress bar
+//! and for running several in parallel) and keeps only the decimated outputs.
+//!
+//! The mesh phase is nominal: φ_m(t) = (mesh cycles per input revolution) × θ_in(t), with θ_in exact (see
+//! [`SpeedProfile`]). Step n+1 uses k(t_{n+1}), point-sampled or averaged over the step-centred interval.
+
+use crate::error::{Error, Result};
+use crate::sim::decimate::{DecimationPlan, Decimator};
+use crate::sim::dense::{max_abs, Factor};
+use crate::sim::newmark::{Newmark, Scheme, StepFailure, Structure};
+use crate::sim::probe::{check_unique, Channel, StepView};
+use crate::sim::profile::SpeedProfile;
+use crate::sim::solver::SolverKind;
+use crate::sim::stiffness::{MeshStiffness, Sampling};
+use crate::sim::tacho::{Pulses, Tacho};
+use std::sync::Arc;
+
+/// Fewest integration steps per mesh cycle at top speed: below this the step cannot resolve the mesh
+/// frequency (MODEL_SPEC §7.2: 20 × GMF is already a coarse 10 % accuracy).
+pub const MIN_STEPS_PER_MESH_CYCLE: f64 = 20.0;
+
+/// |q| beyond this many times the run's reference amplitude is a divergence.
+const DIVERGENCE_FACTOR: f64 = 1e6;
+
+/// Integration settings of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Integration rate, Hz.
+    pub fs: f64,
+    /// Output rate, Hz (fs / fs_out whole).
+    pub fs_out: f64,
+    /// Run length, s.
+    pub duration: f64,
+    pub solver: SolverKind,
+    pub sampling: Sampling,
+    pub hht_alpha: f64,
+    /// Mesh cycles per input-shaft revolution (the gear-mesh order of the input shaft).
+    pub mesh_order: f64,
+    pub tacho: Tacho,
+}
+
+/// What a finished run returns (all at the output rate).
+#[derive(Debug, Clone)]
+pub struct Record {
+    pub fs_out: f64,
+    /// s
+    pub t: Vec<f64>,
+    /// Input-shaft speed, rpm.
+    pub rpm: Vec<f64>,
+    /// Input-shaft angle, rev.
+    pub angle: Vec<f64>,
+    /// Tacho signal, V.
+    pub tacho: Vec<f64>,
+    pub pulses: Pulses,
+    /// (name, unit, samples).
+    pub channels: Vec<(String, String, Vec<f64>)>,
+    /// Integration steps taken (including the anti-alias look-ahead past the end).
+    pub steps: usize,
+    /// Cholesky factors the solver held (the cached solver's distinct patterns).
+    pub factors: usize,
+}
+
+/// A run in progress.
+#[derive(Debug)]
+pub struct Simulation {
+    settings: Settings,
+    profile: SpeedProfile,
+    waves: Arc<dyn MeshStiffness>,
+    newmark: Newmark,
+    channels: Vec<Channel>,
+    outputs: Vec<Decimator>,
+    labels: Option<Vec<String>>,
+    n_out: usize,
+    step: usize,
+    n_steps: usize,
+    dt: f64,
+    k: Vec<f64>,
+}
+
+impl std::fmt::Debug for dyn MeshStiffness {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MeshStiffness({} meshes)", self.n_mesh())
+    }
+}
+
+impl Simulation {
+    /// Set up a run from q(0) = `q0`, q̇(0) = `v0`. `q_static` is the static deflection the motion is
+    /// integrated about and the scale divergence is judged against (default: [`static_deflection`] at the
+    /// lowest mesh stiffness); `labels` name the DOF in errors.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        structure: &Structure,
+        waves: Arc<dyn MeshStiffness>,
+        profile: SpeedProfile,
+        settings: Settings,
+        channels: Vec<Channel>,
+        q0: &[f64],
+        v0: &[f64],
+        q_static: Option<Vec<f64>>,
+        labels: Option<Vec<String>>,
+    ) -> Result<Self> {
+        let s = &settings;
+        if !(s.fs.is_finite() && s.fs > 0.0) {
+            return Err(Error::arg("fs", format!("must be finite and > 0 Hz, got {}", s.fs)));
+        }
+        if !(s.duration.is_finite() && s.duration > 0.0) {
+            return Err(Error::arg("duration", format!("must be finite and > 0 s, got {}", s.duration)));
+        }
+        if !(s.mesh_order.is_finite() && s.mesh_order >= 0.0) {
+            return Err(Error::arg("mesh_order", format!("must be finite and >= 0 mesh cycles per revolution, got {}", s.mesh_order)));
+        }
+        if waves.n_mesh() != structure.n_mesh() {
+            return Err(Error::arg("mesh_vectors", format!("{} mesh vectors but {} mesh stiffness waves", structure.n_mesh(), waves.n_mesh())));
+        }
+        if s.solver == SolverKind::Cached && !(s.sampling == Sampling::Point && waves.piecewise_constant()) {
+            return Err(Error::arg(
+                "solver",
+                "\"cached\" needs point-sampled rectangular waves (stiffness_sampling=\"point\" and no ramps); use \"woodbury\"",
+            ));
+        }
+        let top = profile.max_rpm(s.duration);
+        let f_mesh = s.mesh_order * top / 60.0;
+        let fs_min = MIN_STEPS_PER_MESH_CYCLE * f_mesh;
+        if s.fs < fs_min {
+            return Err(Error::arg(
+                "fs",
+                format!(
+                    "{} Hz cannot resolve the mesh frequency {f_mesh:.1} Hz at the top speed {top} rpm: the minimum is fs = {fs_min:.0} Hz ({MIN_STEPS_PER_MESH_CYCLE} steps per mesh cycle)",
+                    s.fs
+                ),
+            ));
+        }
+        check_unique(&channels)?;
+        let plan = DecimationPlan::new(s.fs, s.fs_out)?;
+        let n_out = (s.duration * s.fs_out * (1.0 + 1e-12)).floor() as usize + 1;
+        let n_steps = (n_out - 1) * plan.factor() + plan.lookahead();
+        let dt = 1.0 / s.fs;
+        let scheme = Scheme::new(dt, s.hht_alpha)?;
+        let m = waves.n_mesh();
+        let mut k_min = vec![0.0; m];
+        waves.k_min(&mut k_min);
+        let mut k = vec![0.0; m];
+        sample(&*waves, &profile, s, dt, 0.0, &mut k);
+        if s.sampling == Sampling::Centred {
+            // The run starts at t = 0: the first step's trapezoid weighs k(0) over [0, Δt/2] only, so the
+            // one-sided mean keeps Σ weights × k = ∫ k dt exact (else a switch at t = 0 costs first order).
+            let (a, b) = (s.mesh_order * profile.angle(0.0), s.mesh_order * profile.angle(0.5 * dt));
+            if b > a {
+                waves.k_average(a, b, &mut k);
+            }
+        }
+        let q_static = q_static.unwrap_or_else(|| static_deflection(structure, &k_min));
+        let scale = max_abs(&q_static).max(max_abs(q0)).max(max_abs(v0) * s.duration);
+        let limit = if scale > 0.0 && scale.is_finite() { DIVERGENCE_FACTOR * scale } else { f64::INFINITY };
+        let newmark = Newmark::new(structure, scheme, s.solver, &k_min, q0, v0, &k, &q_static, limit)?;
+        let outputs = channels.iter().map(|_| plan.channel(n_out)).collect();
+        let mut sim = Simulation { settings, profile, waves, newmark, channels, outputs, labels, n_out, step: 0, n_steps, dt, k };
+        sim.record(0);
+        Ok(sim)
+    }
+
+    /// Integration steps of the whole run.
+    pub fn total_steps(&self) -> usize {
+        self.n_steps
+    }
+
+    /// Steps taken so far.
+    pub fn steps_done(&self) -> usize {
+        self.step
+    }
+
+    /// True once every step has been taken.
+    pub fn is_done(&self) -> bool {
+        self.step >= self.n_steps
+    }
+
+    /// Take up to `max_steps` steps; returns how many were taken.
+    pub fn advance(&mut self, max_steps: usize) -> Result<usize> {
+        let end = (self.step + max_steps).min(self.n_steps);
+        let start = self.step;
+        while self.step < end {
+            let n1 = self.step + 1;
+            let t = n1 as f64 * self.dt;
+            sample(&*self.waves, &self.profile, &self.settings, self.dt, t, &mut self.k);
+            if let Err(f) = self.newmark.step(&self.k) {
+                return Err(self.failure(f, n1, t));
+            }
+            self.step = n1;
+            self.record(n1);
+        }
+        Ok(end - start)
+    }
+
+    fn failure(&self, f: StepFailure, step: usize, t: f64) -> Error {
+        let at = format!("simulation stopped at t = {t:.6} s (step {step} of {})", self.n_steps);
+        match f {
+            StepFailure::NonFinite { dof } => {
+                let label = self.labels.as_ref().and_then(|l| l.get(dof).cloned()).unwrap_or_else(|| format!("q[{dof}]"));
+                Error::numerical(format!("{at}: the state became non-finite (first at DOF {dof}, {label})"))
+            }
+            StepFailure::Diverged { max_abs, limit } => Error::numerical(format!(
+                "{at}: the response diverged, max |q| = {max_abs:.3e} exceeds {limit:.3e} ({DIVERGENCE_FACTOR:.0e} × the run's static/initial amplitude): a parametric instability or an unstable model"
+            )),
+            StepFailure::Solver(e) => Error::numerical(format!("{at}: {e}")),
+        }
+    }
+
+    /// Read every probe at integration sample `j` and feed the decimators.
+    fn record(&mut self, j: usize) {
+        let t = j as f64 * self.dt;
+        let view = StepView {
+            t,
+            angle: self.profile.angle(t),
+            speed: self.profile.rpm(t) / 60.0,
+            acceleration: self.profile.acceleration(t) / 60.0,
+            q: &self.newmark.q,
+            qd: &self.newmark.qd,
+            qdd: &self.newmark.qdd,
+            k: &self.newmark.k,
+        };
+        for (c, d) in self.channels.iter().zip(self.outputs.iter_mut()) {
+            d.push(c.probe.read(&view));
+        }
+    }
+
+    /// Finish the run (taking any remaining steps) and assemble the record.
+    pub fn finish(mut self) -> Result<Record> {
+        while !self.is_done() {
+            self.advance(usize::MAX)?;
+        }
+        debug_assert!(self.outputs.iter().all(|d| d.is_complete()));
+        let s = &self.settings;
+        let t: Vec<f64> = (0..self.n_out).map(|m| m as f64 / s.fs_out).collect();
+        let tacho = s.tacho.signal(&self.profile, s.fs_out, self.n_out)?;
+        let pulses = s.tacho.pulses(&self.profile, s.duration);
+        let channels = self
+            .channels
+            .iter()
+            .zip(self.outputs)
+            .map(|(c, d)| (c.name.clone(), c.unit.clone(), d.into_output()))
+            .collect();
+        Ok(Record {
+            fs_out: s.fs_out,
+            rpm: t.iter().map(|&ti| self.profile.rpm(ti)).collect(),
+            angle: t.iter().map(|&ti| self.profile.angle(ti)).collect(),
+            t,
+            tacho,
+            pulses,
+            channels,
+            steps: self.step,
+            factors: self.newmark.n_factors(),
+        })
+    }
+}
+
+/// k(t) for the step ending at `t`: point-sampled, or averaged over the step-centred phase interval.
+fn sample(waves: &dyn MeshStiffness, profile: &SpeedProfile, s: &Settings, dt: f64, t: f64, out: &mut [f64]) {
+    match s.sampling {
+        Sampling::Point => waves.k_point(s.mesh_order * profile.angle(t), out),
+        Sampling::Centred => {
+            let (a, b) = (s.mesh_order * profile.angle(t - 0.5 * dt), s.mesh_order * profile.angle(t + 0.5 * dt));
+            if b > a {
+                waves.k_average(a, b, out)
+            } else {
+                waves.k_point(a, out)
+            }
+        }
+    }
+}
+
+/// The static deflection at the lowest mesh stiffness, (K₀ + V diag(k_min) Vᵀ)⁻¹ F, or zeros if that
+/// matrix is not positive definite (a structure with free rigid-body modes needs its own static solution).
+pub fn static_deflection(structure: &Structure, k_min: &[f64]) -> Vec<f64> {
+    let mut x = structure.load.as_slice().to_vec();
+    match Factor::new(structure.stiffness_at(k_min)) {
+        Some(f) => {
+            f.solve_in_place(&mut x);
+            if x.iter().all(|v| v.is_finite()) {
+                return x;
+            }
+            vec![0.0; x.len()]
+        }
+        None => vec![0.0; x.len()],
+    }
+}
