@@ -6,6 +6,7 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 
 from . import _core
 from .recording import FrequencyResponse, Recording
+from .sim import RunUp, simulate_system
 from .spectral import spectrogram
 
 __version__: str = _core.__version__
@@ -26,8 +27,10 @@ def get_num_threads() -> int:
 __all__ = [
     "FrequencyResponse",
     "Recording",
+    "RunUp",
     "__version__",
     "get_num_threads",
     "set_num_threads",
+    "simulate_system",
     "spectrogram",
 ]

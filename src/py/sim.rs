@@ -1,7 +1,236 @@
-//! Bindings of the sim area (see DEVELOPING.md).
+//! Bindings of `crate::sim`: `_core.Simulation`, a batch of run-ups advanced in chunks (GIL released, runs
+//! in parallel with rayon) so that Python can show progress between chunks, then finished into dicts of
+//! NumPy arrays that `gearoma.sim` wraps.
 
+use super::detached;
+use crate::error::{Error, Result};
+use crate::sim::newmark::Structure;
+use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
+use crate::sim::profile::SpeedProfile;
+use crate::sim::run::{Record, Settings, Simulation};
+use crate::sim::solver::SolverKind;
+use crate::sim::dense::Factor;
+use crate::sim::stiffness::{MeshStiffness, Sampling, TwoLevelWaves};
+use crate::sim::tacho::Tacho;
+use nalgebra::{DMatrix, DVector};
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+use std::sync::Arc;
 
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn matrix(name: &str, a: &PyReadonlyArray2<'_, f64>) -> Result<DMatrix<f64>> {
+    let a = a.as_array();
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(Error::arg(name, "contains non-finite values"));
+    }
+    Ok(DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[[i, j]]))
+}
+
+fn vector(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
+    a.as_array().to_vec()
+}
+
+/// The speed profile: a linear ramp `rpm = (start, end)` over `duration`, or samples `speed = (t, rpm)`.
+fn profile(rpm: Option<(f64, f64)>, speed: Option<(Vec<f64>, Vec<f64>)>, duration: f64) -> Result<SpeedProfile> {
+    match (rpm, speed) {
+        (_, Some((t, r))) => {
+            let p = SpeedProfile::from_samples(&t, &r)?;
+            crate::error::check::positive("duration", duration)?;
+            p.check_covers(duration)?;
+            Ok(p)
+        }
+        (Some((a, b)), None) => SpeedProfile::linear(a, b, duration),
+        (None, None) => Err(Error::arg("rpm", "give a speed: rpm=(start, end) or speed=(t, rpm)")),
+    }
+}
+
+/// The default start of a generic run (MODEL_SPEC §5.9): the static deflection under F at the cycle-mean
+/// mesh stiffness.
+fn static_start(structure: &Structure, waves: &dyn MeshStiffness) -> Result<Vec<f64>> {
+    let mut k_mean = vec![0.0; structure.n_mesh()];
+    waves.k_average(0.0, 1.0, &mut k_mean);
+    let mut q = structure.load.as_slice().to_vec();
+    let f = Factor::new(structure.stiffness_at(&k_mean))
+        .ok_or_else(|| Error::arg("q0", "the mean stiffness is not positive definite, so there is no static start: give q0"))?;
+    f.solve_in_place(&mut q);
+    Ok(q)
+}
+
+/// Settings shared by every run of a batch (names as in `gearoma.simulate_runup`).
+#[allow(clippy::too_many_arguments)]
+fn settings(
+    fs: f64,
+    fs_out: f64,
+    duration: f64,
+    solver: &str,
+    stiffness_sampling: &str,
+    hht_alpha: f64,
+    mesh_order: f64,
+    tacho: (usize, f64, f64, f64, f64, f64),
+) -> Result<Settings> {
+    let (ppr, duty, phase, rise, low, high) = tacho;
+    Ok(Settings {
+        fs,
+        fs_out,
+        duration,
+        solver: SolverKind::parse(solver)?,
+        sampling: Sampling::parse(stiffness_sampling)?,
+        hht_alpha,
+        mesh_order,
+        tacho: Tacho::new(ppr, duty, phase, rise, low, high)?,
+    })
+}
+
+/// A batch of runs in progress.
+#[pyclass(name = "Simulation", module = "gearoma._core")]
+pub(crate) struct PySimulation {
+    runs: Option<Vec<Simulation>>,
+}
+
+impl PySimulation {
+    fn runs(&mut self) -> PyResult<&mut Vec<Simulation>> {
+        self.runs.as_mut().ok_or_else(|| PyRuntimeError::new_err("the simulation was already finished"))
+    }
+}
+
+fn record_dict<'py>(py: Python<'py>, r: Record) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("fs", r.fs_out)?;
+    d.set_item("t", r.t.into_pyarray(py))?;
+    d.set_item("rpm", r.rpm.into_pyarray(py))?;
+    d.set_item("angle", r.angle.into_pyarray(py))?;
+    d.set_item("tacho", r.tacho.into_pyarray(py))?;
+    d.set_item("pulse_times", r.pulses.times.into_pyarray(py))?;
+    d.set_item("pulse_angles", r.pulses.angles.into_pyarray(py))?;
+    let names: Vec<String> = r.channels.iter().map(|c| c.0.clone()).collect();
+    let units: Vec<String> = r.channels.iter().map(|c| c.1.clone()).collect();
+    let data = PyDict::new(py);
+    for (name, _, x) in r.channels {
+        data.set_item(name, x.into_pyarray(py))?;
+    }
+    d.set_item("names", names)?;
+    d.set_item("units", units)?;
+    d.set_item("channels", data)?;
+    d.set_item("steps", r.steps)?;
+    d.set_item("factors", r.factors)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PySimulation {
+    /// One run of the generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with two-level mesh waves.
+    /// `outputs` are (name, unit, quantity, row) with quantity "displacement", "velocity" or "acceleration";
+    /// `mesh_forces` adds "mesh_force[j]" = k_j v_jᵀ q for every mesh.
+    #[staticmethod]
+    #[pyo3(signature = (mass, damping, stiffness, mesh_vectors, load, k_low, k_high, duty, offset, *, ramp, mesh_order,
+        rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, outputs, mesh_forces, q0, v0, tacho))]
+    #[allow(clippy::too_many_arguments)]
+    fn linear(
+        py: Python<'_>,
+        mass: PyReadonlyArray2<'_, f64>,
+        damping: PyReadonlyArray2<'_, f64>,
+        stiffness: PyReadonlyArray2<'_, f64>,
+        mesh_vectors: PyReadonlyArray2<'_, f64>,
+        load: PyReadonlyArray1<'_, f64>,
+        k_low: PyReadonlyArray1<'_, f64>,
+        k_high: PyReadonlyArray1<'_, f64>,
+        duty: PyReadonlyArray1<'_, f64>,
+        offset: PyReadonlyArray1<'_, f64>,
+        ramp: f64,
+        mesh_order: f64,
+        rpm: Option<(f64, f64)>,
+        speed: Option<(PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>)>,
+        duration: f64,
+        fs: f64,
+        fs_out: f64,
+        solver: &str,
+        stiffness_sampling: &str,
+        hht_alpha: f64,
+        outputs: Vec<(String, String, String, PyReadonlyArray1<'_, f64>)>,
+        mesh_forces: bool,
+        q0: Option<PyReadonlyArray1<'_, f64>>,
+        v0: Option<PyReadonlyArray1<'_, f64>>,
+        tacho: (usize, f64, f64, f64, f64, f64),
+    ) -> PyResult<Self> {
+        // Own every input before releasing the GIL.
+        let mats = [("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("mesh_vectors", &mesh_vectors)]
+            .map(|(name, a)| matrix(name, a));
+        let load = vector(&load);
+        let waves = (vector(&k_low), vector(&k_high), vector(&duty), vector(&offset));
+        let speed = speed.map(|(t, r)| (vector(&t), vector(&r)));
+        let outputs: Vec<(String, String, String, Vec<f64>)> = outputs.into_iter().map(|(n, u, q, r)| (n, u, q, vector(&r))).collect();
+        let (q0, v0) = (q0.map(|a| vector(&a)), v0.map(|a| vector(&a)));
+        let (solver, sampling) = (solver.to_owned(), stiffness_sampling.to_owned());
+        let run = detached(py, move || {
+            let [m, c, k, v] = mats;
+            let structure = Structure::new(m?, c?, k?, v?, DVector::from_vec(load))?;
+            let n = structure.n_dof();
+            let (k_lo, k_hi, duty, offset) = waves;
+            let waves = Arc::new(TwoLevelWaves::new(k_lo, k_hi, duty, offset, ramp)?);
+            let mut channels = Vec::with_capacity(outputs.len());
+            for (name, unit, quantity, row) in outputs {
+                if row.len() != n {
+                    return Err(Error::arg("outputs", format!("the row of {name:?} has {} entries, expected {n}", row.len())));
+                }
+                channels.push(Channel::new(name, unit, Linear { source: Source::parse(&quantity)?, terms: sparse(&row) }));
+            }
+            if mesh_forces {
+                for j in 0..structure.n_mesh() {
+                    let terms = sparse(structure.mesh_vectors.column(j).as_slice());
+                    channels.push(Channel::new(format!("mesh_force[{j}]"), "N", MeshForce { mesh: j, terms }));
+                }
+            }
+            let set = settings(fs, fs_out, duration, &solver, &sampling, hht_alpha, mesh_order, tacho)?;
+            let profile = profile(rpm, speed, duration)?;
+            let q0 = match q0 {
+                Some(q) => q,
+                None => static_start(&structure, &*waves)?,
+            };
+            let v0 = v0.unwrap_or_else(|| vec![0.0; n]);
+            Simulation::new(&structure, waves, profile, set, channels, &q0, &v0, None, None)
+        })?;
+        Ok(PySimulation { runs: Some(vec![run]) })
+    }
+
+    /// Integration steps of the longest run.
+    #[getter]
+    fn total_steps(&self) -> usize {
+        self.runs.as_ref().map_or(0, |r| r.iter().map(|s| s.total_steps()).max().unwrap_or(0))
+    }
+
+    /// Steps every run has taken so far (the slowest run's count).
+    #[getter]
+    fn steps_done(&self) -> usize {
+        self.runs.as_ref().map_or(0, |r| r.iter().map(|s| s.steps_done()).min().unwrap_or(0))
+    }
+
+    /// Advance every run by up to `n_steps` steps, in parallel; returns the new `steps_done`.
+    fn advance(&mut self, py: Python<'_>, n_steps: usize) -> PyResult<usize> {
+        let runs = self.runs()?;
+        detached(py, move || {
+            let several = runs.len() > 1;
+            let results: Vec<Result<usize>> = runs.par_iter_mut().map(|r| r.advance(n_steps)).collect();
+            for (i, res) in results.into_iter().enumerate() {
+                if let Err(e) = res {
+                    return Err(if several { Error::numerical(format!("run {i}: {e}")) } else { e });
+                }
+            }
+            Ok(())
+        })?;
+        Ok(self.steps_done())
+    }
+
+    /// Take any remaining steps and return one dict per run, in input order.
+    fn finish<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let runs = self.runs.take().ok_or_else(|| PyRuntimeError::new_err("the simulation was already finished"))?;
+        let records = detached(py, move || runs.into_par_iter().map(|r| r.finish()).collect::<Result<Vec<Record>>>())?;
+        records.into_iter().map(|r| record_dict(py, r)).collect()
+    }
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySimulation>()?;
     Ok(())
 }

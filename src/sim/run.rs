@@ -71,6 +71,10 @@ pub struct Simulation {
     channels: Vec<Channel>,
     outputs: Vec<Decimator>,
     labels: Option<Vec<String>>,
+    /// The tacho signal at the output rate and its exact pulses, made up front so bad tacho settings fail
+    /// before the integration.
+    tacho: Vec<f64>,
+    pulses: Pulses,
     n_out: usize,
     step: usize,
     n_steps: usize,
@@ -154,8 +158,10 @@ impl Simulation {
         let scale = max_abs(&q_static).max(max_abs(q0)).max(max_abs(v0) * s.duration);
         let limit = if scale > 0.0 && scale.is_finite() { DIVERGENCE_FACTOR * scale } else { f64::INFINITY };
         let newmark = Newmark::new(structure, scheme, s.solver, &k_min, q0, v0, &k, &q_static, limit)?;
+        let tacho = s.tacho.signal(&profile, s.fs_out, n_out)?;
+        let pulses = s.tacho.pulses(&profile, s.duration);
         let outputs = channels.iter().map(|_| plan.channel(n_out)).collect();
-        let mut sim = Simulation { settings, profile, waves, newmark, channels, outputs, labels, n_out, step: 0, n_steps, dt, k };
+        let mut sim = Simulation { settings, profile, waves, newmark, channels, outputs, labels, tacho, pulses, n_out, step: 0, n_steps, dt, k };
         sim.record(0);
         Ok(sim)
     }
@@ -232,8 +238,6 @@ impl Simulation {
         debug_assert!(self.outputs.iter().all(|d| d.is_complete()));
         let s = &self.settings;
         let t: Vec<f64> = (0..self.n_out).map(|m| m as f64 / s.fs_out).collect();
-        let tacho = s.tacho.signal(&self.profile, s.fs_out, self.n_out)?;
-        let pulses = s.tacho.pulses(&self.profile, s.duration);
         let channels = self
             .channels
             .iter()
@@ -245,8 +249,8 @@ impl Simulation {
             rpm: t.iter().map(|&ti| self.profile.rpm(ti)).collect(),
             angle: t.iter().map(|&ti| self.profile.angle(ti)).collect(),
             t,
-            tacho,
-            pulses,
+            tacho: self.tacho,
+            pulses: self.pulses,
             channels,
             steps: self.step,
             factors: self.newmark.n_factors(),

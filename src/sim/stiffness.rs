@@ -154,15 +154,19 @@ impl MeshStiffness for TwoLevelWaves {
     }
 
     fn k_average(&self, phi_a: f64, phi_b: f64, out: &mut [f64]) {
-        let width = phi_b - phi_a;
-        if width <= 0.0 {
+        if phi_b <= phi_a {
             return self.k_point(phi_a, out);
         }
         for (j, o) in out.iter_mut().enumerate() {
-            let (a, b) = (phi_a - self.offset[j], phi_b - self.offset[j]);
-            // Whole periods cancel exactly: integrate from the floor of a to keep precision at large φ.
-            let base = a.floor();
-            let mean = (self.cumulative(self.duty[j], b - base) - self.cumulative(self.duty[j], a - base)) / width;
+            // Whole periods cancel exactly: integrate from the cycle holding a, and divide by the width of the
+            // shifted interval, so an interval inside one level gives exactly that level however narrow it is.
+            let base = (phi_a - self.offset[j]).floor();
+            let (a, b) = (phi_a - self.offset[j] - base, phi_b - self.offset[j] - base);
+            if b <= a {
+                *o = self.k_lo[j] + (self.k_hi[j] - self.k_lo[j]) * self.unit(self.duty[j], a);
+                continue;
+            }
+            let mean = (self.cumulative(self.duty[j], b) - self.cumulative(self.duty[j], a)) / (b - a);
             *o = self.k_lo[j] + (self.k_hi[j] - self.k_lo[j]) * mean.clamp(0.0, 1.0);
         }
     }

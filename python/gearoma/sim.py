@@ -1,0 +1,375 @@
+"""Run-up simulation: Newmark integration with time-varying mesh stiffness, virtual sensors and a tachometer.
+
+The Rust core integrates M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F at the integration rate ``fs`` and keeps only
+the requested outputs, low-pass filtered and decimated to ``fs_out`` (flat to 0.4·fs_out, 100 dB alias
+rejection), so memory grows with outputs × output samples, not with DOF × steps. The mesh stiffness follows the
+nominal mesh phase of the input-shaft angle, which is integrated exactly from the speed profile.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from . import _core
+from ._validate import choice, real_array, real_scalar
+from .recording import Recording
+
+__all__ = ["RunUp", "simulate_system"]
+
+SOLVERS = ("woodbury", "dense", "cached")
+SAMPLINGS = ("centred", "point")
+_QUANTITY_UNITS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s^2"}
+_MESH_PREFIX = "mesh_force"
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class RunUp:
+    """A simulated run: sensor signals, the tacho as recorded, and the truth behind them.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times, s (0 at the start of the run).
+    fs : float
+        Output sampling rate, Hz.
+    rpm : ndarray, shape (n,)
+        True input-shaft speed, rpm.
+    angle : ndarray, shape (n,)
+        True input-shaft angle, rev (0 at t = 0).
+    tacho : ndarray, shape (n,)
+        The tachometer's analogue pulse signal, V, sampled at ``fs`` (with its noise, if any).
+    channels : dict of str → ndarray, shape (n,)
+        The requested outputs, in the units of ``units``.
+    units : dict of str → str
+        Unit of each channel.
+    mesh_force : ndarray, shape (n_mesh, n), or None
+        Dynamic mesh forces k_j(t)·v_jᵀq, N (None unless requested).
+    mesh_labels : tuple of str
+        Name of each row of ``mesh_force``.
+    pulse_times : ndarray
+        Exact times of the tacho's rising edges, s (the mid-level crossings of ``tacho`` without noise).
+    pulse_angles : ndarray
+        Input-shaft angle at each pulse, rev.
+    metadata : dict
+        Load, speed profile, solver, rates and the other settings of the run.
+    """
+
+    t: np.ndarray
+    fs: float
+    rpm: np.ndarray
+    angle: np.ndarray
+    tacho: np.ndarray
+    channels: Mapping[str, np.ndarray]
+    units: Mapping[str, str]
+    mesh_force: np.ndarray | None
+    mesh_labels: tuple[str, ...]
+    pulse_times: np.ndarray
+    pulse_angles: np.ndarray
+    metadata: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """Length of the run, s."""
+        return float(self.t[-1])
+
+    def to_recording(self, channels: Sequence[str] | None = None) -> Recording:
+        """The run as a measured-data :class:`~gearoma.Recording`: the chosen channels plus the tacho (``"tacho"``, V).
+
+        The truth (pulse times, true rpm) travels in ``metadata`` under ``"pulse_times"`` and ``"true_rpm"``.
+        """
+        names = list(self.channels) if channels is None else list(channels)
+        for name in names:
+            if name not in self.channels:
+                raise ValueError(f"channels: no output named {name!r}; outputs: {list(self.channels)}")
+        if "tacho" in names:
+            raise ValueError("channels: 'tacho' is reserved for the tacho signal")
+        data = np.vstack([self.channels[n] for n in names] + [self.tacho])
+        meta = dict(self.metadata, pulse_times=self.pulse_times, pulse_angles=self.pulse_angles, true_rpm=self.rpm)
+        return Recording(data, self.fs, tuple(names) + ("tacho",), tuple(self.units[n] for n in names) + ("V",),
+                         tacho_channel="tacho", metadata=meta)
+
+    def __repr__(self) -> str:
+        chans = ", ".join(f"{n} [{u}]" for n, u in self.units.items())
+        mesh = f", mesh_force {self.mesh_force.shape}" if self.mesh_force is not None else ""
+        return (f"RunUp({self.t.size} samples at {self.fs:g} Hz over {self.duration:.3f} s, "
+                f"{self.rpm[0]:.0f}→{self.rpm[-1]:.0f} rpm, {self.pulse_times.size} tacho pulses; {chans}{mesh})")
+
+    def plot(self, channels: Sequence[str] | None = None, ax=None):
+        """The chosen channels (default: all) vs time, with the rpm on a twin axis; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        names = list(self.channels) if channels is None else list(channels)
+        for name in names:
+            if name not in self.channels:
+                raise ValueError(f"channels: no output named {name!r}; outputs: {list(self.channels)}")
+        if ax is None:
+            _, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
+        for name in names:
+            ax.plot(self.t, self.channels[name], lw=0.5, label=f"{name} [{self.units[name]}]")
+        ax.set_xlabel("time [s]")
+        if names:
+            ax.legend(loc="upper left", fontsize="small")
+        twin = ax.twinx()
+        twin.plot(self.t, self.rpm, color="k", lw=1.0, ls="--")
+        twin.set_ylabel("input speed [rpm]")
+        return ax
+
+
+# --- argument handling shared by the simulate_* functions -------------------------------------------------------
+
+def _speed(rpm, speed, duration, fs_out: float):
+    """(rpm pair or None, (t, rpm) samples or None, duration, description) from the user's speed arguments."""
+    if speed is not None and rpm is not None:
+        raise ValueError("rpm: give either rpm=(start, end) or speed=..., not both")
+    if duration is not None:
+        duration = real_scalar(duration, "duration")
+    if speed is None:
+        rpm = (0.0, 1000.0) if rpm is None else rpm
+        if isinstance(rpm, (tuple, list)):
+            if len(rpm) != 2:
+                raise ValueError(f"rpm: expected (start, end), got {len(rpm)} values")
+            pair = (real_scalar(rpm[0], "rpm"), real_scalar(rpm[1], "rpm"))
+        else:
+            pair = (real_scalar(rpm, "rpm"),) * 2
+        duration = 10.0 if duration is None else duration
+        return pair, None, duration, f"linear {pair[0]:g} → {pair[1]:g} rpm over {duration:g} s"
+    if callable(speed):
+        duration = 10.0 if duration is None else duration
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration: must be finite and > 0 s, got {duration}")
+        t = np.arange(int(math.floor(duration * fs_out * (1 + 1e-12))) + 1) / fs_out
+        try:
+            r = np.broadcast_to(np.asarray(speed(t), dtype=float), t.shape)
+        except Exception as exc:
+            raise ValueError(f"speed: the callable must map an array of times [s] to rpm; it failed: {exc}") from exc
+        return None, (t, np.ascontiguousarray(r)), duration, "user callable, sampled at the output rate"
+    if isinstance(speed, (tuple, list)) and len(speed) == 2:
+        t = real_array(speed[0], "speed")
+        r = real_array(speed[1], "speed")
+        duration = float(t[-1]) if duration is None and t.size else (10.0 if duration is None else duration)
+        return None, (t, r), duration, f"user samples ({t.size} points)"
+    raise TypeError(f"speed: expected (t, rpm) arrays or a callable, got {type(speed).__name__}")
+
+
+def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> tuple:
+    if isinstance(ppr, bool) or not isinstance(ppr, (int, np.integer)):
+        raise TypeError(f"tacho_ppr: expected an integer, got {type(ppr).__name__}")
+    if ppr < 1:
+        raise ValueError(f"tacho_ppr: must be >= 1, got {ppr}")
+    rise = 2.0 / fs_out if rise_time is None else real_scalar(rise_time, "tacho_rise_time")
+    if len(levels) != 2:
+        raise ValueError(f"tacho_levels: expected (low, high) volts, got {levels!r}")
+    return (int(ppr), real_scalar(duty, "tacho_duty"), real_scalar(phase, "tacho_phase"), rise,
+            real_scalar(levels[0], "tacho_levels"), real_scalar(levels[1], "tacho_levels"))
+
+
+def _rates(fs, fs_out) -> tuple[float, float]:
+    fs = real_scalar(fs, "fs")
+    fs_out = fs / 4.0 if fs_out is None else real_scalar(fs_out, "fs_out")
+    return fs, fs_out
+
+
+def _advance(sim, progress: bool, desc: str) -> list[dict]:
+    """Run a `_core.Simulation` to the end in chunks, with a tqdm bar unless `progress` is False."""
+    from tqdm.auto import tqdm
+
+    total = sim.total_steps
+    chunk = max(2_000, total // 200)
+    with tqdm(total=total, desc=desc, unit="step", unit_scale=True, disable=not progress, leave=False) as bar:
+        done = sim.steps_done
+        while done < total:
+            new = sim.advance(chunk)
+            bar.update(new - done)
+            done = new
+    return sim.finish()
+
+
+def _noise_levels(noise, names: Sequence[str]) -> dict[str, float]:
+    if noise is None:
+        return {}
+    if isinstance(noise, Mapping):
+        levels = {}
+        for name, sigma in noise.items():
+            if name not in names:
+                raise ValueError(f"noise: no output named {name!r}; outputs: {list(names)}")
+            levels[name] = real_scalar(sigma, "noise")
+    else:
+        sigma = real_scalar(noise, "noise")
+        levels = {name: sigma for name in names}
+    for name, sigma in levels.items():
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ValueError(f"noise: the standard deviation of {name!r} must be finite and >= 0, got {sigma}")
+    return levels
+
+
+def _runup(rec: dict, noise: dict[str, float], tacho_noise: float, rng: np.random.Generator | None,
+           mesh_labels: Sequence[str], metadata: dict) -> RunUp:
+    """A RunUp from one finished record of `_core.Simulation`, with its sensor noise added."""
+    chans: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+    mesh = []
+    for name, unit in zip(rec["names"], rec["units"]):
+        x = rec["channels"][name]
+        if name.startswith(_MESH_PREFIX):
+            mesh.append(x)
+            continue
+        if noise.get(name, 0.0) > 0:
+            x = x + rng.normal(0.0, noise[name], x.shape)
+        chans[name], units[name] = x, unit
+    tacho = rec["tacho"]
+    if tacho_noise > 0:
+        tacho = tacho + rng.normal(0.0, tacho_noise, tacho.shape)
+    meta = dict(metadata, steps=rec["steps"], solver_factors=rec["factors"])
+    return RunUp(rec["t"], rec["fs"], rec["rpm"], rec["angle"], tacho, chans, units,
+                 np.vstack(mesh) if mesh else None, tuple(mesh_labels) if mesh else (),
+                 rec["pulse_times"], rec["pulse_angles"], meta)
+
+
+# --- the generic structure ------------------------------------------------------------------------------------
+
+def simulate_system(
+    mass,
+    damping,
+    stiffness,
+    mesh_vectors,
+    load,
+    *,
+    k_low,
+    k_high,
+    duty,
+    offset,
+    mesh_order: float,
+    ramp: float = 0.0,
+    rpm=None,
+    speed: tuple | Callable | None = None,
+    duration: float | None = None,
+    fs: float = 40_000.0,
+    fs_out: float | None = None,
+    outputs: Mapping[str, tuple] | None = None,
+    mesh_forces: bool = True,
+    q0=None,
+    v0=None,
+    solver: str = "woodbury",
+    stiffness_sampling: str = "centred",
+    hht_alpha: float = 0.0,
+    tacho_ppr: int = 1,
+    tacho_duty: float = 0.5,
+    tacho_phase: float = 0.25,
+    tacho_rise_time: float | None = None,
+    tacho_levels: tuple[float, float] = (0.0, 5.0),
+    tacho_noise: float = 0.0,
+    noise: float | Mapping[str, float] | None = None,
+    seed: int | None = None,
+    progress: bool = True,
+) -> RunUp:
+    """Run-up of a generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with two-level mesh waves.
+
+    The bench's own entry point is :func:`simulate_runup`; this one takes the matrices, for structures of
+    your own and for checking the integrator against known truth.
+
+    Parameters
+    ----------
+    mass, damping, stiffness : array_like, shape (n, n)
+        M (kg, kg·m²), C (N·s/m, ...) and the constant part K₀ (N/m, N·m/rad, ...) of the stiffness; symmetric.
+    mesh_vectors : array_like, shape (n, m)
+        V: mesh j adds k_j(t)·v_j v_jᵀ to the stiffness.
+    load : array_like, shape (n,)
+        Constant external load F (N, N·m).
+    k_low, k_high, duty, offset : array_like, shape (m,)
+        Mesh j's wave: k_high (N/m) for the first `duty` of each mesh cycle, k_low (N/m) otherwise, shifted by
+        `offset` mesh cycles (k_j at mesh phase φ is the wave at φ − offset_j).
+    mesh_order : float
+        Mesh cycles per input-shaft revolution: the mesh phase is mesh_order × input angle [rev].
+    ramp : float
+        Width of linear ramps centred on each switch, mesh cycles (0: rectangles; a trapezoid otherwise).
+    rpm : float or (float, float)
+        Input speed: constant, or a linear ramp (start, end) over `duration` (run-up or run-down), rpm ≥ 0.
+        Default (0, 1000).
+    speed : (t, rpm) arrays or callable
+        Any other profile instead of `rpm`: samples (t strictly increasing, s; rpm ≥ 0), linear between them, or
+        a callable mapping an array of times [s] to rpm, sampled once at the output rate.
+    duration : float
+        Run length, s (default 10, or the last time of `speed` samples).
+    fs : float
+        Integration rate, Hz (the step is 1/fs). It must give at least 20 steps per mesh cycle at top speed.
+    fs_out : float
+        Output rate, Hz (default fs/4); fs/fs_out must be a whole number.
+    outputs : dict name → (quantity, row) or (quantity, row, unit)
+        Linear outputs row·z with z the displacement, velocity or acceleration (`quantity`), row of length n.
+        Default units m, m/s, m/s^2.
+    mesh_forces : bool
+        Also record the dynamic mesh forces k_j(t)·v_jᵀq (N) into ``RunUp.mesh_force``.
+    q0, v0 : array_like, shape (n,)
+        Initial displacement and velocity (default: the static deflection under F at the cycle-mean mesh
+        stiffness, at rest).
+    solver : str
+        ``"woodbury"`` (default; low-rank update of one factor), ``"dense"`` (Cholesky every step, the reference)
+        or ``"cached"`` (one factor per stiffness pattern; needs point-sampled rectangles).
+    stiffness_sampling : str
+        ``"centred"`` (default: mean of k over each step-centred interval, second order) or ``"point"``.
+    hht_alpha : float
+        HHT-α in [−1/3, 0] (0: Newmark average acceleration, no numerical damping).
+    tacho_ppr, tacho_duty, tacho_phase : int, float, float
+        Stripes per revolution, fraction of a pitch each stripe covers, angle of the first rising edge as a
+        fraction of a pitch.
+    tacho_rise_time : float
+        Duration of each edge (0 → 100 %), s (default 2/fs_out).
+    tacho_levels : (float, float)
+        Low and high output voltage, V.
+    tacho_noise : float
+        Standard deviation of additive Gaussian noise on the tacho, V.
+    noise : float or dict name → float
+        Standard deviation of additive Gaussian sensor noise, in each channel's unit (one value for all, or per
+        channel); mesh forces get none.
+    seed : int
+        Seed of the noise generator (runs with the same seed get the same noise).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    RunUp
+
+    Raises
+    ------
+    ValueError
+        Shapes or values out of range (naming the argument), a step too coarse for the mesh frequency (with the
+        smallest admissible fs), or a run that diverged (with the time and the reason).
+    """
+    fs, fs_out = _rates(fs, fs_out)
+    mats = [real_array(a, name, ndim=(2,)) for a, name in
+            ((mass, "mass"), (damping, "damping"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))]
+    n = mats[0].shape[0]
+    waves = [real_array(a, name) for a, name in ((k_low, "k_low"), (k_high, "k_high"), (duty, "duty"), (offset, "offset"))]
+    rows = []
+    for name, spec in (outputs or {}).items():
+        if not isinstance(spec, (tuple, list)) or len(spec) not in (2, 3):
+            raise TypeError(f"outputs: {name!r} must map to (quantity, row) or (quantity, row, unit)")
+        quantity = choice(spec[0], "outputs", tuple(_QUANTITY_UNITS))
+        unit = spec[2] if len(spec) == 3 else _QUANTITY_UNITS[quantity]
+        rows.append((str(name), str(unit), quantity, real_array(spec[1], "outputs")))
+    rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
+    sim = _core.Simulation.linear(
+        *mats, real_array(load, "load"), *waves,
+        ramp=real_scalar(ramp, "ramp"), mesh_order=real_scalar(mesh_order, "mesh_order"),
+        rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
+        solver=choice(solver, "solver", SOLVERS), stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
+        hht_alpha=real_scalar(hht_alpha, "hht_alpha"), outputs=rows, mesh_forces=bool(mesh_forces),
+        q0=None if q0 is None else real_array(q0, "q0"), v0=None if v0 is None else real_array(v0, "v0"),
+        tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
+    )
+    levels = _noise_levels(noise, [r[0] for r in rows])
+    tacho_noise = real_scalar(tacho_noise, "tacho_noise")
+    if not (math.isfinite(tacho_noise) and tacho_noise >= 0):
+        raise ValueError(f"tacho_noise: must be finite and >= 0 V, got {tacho_noise}")
+    rec = _advance(sim, progress, "simulate_system")[0]
+    meta = dict(speed=speed_desc, duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver,
+                stiffness_sampling=stiffness_sampling, hht_alpha=hht_alpha, mesh_order=mesh_order, n_dof=n,
+                tacho_ppr=tacho_ppr, seed=seed)
+    rng = np.random.default_rng(seed)
+    labels = [f"mesh {j}" for j in range(mats[3].shape[1])]
+    return _runup(rec, levels, tacho_noise, rng, labels, meta)
