@@ -23,6 +23,7 @@ NAME = "Run-up simulation (Newmark + time-varying mesh stiffness, 72 DOF, 12 mes
 N, M = 72, 12
 FS = 40_000.0
 MESH_ORDER = 12.84
+RAYLEIGH = (24.7, 1.844e-5)  # α [1/s], β [s] of the paper bench at 200 N·m
 
 
 def synthetic(seed: int = 42):
@@ -44,7 +45,7 @@ def synthetic(seed: int = 42):
     waves = dict(k_low=k_lo, k_high=1.75 * k_lo, duty=np.where(sun, 0.55, 0.95),
                  offset=((np.arange(M) // 2) % 3) / 3 + np.where(sun, 0.0, 0.5))
     k_mean = k_lo + 0.75 * k_lo * waves["duty"]
-    damping = 24.7 * mass + 1.844e-5 * (k0 + v @ np.diag(k_mean) @ v.T)
+    damping = RAYLEIGH[0] * mass + RAYLEIGH[1] * (k0 + v @ np.diag(k_mean) @ v.T)
     load = np.where(np.arange(N) % 9 == 0, 200.0, 0.0)
     return mass, damping, k0, v, load, waves
 
@@ -55,8 +56,8 @@ def outputs():
 
 
 def gearoma_run(solver: str, duration: float, sampling: str = "centred"):
-    mass, damping, k0, v, load, waves = synthetic()
-    return gearoma.simulate_system(mass, damping, k0, v, load, **waves, mesh_order=MESH_ORDER, rpm=(0.0, 1000.0 * duration / 10.0),
+    mass, _, k0, v, load, waves = synthetic()
+    return gearoma.simulate_system(mass, RAYLEIGH, k0, v, load, **waves, mesh_order=MESH_ORDER, rpm=(0.0, 1000.0 * duration / 10.0),
                                    duration=duration, fs=FS, fs_out=FS / 4, outputs=outputs(), mesh_forces=False,
                                    solver=solver, stiffness_sampling=sampling, progress=False)
 

@@ -30,7 +30,8 @@ class Simulation:
     @staticmethod
     def linear(
         mass: npt.NDArray[np.float64],
-        damping: npt.NDArray[np.float64],
+        damping: npt.NDArray[np.float64] | None,
+        rayleigh: tuple[float, float] | None,
         stiffness: npt.NDArray[np.float64],
         mesh_vectors: npt.NDArray[np.float64],
         load: npt.NDArray[np.float64],

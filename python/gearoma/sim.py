@@ -273,8 +273,11 @@ def simulate_system(
 
     Parameters
     ----------
-    mass, damping, stiffness : array_like, shape (n, n)
-        M (kg, kg·m²), C (N·s/m, ...) and the constant part K₀ (N/m, N·m/rad, ...) of the stiffness; symmetric.
+    mass, stiffness : array_like, shape (n, n)
+        M (kg, kg·m²) and the constant part K₀ (N/m, N·m/rad, ...) of the stiffness; symmetric.
+    damping : array_like, shape (n, n), or (float, float)
+        C (N·s/m, ...), symmetric; or Rayleigh damping (α [1/s], β [s]): C = αM + β(K₀ + V diag(k̄) Vᵀ) at the
+        cycle-mean mesh stiffness k̄, which the integrator then applies in factored form (faster).
     mesh_vectors : array_like, shape (n, m)
         V: mesh j adds k_j(t)·v_j v_jᵀ to the stiffness.
     load : array_like, shape (n,)
@@ -341,9 +344,14 @@ def simulate_system(
         smallest admissible fs), or a run that diverged (with the time and the reason).
     """
     fs, fs_out = _rates(fs, fs_out)
-    mats = [real_array(a, name, ndim=(2,)) for a, name in
-            ((mass, "mass"), (damping, "damping"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))]
+    mats = [real_array(a, name, ndim=(2,)) for a, name in ((mass, "mass"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))]
     n = mats[0].shape[0]
+    if isinstance(damping, tuple):
+        if len(damping) != 2:
+            raise ValueError(f"damping: Rayleigh damping is (alpha, beta), got {len(damping)} values")
+        c_matrix, rayleigh = None, (real_scalar(damping[0], "damping"), real_scalar(damping[1], "damping"))
+    else:
+        c_matrix, rayleigh = real_array(damping, "damping", ndim=(2,)), None
     waves = [real_array(a, name) for a, name in ((k_low, "k_low"), (k_high, "k_high"), (duty, "duty"), (offset, "offset"))]
     rows = []
     for name, spec in (outputs or {}).items():
@@ -354,7 +362,7 @@ def simulate_system(
         rows.append((str(name), str(unit), quantity, real_array(spec[1], "outputs")))
     rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
     sim = _core.Simulation.linear(
-        *mats, real_array(load, "load"), *waves,
+        mats[0], c_matrix, rayleigh, mats[1], mats[2], real_array(load, "load"), *waves,
         ramp=real_scalar(ramp, "ramp"), mesh_order=real_scalar(mesh_order, "mesh_order"),
         rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
         solver=choice(solver, "solver", SOLVERS), stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
@@ -371,5 +379,5 @@ def simulate_system(
                 stiffness_sampling=stiffness_sampling, hht_alpha=hht_alpha, mesh_order=mesh_order, n_dof=n,
                 tacho_ppr=tacho_ppr, seed=seed)
     rng = np.random.default_rng(seed)
-    labels = [f"mesh {j}" for j in range(mats[3].shape[1])]
+    labels = [f"mesh {j}" for j in range(mats[2].shape[1])]
     return _runup(rec, levels, tacho_noise, rng, labels, meta)

@@ -4,7 +4,7 @@
 
 use super::detached;
 use crate::error::{Error, Result};
-use crate::sim::newmark::Structure;
+use crate::sim::structure::{Rayleigh, Structure};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Record, Settings, Simulation};
@@ -120,17 +120,19 @@ fn record_dict<'py>(py: Python<'py>, r: Record) -> PyResult<Bound<'py, PyDict>> 
 
 #[pymethods]
 impl PySimulation {
-    /// One run of the generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with two-level mesh waves.
+    /// One run of the generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with two-level mesh waves;
+    /// C is a matrix (`damping`) or Rayleigh damping (`rayleigh` = (α, β), at the cycle-mean mesh stiffness).
     /// `outputs` are (name, unit, quantity, row) with quantity "displacement", "velocity" or "acceleration";
     /// `mesh_forces` adds "mesh_force[j]" = k_j v_jᵀ q for every mesh.
     #[staticmethod]
-    #[pyo3(signature = (mass, damping, stiffness, mesh_vectors, load, k_low, k_high, duty, offset, *, ramp, mesh_order,
+    #[pyo3(signature = (mass, damping, rayleigh, stiffness, mesh_vectors, load, k_low, k_high, duty, offset, *, ramp, mesh_order,
         rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, outputs, mesh_forces, q0, v0, tacho))]
     #[allow(clippy::too_many_arguments)]
     fn linear(
         py: Python<'_>,
         mass: PyReadonlyArray2<'_, f64>,
-        damping: PyReadonlyArray2<'_, f64>,
+        damping: Option<PyReadonlyArray2<'_, f64>>,
+        rayleigh: Option<(f64, f64)>,
         stiffness: PyReadonlyArray2<'_, f64>,
         mesh_vectors: PyReadonlyArray2<'_, f64>,
         load: PyReadonlyArray1<'_, f64>,
@@ -155,8 +157,8 @@ impl PySimulation {
         tacho: (usize, f64, f64, f64, f64, f64),
     ) -> PyResult<Self> {
         // Own every input before releasing the GIL.
-        let mats = [("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("mesh_vectors", &mesh_vectors)]
-            .map(|(name, a)| matrix(name, a));
+        let mats = [("mass", &mass), ("stiffness", &stiffness), ("mesh_vectors", &mesh_vectors)].map(|(name, a)| matrix(name, a));
+        let damping = damping.map(|c| matrix("damping", &c));
         let load = vector(&load);
         let waves = (vector(&k_low), vector(&k_high), vector(&duty), vector(&offset));
         let speed = speed.map(|(t, r)| (vector(&t), vector(&r)));
@@ -164,11 +166,19 @@ impl PySimulation {
         let (q0, v0) = (q0.map(|a| vector(&a)), v0.map(|a| vector(&a)));
         let (solver, sampling) = (solver.to_owned(), stiffness_sampling.to_owned());
         let run = detached(py, move || {
-            let [m, c, k, v] = mats;
-            let structure = Structure::new(m?, c?, k?, v?, DVector::from_vec(load))?;
-            let n = structure.n_dof();
+            let [m, k, v] = mats;
             let (k_lo, k_hi, duty, offset) = waves;
             let waves = Arc::new(TwoLevelWaves::new(k_lo, k_hi, duty, offset, ramp)?);
+            let structure = match (damping, rayleigh) {
+                (Some(c), None) => Structure::new(m?, c?, k?, v?, DVector::from_vec(load))?,
+                (None, Some((alpha, beta))) => {
+                    let mut k_mean = vec![0.0; waves.n_mesh()];
+                    waves.k_average(0.0, 1.0, &mut k_mean);
+                    Structure::with_rayleigh(m?, k?, v?, DVector::from_vec(load), Rayleigh { alpha, beta, k_mean })?
+                }
+                _ => return Err(Error::arg("damping", "give a damping matrix or Rayleigh (alpha, beta), one of the two")),
+            };
+            let n = structure.n_dof();
             let mut channels = Vec::with_capacity(outputs.len());
             for (name, unit, quantity, row) in outputs {
                 if row.len() != n {

@@ -197,9 +197,30 @@ kernel!(
     pub fn matvec_t(a: &[f64], x: &[f64], y: &mut [f64]) => matvec_t_body
 );
 
+/// Four columns at a time, each with four partial sums over rows (one SIMD accumulator per column), so x is
+/// loaded once per four columns and no sum is one serial chain.
 #[inline(always)]
 fn matvec_t_body<const FUSED: bool>(a: &[f64], x: &[f64], y: &mut [f64]) {
-    for (yj, col) in y.iter_mut().zip(a.chunks_exact(x.len())) {
+    let rows = x.len();
+    let body = rows - rows % 4;
+    let mut j = 0;
+    while j + 4 <= y.len() {
+        let cols = [0, 1, 2, 3].map(|c| &a[(j + c) * rows..(j + c + 1) * rows]);
+        let mut acc = [[0.0; 4]; 4];
+        for i in (0..body).step_by(4) {
+            for (c, col) in cols.iter().enumerate() {
+                for l in 0..4 {
+                    acc[c][l] = madd::<FUSED>(col[i + l], x[i + l], acc[c][l]);
+                }
+            }
+        }
+        for (c, col) in cols.iter().enumerate() {
+            let tail = (body..rows).fold(0.0, |s, i| madd::<FUSED>(col[i], x[i], s));
+            y[j + c] = (acc[c][0] + acc[c][2]) + (acc[c][1] + acc[c][3]) + tail;
+        }
+        j += 4;
+    }
+    for (yj, col) in y[j..].iter_mut().zip(a[j * rows..].chunks_exact(rows)) {
         *yj = dot_body::<FUSED>(col, x);
     }
 }

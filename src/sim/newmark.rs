@@ -11,78 +11,11 @@
 //! differ in their last bits agree on the response to ~1e-15 of |q| per step instead of ~1e-15 of |q_s|.
 
 use crate::error::{Error, Result};
-use crate::sim::dense::{matvec_add, matvec_t, Factor};
+use crate::sim::dense::Factor;
+use crate::sim::operator::Operator;
 use crate::sim::solver::{SolverKind, StepSolver};
-use nalgebra::{DMatrix, DVector};
-
-/// The linear structure M q̈ + C q̇ + (K₀ + V diag(k) Vᵀ) q = F (SI units: kg, N·s/m, N/m, N, or their
-/// rotational counterparts per DOF).
-#[derive(Debug, Clone)]
-pub struct Structure {
-    pub mass: DMatrix<f64>,
-    pub damping: DMatrix<f64>,
-    /// Constant part K₀ of the stiffness (bearings, shafts).
-    pub stiffness: DMatrix<f64>,
-    /// Mesh vectors v_j as columns, n × m.
-    pub mesh_vectors: DMatrix<f64>,
-    /// Constant external load F.
-    pub load: DVector<f64>,
-}
-
-impl Structure {
-    /// Check shapes, finiteness and symmetry; the names in errors are the Python argument names.
-    pub fn new(mass: DMatrix<f64>, damping: DMatrix<f64>, stiffness: DMatrix<f64>, mesh_vectors: DMatrix<f64>, load: DVector<f64>) -> Result<Self> {
-        let n = mass.nrows();
-        if n == 0 {
-            return Err(Error::arg("mass", "is empty"));
-        }
-        for (name, a) in [("mass", &mass), ("damping", &damping), ("stiffness", &stiffness)] {
-            if a.shape() != (n, n) {
-                return Err(Error::arg(name, format!("expected shape ({n}, {n}), got {:?}", a.shape())));
-            }
-            if a.iter().any(|v| !v.is_finite()) {
-                return Err(Error::arg(name, "contains non-finite values"));
-            }
-            let scale = a.amax().max(f64::MIN_POSITIVE);
-            if (a - a.transpose()).amax() > 1e-12 * scale {
-                return Err(Error::arg(name, "must be symmetric"));
-            }
-        }
-        if mesh_vectors.nrows() != n {
-            return Err(Error::arg("mesh_vectors", format!("expected {n} rows (one per DOF), got shape {:?}", mesh_vectors.shape())));
-        }
-        if mesh_vectors.iter().any(|v| !v.is_finite()) {
-            return Err(Error::arg("mesh_vectors", "contains non-finite values"));
-        }
-        if load.len() != n {
-            return Err(Error::arg("load", format!("expected {n} entries, got {}", load.len())));
-        }
-        if load.iter().any(|v| !v.is_finite()) {
-            return Err(Error::arg("load", "contains non-finite values"));
-        }
-        Ok(Structure { mass, damping, stiffness, mesh_vectors, load })
-    }
-
-    /// Number of DOF.
-    pub fn n_dof(&self) -> usize {
-        self.mass.nrows()
-    }
-
-    /// Number of meshes.
-    pub fn n_mesh(&self) -> usize {
-        self.mesh_vectors.ncols()
-    }
-
-    /// K₀ + V diag(k) Vᵀ.
-    pub fn stiffness_at(&self, k: &[f64]) -> DMatrix<f64> {
-        let mut a = self.stiffness.clone();
-        for (j, &kj) in k.iter().enumerate() {
-            let col = self.mesh_vectors.column(j);
-            a.ger(kj, &col, &col, 1.0);
-        }
-        a
-    }
-}
+use crate::sim::structure::Structure;
+use nalgebra::DVector;
 
 /// Newmark parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,6 +61,14 @@ pub enum StepFailure {
     Solver(Error),
 }
 
+/// How a step applies C.
+#[derive(Debug)]
+enum Damping {
+    Matrix(Operator),
+    /// C = αM + β(K₀ + V diag(k̄) Vᵀ): applied through K₀, M and V at a fraction of a dense product.
+    Rayleigh { alpha: f64, beta: f64, k_mean: Vec<f64>, mass: Operator },
+}
+
 /// The integrator's state (qₙ, q̇ₙ, q̈ₙ, kₙ) and its per-step machinery.
 ///
 /// Each step solves for the acceleration, in the form Δ = βΔt² q̈ₙ₊₁ = K̂⁻¹ R with the predictors
@@ -138,9 +79,9 @@ pub enum StepFailure {
 pub struct Newmark {
     scheme: Scheme,
     n: usize,
-    /// [K₀ | C], column-major n × 2n: both constant products in one pass.
-    kc: Vec<f64>,
-    v: Vec<f64>,
+    k0: Operator,
+    damping: Damping,
+    v: Operator,
     solver: StepSolver,
     /// |q|∞ beyond which the run is declared divergent (∞: no limit).
     limit: f64,
@@ -163,9 +104,10 @@ pub struct Newmark {
     rhs: Vec<f64>,
     ks: Vec<f64>,
     mesh: Vec<f64>,
-    /// Vᵀp̃ and Vᵀpₙ.
+    /// Vᵀp̃, Vᵀpₙ and Vᵀ of the damping argument.
     vp: Vec<f64>,
     vpn: Vec<f64>,
+    vc: Vec<f64>,
 }
 
 impl Newmark {
@@ -207,13 +149,16 @@ impl Newmark {
         let qs = DVector::from_column_slice(offset);
         let residual = &s.load - s.stiffness_at(k_min) * &qs;
         let offset_mesh = s.mesh_vectors.transpose() * &qs;
-        let mut kc = s.stiffness.as_slice().to_vec();
-        kc.extend_from_slice(s.damping.as_slice());
+        let damping = match &s.rayleigh {
+            Some(r) => Damping::Rayleigh { alpha: r.alpha, beta: r.beta, k_mean: r.k_mean.clone(), mass: Operator::new(&s.mass) },
+            None => Damping::Matrix(Operator::new(&s.damping)),
+        };
         Ok(Newmark {
             scheme,
             n,
-            kc,
-            v: s.mesh_vectors.as_slice().to_vec(),
+            k0: Operator::new(&s.stiffness),
+            damping,
+            v: Operator::new(&s.mesh_vectors),
             solver,
             limit,
             offset: offset.to_vec(),
@@ -228,6 +173,7 @@ impl Newmark {
             p_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
             args: vec![0.0; 2 * n],
+            vc: vec![0.0; m],
             rhs: vec![0.0; n],
             ks: vec![0.0; m],
             mesh: vec![0.0; m],
@@ -261,21 +207,38 @@ impl Newmark {
             self.args[i] = -(wk * pp - alpha * p);
             self.args[n + i] = -(wk * vp - alpha * v);
         }
-        // R = F_p(weighted) − K₀[(1+α)p̃ − α pₙ] − C[(1+α)ṽ − α ṗₙ] − V z, where the mesh part
-        // z = ((1+α)kₙ₊₁ − α kₙ − k_ref) ⊙ Vᵀq_s + (1+α) kₙ₊₁ ⊙ Vᵀp̃ − α kₙ ⊙ Vᵀpₙ.
+        // R = F_p(weighted) − K₀x − Cy − V z with x = (1+α)p̃ − α pₙ, y = (1+α)ṽ − α ṗₙ (args holds −x, −y) and
+        // the mesh part z = ((1+α)kₙ₊₁ − α kₙ − k_ref) ⊙ Vᵀq_s + (1+α) kₙ₊₁ ⊙ Vᵀp̃ − α kₙ ⊙ Vᵀpₙ.
         self.rhs.copy_from_slice(&self.residual);
-        matvec_add(&self.kc, &self.args, &mut self.rhs);
-        matvec_t(&self.v, &self.p_pred, &mut self.vp);
+        let (ax, ay) = self.args.split_at_mut(n);
+        match &self.damping {
+            Damping::Matrix(c) => {
+                self.k0.apply_add(ax, &mut self.rhs);
+                c.apply_add(ay, &mut self.rhs);
+            }
+            Damping::Rayleigh { alpha: ra, beta: rb, mass, .. } => {
+                // Cy = αMy + βK₀y + βV(k̄ ⊙ Vᵀy): fold βy into the K₀ product.
+                self.v.apply_t(ay, &mut self.vc);
+                ax.iter_mut().zip(ay.iter()).for_each(|(x, y)| *x += rb * y);
+                self.k0.apply_add(ax, &mut self.rhs);
+                ay.iter_mut().for_each(|y| *y *= ra);
+                mass.apply_add(ay, &mut self.rhs);
+            }
+        }
+        self.v.apply_t(&self.p_pred, &mut self.vp);
         if alpha != 0.0 {
-            matvec_t(&self.v, &self.p, &mut self.vpn);
+            self.v.apply_t(&self.p, &mut self.vpn);
         }
         for (j, &kn) in k_next.iter().enumerate() {
             let kp = self.k[j];
-            let z = (wk * kn - alpha * kp - self.k_ref[j]) * self.offset_mesh[j] + wk * kn * self.vp[j] - alpha * kp * self.vpn[j];
+            let mut z = (wk * kn - alpha * kp - self.k_ref[j]) * self.offset_mesh[j] + wk * kn * self.vp[j] - alpha * kp * self.vpn[j];
+            if let Damping::Rayleigh { beta: rb, k_mean, .. } = &self.damping {
+                z -= rb * k_mean[j] * self.vc[j];
+            }
             self.mesh[j] = -z;
             self.ks[j] = wk * kn;
         }
-        matvec_add(&self.v, &self.mesh, &mut self.rhs);
+        self.v.apply_add(&self.mesh, &mut self.rhs);
         self.solver.solve(&self.ks, &mut self.rhs).map_err(StepFailure::Solver)?;
         // rhs now holds Δ = βΔt² p̈ₙ₊₁.
         let mut size = 0.0_f64;
@@ -306,6 +269,7 @@ impl Newmark {
 mod tests {
     use super::*;
     use crate::sim::solver::tests::Lcg;
+    use nalgebra::DMatrix;
 
     fn sdof(omega: f64, zeta: f64) -> Structure {
         Structure::new(

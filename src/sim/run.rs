@@ -8,7 +8,8 @@
 use crate::error::{Error, Result};
 use crate::sim::decimate::{DecimationPlan, Decimator};
 use crate::sim::dense::{max_abs, Factor};
-use crate::sim::newmark::{Newmark, Scheme, StepFailure, Structure};
+use crate::sim::newmark::{Newmark, Scheme, StepFailure};
+use crate::sim::structure::Structure;
 use crate::sim::probe::{check_unique, Channel, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::solver::SolverKind;

@@ -1,7 +1,7 @@
 //! Whole-run tests on generic systems with known truth: solver agreement (O7), convergence order of the
 //! stiffness sampling (MODEL_SPEC §6.5), and chunked advancing.
 
-use crate::sim::newmark::Structure;
+use crate::sim::structure::{Rayleigh, Structure};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Record, Settings, Simulation};
@@ -61,10 +61,9 @@ fn generic(n: usize, m: usize, ramp: f64, seed: u64, sc: &Scales) -> Generic {
     let mut k_mean = vec![0.0; m];
     waves.k_average(0.0, 1.0, &mut k_mean);
     let k_bar = &k0 + &v * DMatrix::from_diagonal(&DVector::from_column_slice(&k_mean)) * v.transpose();
-    let damping = &mass * 24.7 + &k_bar * 1.844e-5;
     let load = DVector::from_fn(n, |i, _| if i % 9 == 0 { 200.0 } else { 0.0 });
     let q0 = k_bar.clone().cholesky().unwrap().solve(&load);
-    let structure = Structure::new(mass, damping, k0, v, load).unwrap();
+    let structure = Structure::with_rayleigh(mass, k0, v, load, Rayleigh { alpha: 24.7, beta: 1.844e-5, k_mean }).unwrap();
     Generic { structure, waves: Arc::new(waves), q0: q0.as_slice().to_vec() }
 }
 
@@ -200,4 +199,19 @@ fn cached_solver_needs_point_sampled_rectangles() {
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("solver:"), "{e}");
+}
+
+#[test]
+fn rayleigh_damping_in_factored_form_equals_the_matrix() {
+    let g = generic(72, 12, 0.0, 5, &BENCH);
+    let s = &g.structure;
+    let matrix = Generic {
+        structure: Structure::new(s.mass.clone(), s.damping.clone(), s.stiffness.clone(), s.mesh_vectors.clone(), s.load.clone()).unwrap(),
+        waves: g.waves.clone(),
+        q0: g.q0.clone(),
+    };
+    let profile = SpeedProfile::from_samples(&[0.0, 0.05], &[600.0, 603.0]).unwrap();
+    let set = settings(40_000.0, 40_000.0, 0.05, SolverKind::Woodbury, Sampling::Centred);
+    let d = relative_difference(&run(&g, &profile, set.clone()), &run(&matrix, &profile, set), 1, "", false);
+    assert!(d < 1e-12, "{d:e}");
 }
