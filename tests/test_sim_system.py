@@ -170,3 +170,12 @@ def test_bad_matrices_name_their_argument():
         gearoma.simulate_system(mass, damping, k, v[:3], load, **WAVES, progress=False)
     with pytest.raises(ValueError, match="^mass:"):
         gearoma.simulate_system(mass[:, :3], damping, k, v, load, **WAVES, progress=False)
+
+
+def test_a_diverging_run_stops_with_the_time_and_the_reason():
+    # A negative spring makes the structure unstable: the response grows as e^{100 t} until it is declared
+    # divergent (1e6 × its initial amplitude), well before the end of the run.
+    mass, damping, k = np.eye(1), np.zeros((1, 1)), -np.full((1, 1), 1e4)
+    with pytest.raises(ValueError, match=r"stopped at t = 0\.1[0-9]+ s .*diverged"):
+        gearoma.simulate_system(mass, damping, k, np.zeros((1, 0)), np.zeros(1), k_low=[], k_high=[], duty=[], offset=[],
+                                mesh_order=1.0, rpm=100.0, duration=1.0, q0=[1e-3], progress=False)
