@@ -1,1 +1,14 @@
-//! Modal parameter estimation: poly-reference LSCF, stabilization, selection, LSFD, OBMA.
+//! Modal parameter estimation: poly-reference LSCF (PolyMAX) on any frequency grid, LSCE in the time domain,
+//! and LSFD for residues and mode shapes. Poles are λ in rad/s with Re λ < 0 for stable modes; frequency
+//! |λ|/2π in Hz, damping ratio −Re λ/|λ|.
+
+pub mod data;
+pub mod linalg;
+pub mod lsce;
+pub mod lsfd;
+pub mod plscf;
+
+pub use data::FrfSet;
+pub use lsce::lsce;
+pub use lsfd::{lsfd, Conjugate, Residues};
+pub use plscf::{plscf, Constraint, Diagram, OrderPoles, PlscfOptions};

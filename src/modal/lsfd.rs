@@ -1,0 +1,233 @@
+//! Least-squares frequency-domain estimation (LSFD) of residues for known poles.
+//!
+//! Model of each row of the data at ω (rad/s): D(ω) = Σ_r [A_r/(jω − λ_r) + B_r/(jω − λ_r*)] + LR/(jω)² + UR.
+//! For an FRF of a real structure B_r = A_r* and LR, UR are real (`Conjugate::Real`); for an order function of
+//! a rotating force (seed eq. 6) A_r, B_r, LR and UR are four independent complex numbers
+//! (`Conjugate::Independent`, complex participation L_x − jL_y). Lines at 0 Hz are left out when the lower
+//! residual is fitted (its basis 1/(jω)² is infinite there).
+
+use crate::error::{check, Error, Result};
+use faer::c64;
+use faer::prelude::*;
+
+/// How the residues of λ and λ* are related.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Conjugate {
+    /// B_r = A_r*, real residuals: 2 real unknowns per mode.
+    Real,
+    /// B_r, A_r and the residuals independent complex numbers.
+    Independent,
+}
+
+/// Residues of every row of the data.
+#[derive(Debug, Clone)]
+pub struct Residues {
+    /// A_r, `[row][mode]`.
+    pub a: Vec<c64>,
+    /// B_r, `[row][mode]` (A_r* for `Conjugate::Real`).
+    pub b: Vec<c64>,
+    /// Lower residual LR per row (0 if not fitted).
+    pub lower: Vec<c64>,
+    /// Upper residual UR per row (0 if not fitted).
+    pub upper: Vec<c64>,
+}
+
+/// Fit residues for `poles` (rad/s) to `data` (`[row][line]`, `n_rows` rows on `freq_hz`), weighted per line.
+pub fn lsfd(
+    freq_hz: &[f64],
+    data: &[c64],
+    n_rows: usize,
+    poles: &[c64],
+    conjugate: Conjugate,
+    residuals: bool,
+    weights: Option<&[f64]>,
+) -> Result<Residues> {
+    let nf = freq_hz.len();
+    if n_rows == 0 || data.len() != n_rows * nf {
+        return Err(Error::arg(
+            "frf",
+            format!(
+                "must have n_rows × n_freq values for {nf} lines, got {}",
+                data.len()
+            ),
+        ));
+    }
+    check::strictly_increasing("freq_hz", freq_hz)?;
+    if freq_hz.first().is_some_and(|f| *f < 0.0) {
+        return Err(Error::arg("freq_hz", "must be >= 0 Hz"));
+    }
+    if let Some(i) = data
+        .iter()
+        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+    {
+        return Err(Error::arg(
+            "frf",
+            format!(
+                "contains a non-finite value at row {}, line {}",
+                i / nf,
+                i % nf
+            ),
+        ));
+    }
+    if let Some(p) = poles
+        .iter()
+        .find(|p| !(p.re.is_finite() && p.im.is_finite()) || p.im <= 0.0)
+    {
+        return Err(Error::arg(
+            "poles",
+            format!("must be finite with Im λ > 0 (one per mode), got {p}"),
+        ));
+    }
+    if let Some(w) = weights {
+        if w.len() != nf {
+            return Err(Error::arg(
+                "weights",
+                format!("must have one value per line ({nf}), got {}", w.len()),
+            ));
+        }
+        check::all_finite("weights", w)?;
+    }
+    let lines: Vec<usize> = (0..nf)
+        .filter(|&k| !(residuals && freq_hz[k] == 0.0))
+        .collect();
+    let nm = poles.len();
+    let n_res = if residuals { 2 } else { 0 };
+    // Complex basis columns per line: 1/(jω−λ), 1/(jω−λ*), then 1/(jω)², 1.
+    let basis = |k: usize| -> Vec<c64> {
+        let jw = c64::new(0.0, 2.0 * std::f64::consts::PI * freq_hz[k]);
+        let mut row: Vec<c64> = poles.iter().map(|p| (jw - p).inv()).collect();
+        row.extend(poles.iter().map(|p| (jw - p.conj()).inv()));
+        if residuals {
+            row.push((jw * jw).inv());
+            row.push(c64::new(1.0, 0.0));
+        }
+        row
+    };
+    let wt = |k: usize| weights.map_or(1.0, |w| w[k]);
+    let mut out = Residues {
+        a: vec![c64::new(0.0, 0.0); n_rows * nm],
+        b: vec![c64::new(0.0, 0.0); n_rows * nm],
+        lower: vec![c64::new(0.0, 0.0); n_rows],
+        upper: vec![c64::new(0.0, 0.0); n_rows],
+    };
+    match conjugate {
+        Conjugate::Real => {
+            // Unknowns Re A_r, Im A_r, LR, UR; equations Re and Im of each line.
+            let nu = 2 * nm + n_res;
+            let ne = 2 * lines.len();
+            if ne < nu {
+                return Err(Error::arg(
+                    "poles",
+                    format!("{nm} modes need {nu} unknowns but the data give {ne} equations"),
+                ));
+            }
+            let mut a = Mat::<f64>::zeros(ne, nu);
+            for (q, &k) in lines.iter().enumerate() {
+                let b = basis(k);
+                let w = wt(k);
+                for r in 0..nm {
+                    // A/(jω−λ) + A*/(jω−λ*) = Re A·(b₁ + b₂) + Im A·j(b₁ − b₂).
+                    let (c_re, c_im) = (b[r] + b[nm + r], c64::new(0.0, 1.0) * (b[r] - b[nm + r]));
+                    a[(2 * q, r)] = w * c_re.re;
+                    a[(2 * q + 1, r)] = w * c_re.im;
+                    a[(2 * q, nm + r)] = w * c_im.re;
+                    a[(2 * q + 1, nm + r)] = w * c_im.im;
+                }
+                for s in 0..n_res {
+                    a[(2 * q, 2 * nm + s)] = w * b[2 * nm + s].re;
+                    a[(2 * q + 1, 2 * nm + s)] = w * b[2 * nm + s].im;
+                }
+            }
+            let mut rhs = Mat::<f64>::zeros(ne, n_rows);
+            for row in 0..n_rows {
+                for (q, &k) in lines.iter().enumerate() {
+                    let v = data[row * nf + k] * wt(k);
+                    rhs[(2 * q, row)] = v.re;
+                    rhs[(2 * q + 1, row)] = v.im;
+                }
+            }
+            let x = a.col_piv_qr().solve_lstsq(&rhs);
+            for row in 0..n_rows {
+                for r in 0..nm {
+                    let ar = c64::new(x[(r, row)], x[(nm + r, row)]);
+                    out.a[row * nm + r] = ar;
+                    out.b[row * nm + r] = ar.conj();
+                }
+                if residuals {
+                    out.lower[row] = c64::new(x[(2 * nm, row)], 0.0);
+                    out.upper[row] = c64::new(x[(2 * nm + 1, row)], 0.0);
+                }
+            }
+        }
+        Conjugate::Independent => {
+            let nu = 2 * nm + n_res;
+            let ne = lines.len();
+            if ne < nu {
+                return Err(Error::arg(
+                    "poles",
+                    format!("{nm} modes need {nu} complex unknowns but the data give {ne} lines"),
+                ));
+            }
+            let mut a = Mat::<c64>::zeros(ne, nu);
+            for (q, &k) in lines.iter().enumerate() {
+                for (c, v) in basis(k).into_iter().enumerate() {
+                    a[(q, c)] = v * wt(k);
+                }
+            }
+            let mut rhs = Mat::<c64>::zeros(ne, n_rows);
+            for row in 0..n_rows {
+                for (q, &k) in lines.iter().enumerate() {
+                    rhs[(q, row)] = data[row * nf + k] * wt(k);
+                }
+            }
+            let x = a.col_piv_qr().solve_lstsq(&rhs);
+            for row in 0..n_rows {
+                for r in 0..nm {
+                    out.a[row * nm + r] = x[(r, row)];
+                    out.b[row * nm + r] = x[(nm + r, row)];
+                }
+                if residuals {
+                    out.lower[row] = x[(2 * nm, row)];
+                    out.upper[row] = x[(2 * nm + 1, row)];
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_the_residues_of_a_two_mode_synthesis() {
+        let poles = [
+            c64::new(-3.0, 2.0 * std::f64::consts::PI * 50.0),
+            c64::new(-9.0, 2.0 * std::f64::consts::PI * 120.0),
+        ];
+        let a = [c64::new(0.3, -1.2), c64::new(-0.7, 0.4)];
+        let b = [c64::new(2.0, 0.5), c64::new(0.1, -0.9)];
+        let f: Vec<f64> = (1..400).map(|k| k as f64 * 0.5).collect();
+        let synth = |k: usize, indep: bool| {
+            let jw = c64::new(0.0, 2.0 * std::f64::consts::PI * f[k]);
+            (0..2)
+                .map(|r| {
+                    a[r] / (jw - poles[r])
+                        + if indep { b[r] } else { a[r].conj() } / (jw - poles[r].conj())
+                })
+                .sum::<c64>()
+                + c64::new(0.02, 0.0)
+        };
+        for (conj, indep) in [(Conjugate::Real, false), (Conjugate::Independent, true)] {
+            let data: Vec<c64> = (0..f.len()).map(|k| synth(k, indep)).collect();
+            let res = lsfd(&f, &data, 1, &poles, conj, true, None).unwrap();
+            for r in 0..2 {
+                assert!((res.a[r] - a[r]).norm() < 1e-9 * a[r].norm(), "{:?}", res.a);
+                let want = if indep { b[r] } else { a[r].conj() };
+                assert!((res.b[r] - want).norm() < 1e-9 * want.norm());
+            }
+            assert!((res.upper[0] - c64::new(0.02, 0.0)).norm() < 1e-9);
+        }
+    }
+}

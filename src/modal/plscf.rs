@@ -1,0 +1,506 @@
+//! Poly-reference least-squares complex frequency-domain estimator (pLSCF, "PolyMAX") on any frequency grid.
+//!
+//! Right matrix-fraction model with real coefficients in z = e^{jωΔt}, Δt = π/ω_max: H_o(ω) = B_o(z) A(z)⁻¹,
+//! B_o = Σ_{j≤n_b} z^j β_{o,j} (1 × n_ref), A = Σ_{j≤n} z^j α_j (n_ref × n_ref). Eliminating the numerators of
+//! the linearised weighted error w·(B_o − H_o A) leaves the reduced normal equations M α = 0 with
+//! M = Σ_o (T_o − S_oᵀ R_o⁻¹ S_o). As |z| = 1 every block of R, S and T depends only on j′ − j, so they are
+//! filled from moments Σ_k w_k² z_k^d (·) computed once at the highest order; each lower order uses leading
+//! blocks. With R_o = L_o L_oᵀ, Q_o = L_o⁻¹ S_o is also computed once, and Σ_o S_oᵀ R_o⁻¹ S_o at order n is
+//! the sum over the first n_b + 1 rows of the Q_o: one sweep over the rows gives every order.
+
+use crate::error::{Error, Result};
+use crate::modal::data::{FrfSet, Group};
+use crate::modal::linalg::{eigenvalues, lu_solve, null_vector, SkipCholesky};
+use faer::c64;
+use rayon::prelude::*;
+
+/// Which denominator coefficient is fixed to the identity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Constraint {
+    /// α₀ = I (the default: fewer spurious stable poles on noisy data).
+    A0,
+    /// α_n = I.
+    An,
+}
+
+impl Constraint {
+    /// `"a0"` or `"an"`.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "a0" => Ok(Constraint::A0),
+            "an" => Ok(Constraint::An),
+            _ => Err(Error::arg(
+                "constraint",
+                format!("unknown constraint {name:?}; expected \"a0\" or \"an\""),
+            )),
+        }
+    }
+}
+
+/// Settings of one stabilization diagram.
+#[derive(Debug, Clone, Copy)]
+pub struct PlscfOptions {
+    /// Highest model order n (degree of A).
+    pub max_order: usize,
+    /// Lowest model order computed.
+    pub min_order: usize,
+    pub constraint: Constraint,
+    /// Numerator degree n_b = n + `extra_numerator` (e.g. 2 to keep an ω² factor in the data).
+    pub extra_numerator: usize,
+}
+
+/// Poles of one model order with Im λ > 0, Re λ < 0 and |λ| inside the data's span, by ascending frequency.
+#[derive(Debug, Clone)]
+pub struct OrderPoles {
+    pub order: usize,
+    /// λ, rad/s.
+    pub poles: Vec<c64>,
+    /// Mode shape estimates B_o(z_r) u_r, `[pole][output]`, scaled so the largest component is 1.
+    pub shapes: Vec<c64>,
+    /// Participation factors (left null vectors of A(z_r)), `[pole][reference]`, largest component 1.
+    pub participation: Vec<c64>,
+}
+
+/// Every order of a diagram.
+#[derive(Debug, Clone)]
+pub struct Diagram {
+    /// Sampling interval of the z-domain model, s.
+    pub dt: f64,
+    pub n_out: usize,
+    pub n_ref: usize,
+    pub orders: Vec<OrderPoles>,
+}
+
+/// Real parts of the moments up to the highest order (see the module docs).
+struct Moments {
+    nb: usize,
+    /// Re Σ w² z^d, `[output][d]`, d = 0…n_b.
+    r: Vec<Vec<f64>>,
+    /// Re Σ w² z^d H, `[output][(d + n_b)·n_ref + i]`, d = −n_b…n.
+    s: Vec<Vec<f64>>,
+    /// Re Σ_o Σ w² z^d H_oᴴ H_o, `[d][i·n_ref + i′]`, d = 0…n.
+    t: Vec<f64>,
+}
+
+/// z^d = e^{jdθ} for d = 0…m, by recurrence re-anchored on exact values every 32 steps (error ≈ 32 ulp).
+fn powers(theta: f64, m: usize, out: &mut [c64]) {
+    let step = c64::new(theta.cos(), theta.sin());
+    out[0] = c64::new(1.0, 0.0);
+    for d in 1..=m {
+        out[d] = if d % 32 == 0 {
+            c64::new((d as f64 * theta).cos(), (d as f64 * theta).sin())
+        } else {
+            out[d - 1] * step
+        };
+    }
+}
+
+fn group_moments(
+    g: &Group,
+    ni: usize,
+    nb: usize,
+    n: usize,
+    dt: f64,
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
+    let nf = g.n_freq();
+    let ns = nb + n + 1;
+    let zero = || {
+        (
+            vec![0.0; g.n_out * (nb + 1)],
+            vec![0.0; g.n_out * ns * ni],
+            vec![0.0; (n + 1) * ni * ni],
+        )
+    };
+    let chunk = (nf / (4 * rayon::current_num_threads()).max(1)).max(16);
+    let (r, s, t) = (0..nf)
+        .into_par_iter()
+        .with_min_len(chunk)
+        .fold(
+            || {
+                (
+                    zero(),
+                    vec![c64::new(0.0, 0.0); nb.max(n) + 1],
+                    vec![c64::new(0.0, 0.0); ni * ni],
+                )
+            },
+            |((mut r, mut s, mut t), mut zp, mut gk), k| {
+                powers(g.omega[k] * dt, nb.max(n), &mut zp);
+                gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+                for o in 0..g.n_out {
+                    let w2 = g.w[o * nf + k].powi(2);
+                    if w2 == 0.0 {
+                        continue;
+                    }
+                    let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
+                    for d in 0..=nb {
+                        r[o * (nb + 1) + d] += w2 * zp[d].re;
+                    }
+                    let so = &mut s[o * ns * ni..(o + 1) * ns * ni];
+                    for (idx, d) in (-(nb as isize)..=n as isize).enumerate() {
+                        let z = if d >= 0 {
+                            zp[d as usize]
+                        } else {
+                            zp[(-d) as usize].conj()
+                        };
+                        for (i, hi) in h.iter().enumerate() {
+                            so[idx * ni + i] += w2 * (z * hi).re;
+                        }
+                    }
+                    for i in 0..ni {
+                        for i2 in 0..ni {
+                            gk[i * ni + i2] += w2 * h[i].conj() * h[i2];
+                        }
+                    }
+                }
+                for d in 0..=n {
+                    for (tv, gv) in t[d * ni * ni..(d + 1) * ni * ni].iter_mut().zip(&gk) {
+                        *tv += (zp[d] * gv).re;
+                    }
+                }
+                ((r, s, t), zp, gk)
+            },
+        )
+        .map(|(acc, _, _)| acc)
+        .reduce(zero, |(mut r1, mut s1, mut t1), (r2, s2, t2)| {
+            r1.iter_mut().zip(&r2).for_each(|(a, b)| *a += b);
+            s1.iter_mut().zip(&s2).for_each(|(a, b)| *a += b);
+            t1.iter_mut().zip(&t2).for_each(|(a, b)| *a += b);
+            (r1, s1, t1)
+        });
+    let r = r.chunks(nb + 1).map(|c| c.to_vec()).collect();
+    let s = s.chunks(ns * ni).map(|c| c.to_vec()).collect();
+    (r, s, t)
+}
+
+impl Moments {
+    fn new(data: &FrfSet, nb: usize, n: usize, dt: f64) -> Self {
+        let ni = data.n_ref;
+        let mut m = Moments {
+            nb,
+            r: Vec::new(),
+            s: Vec::new(),
+            t: vec![0.0; (n + 1) * ni * ni],
+        };
+        for g in &data.groups {
+            let (r, s, t) = group_moments(g, ni, nb, n, dt);
+            m.r.extend(r);
+            m.s.extend(s);
+            m.t.iter_mut().zip(&t).for_each(|(a, b)| *a += b);
+        }
+        m
+    }
+}
+
+/// Check the options and the size of the problem; Δt.
+fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<f64> {
+    if opts.max_order == 0 {
+        return Err(Error::arg("max_order", "must be >= 1"));
+    }
+    if opts.min_order == 0 || opts.min_order > opts.max_order {
+        return Err(Error::arg(
+            "min_order",
+            format!(
+                "must be in 1..=max_order ({}), got {}",
+                opts.max_order, opts.min_order
+            ),
+        ));
+    }
+    if data.groups.is_empty() {
+        return Err(Error::arg("frf", "is empty"));
+    }
+    if data.all_weights_zero() {
+        return Err(Error::arg("weights", "are all zero"));
+    }
+    // Each column of α is its own least-squares problem: 2 real equations per line and output, against
+    // (n_b + 1) numerator coefficients per output and n·n_ref free denominator coefficients.
+    let (n, ni) = (opts.max_order, data.n_ref);
+    let nb = n + opts.extra_numerator;
+    let equations: usize = data.groups.iter().map(|g| 2 * g.n_freq() * g.n_out).sum();
+    let unknowns = data.n_out() * (nb + 1) + n * ni;
+    if unknowns > equations {
+        return Err(Error::arg(
+            "max_order",
+            format!("{n} needs {unknowns} unknowns per reference but the data give only {equations} equations; lower max_order or add lines"),
+        ));
+    }
+    let (_, wmax) = data.span();
+    Ok(std::f64::consts::PI / wmax)
+}
+
+/// Stabilization diagram: the poles of every order `min_order..=max_order`, computed in parallel over orders.
+pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
+    let dt = prepare(data, opts)?;
+    let (n_max, ni, no) = (opts.max_order, data.n_ref, data.n_out());
+    let e = opts.extra_numerator;
+    let nb_max = n_max + e;
+    let dmax = (n_max + 1) * ni;
+    let mom = Moments::new(data, nb_max, n_max, dt);
+
+    // Per output: R_o = L_o L_oᵀ and Q_o = L_o⁻¹ S_o at the highest order, (n_b + 1) × dmax row-major.
+    let factors: Vec<(SkipCholesky, Vec<f64>)> = (0..no)
+        .into_par_iter()
+        .map(|o| {
+            let m = nb_max + 1;
+            let rm: Vec<f64> = (0..m * m)
+                .map(|k| mom.r[o][(k / m).abs_diff(k % m)])
+                .collect();
+            let l = SkipCholesky::new(&rm, m);
+            let mut q = vec![0.0; m * dmax];
+            for j in 0..m {
+                for jp in 0..=n_max {
+                    let d = jp as isize - j as isize + mom.nb as isize;
+                    for i in 0..ni {
+                        q[j * dmax + jp * ni + i] = -mom.s[o][d as usize * ni + i];
+                    }
+                }
+            }
+            for c in 0..dmax {
+                l.forward(&mut q[c..], m, dmax);
+            }
+            (l, q)
+        })
+        .collect();
+
+    // T at the highest order: T[(j,i),(j′,i′)] = Re t(j′−j)[i,i′], with t(−d) = t(d)ᴴ.
+    let mut tm = vec![0.0; dmax * dmax];
+    for a in 0..dmax {
+        for b in 0..dmax {
+            let (j, i, jp, ip) = (a / ni, a % ni, b / ni, b % ni);
+            tm[a * dmax + b] = if jp >= j {
+                mom.t[(jp - j) * ni * ni + i * ni + ip]
+            } else {
+                mom.t[(j - jp) * ni * ni + ip * ni + i]
+            };
+        }
+    }
+
+    // One sweep over the numerator rows accumulates Σ_o qᵀq; order n needs rows 0…n+e.
+    let mut p = vec![0.0; dmax * dmax];
+    let mut rows_in = 0;
+    let mut reduced: Vec<(usize, Vec<f64>)> = Vec::with_capacity(n_max + 1 - opts.min_order);
+    for n in 1..=n_max {
+        while rows_in <= n + e {
+            for (_, q) in &factors {
+                let row = &q[rows_in * dmax..(rows_in + 1) * dmax];
+                for (a, qa) in row.iter().enumerate() {
+                    if *qa != 0.0 {
+                        p[a * dmax..(a + 1) * dmax]
+                            .iter_mut()
+                            .zip(row)
+                            .for_each(|(pv, qb)| *pv += qa * qb);
+                    }
+                }
+            }
+            rows_in += 1;
+        }
+        if n >= opts.min_order {
+            let d = (n + 1) * ni;
+            let mut m = vec![0.0; d * d];
+            for a in 0..d {
+                for b in 0..d {
+                    m[a * d + b] = tm[a * dmax + b] - p[a * dmax + b];
+                }
+            }
+            reduced.push((n, m));
+        }
+    }
+
+    // Highest orders first: they are the slowest, so the pool stays balanced.
+    reduced.reverse();
+    let mut orders: Vec<OrderPoles> = reduced
+        .into_par_iter()
+        .map(|(n, m)| solve_order(n, &m, &factors, ni, e, opts.constraint, dt, data.span()))
+        .collect::<Result<_>>()?;
+    orders.sort_by_key(|o| o.order);
+    Ok(Diagram {
+        dt,
+        n_out: no,
+        n_ref: ni,
+        orders,
+    })
+}
+
+/// Denominator, numerators, companion eigenvalues, shapes and participation of model order `n`.
+#[allow(clippy::too_many_arguments)]
+fn solve_order(
+    n: usize,
+    m: &[f64],
+    factors: &[(SkipCholesky, Vec<f64>)],
+    ni: usize,
+    e: usize,
+    constraint: Constraint,
+    dt: f64,
+    span: (f64, f64),
+) -> Result<OrderPoles> {
+    let d = (n + 1) * ni;
+    // Columns of every Q_o: (highest order + 1)·n_ref.
+    let dmax = factors.first().map_or(d, |(l, q)| q.len() / l.size());
+    let nn = n * ni;
+    // α (d × ni, row-major): the fixed block is I, the free block solves M_ff X = −M_fc.
+    let (free, fixed) = match constraint {
+        Constraint::A0 => (ni..d, 0..ni),
+        Constraint::An => (0..nn, nn..d),
+    };
+    let mff: Vec<f64> = free
+        .clone()
+        .flat_map(|a| free.clone().map(move |b| m[a * d + b]))
+        .collect();
+    let mut x: Vec<f64> = free
+        .clone()
+        .flat_map(|a| fixed.clone().map(move |b| -m[a * d + b]))
+        .collect();
+    // M_ff is symmetric but, inside a narrow band, so ill-conditioned that a Cholesky pivot can round to ≤ 0:
+    // LU with partial pivoting stays backward stable. A singular system leaves the order without poles.
+    if lu_solve(&mff, nn, &mut x, ni).is_err() || x.iter().any(|v| !v.is_finite()) {
+        return Ok(OrderPoles {
+            order: n,
+            poles: Vec::new(),
+            shapes: Vec::new(),
+            participation: Vec::new(),
+        });
+    }
+    let mut alpha = vec![0.0; d * ni];
+    for (k, a) in free.clone().enumerate() {
+        alpha[a * ni..(a + 1) * ni].copy_from_slice(&x[k * ni..(k + 1) * ni]);
+    }
+    for (k, a) in fixed.clone().enumerate() {
+        alpha[a * ni + k] = 1.0;
+    }
+
+    // β_o = −L_o⁻ᵀ (Q_o α) on the first n_b + 1 rows: (n_b + 1) × ni per output.
+    let rows = n + e + 1;
+    let betas: Vec<Vec<f64>> = factors
+        .iter()
+        .map(|(l, q)| {
+            let mut y = vec![0.0; rows * ni];
+            for j in 0..rows {
+                for c in 0..ni {
+                    y[j * ni + c] = -(0..d)
+                        .map(|a| q[j * dmax + a] * alpha[a * ni + c])
+                        .sum::<f64>();
+                }
+            }
+            for c in 0..ni {
+                l.backward(&mut y[c..], rows, ni);
+            }
+            y
+        })
+        .collect();
+
+    let roots = denominator_roots(&alpha, n, ni, constraint, dt, span)?;
+
+    let no = factors.len();
+    let mut out = OrderPoles {
+        order: n,
+        poles: Vec::new(),
+        shapes: Vec::new(),
+        participation: Vec::new(),
+    };
+    for Root { lam, z, u, v } in roots {
+        let mut shape = Vec::with_capacity(no);
+        for beta in &betas {
+            let mut bz = vec![c64::new(0.0, 0.0); ni];
+            let mut zj = c64::new(1.0, 0.0);
+            for j in 0..rows {
+                for c in 0..ni {
+                    bz[c] += zj * beta[j * ni + c];
+                }
+                zj *= z;
+            }
+            shape.push(bz.iter().zip(&u).map(|(b, uu)| b * uu).sum::<c64>());
+        }
+        out.poles.push(lam);
+        out.shapes.extend(unit_max(shape));
+        out.participation.extend(unit_max(v));
+    }
+    Ok(out)
+}
+
+/// A pole of the model with A(z_r)'s right (u) and left (v) null vectors.
+pub(crate) struct Root {
+    pub lam: c64,
+    pub z: c64,
+    pub u: Vec<c64>,
+    pub v: Vec<c64>,
+}
+
+/// Roots of det A(z) = 0 for the denominator α (`(n + 1)·ni × ni` row-major, blocks α_0…α_n) that are
+/// physical poles: Im λ > 0, Re λ < 0, |λ| in `span` (rad/s); by ascending |λ|. The block companion is that
+/// of the monic polynomial: in u = 1/z for α₀ = I (coefficient of u^m is α_{n−m}), in z for α_n = I.
+pub(crate) fn denominator_roots(
+    alpha: &[f64],
+    n: usize,
+    ni: usize,
+    constraint: Constraint,
+    dt: f64,
+    span: (f64, f64),
+) -> Result<Vec<Root>> {
+    let nn = n * ni;
+    let mut comp = vec![0.0; nn * nn];
+    for r in 0..nn - ni {
+        comp[r * nn + r + ni] = 1.0;
+    }
+    for blk in 0..n {
+        let src = match constraint {
+            Constraint::A0 => n - blk,
+            Constraint::An => blk,
+        };
+        for i in 0..ni {
+            for i2 in 0..ni {
+                comp[(nn - ni + i) * nn + blk * ni + i2] = -alpha[(src * ni + i) * ni + i2];
+            }
+        }
+    }
+    let mut roots = Vec::new();
+    for ev in eigenvalues(&comp, nn)? {
+        let z = match constraint {
+            Constraint::A0 if ev.norm() > 0.0 => ev.inv(),
+            Constraint::A0 => continue,
+            Constraint::An => ev,
+        };
+        if !(z.re.is_finite() && z.im.is_finite()) || z.norm() == 0.0 {
+            continue;
+        }
+        let lam = c64::new(z.norm().ln(), z.im.atan2(z.re)) / dt;
+        let w = lam.norm();
+        if !(lam.im > 0.0
+            && lam.re < 0.0
+            && w >= span.0 * (1.0 - 1e-12)
+            && w <= span.1 * (1.0 + 1e-12))
+        {
+            continue;
+        }
+        // A(z_r) = Σ_j α_j z_r^j.
+        let mut a = vec![c64::new(0.0, 0.0); ni * ni];
+        let mut zj = c64::new(1.0, 0.0);
+        for j in 0..=n {
+            for k in 0..ni * ni {
+                a[k] += zj * alpha[(j * ni + k / ni) * ni + k % ni];
+            }
+            zj *= z;
+        }
+        let u = null_vector(&a, ni);
+        let at: Vec<c64> = (0..ni * ni).map(|k| a[(k % ni) * ni + k / ni]).collect();
+        roots.push(Root {
+            lam,
+            z,
+            u,
+            v: null_vector(&at, ni),
+        });
+    }
+    roots.sort_by(|a, b| a.lam.norm().total_cmp(&b.lam.norm()));
+    Ok(roots)
+}
+
+/// Scale so the component of largest modulus is 1 (a zero vector stays zero).
+fn unit_max(v: Vec<c64>) -> Vec<c64> {
+    let big = v
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(c64::new(0.0, 0.0));
+    if big.norm() == 0.0 {
+        return v;
+    }
+    v.into_iter().map(|x| x / big).collect()
+}

@@ -1,0 +1,77 @@
+"""Order-based modal analysis on synthetic order functions of a rotating force (seed eq. 4–6) over a run-up."""
+
+import numpy as np
+import pytest
+
+import gearoma
+from synthetic_frf import model, runup_order_function
+
+M = model()
+
+
+def crossed(ofs):
+    """Modes whose natural frequency some order sweeps through (inside its frequency range)."""
+    lo = min(of.freq_hz.min() for of in ofs)
+    hi = max(of.freq_hz.max() for of in ofs)
+    return (M.freq_hz > lo) & (M.freq_hz < hi)
+
+
+@pytest.mark.parametrize("compensate", [True, False])
+def test_every_crossed_mode_within_0p1_percent_and_5_percent(compensate):
+    ofs = [runup_order_function(M, o) for o in (6.0, 10.0)]  # 300–6000 rpm: 30–600 Hz and 50–1000 Hz
+    st, r = gearoma.obma(ofs, max_order=80, compensate=compensate)
+    want = crossed(ofs)
+    assert len(r) == want.sum(), np.round(r.freq_hz, 2)
+    assert np.abs(r.freq_hz / M.freq_hz[want] - 1).max() < 1e-3
+    assert np.abs(r.damping / M.damping[want] - 1).max() < 0.05
+    assert np.all(st.poles(80).real < 0)
+    # Shapes (channels of the first order function) match the model's up to a complex factor.
+    shapes = r.shapes[: M.shapes.shape[0]]
+    assert np.diag(gearoma.mac(shapes, M.shapes[:, want])).min() > 0.99
+
+
+def test_complex_participation_needs_independent_residues():
+    of = runup_order_function(M, 10.0)
+    f = of.freq_hz
+    data = of.values / (2j * np.pi * f) ** 2
+    indep = gearoma.lsfd(f, data, M.poles, conjugate="independent")
+    real = gearoma.lsfd(f, data, M.poles, conjugate="real")
+    e_indep = np.abs(indep.synthesize(f)[:, 0] - data).max()
+    e_real = np.abs(real.synthesize(f)[:, 0] - data).max()
+    assert e_indep < 1e-3 * np.abs(data).max() < e_real
+
+
+def test_run_down_order_is_sorted_and_duplicates_are_rejected():
+    of = runup_order_function(M, 10.0)
+    down = type(of)(of.order, of.freq_hz[::-1].copy(), of.values[:, ::-1].copy(), of.rpm[::-1].copy())
+    a = gearoma.obma([of], max_order=60)[1]
+    b = gearoma.obma([down], max_order=60)[1]
+    np.testing.assert_allclose(a.freq_hz, b.freq_hz, rtol=1e-12)
+    f = of.freq_hz.copy()
+    f[5] = f[4]
+    dup = type(of)(of.order, f, of.values, of.rpm)
+    with pytest.raises(ValueError, match=r"order_functions\[0\]\.freq_hz: duplicate"):
+        gearoma.obma([dup], max_order=20)
+
+
+def test_masks_drop_the_rpm_ends_and_the_masked_bands():
+    of = runup_order_function(M, 10.0)  # 300–6000 rpm → 50–1000 Hz
+    st, r = gearoma.obma([of], max_order=80, mask_hz=[(400.0, 420.0)], mask_ends=0.1)
+    f, _ = st.indicator()
+    assert f.min() >= 10.0 * (300.0 + 0.1 * 5700.0) / 60 - 1e-9
+    assert f.max() <= 10.0 * (6000.0 - 0.1 * 5700.0) / 60 + 1e-9
+    assert not np.any((f >= 400.0) & (f <= 420.0))
+    # Modes away from the masks are still found.
+    assert np.any(np.abs(r.freq_hz / 372.0 - 1) < 1e-3)
+    with pytest.raises(ValueError, match="mask_ends"):
+        gearoma.obma([of], max_order=10, mask_ends=0.6)
+
+
+def test_noisy_order_functions():
+    # 1 % relative noise on two orders: every mode still found; the close pair's damping is the weakest
+    # estimate (one rotating reference), so the tolerances are looser than on clean data.
+    ofs = [runup_order_function(M, o, noise=0.01, seed=i) for i, o in enumerate((6.0, 10.0))]
+    _, r = gearoma.obma(ofs, max_order=100)
+    assert len(r) == M.freq_hz.size, np.round(r.freq_hz, 2)
+    assert np.abs(r.freq_hz / M.freq_hz - 1).max() < 2e-3
+    assert np.abs(r.damping / M.damping - 1).max() < 0.15
