@@ -504,3 +504,73 @@ fn unit_max(v: Vec<c64>) -> Vec<c64> {
     }
     v.into_iter().map(|x| x / big).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// Two modes, three outputs, one reference: receptance Σ A/(jω−λ) + c.c. on 0–500 Hz.
+    fn case(constraint: Constraint) -> (Vec<c64>, Diagram) {
+        let poles = [
+            c64::new(-0.02 * 2.0 * PI * 80.0, 2.0 * PI * 80.0),
+            c64::new(-0.04 * 2.0 * PI * 190.0, 2.0 * PI * 190.0),
+        ];
+        let shapes = [[1.0, -0.5, 0.8], [0.6, 0.9, -1.0]];
+        let f: Vec<f64> = (0..=1000).map(|k| k as f64 * 0.5).collect();
+        let mut h = vec![c64::new(0.0, 0.0); 3 * f.len()];
+        for o in 0..3 {
+            for (k, fk) in f.iter().enumerate() {
+                let jw = c64::new(0.0, 2.0 * PI * fk);
+                for (r, p) in poles.iter().enumerate() {
+                    let a = c64::new(0.0, -shapes[r][o] * shapes[r][0] / (2.0 * p.im));
+                    h[o * f.len() + k] += a / (jw - p) + a.conj() / (jw - p.conj());
+                }
+            }
+        }
+        let mut set = FrfSet::new(1).unwrap();
+        set.push(&f, &h, 3, None).unwrap();
+        let opts = PlscfOptions {
+            max_order: 24,
+            min_order: 1,
+            constraint,
+            extra_numerator: 0,
+        };
+        (poles.to_vec(), plscf(&set, &opts).unwrap())
+    }
+
+    #[test]
+    fn finds_the_poles_of_a_synthetic_structure_with_either_constraint() {
+        for c in [Constraint::A0, Constraint::An] {
+            let (truth, d) = case(c);
+            let last = d.orders.last().unwrap();
+            assert_eq!(last.order, 24);
+            for p in &truth {
+                let best = last
+                    .poles
+                    .iter()
+                    .map(|q| (q - p).norm() / p.norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(best < 1e-6, "{c:?}: {p} missed by {best}");
+            }
+            assert!(last.poles.iter().all(|q| q.re < 0.0 && q.im > 0.0));
+        }
+    }
+
+    #[test]
+    fn too_high_an_order_for_the_data_is_rejected() {
+        let mut set = FrfSet::new(1).unwrap();
+        set.push(&[1.0, 2.0, 3.0], &[c64::new(1.0, 0.0); 3], 1, None)
+            .unwrap();
+        let opts = PlscfOptions {
+            max_order: 5,
+            min_order: 1,
+            constraint: Constraint::A0,
+            extra_numerator: 0,
+        };
+        assert!(plscf(&set, &opts)
+            .unwrap_err()
+            .to_string()
+            .starts_with("max_order:"));
+    }
+}
