@@ -1,5 +1,7 @@
 """Type stubs of the Rust extension module `gearoma._core` (hand-written; checked by mypy.stubtest)."""
 
+from typing import TypeAlias
+
 import numpy as np
 import numpy.typing as npt
 
@@ -23,6 +25,15 @@ def get_num_threads() -> int: ...
 
 # modal: pLSCF / LSCE diagrams return (dt [s], orders, pole count per order, poles [rad/s], shapes (n_out, n_poles),
 # participation (n_ref, n_poles)).
+_Diagram: TypeAlias = tuple[
+    float,
+    npt.NDArray[np.int64],
+    npt.NDArray[np.int64],
+    npt.NDArray[np.complex128],
+    npt.NDArray[np.complex128],
+    npt.NDArray[np.complex128],
+]
+
 def plscf(
     groups: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.complex128], npt.NDArray[np.float64] | None]],
     *,
@@ -31,14 +42,7 @@ def plscf(
     constraint: str,
     extra_numerator: int,
     band: tuple[float, float] | None,
-) -> tuple[
-    float,
-    npt.NDArray[np.int64],
-    npt.NDArray[np.int64],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-]: ...
+) -> _Diagram: ...
 def lsce(
     freq_hz: npt.NDArray[np.float64],
     frf: npt.NDArray[np.complex128],
@@ -47,14 +51,7 @@ def lsce(
     min_order: int,
     skip: int,
     n_samples: int,
-) -> tuple[
-    float,
-    npt.NDArray[np.int64],
-    npt.NDArray[np.int64],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-]: ...
+) -> _Diagram: ...
 def lsfd(
     freq_hz: npt.NDArray[np.float64],
     data: npt.NDArray[np.complex128],
