@@ -5,6 +5,7 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .recording import FrequencyResponse, Recording
 from .spectral import spectrogram
 
@@ -25,9 +26,16 @@ def get_num_threads() -> int:
 
 __all__ = [
     "FrequencyResponse",
+    "ModalResult",
     "Recording",
+    "Stabilization",
     "__version__",
     "get_num_threads",
+    "lsce",
+    "lsfd",
+    "mac",
+    "obma",
+    "plscf",
     "set_num_threads",
     "spectrogram",
 ]
