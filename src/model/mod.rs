@@ -1,1 +1,33 @@
-//! The bench model: parameters, assembly of M and K, mesh stiffness, eigen-analysis (see MODEL_SPEC.md).
+//! The bench model (MODEL_SPEC.md): parameters and presets, assembly of M, K_fixed and the mesh vectors V with
+//! K(t) = K_fixed + V diag(k(t)) Vᵀ, time-varying mesh stiffness, kinematics and orders, eigen-analysis with
+//! symmetry classes, and the static state under load.
+//!
+//! Layout: `params` (named parameters, checks), `presets` (paper, Lin–Parker), `geometry` (ISO nominal contact),
+//! `elements` and `structure` (assembly), `symmetry` and `modes` (eigen-analysis), `statics`, `kinematics`,
+//! `mesh_stiffness`, and the two models `bench` and `stage`.
+
+mod bench;
+mod elements;
+mod geometry;
+mod kinematics;
+mod mesh_stiffness;
+mod modes;
+mod params;
+mod presets;
+mod stage;
+mod statics;
+mod structure;
+mod symmetry;
+
+#[cfg(test)]
+mod tests;
+
+pub use bench::{Bench, StaticState};
+pub use geometry::NominalContact;
+pub use kinematics::{Kinematics, Member, Reference};
+pub use mesh_stiffness::{MeshSchedule, MeshWave};
+pub use modes::{ModalOptions, ModeKind, Modes};
+pub use params::{BenchParams, Body, InputMember, ParamValue, ShaftParams, StageParams, StageWave, WaveShape, STAGE_NAMES};
+pub use presets::PaperGeometry;
+pub use stage::Stage;
+pub use structure::DOF_NAMES;

@@ -1,0 +1,213 @@
+//! Assembly (MODEL_SPEC §2, §5.4–5.5): rigid bodies of 6 DOFs, spring elements and rank-one meshes, and the
+//! matrices M, K_fixed = K_b + K_sh, V and K̄ = K_fixed + V diag(k̄) Vᵀ.
+//!
+//! Body order per stage: carrier, ring, sun, planet1..planetN. Global DOF = 6·body + dof with dof order
+//! x, y, z, θx, θy, θz, all in the carrier-fixed frame (planet x, y too, not radial/tangential).
+
+use super::elements::{Mesh, Spring};
+use super::params::{ShaftParams, StageParams};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Spelling of the six DOFs in labels.
+pub const DOF_NAMES: [&str; 6] = ["x", "y", "z", "rot_x", "rot_y", "rot_z"];
+
+/// Whether DOF `d` (0..6) of a body moves in the gear plane (x, y, θz).
+pub fn in_plane(d: usize) -> bool {
+    matches!(d, 0 | 1 | 5)
+}
+
+/// Where one stage's bodies sit in the structure.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct StageLayout {
+    /// First body (the carrier); ring, sun and planets follow.
+    pub first_body: usize,
+    /// Planet angles ψ_n, rad.
+    pub psi: Vec<f64>,
+}
+
+pub(crate) const CARRIER: usize = 0;
+pub(crate) const RING: usize = 1;
+pub(crate) const SUN: usize = 2;
+pub(crate) const FIRST_PLANET: usize = 3;
+
+/// An assembled lumped model: bodies, springs, meshes and the names of their groups.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Structure {
+    pub body_names: Vec<String>,
+    pub body_mass: Vec<[f64; 6]>,
+    pub springs: Vec<Spring>,
+    pub meshes: Vec<Mesh>,
+    pub mesh_names: Vec<String>,
+    /// Names of the element groups that modal strain energies are summed over.
+    pub groups: Vec<String>,
+    pub stages: Vec<StageLayout>,
+}
+
+impl Structure {
+    pub fn new() -> Self {
+        Structure {
+            body_names: vec![],
+            body_mass: vec![],
+            springs: vec![],
+            meshes: vec![],
+            mesh_names: vec![],
+            groups: vec![],
+            stages: vec![],
+        }
+    }
+
+    fn group(&mut self, name: String) -> usize {
+        self.groups.push(name);
+        self.groups.len() - 1
+    }
+
+    /// Add one stage: its 3 + N bodies, 3 ground bearings, N planet bearings and 2N meshes (per planet: sun mesh,
+    /// then ring mesh). `prefix` ("R.", "T." or "") starts every name.
+    pub fn add_stage(&mut self, prefix: &str, p: &StageParams) {
+        let first = self.body_names.len();
+        let n = p.n_planets as usize;
+        let psi = p.planet_angles();
+        for (name, body) in [("carrier", &p.carrier), ("ring", &p.ring), ("sun", &p.sun)] {
+            self.body_names.push(format!("{prefix}{name}"));
+            self.body_mass.push(body.mass_diagonal());
+        }
+        for i in 0..n {
+            self.body_names.push(format!("{prefix}planet{}", i + 1));
+            self.body_mass.push(p.planet.mass_diagonal());
+        }
+        let (carrier, ring, sun) = (first + CARRIER, first + RING, first + SUN);
+        for (name, body, index) in [("carrier", &p.carrier, carrier), ("ring", &p.ring, ring), ("sun", &p.sun, sun)] {
+            let g = self.group(format!("{prefix}bearing.{name}"));
+            self.springs.push(Spring::to_ground(g, index, body.bearing));
+        }
+        let g_pin = self.group(format!("{prefix}bearing.planets"));
+        let g_sun = self.group(format!("{prefix}mesh.sun"));
+        let g_ring = self.group(format!("{prefix}mesh.ring"));
+        let sigma = p.flank as f64;
+        let radial = |angle: f64| Vector3::new(angle.cos(), angle.sin(), 0.0);
+        let tangential = |angle: f64| Vector3::new(-angle.sin(), angle.cos(), 0.0);
+        for (i, &psi_n) in psi.iter().enumerate() {
+            let planet = first + FIRST_PLANET + i;
+            let (e, t) = (radial(psi_n), tangential(psi_n));
+            // Planet bearing: from the carrier pin at r_c e_n to the planet centre, local axes (e_n, t_n, z).
+            self.springs.push(Spring {
+                group: g_pin,
+                a: carrier,
+                a_offset: p.r_carrier * e,
+                b: Some((planet, Vector3::zeros())),
+                frame: Matrix3::from_columns(&[e, t, Vector3::z()]),
+                k: p.planet.bearing,
+            });
+            // Lines of action tangent to the base circles at ψ_sn = ψ_n − σα_sp and ψ_rn = ψ_n + σα_rp; the
+            // factor σ orients v so that δ > 0 compresses the flank σ (mirroring the flank maps α → −α).
+            let psi_s = psi_n - sigma * p.pressure_angle_sun;
+            self.meshes.push(Mesh::new(
+                g_sun,
+                sun,
+                planet,
+                tangential(psi_s),
+                p.r_base_sun * radial(psi_s),
+                -p.r_base_planet * radial(psi_s),
+                sigma,
+                p.k_mesh_sun,
+            ));
+            self.mesh_names.push(format!("{prefix}sun-planet{}", i + 1));
+            let psi_r = psi_n + sigma * p.pressure_angle_ring;
+            self.meshes.push(Mesh::new(
+                g_ring,
+                ring,
+                planet,
+                tangential(psi_r),
+                p.r_base_ring * radial(psi_r),
+                p.r_base_planet * radial(psi_r),
+                sigma,
+                p.k_mesh_ring,
+            ));
+            self.mesh_names.push(format!("{prefix}ring-planet{}", i + 1));
+        }
+        self.stages.push(StageLayout { first_body: first, psi });
+    }
+
+    /// Add a shaft between the reference points of bodies `a` and `b`, along the carrier-frame axes.
+    pub fn add_shaft(&mut self, name: &str, a: usize, b: usize, s: &ShaftParams) {
+        let g = self.group(name.to_owned());
+        self.springs.push(Spring {
+            group: g,
+            a,
+            a_offset: Vector3::zeros(),
+            b: Some((b, Vector3::zeros())),
+            frame: Matrix3::identity(),
+            k: s.stiffness(),
+        });
+    }
+
+    pub fn n_dof(&self) -> usize {
+        6 * self.body_names.len()
+    }
+
+    /// "<body>.<dof>", e.g. "T.ring.rot_z", "R.planet2.x".
+    pub fn dof_labels(&self) -> Vec<String> {
+        self.body_names.iter().flat_map(|b| DOF_NAMES.iter().map(move |d| format!("{b}.{d}"))).collect()
+    }
+
+    /// Diagonal of M: (m, m, m, I_d, I_d, I_p) per body.
+    pub fn mass_diagonal(&self) -> DVector<f64> {
+        DVector::from_iterator(self.n_dof(), self.body_mass.iter().flatten().copied())
+    }
+
+    /// K_fixed = K_b + K_sh (bearings, planet bearings, shafts).
+    pub fn k_fixed(&self) -> DMatrix<f64> {
+        let mut k = DMatrix::zeros(self.n_dof(), self.n_dof());
+        for s in &self.springs {
+            s.add_stiffness(&mut k);
+        }
+        k
+    }
+
+    /// V (n_dof × n_mesh): column j is the mesh vector v_j.
+    pub fn mesh_vectors(&self) -> DMatrix<f64> {
+        let mut v = DMatrix::zeros(self.n_dof(), self.meshes.len());
+        for (j, m) in self.meshes.iter().enumerate() {
+            for (g, x) in m.dofs().zip(&m.v) {
+                v[(g, j)] += x;
+            }
+        }
+        v
+    }
+
+    /// k̄ per mesh, N/m.
+    pub fn mean_mesh_stiffness(&self) -> DVector<f64> {
+        DVector::from_iterator(self.meshes.len(), self.meshes.iter().map(|m| m.k_mean))
+    }
+
+    /// K̄ = K_fixed + V diag(k̄) Vᵀ.
+    pub fn k_mean(&self) -> DMatrix<f64> {
+        let mut k = self.k_fixed();
+        for m in &self.meshes {
+            m.add_stiffness(m.k_mean, &mut k);
+        }
+        k
+    }
+
+    /// Strain energy per group under `q`, with the meshes at k̄.
+    pub fn strain_energies(&self, q: &[f64]) -> Vec<f64> {
+        let mut e = vec![0.0; self.groups.len()];
+        for s in &self.springs {
+            e[s.group] += s.energy(q);
+        }
+        for m in &self.meshes {
+            let d = m.deflection(q);
+            e[m.group] += 0.5 * m.k_mean * d * d;
+        }
+        e
+    }
+
+    /// ½ q_bᵀ M_b q_b per body (for a velocity shape: kinetic energy per unit ω²).
+    pub fn kinetic_energies(&self, q: &[f64]) -> Vec<f64> {
+        self.body_mass
+            .iter()
+            .enumerate()
+            .map(|(b, m)| (0..6).map(|d| 0.5 * m[d] * q[6 * b + d] * q[6 * b + d]).sum())
+            .collect()
+    }
+}
