@@ -5,6 +5,7 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from .model import Bench, Modes, Stage, StaticState
 from .spectral import spectrogram
 
 __version__: str = _core.__version__
@@ -22,4 +23,4 @@ def get_num_threads() -> int:
     return _core.get_num_threads()
 
 
-__all__ = ["__version__", "get_num_threads", "set_num_threads", "spectrogram"]
+__all__ = ["Bench", "Modes", "Stage", "StaticState", "__version__", "get_num_threads", "set_num_threads", "spectrogram"]
