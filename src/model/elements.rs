@@ -80,17 +80,36 @@ impl Spring {
         }
     }
 
-    /// The 6 local deflections (d₁, d₂, d₃ [m], φ₁, φ₂, φ₃ [rad]) under the displacement `q`.
-    pub fn deflections(&self, q: &[f64]) -> [f64; 6] {
-        let rows = self.strain_rows();
+    /// The strain energy as forms ½ k_i (B_i q)², one per non-zero stiffness.
+    pub fn energy_forms(&self) -> Vec<EnergyForm> {
         let dofs = self.dofs();
-        rows.map(|row| dofs.iter().enumerate().map(|(i, &g)| row[i] * q[g]).sum())
+        self.strain_rows()
+            .iter()
+            .zip(&self.k)
+            .filter(|(_, &k)| k != 0.0)
+            .map(|(row, &k)| EnergyForm {
+                group: self.group,
+                k,
+                terms: dofs.iter().zip(row).filter(|(_, &c)| c != 0.0).map(|(&g, &c)| (g, c)).collect(),
+            })
+            .collect()
     }
+}
 
-    /// Strain energy ½ Σ k_i d_i², J (for unit-normalised q: per unit amplitude squared). A sum of squares, so
-    /// it keeps full relative accuracy even for a near-rigid q (no cancellation against the stiff springs).
-    pub fn energy(&self, q: &[f64]) -> f64 {
-        self.deflections(q).iter().zip(&self.k).map(|(d, k)| 0.5 * k * d * d).sum()
+/// One term ½ k (Σ c_i q_{g_i})² of a strain energy, with the element group it belongs to.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct EnergyForm {
+    pub group: usize,
+    pub k: f64,
+    pub terms: Vec<(usize, f64)>,
+}
+
+impl EnergyForm {
+    /// ½ k d², J. A square, so a sum of forms keeps full relative accuracy even for a near-rigid q (no
+    /// cancellation against the stiff springs, unlike ½ qᵀKq).
+    pub fn value(&self, q: &[f64]) -> f64 {
+        let d: f64 = self.terms.iter().map(|&(g, c)| c * q[g]).sum();
+        0.5 * self.k * d * d
     }
 }
 
@@ -138,6 +157,11 @@ impl Mesh {
     pub fn deflection(&self, q: &[f64]) -> f64 {
         self.dofs().zip(&self.v).map(|(g, v)| v * q[g]).sum()
     }
+
+    /// ½ k̄ δ² as an [`EnergyForm`].
+    pub fn energy_form(&self) -> EnergyForm {
+        EnergyForm { group: self.group, k: self.k_mean, terms: self.dofs().zip(self.v).filter(|(_, c)| *c != 0.0).collect() }
+    }
 }
 
 #[cfg(test)]
@@ -164,7 +188,8 @@ mod tests {
         let q: Vec<f64> = (0..12).map(|i| ((i * 7 + 3) % 11) as f64 * 1e-4 - 5e-4).collect();
         let qv = nalgebra::DVector::from_column_slice(&q);
         let quad = 0.5 * (qv.transpose() * &k * &qv)[(0, 0)];
-        assert!((quad - s.energy(&q)).abs() <= 1e-12 * quad.abs());
+        let energy: f64 = s.energy_forms().iter().map(|f| f.value(&q)).sum();
+        assert!((quad - energy).abs() <= 1e-12 * quad.abs());
         assert!((&k - k.transpose()).abs().max() == 0.0);
     }
 
@@ -191,6 +216,6 @@ mod tests {
                 q[6 * body + 3 + i] = th[i];
             }
         }
-        assert!(s.deflections(&q).iter().all(|d| d.abs() < 1e-18));
+        assert!(s.energy_forms().iter().all(|f| f.value(&q) < 1e-36));
     }
 }

@@ -7,6 +7,7 @@
 //! tilt modes. Modes within a relative tolerance form a multiplet; inside a multiplet the basis is rotated so each
 //! vector belongs to one symmetry class and one stage where it can.
 
+use super::elements::EnergyForm;
 use super::structure::{in_plane, Structure};
 use super::symmetry::{Class, ClassBasis, Harmonic};
 use crate::error::{Error, Result};
@@ -103,36 +104,85 @@ pub(crate) struct Eigenpair {
     pub in_plane: bool,
 }
 
-/// ω from element energies: ω² = Σ strain / Σ kinetic (per unit ω²), both sums of squares.
-fn rayleigh_hz(s: &Structure, q: &DVector<f64>) -> f64 {
-    let se: f64 = s.strain_energies(q.as_slice()).iter().sum();
-    let ke: f64 = s.kinetic_energies(q.as_slice()).iter().sum();
-    (se / ke).max(0.0).sqrt() / (2.0 * PI)
+/// Strain and kinetic energies of shapes, from the element forms of a structure.
+pub(crate) struct Energies<'a> {
+    s: &'a Structure,
+    forms: Vec<EnergyForm>,
+}
+
+impl<'a> Energies<'a> {
+    pub fn new(s: &'a Structure) -> Self {
+        Energies { s, forms: s.energy_forms() }
+    }
+
+    /// Strain energy per element group, meshes at k̄.
+    pub fn strain(&self, q: &[f64]) -> Vec<f64> {
+        let mut e = vec![0.0; self.s.groups.len()];
+        for f in &self.forms {
+            e[f.group] += f.value(q);
+        }
+        e
+    }
+
+    /// ω from element energies: ω² = Σ strain / Σ kinetic (per unit ω²), both sums of squares.
+    pub fn rayleigh_hz(&self, q: &DVector<f64>) -> f64 {
+        let se: f64 = self.forms.iter().map(|f| f.value(q.as_slice())).sum();
+        let ke: f64 = self.s.kinetic_energies(q.as_slice()).iter().sum();
+        (se / ke).max(0.0).sqrt() / (2.0 * PI)
+    }
+}
+
+/// The DOFs of `dofs` that K couples, directly or through others (connected components of its non-zeros), each
+/// ascending. Exact zeros are structural here (a zero stiffness, an uncoupled direction), so every component is
+/// an independent eigenproblem; identical uncoupled subsystems give exactly equal frequencies.
+fn components(k: &DMatrix<f64>, dofs: &[usize]) -> Vec<Vec<usize>> {
+    let mut seen = vec![false; dofs.len()];
+    let mut out = vec![];
+    for start in 0..dofs.len() {
+        if seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        let (mut stack, mut comp) = (vec![start], vec![]);
+        while let Some(i) = stack.pop() {
+            comp.push(dofs[i]);
+            for j in 0..dofs.len() {
+                if !seen[j] && k[(dofs[i], dofs[j])] != 0.0 {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        comp.sort_unstable();
+        out.push(comp);
+    }
+    out
 }
 
 /// Every eigenpair of K̄ (in-plane family, then out-of-plane unless `planar`), each family ascending.
-pub(crate) fn eigenpairs(s: &Structure, planar: bool) -> Result<Vec<Vec<Eigenpair>>> {
+pub(crate) fn eigenpairs(s: &Structure, energies: &Energies, planar: bool) -> Result<Vec<Vec<Eigenpair>>> {
     let k = s.k_mean();
+    if k.iter().any(|x| !x.is_finite()) {
+        return Err(Error::numerical("the stiffness matrix has non-finite entries"));
+    }
     let m = s.mass_diagonal();
     let families: &[bool] = if planar { &[true] } else { &[true, false] };
     let mut out = Vec::with_capacity(families.len());
     for &family in families {
         let dofs: Vec<usize> = (0..s.n_dof()).filter(|g| in_plane(g % 6) == family).collect();
-        let inv_sqrt: Vec<f64> = dofs.iter().map(|&g| 1.0 / m[g].sqrt()).collect();
-        let a = DMatrix::from_fn(dofs.len(), dofs.len(), |i, j| k[(dofs[i], dofs[j])] * inv_sqrt[i] * inv_sqrt[j]);
-        if a.iter().any(|x| !x.is_finite()) {
-            return Err(Error::numerical("the stiffness matrix has non-finite entries"));
-        }
-        let eig = SymmetricEigen::new(a);
-        let mut pairs: Vec<Eigenpair> = (0..dofs.len())
-            .map(|c| {
+        let mut pairs: Vec<Eigenpair> = vec![];
+        for comp in components(&k, &dofs) {
+            let inv_sqrt: Vec<f64> = comp.iter().map(|&g| 1.0 / m[g].sqrt()).collect();
+            let a = DMatrix::from_fn(comp.len(), comp.len(), |i, j| k[(comp[i], comp[j])] * inv_sqrt[i] * inv_sqrt[j]);
+            let eig = SymmetricEigen::new(a);
+            pairs.extend((0..comp.len()).map(|c| {
                 let mut shape = DVector::zeros(s.n_dof());
-                for (i, &g) in dofs.iter().enumerate() {
+                for (i, &g) in comp.iter().enumerate() {
                     shape[g] = eig.eigenvectors[(i, c)] * inv_sqrt[i];
                 }
-                Eigenpair { freq_hz: rayleigh_hz(s, &shape), shape, in_plane: family }
-            })
-            .collect();
+                Eigenpair { freq_hz: energies.rayleigh_hz(&shape), shape, in_plane: family }
+            }));
+        }
         pairs.sort_by(|x, y| x.freq_hz.total_cmp(&y.freq_hz));
         out.push(pairs);
     }
@@ -141,7 +191,7 @@ pub(crate) fn eigenpairs(s: &Structure, planar: bool) -> Result<Vec<Vec<Eigenpai
 
 /// The rigid-body modes (below `below_hz`) of the full structure, ascending, with the sign of [`fix_sign`].
 pub(crate) fn rigid_modes(s: &Structure, below_hz: f64) -> Result<Vec<Eigenpair>> {
-    let mut rigid: Vec<Eigenpair> = eigenpairs(s, false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect();
+    let mut rigid: Vec<Eigenpair> = eigenpairs(s, &Energies::new(s), false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect();
     rigid.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
     rigid.iter_mut().for_each(|p| fix_sign(&mut p.shape));
     Ok(rigid)
@@ -216,11 +266,12 @@ fn shares(cols: &[DVector<f64>], f: impl Fn(&[f64]) -> Vec<f64>, n_rows: usize) 
 pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Result<Modes> {
     opts.validate()?;
     let basis = ClassBasis::new(s);
+    let energies = Energies::new(s);
     let mut rigid: Vec<Eigenpair> = vec![];
     // (freq, shape, in_plane, kind, multiplicity, multiplet key) before the merge of the two families.
     let mut elastic: Vec<(f64, DVector<f64>, bool, ModeKind, usize)> = vec![];
     let mut keys: Vec<(f64, usize)> = vec![];
-    for family in eigenpairs(s, planar)? {
+    for family in eigenpairs(s, &energies, planar)? {
         let (low, high): (Vec<Eigenpair>, Vec<Eigenpair>) = family.into_iter().partition(|p| p.freq_hz < opts.rigid_below_hz);
         rigid.extend(low);
         let freq: Vec<f64> = high.iter().map(|p| p.freq_hz).collect();
@@ -236,7 +287,7 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
                 let e = harmonic_shares(&basis, &q);
                 let h = [Harmonic::Zero, Harmonic::One, Harmonic::Other][(0..3).max_by(|&a, &b| e[a].total_cmp(&e[b])).expect("three classes")];
                 let fam = high[run.start].in_plane;
-                elastic.push((rayleigh_hz(s, &q), q, fam, ModeKind::of(fam, h), key));
+                elastic.push((energies.rayleigh_hz(&q), q, fam, ModeKind::of(fam, h), key));
             }
         }
     }
@@ -274,7 +325,7 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
         in_plane: elastic.iter().map(|m| m.2).collect(),
         multiplicity,
         multiplet,
-        strain_energy: shares(&shapes, |q| s.strain_energies(q), s.groups.len()),
+        strain_energy: shares(&shapes, |q| energies.strain(q), s.groups.len()),
         strain_energy_names: s.groups.clone(),
         kinetic_energy: shares(&shapes, |q| s.kinetic_energies(q), s.body_names.len()),
         kinetic_energy_names: s.body_names.clone(),

@@ -4,7 +4,7 @@
 //! Body order per stage: carrier, ring, sun, planet1..planetN. Global DOF = 6·body + dof with dof order
 //! x, y, z, θx, θy, θz, all in the carrier-fixed frame (planet x, y too, not radial/tangential).
 
-use super::elements::{Mesh, Spring};
+use super::elements::{EnergyForm, Mesh, Spring};
 use super::params::{ShaftParams, StageParams};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -189,17 +189,11 @@ impl Structure {
         k
     }
 
-    /// Strain energy per group under `q`, with the meshes at k̄.
-    pub fn strain_energies(&self, q: &[f64]) -> Vec<f64> {
-        let mut e = vec![0.0; self.groups.len()];
-        for s in &self.springs {
-            e[s.group] += s.energy(q);
-        }
-        for m in &self.meshes {
-            let d = m.deflection(q);
-            e[m.group] += 0.5 * m.k_mean * d * d;
-        }
-        e
+    /// The strain energy of every element as forms ½ k (c·q)², meshes at k̄.
+    pub fn energy_forms(&self) -> Vec<EnergyForm> {
+        let mut forms: Vec<EnergyForm> = self.springs.iter().flat_map(Spring::energy_forms).collect();
+        forms.extend(self.meshes.iter().map(Mesh::energy_form));
+        forms
     }
 
     /// ½ q_bᵀ M_b q_b per body (for a velocity shape: kinetic energy per unit ω²).

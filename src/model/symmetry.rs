@@ -7,7 +7,7 @@
 //! to one (plane, harmonic, stage) class, so the kinetic energy of a mode splits exactly into class shares.
 
 use super::structure::{in_plane, Structure, FIRST_PLANET};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 
 /// Harmonic class of a coordinate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -28,10 +28,10 @@ pub(crate) struct Class {
     pub stage: usize,
 }
 
-/// Orthogonal symmetry coordinates c = H √M q.
+/// Orthogonal symmetry coordinates c = H √M q (H kept as sparse rows: at most 3N non-zeros each).
 #[derive(Debug, Clone)]
 pub(crate) struct ClassBasis {
-    h: DMatrix<f64>,
+    rows: Vec<Vec<(usize, f64)>>,
     sqrt_m: DVector<f64>,
     classes: Vec<Class>,
 }
@@ -71,16 +71,14 @@ fn planet_harmonics(psi: &[f64]) -> Vec<(Harmonic, DVector<f64>)> {
 impl ClassBasis {
     pub fn new(s: &Structure) -> Self {
         let n = s.n_dof();
-        let mut h = DMatrix::zeros(n, n);
+        let mut rows: Vec<Vec<(usize, f64)>> = Vec::with_capacity(n);
         let mut classes = Vec::with_capacity(n);
-        let mut row = 0;
         for (stage, layout) in s.stages.iter().enumerate() {
             for body in layout.first_body..layout.first_body + FIRST_PLANET {
                 for d in 0..6 {
-                    h[(row, 6 * body + d)] = 1.0;
+                    rows.push(vec![(6 * body + d, 1.0)]);
                     let harmonic = if d == 2 || d == 5 { Harmonic::Zero } else { Harmonic::One };
                     classes.push(Class { in_plane: in_plane(d), harmonic, stage });
-                    row += 1;
                 }
             }
             // Planet n's local components (radial, tangential, z, rot_radial, rot_tangential, rot_z) are the rows of
@@ -96,25 +94,29 @@ impl ClassBasis {
             for (harmonic, b) in planet_harmonics(&layout.psi) {
                 for j in 0..6 {
                     let (block, jj) = (if j < 3 { 0 } else { 3 }, j % 3);
+                    let mut r = vec![];
                     for (i, rt) in local.iter().enumerate() {
                         let body = layout.first_body + FIRST_PLANET + i;
                         for k in 0..3 {
-                            h[(row, 6 * body + block + k)] = b[i] * rt[(jj, k)];
+                            let c = b[i] * rt[(jj, k)];
+                            if c != 0.0 {
+                                r.push((6 * body + block + k, c));
+                            }
                         }
                     }
+                    rows.push(r);
                     classes.push(Class { in_plane: in_plane(j), harmonic, stage });
-                    row += 1;
                 }
             }
         }
-        debug_assert_eq!(row, n, "every body belongs to a stage");
+        debug_assert_eq!(rows.len(), n, "every body belongs to a stage");
         let sqrt_m = s.mass_diagonal().map(f64::sqrt);
-        ClassBasis { h, sqrt_m, classes }
+        ClassBasis { rows, sqrt_m, classes }
     }
 
     /// Symmetry coordinates of the displacement `q`: their squares sum to qᵀMq.
     pub fn coordinates(&self, q: &DVector<f64>) -> DVector<f64> {
-        &self.h * q.component_mul(&self.sqrt_m)
+        DVector::from_iterator(self.rows.len(), self.rows.iter().map(|r| r.iter().map(|&(g, c)| c * self.sqrt_m[g] * q[g]).sum()))
     }
 
     pub fn classes(&self) -> &[Class] {

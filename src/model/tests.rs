@@ -13,6 +13,14 @@ fn rel_max(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 }
 
 #[test]
+fn the_model_can_be_shared_across_threads() {
+    fn shareable<T: Clone + Send + Sync>() {}
+    shareable::<Bench>();
+    shareable::<MeshSchedule>();
+    shareable::<Stage>();
+}
+
+#[test]
 fn k_mean_is_k_fixed_plus_the_low_rank_mesh_part_and_exactly_symmetric() {
     let b = paper();
     let (k, v) = (b.k_mean(), b.mesh_vectors());
@@ -176,3 +184,4 @@ fn named_overrides_round_trip_and_unknown_names_are_refused() {
     let again = b.with_params(&list).unwrap();
     assert_eq!(again.params(), b.params());
 }
+
