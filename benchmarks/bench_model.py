@@ -25,26 +25,30 @@ def _scipy_static(K, M, F):
     return q - phi0 * (m_phi @ q)
 
 
-def _numpy_mesh_average(bench, phi, width):
-    """Closed-form step-centred average of the rectangular waves, vectorized: (C(b) − C(a)) / (b − a)."""
-    p = bench.params()
-    r = p["stiffness_ratio"]
-    out = np.empty((12, phi.size))
-    for j, label in enumerate(bench.mesh_labels):
-        s, rest = label.split(".")
-        gear, planet = rest.split("-planet")
-        n = int(planet) - 1
-        eps = p[f"{s}.contact_ratio_{gear}"]
-        d = eps - np.floor(eps)
-        k_lo = p[f"{s}.k_mesh_{gear}"] / (1 + d * (r - 1))
-        gamma = p[f"{s}.z_sun"] * n / 3 if gear == "sun" else -p[f"{s}.z_ring"] * n / 3 + p["gamma_rs"]
-        x = phi - gamma + p[f"{s}.pitch_offset_{gear}"] + p[f"{s}.mesh_clocking"]
-        a, b = x - width / 2, x + width / 2
-        base = np.floor(a)
-        cum = lambda u: np.floor(u) * d + np.minimum(u - np.floor(u), d)  # noqa: E731
-        h = (cum(b - base) - cum(a - base)) / width
-        out[j] = k_lo * (1 + (r - 1) * h)
-    return out
+def _numpy_mesh_average(params, phi, width):
+    """Step-centred average of the rectangular waves (MODEL_SPEC §6.3–6.5), all meshes at once by broadcasting:
+    k_lo·(1 + (r − 1)·(C(b) − C(a))/(b − a)) with C(x) = ⌊x⌋d + min(frac x, d)."""
+    p, r = params, params["stiffness_ratio"]
+    k_lo, duty, offset = [], [], []
+    for s in "RT":
+        big_n = p[f"{s}.n_planets"]
+        for n in range(big_n):
+            lags = {"sun": p[f"{s}.z_sun"] * n / big_n, "ring": -p[f"{s}.z_ring"] * n / big_n + p["gamma_rs"]}
+            for gear, lag in lags.items():
+                d = p[f"{s}.contact_ratio_{gear}"] % 1.0
+                duty.append(d)
+                k_lo.append(p[f"{s}.k_mesh_{gear}"] / (1 + d * (r - 1)))
+                offset.append(p[f"{s}.pitch_offset_{gear}"] + p[f"{s}.mesh_clocking"] - lag)
+    k_lo, duty, offset = (np.array(v)[:, None] for v in (k_lo, duty, offset))
+    a = phi[None, :] + offset - width / 2
+    b = a + width
+    base = np.floor(a)
+    a, b = a - base, b - base
+
+    def cumulative(x):
+        return np.floor(x) * duty + np.minimum(x % 1.0, duty)
+
+    return k_lo * (1 + (r - 1) * (cumulative(b) - cumulative(a)) / width)
 
 
 def run(h):
@@ -73,7 +77,8 @@ def run(h):
     phi = np.linspace(0.0, 2000.0, 100_000)
     width = 0.005
     k_ours = bench.mesh_stiffness(phi, width=width)
-    k_ref = _numpy_mesh_average(bench, phi, width)
-    h.time(case, "numpy closed form", lambda: _numpy_mesh_average(bench, phi, width))
+    params = bench.params()
+    k_ref = _numpy_mesh_average(params, phi, width)
+    h.time(case, "numpy closed form", lambda: _numpy_mesh_average(params, phi, width))
     h.time(case, "gearoma Bench.mesh_stiffness", lambda: bench.mesh_stiffness(phi, width=width), baseline="numpy closed form")
     h.note(f"mesh stiffness: max |k − k_numpy| / k = {np.max(np.abs(k_ours / k_ref - 1)):.1e}")

@@ -234,7 +234,21 @@ class StaticState:
         return ax
 
 
-class Bench:
+class _Named:
+    """Named parameters of a model held in ``self._core`` (a ``_core.Bench`` or ``_core.Stage``)."""
+
+    _core: _core.Bench | _core.Stage
+
+    def with_params(self, overrides: dict | None = None, /, **kw):
+        """A copy with named parameters replaced (a dict, keywords, or both); all are checked together."""
+        return type(self)(self._core.with_params(_overrides(overrides, kw)))
+
+    def params(self) -> dict:
+        """Every named parameter and its value (SI units; see MODEL_SPEC §3 and the module docstring)."""
+        return dict(self._core.params())
+
+
+class Bench(_Named):
     """The seed's two-stage back-to-back planetary bench: 12 rigid bodies × 6 DOF (MODEL_SPEC.md).
 
     Build it with :meth:`Bench.paper`; change any named parameter with :meth:`with_params` (``params()`` lists
@@ -274,14 +288,6 @@ class Bench:
         if not isinstance(geometry, str):
             raise TypeError(f"geometry: expected a string, got {type(geometry).__name__}")
         return cls(_core.Bench.paper(load, extrapolate, geometry, _overrides(None, overrides)))
-
-    def with_params(self, overrides: dict | None = None, /, **kw) -> Bench:
-        """A copy with named parameters replaced (a dict, keywords, or both); all are checked together."""
-        return Bench(self._core.with_params(_overrides(overrides, kw)))
-
-    def params(self) -> dict:
-        """Every named parameter and its value (SI units; see MODEL_SPEC §3 and the module docstring)."""
-        return dict(self._core.params())
 
     def __repr__(self) -> str:
         p = self.params()
@@ -394,7 +400,7 @@ class Bench:
         return self._core.mesh_stiffness_min()
 
 
-class Stage:
+class Stage(_Named):
     """One spur planetary stage: carrier, ring, sun and N equally spaced planets, 6 DOF per body.
 
     ``Stage(**params)`` starts from the paper's test stage T at 200 N·m (``Stage.paper("T")``) and replaces the
@@ -422,14 +428,6 @@ class Stage:
             raise TypeError(f"stage: expected a string, got {type(stage).__name__}")
         core = _core.Stage.paper(stage, real_scalar(load, "load"), _flag(extrapolate, "extrapolate"))
         return cls(core, **overrides)
-
-    def with_params(self, overrides: dict | None = None, /, **kw) -> Stage:
-        """A copy with named parameters replaced."""
-        return Stage(self._core.with_params(_overrides(overrides, kw)))
-
-    def params(self) -> dict:
-        """Every named parameter and its value."""
-        return dict(self._core.params())
 
     def __repr__(self) -> str:
         p = self.params()

@@ -26,12 +26,35 @@ impl fmt::Display for ParamValue {
     }
 }
 
-/// A parameter that takes one of a few names (input member, wave shape).
+/// An enum parameter spelled by name: its variants and their names.
+pub(crate) trait Named: Copy + PartialEq + 'static {
+    const NAMES: &'static [(&'static str, Self)];
+}
+
+/// A parameter that takes one of a few names (object-safe view of a [`Named`] enum).
 pub(crate) trait Choice {
     fn name(&self) -> &'static str;
-    fn options(&self) -> &'static [&'static str];
+    fn options(&self) -> Vec<&'static str>;
     /// Set from `name`; false if `name` is not one of `options()`.
     fn set_name(&mut self, name: &str) -> bool;
+}
+
+impl<T: Named> Choice for T {
+    fn name(&self) -> &'static str {
+        T::NAMES.iter().find(|(_, v)| v == self).map(|(n, _)| *n).expect("every variant has a name")
+    }
+    fn options(&self) -> Vec<&'static str> {
+        T::NAMES.iter().map(|(n, _)| *n).collect()
+    }
+    fn set_name(&mut self, name: &str) -> bool {
+        match T::NAMES.iter().find(|(n, _)| *n == name) {
+            Some((_, v)) => {
+                *self = *v;
+                true
+            }
+            None => false,
+        }
+    }
 }
 
 /// A mutable view of one named parameter.
@@ -342,24 +365,8 @@ pub enum InputMember {
     Carrier,
 }
 
-impl Choice for InputMember {
-    fn name(&self) -> &'static str {
-        match self {
-            InputMember::Sun => "sun",
-            InputMember::Carrier => "carrier",
-        }
-    }
-    fn options(&self) -> &'static [&'static str] {
-        &["sun", "carrier"]
-    }
-    fn set_name(&mut self, name: &str) -> bool {
-        match name {
-            "sun" => *self = InputMember::Sun,
-            "carrier" => *self = InputMember::Carrier,
-            _ => return false,
-        }
-        true
-    }
+impl Named for InputMember {
+    const NAMES: &'static [(&'static str, Self)] = &[("sun", InputMember::Sun), ("carrier", InputMember::Carrier)];
 }
 
 /// Shape of the mesh-stiffness wave over one mesh cycle (MODEL_SPEC §6.3, §6.5).
@@ -371,24 +378,8 @@ pub enum WaveShape {
     Trapezoid,
 }
 
-impl Choice for WaveShape {
-    fn name(&self) -> &'static str {
-        match self {
-            WaveShape::Rectangular => "rectangular",
-            WaveShape::Trapezoid => "trapezoid",
-        }
-    }
-    fn options(&self) -> &'static [&'static str] {
-        &["rectangular", "trapezoid"]
-    }
-    fn set_name(&mut self, name: &str) -> bool {
-        match name {
-            "rectangular" => *self = WaveShape::Rectangular,
-            "trapezoid" => *self = WaveShape::Trapezoid,
-            _ => return false,
-        }
-        true
-    }
+impl Named for WaveShape {
+    const NAMES: &'static [(&'static str, Self)] = &[("rectangular", WaveShape::Rectangular), ("trapezoid", WaveShape::Trapezoid)];
 }
 
 /// The back-to-back bench: reaction stage R (index 0), test stage T (index 1), shafts, load, waves, damping.

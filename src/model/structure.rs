@@ -98,32 +98,18 @@ impl Structure {
                 frame: Matrix3::from_columns(&[e, t, Vector3::z()]),
                 k: p.planet.bearing,
             });
-            // Lines of action tangent to the base circles at ψ_sn = ψ_n − σα_sp and ψ_rn = ψ_n + σα_rp; the
-            // factor σ orients v so that δ > 0 compresses the flank σ (mirroring the flank maps α → −α).
-            let psi_s = psi_n - sigma * p.pressure_angle_sun;
-            self.meshes.push(Mesh::new(
-                g_sun,
-                sun,
-                planet,
-                tangential(psi_s),
-                p.r_base_sun * radial(psi_s),
-                -p.r_base_planet * radial(psi_s),
-                sigma,
-                p.k_mesh_sun,
-            ));
-            self.mesh_names.push(format!("{prefix}sun-planet{}", i + 1));
-            let psi_r = psi_n + sigma * p.pressure_angle_ring;
-            self.meshes.push(Mesh::new(
-                g_ring,
-                ring,
-                planet,
-                tangential(psi_r),
-                p.r_base_ring * radial(psi_r),
-                p.r_base_planet * radial(psi_r),
-                sigma,
-                p.k_mesh_ring,
-            ));
-            self.mesh_names.push(format!("{prefix}ring-planet{}", i + 1));
+            // Lines of action tangent to the base circles at ψ_sn = ψ_n − σα_sp and ψ_rn = ψ_n + σα_rp, contact at
+            // the base-circle tangency points (planet side −r_bp e for the external mesh, +r_bp e for the internal
+            // one); the factor σ orients v so that δ > 0 compresses the flank σ (mirroring maps α → −α).
+            let meshes = [
+                ("sun", g_sun, sun, p.r_base_sun, -1.0, psi_n - sigma * p.pressure_angle_sun, p.k_mesh_sun),
+                ("ring", g_ring, ring, p.r_base_ring, 1.0, psi_n + sigma * p.pressure_angle_ring, p.k_mesh_ring),
+            ];
+            for (name, group, gear, r_gear, side, angle, k) in meshes {
+                let (e, n) = (radial(angle), tangential(angle));
+                self.meshes.push(Mesh::new(group, gear, planet, n, r_gear * e, side * p.r_base_planet * e, sigma, k));
+                self.mesh_names.push(format!("{prefix}{name}-planet{}", i + 1));
+            }
         }
         self.stages.push(StageLayout { first_body: first, psi });
     }
