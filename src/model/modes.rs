@@ -189,12 +189,16 @@ pub(crate) fn eigenpairs(s: &Structure, energies: &Energies, planar: bool) -> Re
     Ok(out)
 }
 
-/// The rigid-body modes (below `below_hz`) of the full structure, ascending, with the sign of [`fix_sign`].
-pub(crate) fn rigid_modes(s: &Structure, below_hz: f64) -> Result<Vec<Eigenpair>> {
-    let mut rigid: Vec<Eigenpair> = eigenpairs(s, &Energies::new(s), false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect();
+/// Rigid-body modes in ascending frequency with the sign of [`fix_sign`].
+fn ordered(mut rigid: Vec<Eigenpair>) -> Vec<Eigenpair> {
     rigid.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
     rigid.iter_mut().for_each(|p| fix_sign(&mut p.shape));
-    Ok(rigid)
+    rigid
+}
+
+/// The rigid-body modes (below `below_hz`) of the full structure.
+pub(crate) fn rigid_modes(s: &Structure, below_hz: f64) -> Result<Vec<Eigenpair>> {
+    Ok(ordered(eigenpairs(s, &Energies::new(s), false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect()))
 }
 
 /// Index ranges of runs of modes whose consecutive relative gaps are within `tol`.
@@ -267,9 +271,16 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
     opts.validate()?;
     let basis = ClassBasis::new(s);
     let energies = Energies::new(s);
+    /// An elastic mode before the two families are merged; `key` names its multiplet.
+    struct Elastic {
+        freq_hz: f64,
+        shape: DVector<f64>,
+        in_plane: bool,
+        kind: ModeKind,
+        key: usize,
+    }
     let mut rigid: Vec<Eigenpair> = vec![];
-    // (freq, shape, in_plane, kind, multiplicity, multiplet key) before the merge of the two families.
-    let mut elastic: Vec<(f64, DVector<f64>, bool, ModeKind, usize)> = vec![];
+    let mut elastic: Vec<Elastic> = vec![];
     let mut keys: Vec<(f64, usize)> = vec![];
     for family in eigenpairs(s, &energies, planar)? {
         let (low, high): (Vec<Eigenpair>, Vec<Eigenpair>) = family.into_iter().partition(|p| p.freq_hz < opts.rigid_below_hz);
@@ -277,60 +288,49 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
         let freq: Vec<f64> = high.iter().map(|p| p.freq_hz).collect();
         for run in multiplets(&freq, opts.multiplicity_tol) {
             let mut shapes: Vec<DVector<f64>> = high[run.clone()].iter().map(|p| p.shape.clone()).collect();
-            if shapes.len() > 1 {
+            let rotated = shapes.len() > 1;
+            if rotated {
                 align(&basis, &mut shapes);
             }
             let key = keys.len();
             keys.push((freq[run.start], key));
-            for mut q in shapes {
-                fix_sign(&mut q);
-                let e = harmonic_shares(&basis, &q);
+            let plane = high[run.start].in_plane;
+            for (i, mut shape) in shapes.into_iter().enumerate() {
+                fix_sign(&mut shape);
+                let e = harmonic_shares(&basis, &shape);
                 let h = [Harmonic::Zero, Harmonic::One, Harmonic::Other][(0..3).max_by(|&a, &b| e[a].total_cmp(&e[b])).expect("three classes")];
-                let fam = high[run.start].in_plane;
-                elastic.push((energies.rayleigh_hz(&q), q, fam, ModeKind::of(fam, h), key));
+                let freq_hz = if rotated { energies.rayleigh_hz(&shape) } else { freq[run.start + i] };
+                elastic.push(Elastic { freq_hz, shape, in_plane: plane, kind: ModeKind::of(plane, h), key });
             }
         }
     }
     // Merge the families by multiplet frequency, keeping each multiplet together.
     keys.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let rank: Vec<usize> = {
-        let mut r = vec![0; keys.len()];
-        for (pos, (_, key)) in keys.iter().enumerate() {
-            r[*key] = pos;
-        }
-        r
-    };
-    elastic.sort_by_key(|m| rank[m.4]);
-    let size = |key: usize| elastic.iter().filter(|m| m.4 == key).count();
-    let multiplicity: Vec<usize> = elastic.iter().map(|m| size(m.4)).collect();
-    let multiplet: Vec<usize> = elastic.iter().map(|m| rank[m.4]).collect();
+    let mut rank = vec![0; keys.len()];
+    for (pos, (_, key)) in keys.iter().enumerate() {
+        rank[*key] = pos;
+    }
+    elastic.sort_by_key(|m| rank[m.key]);
+    let size = |key: usize| elastic.iter().filter(|m| m.key == key).count();
 
     let rows: Vec<usize> = (0..s.n_dof()).filter(|g| !planar || in_plane(g % 6)).collect();
     let all_labels = s.dof_labels();
-    let shapes: Vec<DVector<f64>> = elastic.iter().map(|m| m.1.clone()).collect();
-    rigid.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
-    let rigid_shapes: Vec<DVector<f64>> = rigid
-        .iter()
-        .map(|p| {
-            let mut q = p.shape.clone();
-            fix_sign(&mut q);
-            q
-        })
-        .collect();
+    let shapes: Vec<DVector<f64>> = elastic.iter().map(|m| m.shape.clone()).collect();
+    let rigid = ordered(rigid);
     Ok(Modes {
         dof_labels: rows.iter().map(|&g| all_labels[g].clone()).collect(),
-        freq_hz: elastic.iter().map(|m| m.0).collect(),
+        freq_hz: elastic.iter().map(|m| m.freq_hz).collect(),
         shapes: matrix(&shapes, &rows),
-        kind: elastic.iter().map(|m| m.3).collect(),
-        in_plane: elastic.iter().map(|m| m.2).collect(),
-        multiplicity,
-        multiplet,
+        kind: elastic.iter().map(|m| m.kind).collect(),
+        in_plane: elastic.iter().map(|m| m.in_plane).collect(),
+        multiplicity: elastic.iter().map(|m| size(m.key)).collect(),
+        multiplet: elastic.iter().map(|m| rank[m.key]).collect(),
         strain_energy: shares(&shapes, |q| energies.strain(q), s.groups.len()),
         strain_energy_names: s.groups.clone(),
         kinetic_energy: shares(&shapes, |q| s.kinetic_energies(q), s.body_names.len()),
         kinetic_energy_names: s.body_names.clone(),
         rigid_freq_hz: rigid.iter().map(|p| p.freq_hz).collect(),
-        rigid_shapes: matrix(&rigid_shapes, &rows),
+        rigid_shapes: matrix(&rigid.iter().map(|p| p.shape.clone()).collect::<Vec<_>>(), &rows),
     })
 }
 
