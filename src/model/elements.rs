@@ -126,8 +126,16 @@ pub(crate) struct Mesh {
 }
 
 impl Mesh {
-    /// Mesh along the line of action `n` with contact offsets `a_off` (on A) and `b_off` (on B), times `sign`.
-    pub fn new(group: usize, a: usize, b: usize, n: Vector3<f64>, a_off: Vector3<f64>, b_off: Vector3<f64>, sign: f64, k_mean: f64) -> Self {
+    /// Mesh along the line of action `n` between body `a` (contact offset `a_off`) and body `b` (offset `b_off`),
+    /// times `sign`.
+    pub fn new(
+        group: usize,
+        (a, a_off): (usize, Vector3<f64>),
+        (b, b_off): (usize, Vector3<f64>),
+        n: Vector3<f64>,
+        sign: f64,
+        k_mean: f64,
+    ) -> Self {
         let (an, bn) = (a_off.cross(&n), b_off.cross(&n));
         let parts = [n, an, -n, -bn];
         let mut v = [0.0; 12];
@@ -160,7 +168,11 @@ impl Mesh {
 
     /// ½ k̄ δ² as an [`EnergyForm`].
     pub fn energy_form(&self) -> EnergyForm {
-        EnergyForm { group: self.group, k: self.k_mean, terms: self.dofs().zip(self.v).filter(|(_, c)| *c != 0.0).collect() }
+        EnergyForm {
+            group: self.group,
+            k: self.k_mean,
+            terms: self.dofs().zip(self.v).filter(|(_, c)| *c != 0.0).collect(),
+        }
     }
 }
 

@@ -29,7 +29,10 @@ impl NominalContact {
         // Tip radii: external gears m(z/2 + 1), the internal ring m(z/2 − 1).
         let (ras, rap, rar) = (m * (zs / 2.0 + 1.0), m * (zp / 2.0 + 1.0), m * (zr / 2.0 - 1.0));
         if rar <= rbr {
-            return Err(Error::arg("z_ring", format!("{z_ring} teeth: the ring tip circle lies inside its base circle")));
+            return Err(Error::arg(
+                "z_ring",
+                format!("{z_ring} teeth: the ring tip circle lies inside its base circle"),
+            ));
         }
         let g = |ra: f64, rb: f64| (ra * ra - rb * rb).sqrt();
         let (gs, gp, gr) = (g(ras, rbs), g(rap, rbp), g(rar, rbr));

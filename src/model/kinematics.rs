@@ -30,7 +30,10 @@ impl Reference {
             "input" => Ok(Reference::Input),
             "sun" => Ok(Reference::Sun),
             "carrier" => Ok(Reference::Carrier),
-            _ => Err(Error::arg("reference", format!("unknown shaft {name:?}; expected \"input\", \"sun\" or \"carrier\""))),
+            _ => Err(Error::arg(
+                "reference",
+                format!("unknown shaft {name:?}; expected \"input\", \"sun\" or \"carrier\""),
+            )),
         }
     }
 }
@@ -121,7 +124,15 @@ mod tests {
         // MODEL_SPEC §6.1: sun reference 12.840, 0.1975, 0.5926, 0.5350, 64.198, 64.000, 64.395; carrier reference 65.
         let k = paper(InputMember::Sun);
         let o: std::collections::HashMap<_, _> = k.orders(Reference::Input).into_iter().collect();
-        for (name, want) in [("gmf", 12.840), ("carrier", 0.1975), ("planet_pass", 0.5926), ("planet_spin", 0.5350), ("5gmf", 64.198), ("5gmf-carrier", 64.000), ("5gmf+carrier", 64.395)] {
+        for (name, want) in [
+            ("gmf", 12.840),
+            ("carrier", 0.1975),
+            ("planet_pass", 0.5926),
+            ("planet_spin", 0.5350),
+            ("5gmf", 64.198),
+            ("5gmf-carrier", 64.000),
+            ("5gmf+carrier", 64.395),
+        ] {
             assert!((o[name] - want).abs() < 6e-4, "{name}: {} vs {want}", o[name]);
         }
         for input in [InputMember::Sun, InputMember::Carrier] {

@@ -66,7 +66,8 @@ impl MeshSchedule {
         if !(ratio.is_finite() && ratio >= 1.0) {
             return Err(Error::arg("stiffness_ratio", format!("must be finite and >= 1, got {ratio}")));
         }
-        let mut s = MeshSchedule { shape, width, k_lo: vec![], k_step: vec![], duty: vec![], offset: vec![], h_min: vec![] };
+        let mut s =
+            MeshSchedule { shape, width, k_lo: vec![], k_step: vec![], duty: vec![], offset: vec![], h_min: vec![] };
         for w in waves {
             check::positive("k_mean", w.k_mean)?;
             check::finite("offset", w.offset)?;
@@ -244,11 +245,16 @@ mod tests {
         s.k_point(0.0 - 0.801 + 0.56, &mut k);
         assert_eq!(k[0], k_min[0]);
         assert_eq!(k[2], 3e8); // integer contact ratio: constant
-        // The trapezoid of the ring mesh (1 − d = 0.048 < w = 0.05) never reaches k_lo.
+                               // The trapezoid of the ring mesh (1 − d = 0.048 < w = 0.05) never reaches k_lo.
         let t = schedule(WaveShape::Trapezoid);
         let km = t.k_min();
         assert!(km[1] > s.k_min()[1]);
-        let lowest = (0..20_000).map(|i| { t.k_point(i as f64 / 20_000.0, &mut k); k[1] }).fold(f64::INFINITY, f64::min);
+        let lowest = (0..20_000)
+            .map(|i| {
+                t.k_point(i as f64 / 20_000.0, &mut k);
+                k[1]
+            })
+            .fold(f64::INFINITY, f64::min);
         assert!((lowest - km[1]).abs() < 1e-6 * km[1], "{lowest} vs {}", km[1]);
     }
 }

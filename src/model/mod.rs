@@ -27,7 +27,9 @@ pub use geometry::NominalContact;
 pub use kinematics::{Kinematics, Member, Reference};
 pub use mesh_stiffness::{MeshSchedule, MeshWave};
 pub use modes::{ModalOptions, ModeKind, Modes};
-pub use params::{BenchParams, Body, InputMember, ParamValue, ShaftParams, StageParams, StageWave, WaveShape, STAGE_NAMES};
+pub use params::{
+    BenchParams, Body, InputMember, ParamValue, ShaftParams, StageParams, StageWave, WaveShape, STAGE_NAMES,
+};
 pub use presets::PaperGeometry;
 pub use stage::Stage;
 pub use structure::DOF_NAMES;

@@ -198,7 +198,9 @@ fn ordered(mut rigid: Vec<Eigenpair>) -> Vec<Eigenpair> {
 
 /// The rigid-body modes (below `below_hz`) of the full structure.
 pub(crate) fn rigid_modes(s: &Structure, below_hz: f64) -> Result<Vec<Eigenpair>> {
-    Ok(ordered(eigenpairs(s, &Energies::new(s), false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect()))
+    Ok(ordered(
+        eigenpairs(s, &Energies::new(s), false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect(),
+    ))
 }
 
 /// Index ranges of runs of modes whose consecutive relative gaps are within `tol`.
@@ -222,12 +224,21 @@ fn align(basis: &ClassBasis, shapes: &mut [DVector<f64>]) {
     let weight = |c: &Class| 1.0 + c.harmonic as usize as f64 + 3.0 * c.stage as f64;
     let n = shapes.len();
     let w: Vec<f64> = basis.classes().iter().map(weight).collect();
-    let g: DMatrix<f64> = DMatrix::from_fn(n, n, |i, j| coords[i].iter().zip(coords[j].iter()).zip(&w).map(|((a, b), w)| w * a * b).sum());
+    let g: DMatrix<f64> = DMatrix::from_fn(n, n, |i, j| {
+        coords[i].iter().zip(coords[j].iter()).zip(&w).map(|((a, b), w)| w * a * b).sum()
+    });
     let eig = SymmetricEigen::new(g);
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let rotated: Vec<DVector<f64>> =
-        order.iter().map(|&c| shapes.iter().enumerate().fold(DVector::zeros(shapes[0].len()), |acc, (i, q)| acc + q * eig.eigenvectors[(i, c)])).collect();
+    let rotated: Vec<DVector<f64>> = order
+        .iter()
+        .map(|&c| {
+            shapes
+                .iter()
+                .enumerate()
+                .fold(DVector::zeros(shapes[0].len()), |acc, (i, q)| acc + q * eig.eigenvectors[(i, c)])
+        })
+        .collect();
     shapes.clone_from_slice(&rotated);
 }
 
@@ -283,7 +294,8 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
     let mut elastic: Vec<Elastic> = vec![];
     let mut keys: Vec<(f64, usize)> = vec![];
     for family in eigenpairs(s, &energies, planar)? {
-        let (low, high): (Vec<Eigenpair>, Vec<Eigenpair>) = family.into_iter().partition(|p| p.freq_hz < opts.rigid_below_hz);
+        let (low, high): (Vec<Eigenpair>, Vec<Eigenpair>) =
+            family.into_iter().partition(|p| p.freq_hz < opts.rigid_below_hz);
         rigid.extend(low);
         let freq: Vec<f64> = high.iter().map(|p| p.freq_hz).collect();
         for run in multiplets(&freq, opts.multiplicity_tol) {
@@ -298,7 +310,8 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
             for (i, mut shape) in shapes.into_iter().enumerate() {
                 fix_sign(&mut shape);
                 let e = harmonic_shares(&basis, &shape);
-                let h = [Harmonic::Zero, Harmonic::One, Harmonic::Other][(0..3).max_by(|&a, &b| e[a].total_cmp(&e[b])).expect("three classes")];
+                let h = [Harmonic::Zero, Harmonic::One, Harmonic::Other]
+                    [(0..3).max_by(|&a, &b| e[a].total_cmp(&e[b])).expect("three classes")];
                 let freq_hz = if rotated { energies.rayleigh_hz(&shape) } else { freq[run.start + i] };
                 elastic.push(Elastic { freq_hz, shape, in_plane: plane, kind: ModeKind::of(plane, h), key });
             }

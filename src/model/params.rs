@@ -100,7 +100,13 @@ impl Slot<'_> {
 
 /// Read every slot as (name, value).
 pub(crate) fn list(slots: Vec<(String, Slot<'_>)>) -> Vec<(String, ParamValue)> {
-    slots.into_iter().map(|(n, s)| { let v = s.read(); (n, v) }).collect()
+    slots
+        .into_iter()
+        .map(|(n, s)| {
+            let v = s.read();
+            (n, v)
+        })
+        .collect()
 }
 
 /// Write `value` into the slot called `name`; an unknown name is an error naming it.
@@ -264,7 +270,9 @@ impl StageParams {
         ] {
             check::positive(&name(n), r)?;
         }
-        for (n, a) in [("pressure_angle_sun", self.pressure_angle_sun), ("pressure_angle_ring", self.pressure_angle_ring)] {
+        for (n, a) in
+            [("pressure_angle_sun", self.pressure_angle_sun), ("pressure_angle_ring", self.pressure_angle_ring)]
+        {
             if !(a.is_finite() && a > 0.0 && a < FRAC_PI_2) {
                 return Err(Error::arg(name(n), format!("must be in (0, π/2) rad, got {a}")));
             }
@@ -302,7 +310,8 @@ pub struct StageWave {
 
 impl StageWave {
     fn slots<'a>(&'a mut self, prefix: &str, out: &mut Vec<(String, Slot<'a>)>) {
-        let StageWave { contact_ratio_sun, contact_ratio_ring, pitch_offset_sun, pitch_offset_ring, mesh_clocking } = self;
+        let StageWave { contact_ratio_sun, contact_ratio_ring, pitch_offset_sun, pitch_offset_ring, mesh_clocking } =
+            self;
         out.push((format!("{prefix}contact_ratio_sun"), Slot::Real(contact_ratio_sun)));
         out.push((format!("{prefix}contact_ratio_ring"), Slot::Real(contact_ratio_ring)));
         out.push((format!("{prefix}pitch_offset_sun"), Slot::Real(pitch_offset_sun)));
@@ -351,7 +360,9 @@ impl ShaftParams {
     }
 
     fn validate(&self, prefix: &str) -> Result<()> {
-        for (n, k) in [("k_flex", self.k_flex), ("k_axial", self.k_axial), ("k_tilt", self.k_tilt), ("k_torsion", self.k_torsion)] {
+        for (n, k) in
+            [("k_flex", self.k_flex), ("k_axial", self.k_axial), ("k_tilt", self.k_tilt), ("k_torsion", self.k_torsion)]
+        {
             check::non_negative(&format!("{prefix}.{n}"), k)?;
         }
         Ok(())
@@ -379,7 +390,8 @@ pub enum WaveShape {
 }
 
 impl Named for WaveShape {
-    const NAMES: &'static [(&'static str, Self)] = &[("rectangular", WaveShape::Rectangular), ("trapezoid", WaveShape::Trapezoid)];
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("rectangular", WaveShape::Rectangular), ("trapezoid", WaveShape::Trapezoid)];
 }
 
 /// The back-to-back bench: reaction stage R (index 0), test stage T (index 1), shafts, load, waves, damping.
@@ -452,9 +464,14 @@ impl BenchParams {
         // The free reaction ring stays kinematically locked only if both stages have the same ratio
         // (MODEL_SPEC §6.1), and one nominal mesh phase serves both stages only with the same teeth.
         let (r, t) = (&self.stages[0], &self.stages[1]);
-        for (n, zr, zt) in [("z_sun", r.z_sun, t.z_sun), ("z_planet", r.z_planet, t.z_planet), ("z_ring", r.z_ring, t.z_ring)] {
+        for (n, zr, zt) in
+            [("z_sun", r.z_sun, t.z_sun), ("z_planet", r.z_planet, t.z_planet), ("z_ring", r.z_ring, t.z_ring)]
+        {
             if zr != zt {
-                return Err(Error::arg(format!("T.{n}"), format!("must equal R.{n} ({zr}): both stages share one kinematics, got {zt}")));
+                return Err(Error::arg(
+                    format!("T.{n}"),
+                    format!("must equal R.{n} ({zr}): both stages share one kinematics, got {zt}"),
+                ));
             }
         }
         self.sun_shaft.validate("sun_shaft")?;
@@ -464,7 +481,10 @@ impl BenchParams {
             return Err(Error::arg("ramp_width", format!("must be in (0, 1) mesh cycles, got {}", self.ramp_width)));
         }
         if !(self.stiffness_ratio.is_finite() && self.stiffness_ratio >= 1.0) {
-            return Err(Error::arg("stiffness_ratio", format!("must be finite and >= 1, got {}", self.stiffness_ratio)));
+            return Err(Error::arg(
+                "stiffness_ratio",
+                format!("must be finite and >= 1, got {}", self.stiffness_ratio),
+            ));
         }
         check::finite("gamma_rs", self.gamma_rs)?;
         check::non_negative("rayleigh_alpha", self.rayleigh_alpha)?;

@@ -24,7 +24,13 @@ const TEETH: (i64, i64, i64) = (16, 24, 65);
 /// Piecewise-linear interpolation in Table 4 (linear extrapolation from the end segments when allowed).
 fn table4(load: f64, values: &[f64; 4]) -> f64 {
     let x = &TABLE4_LOAD;
-    let i = if load <= x[1] { 0 } else if load <= x[2] { 1 } else { 2 };
+    let i = if load <= x[1] {
+        0
+    } else if load <= x[2] {
+        1
+    } else {
+        2
+    };
     values[i] + (values[i + 1] - values[i]) * (load - x[i]) / (x[i + 1] - x[i])
 }
 
@@ -63,7 +69,11 @@ fn paper_stage(load: f64, reaction: bool, geometry: PaperGeometry) -> StageParam
     // a′ makes the sun–planet operating angle exactly 20° and the ring angle kinematically exact.
     let r_carrier = (rbs + rbp) / alpha.cos();
     let ring = if reaction {
-        Body::disc(table4(load, &TABLE4_RING_MASS), table4(load, &TABLE4_RING_INERTIA), [8e8, 8e8, 1e8, 1.5e9, 1.5e9, 1e-3])
+        Body::disc(
+            table4(load, &TABLE4_RING_MASS),
+            table4(load, &TABLE4_RING_INERTIA),
+            [8e8, 8e8, 1e8, 1.5e9, 1.5e9, 1e-3],
+        )
     } else {
         Body::disc(28.1, 0.437, [8e8, 8e8, 1e8, 1.5e9, 1.5e9, 8e10])
     };
@@ -95,11 +105,22 @@ fn check_load(load: f64, extrapolate: bool) -> Result<()> {
         return Err(Error::arg("load", format!("must be finite and >= 0 N·m, got {load}")));
     }
     if !extrapolate && !(TABLE4_LOAD[0]..=TABLE4_LOAD[3]).contains(&load) {
-        return Err(Error::arg("load", format!("{load} N·m is outside Table 4 (200–800 N·m); pass extrapolate=True to extrapolate linearly")));
+        return Err(Error::arg(
+            "load",
+            format!("{load} N·m is outside Table 4 (200–800 N·m); pass extrapolate=True to extrapolate linearly"),
+        ));
     }
-    for (name, t) in [("k_mesh_sun", &TABLE4_K_SUN), ("k_mesh_ring", &TABLE4_K_RING), ("ring mass", &TABLE4_RING_MASS), ("ring inertia", &TABLE4_RING_INERTIA)] {
+    for (name, t) in [
+        ("k_mesh_sun", &TABLE4_K_SUN),
+        ("k_mesh_ring", &TABLE4_K_RING),
+        ("ring mass", &TABLE4_RING_MASS),
+        ("ring inertia", &TABLE4_RING_INERTIA),
+    ] {
         if table4(load, t) <= 0.0 {
-            return Err(Error::arg("load", format!("{load} N·m extrapolates the {name} of Table 4 to a non-positive value")));
+            return Err(Error::arg(
+                "load",
+                format!("{load} N·m extrapolates the {name} of Table 4 to a non-positive value"),
+            ));
         }
     }
     Ok(())
@@ -160,7 +181,9 @@ pub fn paper_single_stage(stage: &str, load: f64, extrapolate: bool) -> Result<S
 pub fn lin_parker_1999(n_planets: i64) -> StageParams {
     let alpha = 24.6f64.to_radians();
     let (rc, rr, rs, rp) = (0.0884, 0.1375, 0.0387, 0.05015);
-    let body = |m: f64, i_over_r2: f64, r: f64, k_rot_z: f64| Body::disc(m, i_over_r2 * r * r, [1e8, 1e8, 1e8, 1e8 * r * r, 1e8 * r * r, k_rot_z]);
+    let body = |m: f64, i_over_r2: f64, r: f64, k_rot_z: f64| {
+        Body::disc(m, i_over_r2 * r * r, [1e8, 1e8, 1e8, 1e8 * r * r, 1e8 * r * r, k_rot_z])
+    };
     StageParams {
         n_planets,
         z_sun: 26,
@@ -196,7 +219,9 @@ mod tests {
 
     #[test]
     fn paper_rayleigh_coefficients_are_the_spec_table() {
-        for (load, alpha, beta) in [(200.0, 24.70, 1.844e-5), (400.0, 32.19, 2.403e-5), (600.0, 38.88, 2.903e-5), (800.0, 46.90, 3.502e-5)] {
+        for (load, alpha, beta) in
+            [(200.0, 24.70, 1.844e-5), (400.0, 32.19, 2.403e-5), (600.0, 38.88, 2.903e-5), (800.0, 46.90, 3.502e-5)]
+        {
             let p = paper_bench(load, false, PaperGeometry::Table3).unwrap();
             assert!((p.rayleigh_alpha - alpha).abs() < 5e-4 * alpha, "{load}: {}", p.rayleigh_alpha);
             // The spec's table is rounded loosely (β = 2.40379e-5 printed 2.403e-5, α = 46.893 printed 46.90).

@@ -107,7 +107,14 @@ impl Structure {
             ];
             for (name, group, gear, r_gear, side, angle, k) in meshes {
                 let (e, n) = (radial(angle), tangential(angle));
-                self.meshes.push(Mesh::new(group, gear, planet, n, r_gear * e, side * p.r_base_planet * e, sigma, k));
+                self.meshes.push(Mesh::new(
+                    group,
+                    (gear, r_gear * e),
+                    (planet, side * p.r_base_planet * e),
+                    n,
+                    sigma,
+                    k,
+                ));
                 self.mesh_names.push(format!("{prefix}{name}-planet{}", i + 1));
             }
         }

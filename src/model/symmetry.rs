@@ -116,7 +116,10 @@ impl ClassBasis {
 
     /// Symmetry coordinates of the displacement `q`: their squares sum to qᵀMq.
     pub fn coordinates(&self, q: &DVector<f64>) -> DVector<f64> {
-        DVector::from_iterator(self.rows.len(), self.rows.iter().map(|r| r.iter().map(|&(g, c)| c * self.sqrt_m[g] * q[g]).sum()))
+        DVector::from_iterator(
+            self.rows.len(),
+            self.rows.iter().map(|r| r.iter().map(|&(g, c)| c * self.sqrt_m[g] * q[g]).sum()),
+        )
     }
 
     pub fn classes(&self) -> &[Class] {

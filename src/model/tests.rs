@@ -101,7 +101,8 @@ fn without_placeholders_k_has_exactly_the_drive_line_null_vector() {
     let p = &b.params().stages[0];
     let mut q = nalgebra::DVector::zeros(72);
     for (stage, s) in ["R", "T"].iter().zip(&b.params().stages) {
-        let set = |q: &mut nalgebra::DVector<f64>, l: &str, v: f64| q[b.dof_index(&format!("{stage}.{l}")).unwrap()] = v;
+        let set =
+            |q: &mut nalgebra::DVector<f64>, l: &str, v: f64| q[b.dof_index(&format!("{stage}.{l}")).unwrap()] = v;
         set(&mut q, "carrier.rot_z", 1.0);
         set(&mut q, "sun.rot_z", 1.0 + p.r_base_ring / p.r_base_sun);
         for (n, psi) in s.planet_angles().iter().enumerate() {
@@ -184,4 +185,3 @@ fn named_overrides_round_trip_and_unknown_names_are_refused() {
     let again = b.with_params(&list).unwrap();
     assert_eq!(again.params(), b.params());
 }
-

@@ -31,7 +31,10 @@ fn overrides(items: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Vec<(String, Pa
             } else if let Ok(x) = v.extract::<f64>() {
                 ParamValue::Real(x)
             } else {
-                return Err(PyTypeError::new_err(format!("{name}: expected a number or a string, got {}", v.get_type().name()?)));
+                return Err(PyTypeError::new_err(format!(
+                    "{name}: expected a number or a string, got {}",
+                    v.get_type().name()?
+                )));
             };
             Ok((name, value))
         })
@@ -80,7 +83,12 @@ impl PyBench {
     /// The paper preset at `load` N·m with base radii `geometry` ("table3" or "iso"), then `overrides`.
     #[staticmethod]
     #[pyo3(signature = (load, extrapolate, geometry, overrides))]
-    fn paper(load: f64, extrapolate: bool, geometry: &str, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
+    fn paper(
+        load: f64,
+        extrapolate: bool,
+        geometry: &str,
+        overrides: Vec<(String, Bound<'_, PyAny>)>,
+    ) -> PyResult<Self> {
         let geometry = PaperGeometry::parse(geometry).map_err(to_pyerr)?;
         let bench = Bench::paper_with_geometry(load, extrapolate, geometry).map_err(to_pyerr)?;
         let inner = bench.with_params(&self::overrides(overrides)?).map_err(to_pyerr)?;
@@ -198,7 +206,12 @@ impl PyBench {
 
     /// k_j at mesh phases `phi` [mesh cycles], averaged over [φ − width/2, φ + width/2] (width 0: point values);
     /// shape (n_mesh, len(phi)), N/m.
-    fn mesh_stiffness<'py>(&self, py: Python<'py>, phi: PyReadonlyArray1<'py, f64>, width: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn mesh_stiffness<'py>(
+        &self,
+        py: Python<'py>,
+        phi: PyReadonlyArray1<'py, f64>,
+        width: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let phi: Vec<f64> = phi.as_array().iter().copied().collect();
         let sched = self.inner.mesh_schedule();
         let out = detached(py, move || {
@@ -261,7 +274,13 @@ impl PyStage {
         (matrix(py, &self.inner.mass(planar)), matrix(py, &self.inner.stiffness(planar)))
     }
 
-    fn modes<'py>(&self, py: Python<'py>, planar: bool, rigid_below_hz: f64, multiplicity_tol: f64) -> PyResult<Bound<'py, PyDict>> {
+    fn modes<'py>(
+        &self,
+        py: Python<'py>,
+        planar: bool,
+        rigid_below_hz: f64,
+        multiplicity_tol: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let stage = self.inner.clone();
         let m = detached(py, move || stage.modes(planar, &ModalOptions { rigid_below_hz, multiplicity_tol }))?;
         modes_dict(py, m)
