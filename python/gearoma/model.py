@@ -275,7 +275,9 @@ class Bench(_Named):
             ``"table3"`` (base radii as printed, a′ = 81.676 mm) or ``"iso"`` (m·Z·cos 20°/2, a′ = 80 mm).
         **overrides
             Named parameters to replace, e.g. ``input_member="carrier"``, ``mesh_wave="trapezoid"`` or, for dotted
-            names, ``**{"T.planet.k_rot_x": 5e9}``. Overriding ``load`` afterwards changes only the torque.
+            names, ``**{"T.planet.k_rot_x": 5e9}``. Overriding ``load`` afterwards changes only the torque; the
+            mesh-wave pitch offsets (``R.pitch_offset_sun``…) are computed for the preset flanks (R +1, T −1) and
+            stay as they are if a ``flank`` is overridden.
 
         Raises
         ------
