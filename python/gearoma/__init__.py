@@ -6,6 +6,7 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 
 from . import _core
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
+from .model import Bench, Modes, Stage, StaticState
 from .recording import FrequencyResponse, Recording
 from .spectral import spectrogram
 
@@ -25,10 +26,14 @@ def get_num_threads() -> int:
 
 
 __all__ = [
+    "Bench",
     "FrequencyResponse",
     "ModalResult",
+    "Modes",
     "Recording",
     "Stabilization",
+    "Stage",
+    "StaticState",
     "__version__",
     "get_num_threads",
     "lsce",
