@@ -5,6 +5,8 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
+from .model import Bench, Modes, Stage, StaticState
 from .recording import FrequencyResponse, Recording
 from .sim import RunUp, simulate_system
 from .spectral import spectrogram
@@ -25,11 +27,22 @@ def get_num_threads() -> int:
 
 
 __all__ = [
+    "Bench",
     "FrequencyResponse",
+    "ModalResult",
+    "Modes",
     "Recording",
     "RunUp",
+    "Stabilization",
+    "Stage",
+    "StaticState",
     "__version__",
     "get_num_threads",
+    "lsce",
+    "lsfd",
+    "mac",
+    "obma",
+    "plscf",
     "set_num_threads",
     "simulate_system",
     "spectrogram",
