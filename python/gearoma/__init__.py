@@ -8,7 +8,7 @@ from . import _core
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
 from .recording import FrequencyResponse, Recording
-from .sim import RunUp, simulate_system
+from .sim import RunUp, simulate_many, simulate_runup, simulate_system
 from .spectral import spectrogram
 
 __version__: str = _core.__version__
@@ -44,6 +44,8 @@ __all__ = [
     "obma",
     "plscf",
     "set_num_threads",
+    "simulate_many",
+    "simulate_runup",
     "simulate_system",
     "spectrogram",
 ]

@@ -67,6 +67,22 @@ class Simulation:
         v0: npt.NDArray[np.float64] | None,
         tacho: tuple[int, float, float, float, float, float],
     ) -> Simulation: ...
+    @staticmethod
+    def bench(
+        benches: list[Bench],
+        *,
+        outputs: list[str],
+        sensor_angle: float,
+        rpm: tuple[float, float] | None,
+        speed: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None,
+        duration: float,
+        fs: float,
+        fs_out: float,
+        solver: str,
+        stiffness_sampling: str,
+        hht_alpha: float,
+        tacho: tuple[int, float, float, float, float, float],
+    ) -> Simulation: ...
     @property
     def total_steps(self) -> int: ...
     @property

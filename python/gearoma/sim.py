@@ -16,11 +16,14 @@ import numpy as np
 
 from . import _core
 from ._validate import choice, real_array, real_scalar
+from .model import Bench
 from .recording import Recording
 
-__all__ = ["RunUp", "simulate_system"]
+__all__ = ["RunUp", "simulate_many", "simulate_runup", "simulate_system"]
 
 SOLVERS = ("woodbury", "dense", "cached")
+#: What :func:`simulate_runup` records when ``outputs`` is None.
+DEFAULT_OUTPUTS = ("T.ring.tangential", "T.ring.radial", "T.ring.torsion", "mesh_force")
 SAMPLINGS = ("centred", "point")
 _QUANTITY_UNITS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s^2"}
 _MESH_PREFIX = "mesh_force"
@@ -167,6 +170,13 @@ def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> tuple:
             real_scalar(levels[0], "tacho_levels"), real_scalar(levels[1], "tacho_levels"))
 
 
+def _tacho_noise(sigma) -> float:
+    sigma = real_scalar(sigma, "tacho_noise")
+    if not (math.isfinite(sigma) and sigma >= 0):
+        raise ValueError(f"tacho_noise: must be finite and >= 0 V, got {sigma}")
+    return sigma
+
+
 def _rates(fs, fs_out) -> tuple[float, float]:
     fs = real_scalar(fs, "fs")
     fs_out = fs / 4.0 if fs_out is None else real_scalar(fs_out, "fs_out")
@@ -186,6 +196,12 @@ def _advance(sim, progress: bool, desc: str) -> list[dict]:
             bar.update(new - done)
             done = new
     return sim.finish()
+
+
+def _rngs(seed, n: int) -> list[np.random.Generator]:
+    """One noise generator per run: run i of a batch gets child i of the seed, so a run's noise does not
+    depend on how many runs share the batch."""
+    return [np.random.default_rng(child) for child in np.random.SeedSequence(seed).spawn(n)]
 
 
 def _noise_levels(noise, names: Sequence[str]) -> dict[str, float]:
@@ -371,13 +387,146 @@ def simulate_system(
         tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
     )
     levels = _noise_levels(noise, [r[0] for r in rows])
-    tacho_noise = real_scalar(tacho_noise, "tacho_noise")
-    if not (math.isfinite(tacho_noise) and tacho_noise >= 0):
-        raise ValueError(f"tacho_noise: must be finite and >= 0 V, got {tacho_noise}")
+    tacho_noise = _tacho_noise(tacho_noise)
     rec = _advance(sim, progress, "simulate_system")[0]
     meta = dict(speed=speed_desc, duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver,
                 stiffness_sampling=stiffness_sampling, hht_alpha=hht_alpha, mesh_order=mesh_order, n_dof=n,
                 tacho_ppr=tacho_ppr, seed=seed)
-    rng = np.random.default_rng(seed)
     labels = [f"mesh {j}" for j in range(mats[2].shape[1])]
-    return _runup(rec, levels, tacho_noise, rng, labels, meta)
+    return _runup(rec, levels, tacho_noise, _rngs(seed, 1)[0], labels, meta)
+
+
+# --- the paper bench ------------------------------------------------------------------------------------------
+
+def _bench(b) -> Bench:
+    if isinstance(b, Bench):
+        return b
+    if isinstance(b, (int, float, np.integer, np.floating)) and not isinstance(b, (bool, np.bool_)):
+        return Bench.paper(float(b))
+    raise TypeError(f"benches: expected gearoma.Bench objects or loads in N·m, got {type(b).__name__}")
+
+
+def simulate_many(
+    benches_or_loads: Sequence,
+    *,
+    rpm=None,
+    speed: tuple | Callable | None = None,
+    duration: float | None = None,
+    fs: float = 40_000.0,
+    fs_out: float | None = None,
+    outputs: Sequence[str] | None = None,
+    sensor_angle: float = 0.0,
+    solver: str = "woodbury",
+    stiffness_sampling: str = "centred",
+    hht_alpha: float = 0.0,
+    tacho_ppr: int = 1,
+    tacho_duty: float = 0.5,
+    tacho_phase: float = 0.25,
+    tacho_rise_time: float | None = None,
+    tacho_levels: tuple[float, float] = (0.0, 5.0),
+    tacho_noise: float = 0.0,
+    noise: float | Mapping[str, float] | None = None,
+    seed: int | None = None,
+    progress: bool = True,
+) -> list[RunUp]:
+    """Run-ups of several benches (or paper benches at several loads, N·m) in parallel, in input order.
+
+    Every run uses the same settings (see :func:`simulate_runup`); the runs share the worker threads
+    (:func:`gearoma.set_num_threads`) with the GIL released, and the results do not depend on the thread count.
+    Run i's noise comes from child i of ``seed``.
+    """
+    if isinstance(benches_or_loads, (str, bytes)) or not isinstance(benches_or_loads, Sequence):
+        raise TypeError(f"benches_or_loads: expected a sequence of benches or loads, got {type(benches_or_loads).__name__}")
+    benches = [_bench(b) for b in benches_or_loads]
+    if not benches:
+        raise ValueError("benches_or_loads: give at least one bench or load")
+    fs, fs_out = _rates(fs, fs_out)
+    names = list(DEFAULT_OUTPUTS if outputs is None else outputs)
+    if isinstance(outputs, str) or not all(isinstance(n, str) for n in names):
+        raise TypeError("outputs: expected a sequence of output names (str)")
+    rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
+    sim = _core.Simulation.bench(
+        [b._core for b in benches], outputs=names, sensor_angle=real_scalar(sensor_angle, "sensor_angle"),
+        rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
+        solver=choice(solver, "solver", SOLVERS), stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
+        hht_alpha=real_scalar(hht_alpha, "hht_alpha"),
+        tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
+    )
+    channel_names = [n for n in names if n != "mesh_force"]
+    levels = _noise_levels(noise, channel_names)
+    tacho_noise = _tacho_noise(tacho_noise)
+    records = _advance(sim, progress, f"run-up × {len(benches)}" if len(benches) > 1 else "run-up")
+    out = []
+    for bench, rec, rng in zip(benches, records, _rngs(seed, len(benches))):
+        p = bench.params()
+        meta = dict(load=p["load"], input_member=p["input_member"], mesh_wave=p["mesh_wave"], speed=speed_desc,
+                    duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver, stiffness_sampling=stiffness_sampling,
+                    hht_alpha=hht_alpha, mesh_order=bench.gear_mesh_order(), sensor_angle=sensor_angle, tacho_ppr=tacho_ppr,
+                    outputs=tuple(names), seed=seed)
+        out.append(_runup(rec, levels, tacho_noise, rng, bench.mesh_labels, meta))
+    return out
+
+
+def simulate_runup(bench, **kwargs) -> RunUp:
+    """Newmark run-up of the bench with time-varying mesh stiffness: sensor signals and the tacho as recorded.
+
+    The run starts from the static deflection at rest (MODEL_SPEC §5.9) and integrates at ``fs`` with the mesh
+    stiffness of the nominal mesh phase (step-centred average by default, second order); the outputs are
+    low-pass filtered and decimated to ``fs_out``.
+
+    Parameters
+    ----------
+    bench : gearoma.Bench or float
+        The model, or a load in N·m for ``Bench.paper(load)``.
+    rpm : float or (float, float)
+        Input-shaft speed: constant, or a linear ramp (start, end) over `duration` (a run-up, or a run-down when
+        start > end), rpm ≥ 0. Default (0, 1000).
+    speed : (t, rpm) arrays or callable
+        Any other profile instead of `rpm`: samples (t strictly increasing, s; rpm ≥ 0), linear between them, or a
+        callable mapping an array of times [s] to rpm, sampled once at the output rate. The input angle is
+        integrated exactly from it.
+    duration : float
+        Run length, s (default 10, or the last time of `speed` samples).
+    fs : float
+        Integration rate, Hz (default 40 kHz, MODEL_SPEC §7.2). Refused below 20 steps per mesh cycle at top speed
+        (the error gives the minimum).
+    fs_out : float
+        Output rate, Hz (default fs/4); fs/fs_out must be a whole number. Outputs are flat to 0.4·fs_out.
+    outputs : sequence of str
+        What to record (default ``DEFAULT_OUTPUTS``): ``"<S>.ring.tangential"`` / ``"<S>.ring.radial"`` (S = R or
+        T; fixed-frame ring acceleration at the sensor angle including the ring's translation, m/s²; append
+        ``"@<deg>"`` for a sensor at that angle), ``"<S>.ring.torsion"`` (r_br·θ̈z, m/s²),
+        ``"<S>.<carrier|ring|sun>.bearing.<X|Y|z|rot_x|rot_y|rot_z>"`` (ground-bearing force on the housing, N or
+        N·m; X, Y in the fixed frame), ``"disp(<dof>)"``, ``"vel(<dof>)"``, ``"acc(<dof>)"`` for any DOF label of
+        ``bench.dof_labels`` (carrier frame), and ``"mesh_force"`` (every mesh, into ``RunUp.mesh_force``).
+    sensor_angle : float
+        Angle of the ring sensors named without ``@``, rad from the fixed x axis.
+    solver : str
+        ``"woodbury"`` (default), ``"dense"`` (reference) or ``"cached"`` (point-sampled rectangular waves only).
+    stiffness_sampling : str
+        ``"centred"`` (default) or ``"point"``.
+    hht_alpha : float
+        HHT-α in [−1/3, 0]; 0 is Newmark average acceleration.
+    tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels, tacho_noise
+        The input-shaft tacho: pulses per revolution, stripe fraction of a pitch, angle of the first rising edge
+        (fraction of a pitch), edge duration (s, default 2/fs_out), (low, high) volts, noise standard deviation (V).
+    noise : float or dict name → float
+        Standard deviation of additive Gaussian sensor noise in each channel's unit (mesh forces get none).
+    seed : int
+        Seed of the noise.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    RunUp
+        ``channels`` by output name; ``mesh_force`` (12 × n, N) if requested; ``tacho`` (V), ``rpm``, and the exact
+        ``pulse_times``; ``metadata`` with the load, speed profile and settings.
+
+    Raises
+    ------
+    ValueError
+        Bad arguments (naming the argument): a non-monotonic or negative speed profile, duration ≤ 0, a step too
+        coarse for the mesh frequency, an unknown output name; or a run that diverged (time and reason).
+    """
+    return simulate_many([bench], **kwargs)[0]

@@ -3,6 +3,9 @@
 //! NumPy arrays that `gearoma.sim` wraps.
 
 use super::detached;
+use super::model::PyBench;
+use crate::model::Bench;
+use crate::sim::bench;
 use crate::error::{Error, Result};
 use crate::sim::structure::{Rayleigh, Structure};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
@@ -79,6 +82,7 @@ fn settings(
         sampling: Sampling::parse(stiffness_sampling)?,
         hht_alpha,
         mesh_order,
+        frame_order: 0.0,
         tacho: Tacho::new(ppr, duty, phase, rise, low, high)?,
     })
 }
@@ -202,6 +206,42 @@ impl PySimulation {
             Simulation::new(&structure, waves, profile, set, channels, &q0, &v0, None, None)
         })?;
         Ok(PySimulation { runs: Some(vec![run]) })
+    }
+
+    /// Run-ups of several benches (one run each, in parallel), recording the outputs `outputs` (names as in
+    /// `crate::sim::bench`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
+    #[staticmethod]
+    #[pyo3(signature = (benches, *, outputs, sensor_angle, rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho))]
+    #[allow(clippy::too_many_arguments)]
+    fn bench(
+        py: Python<'_>,
+        benches: Vec<PyRef<'_, PyBench>>,
+        outputs: Vec<String>,
+        sensor_angle: f64,
+        rpm: Option<(f64, f64)>,
+        speed: Option<(PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>)>,
+        duration: f64,
+        fs: f64,
+        fs_out: f64,
+        solver: &str,
+        stiffness_sampling: &str,
+        hht_alpha: f64,
+        tacho: (usize, f64, f64, f64, f64, f64),
+    ) -> PyResult<Self> {
+        let benches: Vec<Bench> = benches.iter().map(|b| b.inner.clone()).collect();
+        let speed = speed.map(|(t, r)| (vector(&t), vector(&r)));
+        let (solver, sampling) = (solver.to_owned(), stiffness_sampling.to_owned());
+        let runs = detached(py, move || {
+            if benches.is_empty() {
+                return Err(Error::arg("benches", "give at least one bench or load"));
+            }
+            crate::error::check::finite("sensor_angle", sensor_angle)?;
+            let set = settings(fs, fs_out, duration, &solver, &sampling, hht_alpha, 0.0, tacho)?;
+            let profile = profile(rpm, speed, duration)?;
+            // Each set-up solves the statics and factors the step matrix: in parallel too.
+            benches.par_iter().map(|b| bench::simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle)).collect::<Result<Vec<_>>>()
+        })?;
+        Ok(PySimulation { runs: Some(runs) })
     }
 
     /// Integration steps of the longest run.

@@ -4,8 +4,10 @@
 //! [`stiffness`] (mesh waves and how a step samples them), [`newmark`] (the integrator), [`solver`] (dense /
 //! Woodbury / cached step solves), [`operator`] and [`dense`] (the per-step products),
 //! [`probe`] (virtual sensors), [`decimate`] (anti-alias FIR to the output rate), [`tacho`] (the analogue
-//! pulse train) and [`run`] (one run, advanced in chunks).
+//! pulse train), [`run`] (one run, advanced in chunks) and [`bench`] (the paper bench's matrices, static start
+//! and sensors).
 
+pub mod bench;
 pub mod decimate;
 pub mod dense;
 pub mod newmark;

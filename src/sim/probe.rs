@@ -6,6 +6,19 @@
 use crate::error::{Error, Result};
 use std::fmt::Debug;
 
+/// The nominal orientation of the rotating frame the coordinates are written in (the carrier's for a
+/// planetary model; at rest for a fixed one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Angle θ, rad, with its cosine and sine.
+    pub angle: f64,
+    pub cos: f64,
+    pub sin: f64,
+    /// Ω = θ̇, rad/s, and Ω̇, rad/s².
+    pub rate: f64,
+    pub acceleration: f64,
+}
+
 /// What a probe may read at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct StepView<'a> {
@@ -17,6 +30,7 @@ pub struct StepView<'a> {
     pub speed: f64,
     /// Input-shaft angular acceleration, rev/s².
     pub acceleration: f64,
+    pub frame: Frame,
     pub q: &'a [f64],
     pub qd: &'a [f64],
     pub qdd: &'a [f64],

@@ -10,11 +10,12 @@ use crate::sim::decimate::{DecimationPlan, Decimator};
 use crate::sim::dense::{max_abs, Factor};
 use crate::sim::newmark::{Newmark, Scheme, StepFailure};
 use crate::sim::structure::Structure;
-use crate::sim::probe::{check_unique, Channel, StepView};
+use crate::sim::probe::{check_unique, Channel, Frame, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::{MeshStiffness, Sampling};
 use crate::sim::tacho::{Pulses, Tacho};
+use std::f64::consts::PI;
 use std::sync::Arc;
 
 /// Fewest integration steps per mesh cycle at top speed: below this the step cannot resolve the mesh
@@ -38,6 +39,9 @@ pub struct Settings {
     pub hht_alpha: f64,
     /// Mesh cycles per input-shaft revolution (the gear-mesh order of the input shaft).
     pub mesh_order: f64,
+    /// Revolutions of the coordinate frame per input revolution (the carrier's for a planetary model, 0 for
+    /// coordinates in a fixed frame).
+    pub frame_order: f64,
     pub tacho: Tacho,
 }
 
@@ -111,6 +115,9 @@ impl Simulation {
         }
         if !(s.duration.is_finite() && s.duration > 0.0) {
             return Err(Error::arg("duration", format!("must be finite and > 0 s, got {}", s.duration)));
+        }
+        if !s.frame_order.is_finite() {
+            return Err(Error::arg("frame_order", format!("must be finite, got {}", s.frame_order)));
         }
         if !(s.mesh_order.is_finite() && s.mesh_order >= 0.0) {
             return Err(Error::arg("mesh_order", format!("must be finite and >= 0 mesh cycles per revolution, got {}", s.mesh_order)));
@@ -216,11 +223,16 @@ impl Simulation {
     /// Read every probe at integration sample `j` and feed the decimators.
     fn record(&mut self, j: usize) {
         let t = j as f64 * self.dt;
+        let (angle, speed, acceleration) = (self.profile.angle(t), self.profile.rpm(t) / 60.0, self.profile.acceleration(t) / 60.0);
+        let turn = 2.0 * PI * self.settings.frame_order;
+        let theta = turn * angle;
+        let (sin, cos) = theta.sin_cos();
         let view = StepView {
             t,
-            angle: self.profile.angle(t),
-            speed: self.profile.rpm(t) / 60.0,
-            acceleration: self.profile.acceleration(t) / 60.0,
+            angle,
+            speed,
+            acceleration,
+            frame: Frame { angle: theta, cos, sin, rate: turn * speed, acceleration: turn * acceleration },
             q: &self.newmark.q,
             qd: &self.newmark.qd,
             qdd: &self.newmark.qdd,

@@ -11,7 +11,8 @@
 //! Woodbury and cached apply explicit inverses (see [`Inverse`]); dense substitutes with a fresh factor.
 
 use crate::error::{Error, Result};
-use crate::sim::dense::{dot, matvec_t, sub_columns, Factor, Inverse};
+use crate::sim::dense::{dot, sub_columns, Factor, Inverse};
+use crate::sim::operator::Operator;
 use nalgebra::DMatrix;
 use std::collections::HashMap;
 
@@ -147,8 +148,8 @@ pub struct Woodbury {
     m: usize,
     base: Inverse,
     k_base: Vec<f64>,
-    /// V, column-major n × m.
-    v: Vec<f64>,
+    /// V (sparse for the bench's mesh vectors).
+    v: Operator,
     /// Z = A₀⁻¹ V, column-major n × m.
     z: Vec<f64>,
     /// W = Vᵀ A₀⁻¹ V, column-major m × m.
@@ -184,7 +185,7 @@ impl Woodbury {
             m,
             base: factor.inverse(),
             k_base: k_base.to_vec(),
-            v: v.as_slice().to_vec(),
+            v: Operator::new(v),
             z,
             w,
             active: Vec::with_capacity(m),
@@ -211,7 +212,7 @@ impl Woodbury {
             return Ok(());
         }
         // S = diag(1/d_a) + W_aa (SPD) and the right-hand side V_aᵀ y, then S s = V_aᵀ y by a small Cholesky.
-        matvec_t(&self.v, x, &mut self.vy);
+        self.v.apply_t(x, &mut self.vy);
         for (p, &i) in self.active.iter().enumerate() {
             for (q, &j) in self.active.iter().enumerate().take(p + 1) {
                 self.small[p + q * na] = self.w[i + j * m];

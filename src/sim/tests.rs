@@ -76,6 +76,7 @@ fn settings(fs: f64, fs_out: f64, duration: f64, solver: SolverKind, sampling: S
         sampling,
         hht_alpha: 0.0,
         mesh_order: 12.84,
+        frame_order: 0.0,
         tacho: Tacho::new(1, 0.5, 0.25, 0.0, 0.0, 5.0).unwrap(),
     }
 }
