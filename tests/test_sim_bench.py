@@ -80,6 +80,31 @@ def test_o4_mean_dynamic_mesh_forces_at_low_speed_are_the_static_ones(bench):
     assert np.ptp(r.mesh_force[:, -n:], axis=1).min() > 0.05 * static.min()  # the forces do vary with k(t)
 
 
+def in_band(x, fs, f_max=2_000.0):
+    """`x` with everything above `f_max` Hz removed (FFT brick wall)."""
+    spec = np.fft.rfft(x)
+    spec[np.fft.rfftfreq(x.size, 1 / fs) > f_max] = 0
+    return np.fft.irfft(spec, x.size)
+
+
+@pytest.mark.parametrize("sampling,order", [("centred", (1.8, 2.3)), ("point", (0.8, 1.6))])
+def test_convergence_order_of_the_stiffness_sampling_on_the_bench(bench, sampling, order):
+    # Relative RMS error below 2 kHz (MODEL_SPEC §7.2's metric) against a 4× finer step, at 20, 40 and 80 kHz:
+    # second order with the step-centred average of the rectangular waves, first order point-sampled.
+    def run(fs):
+        return gearoma.simulate_runup(bench, rpm=(600.0, 640.0), duration=0.25, fs=fs, fs_out=10_000.0,
+                                      outputs=["T.ring.tangential", "R.ring.tangential"], stiffness_sampling=sampling,
+                                      progress=False)
+
+    errors = []
+    for fs in (20_000.0, 40_000.0, 80_000.0):
+        coarse, fine = run(fs), run(4 * fs)
+        errors.append(max(np.sqrt(np.mean((in_band(coarse.channels[n], 1e4) - in_band(x, 1e4)) ** 2) / np.mean(in_band(x, 1e4) ** 2))
+                          for n, x in fine.channels.items()))
+    observed = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all((observed >= order[0]) & (observed <= order[1])), f"{sampling}: errors {errors}, orders {observed}"
+
+
 def test_fixed_frame_ring_sensor_is_the_second_derivative_of_the_housing_frame_motion(bench):
     # X = R(θ_c) x from the carrier-frame ring translation, differentiated twice numerically and read along the
     # housing-fixed directions at 30° (plus r_br θ̈z for the tangential one), against the sensor outputs; both
