@@ -1,4 +1,9 @@
-//! Signal processing on measured or simulated records: spectral windows and the STFT spectrogram.
+//! Signal processing on measured or simulated records: spectral windows and the STFT spectrogram; order
+//! tracking (tacho → shaft angle, angle-domain resampling, order maps, order functions, Vold–Kalman).
 
+pub mod angle;
+pub mod banded;
 pub mod spectrogram;
+pub mod spline;
+pub mod tacho;
 pub mod window;

@@ -1,0 +1,251 @@
+//! The shaft-angle model: a cubic spline t(θ) pinned at the pulses (θ in revolutions of the reference shaft,
+//! pulse k at θ = k/ppr, θ = 0 at the first accepted pulse). Computed order tracking needs t at uniform θ, so
+//! no inversion is needed there; speed is rpm = 60 / t′(θ). The model is valid from the first to the last
+//! pulse and is never extrapolated. The angle is never obtained by integrating a smoothed speed (that drifts:
+//! a tenth of a revolution over a run-up, tens of degrees of order phase).
+
+use crate::error::{check, Error, Result};
+use crate::signal::spline::CubicSpline;
+use crate::signal::tacho::{pulses_from_tacho, CleaningReport, Edge};
+
+/// The record a tacho-derived angle belongs to: signals analysed with it must have this length and rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Record {
+    pub n_samples: usize,
+    pub fs: f64,
+}
+
+/// Shaft angle as a function of time, and its inverse.
+#[derive(Debug, Clone)]
+pub struct ShaftAngle {
+    spline: CubicSpline,
+    /// t at the knots (the spline's own values; equal to the pulse times unless smoothed).
+    knot_t: Vec<f64>,
+    /// Pulse times after cleaning and delay removal, s (empty for `from_rpm`).
+    pulse_times: Vec<f64>,
+    record: Option<Record>,
+    report: Option<CleaningReport>,
+}
+
+/// Options of [`ShaftAngle::from_tacho`].
+#[derive(Debug, Clone, Copy)]
+pub struct TachoOptions {
+    pub ppr: i64,
+    pub levels: Option<(f64, f64)>,
+    pub edge: Edge,
+    /// Tacho delay, s: the pulse is recorded this long after the shaft passes its angle.
+    pub delay: f64,
+    /// Rms pulse-timing jitter to smooth away, s (None: interpolate the pulses).
+    pub smoothing: Option<f64>,
+}
+
+impl ShaftAngle {
+    /// From a tacho pulse signal sampled at `fs` (edges, cleaning, spline).
+    pub fn from_tacho(tacho: &[f64], fs: f64, opt: TachoOptions) -> Result<Self> {
+        check_ppr(opt.ppr)?;
+        check::finite("delay", opt.delay)?;
+        let pulses = pulses_from_tacho(tacho, fs, opt.levels, opt.edge)?;
+        let theta: Vec<f64> = pulses.index.iter().map(|&k| k as f64 / opt.ppr as f64).collect();
+        let times: Vec<f64> = pulses.times.iter().map(|t| t - opt.delay).collect();
+        let mut angle = Self::from_knots(&theta, &times, opt.smoothing)?;
+        angle.record = Some(Record { n_samples: tacho.len(), fs });
+        angle.report = Some(pulses.report);
+        Ok(angle)
+    }
+
+    /// From known pulse times (an encoder, or pulses cleaned elsewhere): pulse k at angle k/ppr.
+    pub fn from_pulse_times(times: &[f64], ppr: i64, smoothing: Option<f64>) -> Result<Self> {
+        check_ppr(ppr)?;
+        if times.len() < 3 {
+            return Err(Error::arg("times", format!("has {} pulse time(s); the angle model needs at least 3", times.len())));
+        }
+        check::strictly_increasing("times", times)?;
+        let theta: Vec<f64> = (0..times.len()).map(|k| k as f64 / ppr as f64).collect();
+        Self::from_knots(&theta, times, smoothing)
+    }
+
+    /// From a known speed rpm(t) (> 0) at times t: θ(t) is the exact integral of the not-a-knot cubic spline
+    /// of rpm/60, θ = 0 at t[0]; the angle model is the cubic Hermite interpolant of t(θ) at those points with
+    /// the known slopes t′(θ) = 60/rpm, so the speed is exact at every given time.
+    pub fn from_rpm(t: &[f64], rpm: &[f64]) -> Result<Self> {
+        if t.len() != rpm.len() {
+            return Err(Error::arg("rpm", format!("has {} values for {} times", rpm.len(), t.len())));
+        }
+        if t.len() < 3 {
+            return Err(Error::arg("t", format!("needs at least 3 samples, got {}", t.len())));
+        }
+        check::strictly_increasing("t", t)?;
+        check::all_finite("rpm", rpm)?;
+        if let Some(i) = rpm.iter().position(|&r| r <= 0.0) {
+            return Err(Error::arg("rpm", format!("must be > 0 (the angle must advance), got {} at index {i}", rpm[i])));
+        }
+        let rev_s: Vec<f64> = rpm.iter().map(|r| r / 60.0).collect();
+        let speed = CubicSpline::interpolate(t, &rev_s)?;
+        let (min_speed, at) = speed.min_value();
+        if min_speed <= 0.0 {
+            return Err(Error::arg("rpm", format!("its spline interpolant dips to {:.3e} rpm near t = {at} s; sample it more densely", 60.0 * min_speed)));
+        }
+        let theta = speed.integral_at_knots();
+        let slopes: Vec<f64> = rev_s.iter().map(|r| 1.0 / r).collect();
+        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t)
+    }
+
+    fn from_knots(theta: &[f64], times: &[f64], smoothing: Option<f64>) -> Result<Self> {
+        let spline = match smoothing {
+            None => CubicSpline::interpolate(theta, times)?,
+            Some(s) => CubicSpline::smoothing(theta, times, s)?,
+        };
+        Self::from_spline(spline, times)
+    }
+
+    fn from_spline(spline: CubicSpline, times: &[f64]) -> Result<Self> {
+        let (dmin, at) = spline.min_derivative();
+        if !(dmin > 0.0) {
+            return Err(Error::arg(
+                "tacho",
+                format!("the angle model runs backwards near θ = {at:.3} rev (t′(θ) = {dmin:.3e} s/rev): pulses are inconsistent"),
+            ));
+        }
+        let knot_t = spline.knot_values();
+        Ok(ShaftAngle { spline, knot_t, pulse_times: times.to_vec(), record: None, report: None })
+    }
+
+    /// Time span (first pulse, last pulse), s.
+    pub fn span(&self) -> (f64, f64) {
+        (self.knot_t[0], self.knot_t[self.knot_t.len() - 1])
+    }
+
+    /// Angle span, rev.
+    pub fn revolutions(&self) -> (f64, f64) {
+        self.spline.domain()
+    }
+
+    /// The record this angle was derived from (tacho only).
+    pub fn record(&self) -> Option<Record> {
+        self.record
+    }
+
+    /// Cleaning report (tacho only).
+    pub fn report(&self) -> Option<&CleaningReport> {
+        self.report.as_ref()
+    }
+
+    /// Pulse times used as knots, s.
+    pub fn pulse_times(&self) -> &[f64] {
+        &self.pulse_times
+    }
+
+    /// Pulse angles used as knots, rev.
+    pub fn pulse_angles(&self) -> &[f64] {
+        self.spline.knots()
+    }
+
+    /// t(θ) and t′(θ) (s, s/rev) for angles in any order; `name` is used in the out-of-span error.
+    pub fn time_at(&self, theta: &[f64], name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
+        check::all_finite(name, theta)?;
+        let (a, b) = self.revolutions();
+        if let Some(&v) = theta.iter().find(|&&v| v < a || v > b) {
+            return Err(Error::arg(name, format!("{v} rev is outside the angle model's span [{a}, {b}] rev (it is never extrapolated)")));
+        }
+        let mut hint = 0;
+        Ok(theta
+            .iter()
+            .map(|&v| {
+                hint = self.spline.segment(v, hint);
+                self.spline.eval_in(hint, v)
+            })
+            .unzip())
+    }
+
+    /// θ(t) and θ′(t) (rev, rev/s) for times in any order; `name` is used in the out-of-span error.
+    pub fn angle_at(&self, t: &[f64], name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
+        check::all_finite(name, t)?;
+        let (a, b) = self.span();
+        if let Some(&v) = t.iter().find(|&&v| v < a || v > b) {
+            return Err(Error::arg(name, format!("{v} s is outside the angle model's span [{a}, {b}] s (it is never extrapolated)")));
+        }
+        let mut hint = 0;
+        Ok(t.iter()
+            .map(|&v| {
+                let (th, seg) = self.spline.inverse(v, &self.knot_t, hint);
+                hint = seg;
+                (th, 1.0 / self.spline.eval_in(seg, th).1)
+            })
+            .unzip())
+    }
+
+    /// θ(t) and θ′(t) at the samples n0..n1 of a record at `fs` (all inside the span; n in increasing order).
+    pub fn angle_at_samples(&self, fs: f64, n0: usize, n1: usize) -> (Vec<f64>, Vec<f64>) {
+        let mut hint = 0;
+        (n0..n1)
+            .map(|n| {
+                let (th, seg) = self.spline.inverse(n as f64 / fs, &self.knot_t, hint);
+                hint = seg;
+                (th, 1.0 / self.spline.eval_in(seg, th).1)
+            })
+            .unzip()
+    }
+
+    /// Sample indices [n0, n1) of a record at `fs` whose times lie inside the span.
+    pub fn samples_in_span(&self, fs: f64, n_samples: usize) -> (usize, usize) {
+        let (a, b) = self.span();
+        let n0 = (a * fs).ceil().max(0.0) as usize;
+        let n1 = ((b * fs).floor() + 1.0).clamp(0.0, n_samples as f64) as usize;
+        (n0.min(n1), n1)
+    }
+
+    /// Check that a signal of `n` samples at `fs` belongs with this angle (same record for a tacho angle; some
+    /// overlap with the span in any case).
+    pub fn check_signal(&self, n: usize, fs: f64) -> Result<()> {
+        if let Some(r) = self.record {
+            if r.n_samples != n {
+                return Err(Error::arg("x", format!("has {n} samples but the tacho that made `angle` has {}", r.n_samples)));
+            }
+            if (r.fs - fs).abs() > 1e-9 * r.fs {
+                return Err(Error::arg("fs", format!("{fs} Hz differs from the tacho's sampling rate {} Hz", r.fs)));
+            }
+        }
+        let (n0, n1) = self.samples_in_span(fs, n);
+        if n1 < n0 + 2 {
+            let (a, b) = self.span();
+            return Err(Error::arg("x", format!("its {n} samples at {fs} Hz do not overlap the angle span [{a}, {b}] s")));
+        }
+        Ok(())
+    }
+}
+
+fn check_ppr(ppr: i64) -> Result<()> {
+    if ppr <= 0 {
+        return Err(Error::arg("ppr", format!("pulses per revolution must be >= 1, got {ppr}")));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn from_rpm_integrates_a_linear_ramp_exactly() {
+        // rpm = 600 + 120 t: θ = 10 t + t² rev, speed = 10 + 2t rev/s.
+        let t: Vec<f64> = (0..=50).map(|i| i as f64 * 0.1).collect();
+        let rpm: Vec<f64> = t.iter().map(|v| 600.0 + 120.0 * v).collect();
+        let a = ShaftAngle::from_rpm(&t, &rpm).unwrap();
+        let q = [0.05, 1.234, 4.9];
+        let (th, w) = a.angle_at(&q, "t").unwrap();
+        for ((&tq, th), w) in q.iter().zip(th).zip(w) {
+            assert!((th - (10.0 * tq + tq * tq)).abs() < 1e-6, "{th}");
+            assert!((w - (10.0 + 2.0 * tq)).abs() < 1e-5, "{w}");
+        }
+        let (tt, _) = a.time_at(&[3.0], "theta").unwrap();
+        assert!((tt[0] - (-5.0 + (25.0f64 + 3.0).sqrt())).abs() < 1e-6);
+        assert!(a.angle_at(&[5.5], "t").unwrap_err().to_string().starts_with("t:"));
+        assert!(ShaftAngle::from_rpm(&t, &vec![-1.0; t.len()]).unwrap_err().to_string().starts_with("rpm:"));
+    }
+
+    #[test]
+    fn ppr_must_be_positive() {
+        let e = ShaftAngle::from_pulse_times(&[0.0, 1.0, 2.0], 0, None).unwrap_err().to_string();
+        assert!(e.starts_with("ppr:"), "{e}");
+    }
+}
