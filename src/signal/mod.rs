@@ -3,7 +3,11 @@
 
 pub mod angle;
 pub mod banded;
+pub mod order;
+pub mod resample;
 pub mod spectrogram;
 pub mod spline;
 pub mod tacho;
+pub mod tvdft;
+pub mod vold_kalman;
 pub mod window;

@@ -1,0 +1,296 @@
+//! Computed order tracking: resampling a record onto a uniform shaft-angle grid θⱼ = j / spr.
+//!
+//! Each output sample is a windowed-sinc (Kaiser, 16 zero crossings a side, polyphase table) evaluation of
+//! the record at τⱼ = t(θⱼ). Anti-aliasing happens **in the angle domain**: the kernel's cut-off is a fixed
+//! order (`max_order`, passband flat to it), so in time it follows the speed, B(t) = max_order/PASS · θ′(t),
+//! capped at the time-domain rate fs. This is exactly what "interpolate onto a dense angle grid, low-pass FIR
+//! in angle, decimate" computes, with the three stages fused analytically into one kernel evaluated on the
+//! original samples (cost ∝ fs/B per output sample, no dense grid held in memory). Where the speed falls below
+//! `speed_floor` × its maximum, the kernel stops widening: that bounds work and memory at near-standstill,
+//! and orders there may alias (documented to the user).
+
+use crate::error::{check, Error, Result};
+use crate::signal::angle::ShaftAngle;
+use ndarray::{Array2, ArrayView2};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+/// Zero crossings of the kernel on each side (32 taps at the time-domain rate).
+const ZEROS: usize = 16;
+/// Table points per zero crossing (linear interpolation between them: error < 2e-6 of the peak).
+const PER_ZERO: usize = 512;
+/// Kaiser β for about 100 dB stopband attenuation with 2·ZEROS taps and a transition of 0.2 × rate.
+const BETA: f64 = 10.0;
+/// Passband edge of the kernel as a fraction of its rate B (gain within 0.001 dB below it).
+pub const PASS: f64 = 0.4;
+/// Stopband edge of the kernel as a fraction of its rate B (≥ 95 dB attenuation above it).
+pub const STOP: f64 = 0.6;
+
+/// The windowed-sinc kernel h(u) = sinc(u)·kaiser(u/ZEROS), tabulated on u ∈ [0, ZEROS].
+struct SincTable {
+    table: Vec<f64>,
+}
+
+fn bessel_i0(x: f64) -> f64 {
+    // Power series; converges fast for the β used here.
+    let (mut sum, mut term, q) = (1.0, 1.0, x * x / 4.0);
+    for k in 1..200 {
+        term *= q / (k * k) as f64;
+        sum += term;
+        if term < 1e-17 * sum {
+            break;
+        }
+    }
+    sum
+}
+
+impl SincTable {
+    fn get() -> &'static SincTable {
+        static TABLE: OnceLock<SincTable> = OnceLock::new();
+        TABLE.get_or_init(|| {
+            let n = ZEROS * PER_ZERO;
+            let norm = bessel_i0(BETA);
+            let mut table: Vec<f64> = (0..=n)
+                .map(|i| {
+                    let u = i as f64 / PER_ZERO as f64;
+                    let sinc = if i == 0 { 1.0 } else { (PI * u).sin() / (PI * u) };
+                    let r = u / ZEROS as f64;
+                    sinc * bessel_i0(BETA * (1.0 - r * r).max(0.0).sqrt()) / norm
+                })
+                .collect();
+            table.push(0.0); // Guard for the linear interpolation at u = ZEROS.
+            SincTable { table }
+        })
+    }
+
+    #[inline(always)]
+    fn eval(&self, u: f64) -> f64 {
+        let p = u.abs() * PER_ZERO as f64;
+        let i = p as usize;
+        if i >= ZEROS * PER_ZERO {
+            return 0.0;
+        }
+        let f = p - i as f64;
+        let (a, b) = (self.table[i], self.table[i + 1]);
+        a + f * (b - a)
+    }
+}
+
+/// Everything about an angle grid that does not depend on the signal: angles, times, speeds and kernel
+/// rates of the output samples. Build once, resample many channels.
+#[derive(Debug, Clone)]
+pub struct AnglePlan {
+    fs: f64,
+    n_samples: usize,
+    spr: usize,
+    max_order: f64,
+    /// θⱼ = (j0 + j)/spr.
+    j0: i64,
+    /// τⱼ = t(θⱼ), s.
+    tau: Vec<f64>,
+    /// Shaft speed at θⱼ, rev/s.
+    speed: Vec<f64>,
+    /// Kernel rate at θⱼ, Hz.
+    rate: Vec<f64>,
+}
+
+/// The alias-free limit of `max_order` for `spr` samples per revolution: spr · PASS/(PASS + STOP).
+pub fn max_order_limit(spr: usize) -> f64 {
+    spr as f64 * PASS / (PASS + STOP)
+}
+
+impl AnglePlan {
+    /// Plan the grid of `spr` samples per revolution for a record of `n_samples` at `fs`, alias-free up to
+    /// `max_order` (default: the limit [`max_order_limit`]). The grid covers the angle span where the kernel
+    /// lies wholly inside the record.
+    pub fn new(angle: &ShaftAngle, fs: f64, n_samples: usize, spr: usize, max_order: Option<f64>, speed_floor: f64) -> Result<Self> {
+        check::positive("fs", fs)?;
+        angle.check_signal(n_samples, fs)?;
+        if spr < 4 {
+            return Err(Error::arg("samples_per_rev", format!("must be >= 4, got {spr}")));
+        }
+        if !(speed_floor.is_finite() && speed_floor > 0.0 && speed_floor <= 1.0) {
+            return Err(Error::arg("speed_floor", format!("must be in (0, 1], got {speed_floor}")));
+        }
+        let limit = max_order_limit(spr);
+        let max_order = match max_order {
+            None => limit,
+            Some(o) => {
+                check::positive("max_order", o)?;
+                if o > limit * (1.0 + 1e-12) {
+                    return Err(Error::arg(
+                        "max_order",
+                        format!(
+                            "{o} is above the alias-free limit {limit:.4} of samples_per_rev = {spr} (the anti-aliasing filter needs samples_per_rev >= {:.2} x max_order)",
+                            (PASS + STOP) / PASS
+                        ),
+                    ));
+                }
+                o
+            }
+        };
+        let (a, b) = angle.revolutions();
+        let (jlo, jhi) = ((a * spr as f64).ceil() as i64, (b * spr as f64).floor() as i64);
+        let theta: Vec<f64> = (jlo..=jhi).map(|j| j as f64 / spr as f64).collect();
+        let (tau, dt) = angle.time_at(&theta, "angle")?;
+        let speed: Vec<f64> = dt.iter().map(|d| 1.0 / d).collect();
+        let top = speed.iter().copied().fold(0.0, f64::max);
+        let order_rate = max_order / PASS;
+        let rate: Vec<f64> = speed.iter().map(|&r| (order_rate * r.max(speed_floor * top)).min(fs)).collect();
+        // Keep the contiguous run of outputs whose kernel support lies inside the record.
+        let t_end = (n_samples - 1) as f64 / fs;
+        let fits = |j: usize| tau[j] - ZEROS as f64 / rate[j] >= 0.0 && tau[j] + ZEROS as f64 / rate[j] <= t_end;
+        let first = (0..tau.len()).find(|&j| fits(j));
+        let last = (0..tau.len()).rev().find(|&j| fits(j));
+        let (first, last) = match (first, last) {
+            (Some(f), Some(l)) if l >= f => (f, l),
+            _ => return Err(Error::arg("x", "the record is too short around the angle span for the resampling kernel")),
+        };
+        Ok(AnglePlan {
+            fs,
+            n_samples,
+            spr,
+            max_order,
+            j0: jlo + first as i64,
+            tau: tau[first..=last].to_vec(),
+            speed: speed[first..=last].to_vec(),
+            rate: rate[first..=last].to_vec(),
+        })
+    }
+
+    /// Output samples per revolution.
+    pub fn spr(&self) -> usize {
+        self.spr
+    }
+
+    /// The alias-free order bandwidth.
+    pub fn max_order(&self) -> f64 {
+        self.max_order
+    }
+
+    /// Number of output samples.
+    pub fn len(&self) -> usize {
+        self.tau.len()
+    }
+
+    /// Whether the grid is empty (never, for a built plan).
+    pub fn is_empty(&self) -> bool {
+        self.tau.is_empty()
+    }
+
+    /// Index of the first output on the global grid: θ₀ = j0/spr.
+    pub fn j0(&self) -> i64 {
+        self.j0
+    }
+
+    /// Output angles, rev.
+    pub fn theta(&self) -> Vec<f64> {
+        (0..self.len()).map(|j| (self.j0 + j as i64) as f64 / self.spr as f64).collect()
+    }
+
+    /// Output times τⱼ, s.
+    pub fn tau(&self) -> &[f64] {
+        &self.tau
+    }
+
+    /// Shaft speed at the outputs, rev/s.
+    pub fn speed(&self) -> &[f64] {
+        &self.speed
+    }
+
+    /// Highest shaft speed on the grid, rev/s.
+    pub fn top_speed(&self) -> f64 {
+        self.speed.iter().copied().fold(0.0, f64::max)
+    }
+
+    fn resample_into(&self, x: &[f64], out: &mut [f64]) {
+        let kernel = SincTable::get();
+        let fs = self.fs;
+        let last = self.n_samples as i64 - 1;
+        out.par_chunks_mut(2048).enumerate().for_each(|(c, chunk)| {
+            for (k, y) in chunk.iter_mut().enumerate() {
+                let j = c * 2048 + k;
+                let (pos, rho) = (self.tau[j] * fs, self.rate[j] / fs);
+                let half = ZEROS as f64 / rho;
+                let n0 = ((pos - half).ceil() as i64).max(0);
+                let n1 = ((pos + half).floor() as i64).min(last);
+                let mut s = 0.0;
+                for n in n0..=n1 {
+                    s += x[n as usize] * kernel.eval((pos - n as f64) * rho);
+                }
+                *y = s * rho;
+            }
+        });
+    }
+
+    /// Resample every row of `x` (channels × samples) onto the grid: shape (channels, len()).
+    pub fn resample(&self, x: ArrayView2<f64>) -> Result<Array2<f64>> {
+        let (nc, ns) = x.dim();
+        if ns != self.n_samples {
+            return Err(Error::arg("x", format!("has {ns} samples per channel, the plan was made for {}", self.n_samples)));
+        }
+        let x = x.as_standard_layout();
+        let flat = x.as_slice().expect("standard layout");
+        check::all_finite("x", flat)?;
+        let n = self.len();
+        let mut out = vec![0.0; nc * n];
+        out.par_chunks_mut(n).zip(flat.par_chunks(ns)).for_each(|(o, xi)| self.resample_into(xi, o));
+        Ok(Array2::from_shape_vec((nc, n), out).expect("shape matches buffer"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tone_gain(f_over_rate: f64) -> f64 {
+        // Continuous frequency response of the kernel at rate 1: H(f) = Σ_k h(k/8)·cos(2πf k/8)/8.
+        let t = SincTable::get();
+        let m = 8.0;
+        let mut s = t.eval(0.0);
+        let mut k = 1.0;
+        while k / m < ZEROS as f64 {
+            s += 2.0 * t.eval(k / m) * (2.0 * PI * f_over_rate * k / m).cos();
+            k += 1.0;
+        }
+        s / m
+    }
+
+    #[test]
+    fn kernel_passband_and_stopband_are_as_documented() {
+        for i in 0..=40 {
+            let f = PASS * i as f64 / 40.0;
+            let db = 20.0 * tone_gain(f).log10();
+            assert!(db.abs() < 1e-3, "passband {f}: {db} dB");
+        }
+        for i in 0..=40 {
+            let f = STOP + (4.0 - STOP) * i as f64 / 40.0;
+            let db = 20.0 * tone_gain(f).abs().log10();
+            assert!(db < -95.0, "stopband {f}: {db} dB");
+        }
+    }
+
+    #[test]
+    fn constant_speed_resampling_reproduces_a_tone() {
+        // 10 rev/s, fs = 1 kHz, 64 samples/rev = 640 Hz output: a 37 Hz tone (order 3.7) comes out exact.
+        let fs = 1000.0;
+        let t: Vec<f64> = (0..=200).map(|i| i as f64 * 0.01).collect();
+        let angle = ShaftAngle::from_rpm(&t, &vec![600.0; t.len()]).unwrap();
+        let n = 2001;
+        let x: Vec<f64> = (0..n).map(|i| (2.0 * PI * 37.0 * i as f64 / fs + 0.3).cos()).collect();
+        let plan = AnglePlan::new(&angle, fs, n, 64, None, 0.02).unwrap();
+        let y = plan.resample(ArrayView2::from_shape((1, n), &x).unwrap()).unwrap();
+        let th = plan.theta();
+        let err = th.iter().zip(y.row(0)).map(|(th, y)| (y - (2.0 * PI * 3.7 * th + 0.3).cos()).abs()).fold(0.0, f64::max);
+        assert!(err < 2e-5, "{err}");
+    }
+
+    #[test]
+    fn max_order_above_the_alias_free_limit_is_an_error() {
+        let t: Vec<f64> = (0..=200).map(|i| i as f64 * 0.01).collect();
+        let angle = ShaftAngle::from_rpm(&t, &vec![600.0; t.len()]).unwrap();
+        let e = AnglePlan::new(&angle, 1000.0, 2001, 64, Some(30.0), 0.02).unwrap_err().to_string();
+        assert!(e.starts_with("max_order:"), "{e}");
+    }
+}

@@ -1,0 +1,286 @@
+//! Second-generation Vold–Kalman order tracking, joint over all orders.
+//!
+//! Data equation x(n) = Σ_k Re{c_k(n) e^{i2πo_kθ(n)}} + η(n); structural equation Δ²c_k = ε (each envelope is
+//! locally linear). The least-squares solution minimises Σ_n η² + Σ_m r_m² Σ_k |Δ²c_k(m)|².
+//!
+//! Decimation first: the envelopes are carried on nodes every `D` samples and interpolated linearly between
+//! them (D = 1 is the classic sample-rate filter). The envelopes are low-pass signals of bandwidth B, so D is
+//! chosen with 20 nodes per 1/B, which changes nothing the filter passes while cutting memory and time by D.
+//! With the unknowns interleaved per node (Re c₁, Im c₁, …, Re c_K, Im c_K), the normal equations are
+//! symmetric positive definite and banded (half-bandwidth 4K): banded Cholesky, O(N·K³/D) time and
+//! O(N·K²/D) memory, then iterative refinement (the condition number grows like r²). The matrix depends only
+//! on the angle, so it is factored once for all channels.
+//!
+//! Bandwidth: r_m² = (√2 − 1)·D / (32 sin⁴(πB_mD/fs)) puts the −3 dB point (|H|² = ½) of the envelope's
+//! low-pass response at B_m Hz, B_m either constant or proportional to the speed (a bandwidth in orders).
+
+use crate::error::{Error, Result};
+use crate::signal::banded::SymBand;
+use crate::signal::order::frac;
+use crate::signal::tvdft::SampleAngles;
+use ndarray::{Array3, ArrayView2};
+use rayon::prelude::*;
+use rustfft::num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Filter bandwidth: constant in Hz, or a number of orders (B = orders × shaft speed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bandwidth {
+    Hz(f64),
+    Orders(f64),
+}
+
+impl Bandwidth {
+    /// From the two optional keywords: exactly one must be given, finite and > 0.
+    pub fn from_options(hz: Option<f64>, orders: Option<f64>) -> Result<Self> {
+        match (hz, orders) {
+            (Some(h), None) if h.is_finite() && h > 0.0 => Ok(Bandwidth::Hz(h)),
+            (None, Some(o)) if o.is_finite() && o > 0.0 => Ok(Bandwidth::Orders(o)),
+            (Some(h), None) => Err(Error::arg("bandwidth_hz", format!("must be finite and > 0, got {h}"))),
+            (None, Some(o)) => Err(Error::arg("bandwidth_orders", format!("must be finite and > 0, got {o}"))),
+            (Some(_), Some(_)) => Err(Error::arg("bandwidth_hz", "give either bandwidth_hz or bandwidth_orders, not both")),
+            (None, None) => Err(Error::arg("bandwidth_hz", "the Vold-Kalman filter needs a bandwidth: give bandwidth_hz or bandwidth_orders")),
+        }
+    }
+
+    fn hz(self, speed: f64) -> f64 {
+        match self {
+            Bandwidth::Hz(h) => h,
+            Bandwidth::Orders(o) => o * speed,
+        }
+    }
+}
+
+/// Nodes per 1/B in the automatic decimation.
+const NODES_PER_BANDWIDTH: f64 = 20.0;
+/// The largest admissible B·D/fs (beyond it the node grid cannot carry the passband).
+const MAX_BD_OVER_FS: f64 = 0.1;
+
+/// Complex envelopes (peak convention) on the node grid: node m sits at sample n0 + m·d.
+#[derive(Debug, Clone)]
+pub struct Envelopes {
+    pub n0: usize,
+    pub len: usize,
+    pub d: usize,
+    /// (channels, orders, nodes).
+    pub nodes: Array3<Complex64>,
+}
+
+impl Envelopes {
+    /// Envelope at fractional sample positions `pos` (absolute sample index units); NaN outside the span.
+    pub fn at_positions(&self, pos: &[f64]) -> Array3<Complex64> {
+        let (nc, no, nm) = self.nodes.dim();
+        let nan = Complex64::new(f64::NAN, f64::NAN);
+        let mut out = Array3::from_elem((nc, no, pos.len()), nan);
+        let (lo, hi) = (self.n0 as f64, (self.n0 + self.len - 1) as f64);
+        for (i, &p) in pos.iter().enumerate() {
+            if !(p >= lo && p <= hi) {
+                continue;
+            }
+            let s = (p - lo) / self.d as f64;
+            let m = (s.floor() as usize).min(nm - 2);
+            let a = s - m as f64;
+            for c in 0..nc {
+                for k in 0..no {
+                    out[[c, k, i]] = self.nodes[[c, k, m]] * (1.0 - a) + self.nodes[[c, k, m + 1]] * a;
+                }
+            }
+        }
+        out
+    }
+
+    /// Envelope at every sample 0..n_samples of the record (NaN outside the angle span): (channels, orders, n).
+    pub fn at_samples(&self, n_samples: usize) -> Array3<Complex64> {
+        let pos: Vec<f64> = (0..n_samples).map(|n| n as f64).collect();
+        self.at_positions(&pos)
+    }
+}
+
+/// Joint VK envelopes of `orders` in every channel of `x` (channels × samples) at `fs`.
+pub fn vold_kalman(s: &SampleAngles, x: ArrayView2<f64>, fs: f64, orders: &[f64], bandwidth: Bandwidth, decimation: Option<usize>) -> Result<Envelopes> {
+    let (nc, ns) = x.dim();
+    let len = s.theta.len();
+    if len < 3 {
+        return Err(Error::arg("x", "fewer than 3 samples inside the angle span"));
+    }
+    let top = s.speed.iter().copied().fold(0.0, f64::max);
+    let b_max = bandwidth.hz(top);
+    let d = match decimation {
+        None => ((fs / (NODES_PER_BANDWIDTH * b_max)).floor() as usize).clamp(1, ((len - 1) / 2).max(1)),
+        Some(0) => return Err(Error::arg("decimation", "must be >= 1")),
+        Some(d) => {
+            if b_max * d as f64 / fs > MAX_BD_OVER_FS {
+                return Err(Error::arg(
+                    "decimation",
+                    format!("{d} samples per node is too coarse for a {b_max:.3} Hz bandwidth at {fs} Hz (need <= {})", (MAX_BD_OVER_FS * fs / b_max).floor()),
+                ));
+            }
+            d.min(((len - 1) / 2).max(1))
+        }
+    };
+    let nm = (len - 1).div_ceil(d) + 1;
+    let k2 = 2 * orders.len();
+    let band = 2 * k2;
+    let x = x.as_standard_layout();
+    let flat = x.as_slice().expect("standard layout");
+    crate::error::check::all_finite("x", flat)?;
+
+    // Per interval m (samples between nodes m and m+1): the three weighted moments of φφᵀ (lower triangles)
+    // and the right-hand sides of every channel, computed in parallel.
+    let tri = k2 * (k2 + 1) / 2;
+    let moments: Vec<(Vec<f64>, Vec<f64>)> = (0..nm - 1)
+        .into_par_iter()
+        .map(|m| {
+            let mut mom = vec![0.0; 3 * tri];
+            let mut rhs = vec![0.0; nc * 2 * k2];
+            let mut phi = vec![0.0; k2];
+            let end = ((m + 1) * d).min(len);
+            let last = m + 1 == nm - 1;
+            let stop = if last { len } else { end };
+            for i in m * d..stop {
+                let a = (i - m * d) as f64 / d as f64;
+                let (w0, w1) = (1.0 - a, a);
+                for (k, &o) in orders.iter().enumerate() {
+                    let (sn, cs) = (2.0 * PI * frac(o * s.theta[i])).sin_cos();
+                    phi[2 * k] = cs;
+                    phi[2 * k + 1] = -sn;
+                }
+                let (c00, c01, c11) = (w0 * w0, w0 * w1, w1 * w1);
+                let mut t = 0;
+                for p in 0..k2 {
+                    for q in 0..=p {
+                        let v = phi[p] * phi[q];
+                        mom[t] += c00 * v;
+                        mom[tri + t] += c01 * v;
+                        mom[2 * tri + t] += c11 * v;
+                        t += 1;
+                    }
+                }
+                for c in 0..nc {
+                    let xv = flat[c * ns + s.n0 + i];
+                    let r = &mut rhs[c * 2 * k2..(c + 1) * 2 * k2];
+                    for p in 0..k2 {
+                        r[p] += w0 * xv * phi[p];
+                        r[k2 + p] += w1 * xv * phi[p];
+                    }
+                }
+            }
+            (mom, rhs)
+        })
+        .collect();
+
+    let mut a = SymBand::zeros(nm * k2, band);
+    let mut rhs = vec![vec![0.0; nm * k2]; nc];
+    for (m, (mom, r)) in moments.iter().enumerate() {
+        let (i0, i1) = (m * k2, (m + 1) * k2);
+        let mut t = 0;
+        for p in 0..k2 {
+            for q in 0..=p {
+                a.add(i0 + p, i0 + q, mom[t]);
+                a.add(i1 + p, i1 + q, mom[2 * tri + t]);
+                a.add(i1 + p, i0 + q, mom[tri + t]);
+                if p != q {
+                    a.add(i1 + q, i0 + p, mom[tri + t]);
+                }
+                t += 1;
+            }
+        }
+        for c in 0..nc {
+            for p in 0..k2 {
+                rhs[c][i0 + p] += r[c * 2 * k2 + p];
+                rhs[c][i1 + p] += r[c * 2 * k2 + k2 + p];
+            }
+        }
+    }
+    // Structural equation on the nodes, weighted at the stencil centre.
+    for m in 0..nm.saturating_sub(2) {
+        let centre = ((m + 1) * d).min(len - 1);
+        let b = bandwidth.hz(s.speed[centre]);
+        let sn = (PI * b * d as f64 / fs).sin();
+        let r2 = (2f64.sqrt() - 1.0) * d as f64 / (32.0 * sn.powi(4));
+        let stencil = [1.0, -2.0, 1.0];
+        for p in 0..k2 {
+            for (u, &su) in stencil.iter().enumerate() {
+                for (v, &sv) in stencil.iter().enumerate().take(u + 1) {
+                    a.add((m + u) * k2 + p, (m + v) * k2 + p, r2 * su * sv);
+                }
+            }
+        }
+    }
+    let chol = a.cholesky("vold_kalman")?;
+    let sols: Vec<Vec<f64>> = rhs
+        .into_par_iter()
+        .map(|r| {
+            let mut u = r.clone();
+            chol.solve_in_place(&mut u);
+            for _ in 0..2 {
+                let au = a.mul(&u);
+                let mut res: Vec<f64> = r.iter().zip(&au).map(|(b, v)| b - v).collect();
+                chol.solve_in_place(&mut res);
+                u.iter_mut().zip(&res).for_each(|(v, e)| *v += e);
+            }
+            u
+        })
+        .collect();
+    let no = orders.len();
+    let mut nodes = Array3::from_elem((nc, no, nm), Complex64::new(0.0, 0.0));
+    for (c, u) in sols.iter().enumerate() {
+        for m in 0..nm {
+            for k in 0..no {
+                nodes[[c, k, m]] = Complex64::new(u[m * k2 + 2 * k], u[m * k2 + 2 * k + 1]);
+            }
+        }
+    }
+    Ok(Envelopes { n0: s.n0, len, d, nodes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signal::angle::ShaftAngle;
+
+    fn constant(fs: f64, n: usize, rev_s: f64) -> SampleAngles {
+        let dur = n as f64 / fs;
+        let t: Vec<f64> = (0..=100).map(|i| i as f64 * dur / 100.0).collect();
+        let angle = ShaftAngle::from_rpm(&t, &vec![60.0 * rev_s; t.len()]).unwrap();
+        SampleAngles::new(&angle, fs, n).unwrap()
+    }
+
+    #[test]
+    fn separates_two_close_orders_jointly() {
+        let (fs, n, r) = (2000.0, 20_000, 10.0);
+        let s = constant(fs, n, r);
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let th = r * i as f64 / fs;
+                let env = 1.0 + 0.3 * (2.0 * PI * 0.2 * i as f64 / fs).sin();
+                env * (2.0 * PI * 3.0 * th + 0.2).cos() + 0.5 * (2.0 * PI * 3.5 * th).cos()
+            })
+            .collect();
+        let e = vold_kalman(&s, ArrayView2::from_shape((1, n), &x).unwrap(), fs, &[3.0, 3.5], Bandwidth::Hz(1.0), None).unwrap();
+        let env = e.at_samples(n);
+        for i in (2000..18000).step_by(500) {
+            let want = 1.0 + 0.3 * (2.0 * PI * 0.2 * i as f64 / fs).sin();
+            let got = env[[0, 0, i]];
+            assert!((got.norm() - want).abs() < 5e-3, "{i}: {} vs {want}", got.norm());
+            assert!((got.arg() - 0.2).abs() < 5e-3);
+            assert!((env[[0, 1, i]].norm() - 0.5).abs() < 5e-3);
+        }
+    }
+
+    #[test]
+    fn bandwidth_is_the_minus_3_db_point() {
+        // A tone B Hz above the tracked order frequency reads 1/√2 of its amplitude.
+        let (fs, n, r) = (2000.0, 40_000, 10.0);
+        let s = constant(fs, n, r);
+        let b = 2.0;
+        let x: Vec<f64> = (0..n).map(|i| (2.0 * PI * (5.0 * r + b) * i as f64 / fs).cos()).collect();
+        for d in [Some(1), None] {
+            let e = vold_kalman(&s, ArrayView2::from_shape((1, n), &x).unwrap(), fs, &[5.0], Bandwidth::Hz(b), d).unwrap();
+            let env = e.at_samples(n);
+            let mean: f64 = (10_000..30_000).map(|i| env[[0, 0, i]].norm()).sum::<f64>() / 20_000.0;
+            let db = 20.0 * mean.log10();
+            assert!((db + 3.01).abs() < 0.15, "decimation {d:?}: {db} dB");
+        }
+    }
+}
