@@ -5,6 +5,16 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from .order import (
+    CleaningReport,
+    OrderFunction,
+    OrderMap,
+    ShaftAngle,
+    order_function,
+    order_map,
+    resample_to_angle,
+    vold_kalman,
+)
 from .spectral import spectrogram
 
 __version__: str = _core.__version__
@@ -22,4 +32,17 @@ def get_num_threads() -> int:
     return _core.get_num_threads()
 
 
-__all__ = ["__version__", "get_num_threads", "set_num_threads", "spectrogram"]
+__all__ = [
+    "CleaningReport",
+    "OrderFunction",
+    "OrderMap",
+    "ShaftAngle",
+    "__version__",
+    "get_num_threads",
+    "order_function",
+    "order_map",
+    "resample_to_angle",
+    "set_num_threads",
+    "spectrogram",
+    "vold_kalman",
+]

@@ -8,6 +8,7 @@ pub mod resample;
 pub mod spectrogram;
 pub mod spline;
 pub mod tacho;
+pub mod tracking;
 pub mod tvdft;
 pub mod vold_kalman;
 pub mod window;

@@ -11,7 +11,7 @@ use crate::error::{check, Error, Result};
 use crate::signal::angle::ShaftAngle;
 use crate::signal::resample::{AnglePlan, PASS};
 use crate::signal::window::Window;
-use ndarray::{Array2, Array3, ArrayView2};
+use ndarray::{Array3, ArrayView2};
 use rayon::prelude::*;
 use realfft::RealFftPlanner;
 use rustfft::num_complex::Complex64;
@@ -34,15 +34,6 @@ impl Amplitude {
             "rms" => Ok(Amplitude::Rms),
             "power" => Ok(Amplitude::Power),
             _ => Err(Error::arg("amplitude", format!("unknown amplitude {name:?}; expected \"peak\", \"rms\" or \"power\""))),
-        }
-    }
-
-    /// Scale of a complex peak amplitude for a complex result; "power" has no phase.
-    pub fn complex_scale(self) -> Result<f64> {
-        match self {
-            Amplitude::Peak => Ok(1.0),
-            Amplitude::Rms => Ok(std::f64::consts::FRAC_1_SQRT_2),
-            Amplitude::Power => Err(Error::arg("amplitude", "\"power\" has no phase: order functions are complex; use \"peak\" or \"rms\" (and |values|² for power)")),
         }
     }
 
@@ -223,22 +214,6 @@ pub fn order_map(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, max_orde
     );
     let arr = Array3::from_shape_vec((nc, nblk, nk), out).expect("shape matches buffer");
     (orders, arr.permuted_axes([0, 2, 1]).as_standard_layout().to_owned())
-}
-
-/// Phase-referenced copy of complex order functions (channels, orders, blocks): every channel's phase is
-/// taken relative to channel `reference` (its amplitude is kept); blocks where the reference is zero become NaN.
-pub fn reference_phase(values: &mut Array3<Complex64>, reference: usize) -> Result<()> {
-    if reference >= values.dim().0 {
-        return Err(Error::arg("reference", format!("channel {reference} does not exist ({} channels)", values.dim().0)));
-    }
-    let refs: Array2<Complex64> = values.index_axis(ndarray::Axis(0), reference).to_owned();
-    for mut ch in values.outer_iter_mut() {
-        ch.zip_mut_with(&refs, |v, r| {
-            let n = r.norm();
-            *v = if n > 0.0 { *v * r.conj() / n } else { Complex64::new(f64::NAN, f64::NAN) };
-        });
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -100,6 +100,12 @@ pub fn max_order_limit(spr: usize) -> f64 {
     spr as f64 * PASS / (PASS + STOP)
 }
 
+/// Default samples per revolution for orders up to `order`: the next power of two that keeps it alias-free
+/// (at least 16).
+pub fn default_spr(order: f64) -> usize {
+    ((order * (PASS + STOP) / PASS).ceil().max(16.0) as usize).next_power_of_two()
+}
+
 impl AnglePlan {
     /// Plan the grid of `spr` samples per revolution for a record of `n_samples` at `fs`, alias-free up to
     /// `max_order` (default: the limit [`max_order_limit`]). The grid covers the angle span where the kernel

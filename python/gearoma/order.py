@@ -1,0 +1,619 @@
+"""Order tracking: tacho → shaft angle, angle-domain resampling, rpm–order maps, order functions, Vold–Kalman.
+
+Conventions
+-----------
+- Angles θ are in revolutions of the reference shaft (the one the tacho watches); θ = 0 at the first accepted
+  tacho pulse (or at ``t[0]`` for :meth:`ShaftAngle.from_rpm`), pulse k at θ = k/ppr.
+- An order o is o cycles per reference revolution; its frequency is f = o·rpm/60 Hz.
+- Complex order values c follow x(t) ≈ Re{c·e^{i2πoθ(t)}}: |c| is the order's amplitude in the chosen
+  convention ("peak" A, "rms" A/√2, "power" A²/2 for maps), arg c its phase in rad at θ = 0. For a
+  fractional order o = p/q the phase repeats every q revolutions; the reference cycle is the revolution
+  that starts at θ = 0, so phases of fractional orders are only comparable between analyses that share
+  the tacho zero.
+- Arrays have time/angle/blocks on the last axis; order functions and maps always carry a channel axis first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from . import _core
+from ._validate import choice, real_array, real_scalar
+
+__all__ = [
+    "CleaningReport",
+    "OrderFunction",
+    "OrderMap",
+    "ShaftAngle",
+    "order_function",
+    "order_map",
+    "resample_to_angle",
+    "vold_kalman",
+]
+
+AMPLITUDES = ("peak", "rms", "power")
+METHODS = ("cot", "tvdft", "vold_kalman")
+
+
+@dataclass(frozen=True)
+class CleaningReport:
+    """What :meth:`ShaftAngle.from_tacho` did to the raw edges.
+
+    Attributes
+    ----------
+    levels : (float, float)
+        Schmitt-trigger levels (low, high), unit of the tacho signal; the edge time is the mid-level crossing.
+    n_edges : int
+        Edges found before cleaning.
+    dropped_times : ndarray
+        Times of the edges dropped as glitches, s.
+    inserted_indices : ndarray of int
+        Angle indices k (angle k/ppr) of the pulses found missing.
+    inserted_times : ndarray
+        Where the angle model puts those missing pulses, s.
+    """
+
+    levels: tuple[float, float]
+    n_edges: int
+    dropped_times: np.ndarray
+    inserted_indices: np.ndarray
+    inserted_times: np.ndarray
+
+    def __str__(self) -> str:
+        drop = ", ".join(f"{t:.6f} s" for t in self.dropped_times) or "none"
+        ins = ", ".join(f"#{k} at {t:.6f} s" for k, t in zip(self.inserted_indices, self.inserted_times)) or "none"
+        return (
+            f"{self.n_edges} edges between levels {self.levels[0]:.4g} / {self.levels[1]:.4g}; "
+            f"dropped {len(self.dropped_times)} glitch(es): {drop}; inserted {len(self.inserted_indices)} missing: {ins}"
+        )
+
+
+def _positive_int(x, name: str, *, minimum: int = 1) -> int:
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(x).__name__}")
+    if x < minimum:
+        raise ValueError(f"{name}: must be >= {minimum}, got {x}")
+    return int(x)
+
+
+def _optional_scalar(x, name: str) -> float | None:
+    return None if x is None else real_scalar(x, name)
+
+
+def _orders(v, name: str) -> list[float]:
+    """A float or a sequence of floats as a list (possibly empty)."""
+    try:
+        arr = np.atleast_1d(np.asarray(v, dtype=float))
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a number or a sequence of numbers, got {v!r}") from None
+    if arr.ndim != 1:
+        raise ValueError(f"{name}: expected a flat sequence of orders, got shape {arr.shape}")
+    return [float(o) for o in arr]
+
+
+class ShaftAngle:
+    """The angle of the reference shaft vs time: a cubic spline t(θ) pinned at the tacho pulses.
+
+    Build it with :meth:`from_tacho`, :meth:`from_rpm` or :meth:`from_pulse_times`. Valid from the first to
+    the last pulse (``span``); it is never extrapolated, and queries outside raise ``ValueError``.
+    """
+
+    __slots__ = ("_core", "ppr")
+
+    def __init__(self, core: _core.ShaftAngle, ppr: int):
+        if not isinstance(core, _core.ShaftAngle):
+            raise TypeError("ShaftAngle: build it with ShaftAngle.from_tacho, from_rpm or from_pulse_times")
+        self._core = core
+        self.ppr = ppr
+
+    @classmethod
+    def from_tacho(cls, tacho, fs: float, *, ppr: int = 1, levels=None, edge: str = "rising", delay: float = 0.0,
+                   smoothing: float | None = None) -> ShaftAngle:
+        """Shaft angle from a tachometer pulse signal (zebra tape, LED/laser, TTL; any unit).
+
+        Edges: Schmitt trigger between ``levels`` (default: 30 % and 70 % of the range between the 1st and
+        99th percentiles), with the mid-level crossing of each armed transition interpolated between samples.
+        Cleaning against the local expected pulse interval m: an interval under m/1.5 holds a glitch (the
+        pulse whose removal leaves the merged interval closest to m is dropped); an interval of about j·m
+        means j − 1 missing pulses (the angle index advances by j; no knot is invented). See :attr:`report`.
+
+        Parameters
+        ----------
+        tacho : array_like, shape (n_samples,)
+            The pulse signal.
+        fs : float
+            Sampling rate, Hz.
+        ppr : int
+            Pulses per revolution of the reference shaft (>= 1): pulse k is at angle k/ppr rev.
+        levels : (float, float), optional
+            Schmitt-trigger (low, high) levels, unit of ``tacho``.
+        edge : str
+            ``"rising"`` (default) or ``"falling"``: the edge that marks the angle.
+        delay : float
+            Tacho delay, s: the pulse is recorded ``delay`` after the shaft passes its angle (phase shift
+            2π·o·f·delay on order o at f Hz).
+        smoothing : float, optional
+            Rms pulse-timing jitter, s, to smooth away with a smoothing spline (default: interpolate).
+        """
+        arr = real_array(tacho, "tacho")
+        fs = real_scalar(fs, "fs")
+        ppr = _positive_int(ppr, "ppr")
+        if levels is not None:
+            try:
+                lo, hi = levels
+            except (TypeError, ValueError):
+                raise TypeError(f"levels: expected (low, high), got {levels!r}") from None
+            levels = (real_scalar(lo, "levels"), real_scalar(hi, "levels"))
+        edge = choice(edge, "edge", ("rising", "falling"))
+        core = _core.ShaftAngle.from_tacho(arr, fs, ppr=ppr, levels=levels, edge=edge,
+                                           delay=real_scalar(delay, "delay"),
+                                           smoothing=_optional_scalar(smoothing, "smoothing"))
+        return cls(core, ppr)
+
+    @classmethod
+    def from_rpm(cls, t, rpm) -> ShaftAngle:
+        """Shaft angle from a known speed: ``rpm`` [rev/min] (> 0) at times ``t`` [s] (strictly increasing).
+
+        θ(t) is the exact integral of the cubic spline through rpm/60, with θ = 0 at ``t[0]``; the speed of the
+        model equals ``rpm`` at every given time.
+        """
+        return cls(_core.ShaftAngle.from_rpm(real_array(t, "t"), real_array(rpm, "rpm")), 1)
+
+    @classmethod
+    def from_pulse_times(cls, times, ppr: int = 1, *, smoothing: float | None = None) -> ShaftAngle:
+        """Shaft angle from clean pulse times [s] (an encoder): pulse k at angle k/ppr rev, no cleaning."""
+        ppr = _positive_int(ppr, "ppr")
+        core = _core.ShaftAngle.from_pulse_times(real_array(times, "times"), ppr,
+                                                 smoothing=_optional_scalar(smoothing, "smoothing"))
+        return cls(core, ppr)
+
+    def _eval(self, fn, v, name):
+        arr = real_array(v, name, ndim=(0, 1))
+        a, b = fn(np.atleast_1d(arr))
+        return (a[0], b[0]) if arr.ndim == 0 else (a, b)
+
+    def angle(self, t):
+        """Shaft angle θ(t), rev (scalar or array like ``t`` [s])."""
+        return self._eval(self._core.angle, t, "t")[0]
+
+    def rpm(self, t):
+        """Shaft speed at ``t`` [s], rev/min (60 / t′(θ))."""
+        return 60.0 * self._eval(self._core.angle, t, "t")[1]
+
+    def time_at(self, theta):
+        """Time t(θ), s, at angle(s) ``theta`` [rev]."""
+        return self._eval(self._core.time_at, theta, "theta")[0]
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """(first, last) time of the model, s."""
+        return self._core.span
+
+    @property
+    def revolutions(self) -> tuple[float, float]:
+        """(first, last) angle of the model, rev."""
+        return self._core.revolutions
+
+    @property
+    def pulse_times(self) -> np.ndarray:
+        """Times of the knots (clean pulses, delay removed), s."""
+        return self._core.pulse_times
+
+    @property
+    def pulse_angles(self) -> np.ndarray:
+        """Angles of the knots, rev."""
+        return self._core.pulse_angles
+
+    @property
+    def fs(self) -> float | None:
+        """Sampling rate of the tacho record, Hz (None unless built from a tacho)."""
+        rec = self._core.record
+        return None if rec is None else rec[1]
+
+    @property
+    def n_samples(self) -> int | None:
+        """Length of the tacho record (None unless built from a tacho); signals analysed with it must match."""
+        rec = self._core.record
+        return None if rec is None else rec[0]
+
+    @property
+    def report(self) -> CleaningReport | None:
+        """The cleaning report of :meth:`from_tacho` (None otherwise)."""
+        rep = self._core.report
+        if rep is None:
+            return None
+        lo, hi, n_edges, dropped, inserted = rep
+        inserted = np.asarray(inserted, dtype=np.int64)
+        times = self.time_at(inserted / self.ppr) if inserted.size else np.empty(0)
+        return CleaningReport((lo, hi), n_edges, np.asarray(dropped, dtype=float), inserted, np.atleast_1d(times))
+
+    def __repr__(self) -> str:
+        (t0, t1), (a, b) = self.span, self.revolutions
+        return f"ShaftAngle({b - a:.2f} rev over {t0:.4f}–{t1:.4f} s, ppr={self.ppr}, {len(self.pulse_times)} knots)"
+
+
+def _angle(angle) -> _core.ShaftAngle:
+    if not isinstance(angle, ShaftAngle):
+        raise TypeError(f"angle: expected a gearoma.ShaftAngle, got {type(angle).__name__}")
+    return angle._core
+
+
+def _signal(x):
+    arr = real_array(x, "x", ndim=(1, 2))
+    return arr, (arr.reshape(1, -1) if arr.ndim == 1 else arr)
+
+
+def _channels(channels, n: int) -> tuple[str, ...]:
+    if channels is None:
+        return tuple(f"ch{i}" for i in range(n))
+    names = tuple(str(c) for c in channels)
+    if len(names) != n:
+        raise ValueError(f"channels: {len(names)} names for {n} channels")
+    return names
+
+
+def _spr(samples_per_rev):
+    return None if samples_per_rev is None else _positive_int(samples_per_rev, "samples_per_rev", minimum=4)
+
+
+def resample_to_angle(x, fs: float, angle: ShaftAngle, *, samples_per_rev: int, max_order: float | None = None,
+                      speed_floor: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """Computed order tracking: resample ``x`` onto the uniform angle grid θⱼ = j / samples_per_rev.
+
+    A windowed-sinc kernel (Kaiser, 32 taps at the time-domain rate, polyphase table) evaluates ``x`` at
+    t(θⱼ). Anti-aliasing is in the angle domain: the kernel's passband is a fixed order band (flat within
+    0.001 dB up to ``max_order``, ≥ 95 dB down from 1.5 × max_order), which in time follows the speed — what a
+    dense angle grid, an FIR low-pass in angle and decimation compute, fused into one kernel. Below
+    ``speed_floor`` × the top speed the kernel stops widening (bounded work near standstill; orders may alias
+    there). Content above 0.4·fs is attenuated by the time-domain limit of the kernel.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n_channels, n)
+        Signal(s), any unit; with a tacho-derived ``angle``, n must equal the tacho's length.
+    fs : float
+        Sampling rate, Hz.
+    angle : ShaftAngle
+    samples_per_rev : int
+        Output samples per revolution (>= 4).
+    max_order : float, optional
+        Alias-free order bandwidth (default and maximum: 0.4 × samples_per_rev).
+    speed_floor : float
+        Fraction of the top speed below which the anti-aliasing stops following the speed, in (0, 1].
+
+    Returns
+    -------
+    theta : ndarray, shape (m,)
+        Output angles, rev (the span where the angle model and the kernel both have data).
+    y : ndarray, shape (m,) or (n_channels, m)
+        Resampled signal, unit of x.
+    """
+    arr, x2 = _signal(x)
+    theta, y = _core.resample_to_angle(x2, real_scalar(fs, "fs"), _angle(angle),
+                                       samples_per_rev=_positive_int(samples_per_rev, "samples_per_rev", minimum=4),
+                                       max_order=_optional_scalar(max_order, "max_order"),
+                                       speed_floor=real_scalar(speed_floor, "speed_floor"))
+    return theta, (y[0] if arr.ndim == 1 else y)
+
+
+def _db(v: np.ndarray, amplitude: str) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        return (10.0 if amplitude == "power" else 20.0) * np.log10(np.abs(v))
+
+
+@dataclass(frozen=True)
+class OrderMap:
+    """An rpm–order map: order spectra of angle blocks.
+
+    Attributes
+    ----------
+    orders : ndarray, shape (n_orders,)
+        Order lines k / revs_per_block, cycles per reference revolution.
+    rpm, rpm_min, rpm_max : ndarray, shape (n_blocks,)
+        Window-weighted mean, minimum and maximum speed over each block, rev/min.
+    time : ndarray, shape (n_blocks,)
+        Time at each block's centre angle, s.
+    values : ndarray, shape (n_channels, n_orders, n_blocks)
+        Magnitudes in the ``amplitude`` convention: a tone of peak A on a line reads A ("peak"), A/√2
+        ("rms") or A²/2 ("power"), unit of x (squared for power). Off a line the Hann window reads up to
+        1.42 dB low: use :meth:`order_cut` for a band reading.
+    """
+
+    orders: np.ndarray
+    rpm: np.ndarray
+    time: np.ndarray
+    values: np.ndarray
+    amplitude: str
+    channels: tuple[str, ...]
+    revs_per_block: float
+    samples_per_rev: int
+    rpm_min: np.ndarray = field(repr=False)
+    rpm_max: np.ndarray = field(repr=False)
+
+    def order_cut(self, order: float, *, width: float | None = None) -> np.ndarray:
+        """Band reading of one order, shape (n_channels, n_blocks), in the map's convention.
+
+        Sums the power of the lines within ±width/2 of ``order`` (default width: 5 lines, the Hann main lobe
+        plus a line) and divides by the window's noise bandwidth (1.5 lines), so a tone reads its amplitude
+        whether or not it falls on a line.
+        """
+        order = real_scalar(order, "order")
+        res = 1.0 / self.revs_per_block
+        width = 5.0 * res if width is None else real_scalar(width, "width")
+        if width <= 0:
+            raise ValueError(f"width: must be > 0, got {width}")
+        sel = np.abs(self.orders - order) <= width / 2 + 1e-9 * res
+        if not sel.any():
+            raise ValueError(f"order: no line of the map lies within ±{width / 2} of {order}")
+        power = {"peak": self.values**2 / 2, "rms": self.values**2, "power": self.values}[self.amplitude]
+        band = power[:, sel, :].sum(axis=1) / 1.5
+        return {"peak": np.sqrt(2 * band), "rms": np.sqrt(band), "power": band}[self.amplitude]
+
+    def plot(self, ax=None, *, channel: int = 0, dynamic_range_db: float = 60.0):
+        """Colour map of the order spectrum in dB, rpm vs order; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 4.5))
+        db = _db(self.values[channel], self.amplitude)
+        top = np.nanmax(db[np.isfinite(db)]) if np.isfinite(db).any() else 0.0
+        mesh = ax.pcolormesh(self.orders, self.rpm, db.T, shading="nearest", vmin=top - dynamic_range_db, vmax=top)
+        ax.figure.colorbar(mesh, ax=ax, label=f"{self.amplitude} [dB]")
+        ax.set_xlabel("order")
+        ax.set_ylabel("speed [rpm]")
+        ax.set_title(f"order map, {self.channels[channel]}")
+        return ax
+
+
+def order_map(x, fs: float, angle: ShaftAngle, *, max_order: float, revs_per_block: float = 4.0,
+              overlap: float = 0.75, amplitude: str = "peak", channels=None, samples_per_rev: int | None = None,
+              speed_floor: float = 0.02) -> OrderMap:
+    """rpm–order map: Hann-windowed order spectra of blocks of ``revs_per_block`` revolutions.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n_channels, n)
+        Signal(s), any unit; time on the last axis.
+    fs : float
+        Sampling rate, Hz.
+    angle : ShaftAngle
+    max_order : float
+        Highest order shown (also the resampling's alias-free bandwidth).
+    revs_per_block : float
+        Revolutions per block (order resolution 1/revs_per_block), rounded to whole angle samples.
+    overlap : float
+        Fraction of a block shared with the next, in [0, 1).
+    amplitude : str
+        ``"peak"`` (default), ``"rms"`` or ``"power"``.
+    channels : sequence of str, optional
+        Channel names.
+    samples_per_rev : int, optional
+        Angle grid (default: the next power of two >= 2.5 × max_order).
+    speed_floor : float
+        See :func:`resample_to_angle`.
+    """
+    arr, x2 = _signal(x)
+    amplitude = choice(amplitude, "amplitude", AMPLITUDES)
+    orders, (time, rpm, rpm_min, rpm_max), values, spr, revs = _core.order_map(
+        x2, real_scalar(fs, "fs"), _angle(angle), max_order=real_scalar(max_order, "max_order"),
+        samples_per_rev=_spr(samples_per_rev), revs_per_block=real_scalar(revs_per_block, "revs_per_block"),
+        overlap=real_scalar(overlap, "overlap"), amplitude=amplitude, speed_floor=real_scalar(speed_floor, "speed_floor"))
+    return OrderMap(orders, rpm, time, values, amplitude, _channels(channels, x2.shape[0]), revs, spr, rpm_min, rpm_max)
+
+
+@dataclass(frozen=True)
+class OrderFunction:
+    """The complex amplitude of one order vs speed, time and frequency.
+
+    Attributes
+    ----------
+    order : float
+        Cycles per reference-shaft revolution.
+    rpm : ndarray, shape (n,)
+        Window-weighted mean speed of each block, rev/min.
+    time : ndarray, shape (n,)
+        Time at each block's centre angle, s.
+    values : ndarray of complex128, shape (n_channels, n)
+        c with x ≈ Re{c·e^{i2π·order·θ}}, in the ``amplitude`` convention ("peak" or "rms") and the unit of x;
+        phase in rad referenced to θ = 0 (``reference="tacho"``) or to a reference channel.
+    amplitude, method, reference : str
+    channels : tuple of str
+
+    ``freq_hz = order·rpm/60`` ascends with rpm in a run-up; in a run-down it descends: :meth:`sorted` returns
+    the blocks in ascending frequency, as the modal estimators need.
+    """
+
+    order: float
+    rpm: np.ndarray
+    time: np.ndarray
+    values: np.ndarray
+    amplitude: str = "peak"
+    channels: tuple[str, ...] = ("ch0",)
+    method: str = "cot"
+    reference: str = "tacho"
+    rpm_min: np.ndarray | None = field(default=None, repr=False)
+    rpm_max: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def freq_hz(self) -> np.ndarray:
+        """Frequency of the order at each block, Hz (order·rpm/60)."""
+        return self.order * self.rpm / 60.0
+
+    def select(self, mask) -> OrderFunction:
+        """The blocks where boolean ``mask`` (shape (n,)) is true, or at the given block indices."""
+        idx = np.asarray(mask)
+        if idx.dtype == bool and idx.shape != self.rpm.shape:
+            raise ValueError(f"mask: expected shape {self.rpm.shape}, got {idx.shape}")
+        pick = (lambda a: None if a is None else a[idx])
+        return replace(self, rpm=self.rpm[idx], time=self.time[idx], values=self.values[:, idx],
+                       rpm_min=pick(self.rpm_min), rpm_max=pick(self.rpm_max))
+
+    def sorted(self) -> OrderFunction:
+        """The blocks in strictly increasing frequency (a run-down reversed).
+
+        Raises ``ValueError`` if two blocks share a frequency (a speed plateau): choose blocks with
+        :meth:`select` first.
+        """
+        order = np.argsort(self.freq_hz, kind="stable")
+        out = self.select(order)
+        if np.any(np.diff(out.freq_hz) <= 0):
+            raise ValueError("freq_hz: blocks repeat a frequency (constant speed); pick a strictly monotonic part with select()")
+        return out
+
+    def plot(self, ax=None, *, channel: int | None = None):
+        """Amplitude (dB) and phase (deg) vs rpm; ``ax`` is a pair of axes or None. Returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+        rows = range(self.values.shape[0]) if channel is None else [channel]
+        for c in rows:
+            ax[0].plot(self.rpm, _db(self.values[c], "peak"), label=self.channels[c])
+            ax[1].plot(self.rpm, np.degrees(np.angle(self.values[c])), ".", ms=3)
+        ax[0].set_ylabel(f"order {self.order:g}, {self.amplitude} [dB]")
+        ax[1].set_ylabel(f"phase vs {self.reference} [deg]")
+        ax[1].set_xlabel("speed [rpm]")
+        ax[0].legend(loc="best", fontsize="small")
+        return ax
+
+    def __repr__(self) -> str:
+        return (f"OrderFunction(order={self.order:g}, {self.values.shape[1]} blocks {self.rpm.min():.0f}–{self.rpm.max():.0f} rpm, "
+                f"channels={self.channels}, method={self.method!r}, amplitude={self.amplitude!r}, reference={self.reference!r})")
+
+
+def order_function(x, fs: float, angle: ShaftAngle, order: float, *, method: str = "cot", revs_per_block: float = 4.0,
+                   overlap: float = 0.75, amplitude: str = "peak", reference="tacho", channels=None,
+                   samples_per_rev: int | None = None, max_order: float | None = None, compensate=(),
+                   bandwidth_hz: float | None = None, bandwidth_orders: float | None = None,
+                   decimation: int | None = None, speed_floor: float = 0.02) -> OrderFunction:
+    """The complex order function of one order, for every channel, on angle blocks.
+
+    Methods
+    -------
+    ``"cot"`` (default)
+        Resample to angle (:func:`resample_to_angle`), then per block the seed's Fourier kernels (eq. 1–2) at
+        the exact order: X = 2 Σ wₙyₙe^{−i2π·order·θₙ} / Σ wₙ with a Hann window in angle.
+    ``"tvdft"``
+        The same sum on the original samples weighted by the angle each spans (no resampling). With
+        ``compensate`` orders, all are estimated jointly per block (a 2K × 2K Gram solve that removes their
+        mutual leakage and that of their negative-frequency images).
+    ``"vold_kalman"``
+        Joint second-generation Vold–Kalman envelopes of ``order`` and ``compensate`` (:func:`vold_kalman`),
+        read at each block's centre time; needs ``bandwidth_hz`` or ``bandwidth_orders``.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n_channels, n)
+        Signal(s), any unit; time on the last axis.
+    fs : float
+        Sampling rate, Hz.
+    angle : ShaftAngle
+    order : float
+        Cycles per reference revolution (fractional allowed), > 0 and within the alias-free band.
+    revs_per_block, overlap : float
+        Block length in revolutions and the fraction shared by consecutive blocks (blocks, labels and the
+        Hann window are the same for every method).
+    amplitude : str
+        ``"peak"`` (default) or ``"rms"`` (a complex value has no "power" convention; use |values|²).
+    reference : "tacho", int or str
+        Phase reference: the tacho zero (default), or a channel (index or name) whose phase is subtracted from
+        every channel's (amplitudes are kept; blocks where the reference is zero become NaN).
+    channels : sequence of str, optional
+        Channel names.
+    samples_per_rev : int, optional
+        Angle grid (default: the next power of two >= 2.5 × the highest order).
+    max_order : float, optional
+        Alias-free bandwidth of the resampling (default: 0.4 × samples_per_rev).
+    compensate : sequence of float
+        Other orders estimated jointly ("tvdft", "vold_kalman").
+    bandwidth_hz, bandwidth_orders : float, optional
+        Vold–Kalman −3 dB bandwidth, constant in Hz or in orders (proportional to speed).
+    decimation : int, optional
+        Vold–Kalman samples per envelope node (default: 20 nodes per 1/bandwidth).
+    speed_floor : float
+        See :func:`resample_to_angle`.
+
+    Returns
+    -------
+    OrderFunction
+    """
+    arr, x2 = _signal(x)
+    method = choice(method, "method", METHODS)
+    amplitude = choice(amplitude, "amplitude", AMPLITUDES)
+    if amplitude == "power":
+        raise ValueError("amplitude: 'power' has no phase; order functions are complex: use 'peak' or 'rms' and |values|**2")
+    order = real_scalar(order, "order")
+    others = _orders(compensate, "compensate")
+    if others and method == "cot":
+        raise ValueError("compensate: joint estimation needs method 'tvdft' or 'vold_kalman'")
+    names = _channels(channels, x2.shape[0])
+    (time, rpm, rpm_min, rpm_max), values, _, _ = _core.order_function(
+        x2, real_scalar(fs, "fs"), _angle(angle), [order, *others], method=method,
+        samples_per_rev=_spr(samples_per_rev), max_order=_optional_scalar(max_order, "max_order"),
+        revs_per_block=real_scalar(revs_per_block, "revs_per_block"), overlap=real_scalar(overlap, "overlap"),
+        compensate=bool(others), bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
+        bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
+        decimation=None if decimation is None else _positive_int(decimation, "decimation"),
+        speed_floor=real_scalar(speed_floor, "speed_floor"))
+    v = values[:, 0, :]
+    if amplitude == "rms":
+        v = v / np.sqrt(2.0)
+    ref = "tacho"
+    if not (isinstance(reference, str) and reference == "tacho"):
+        if isinstance(reference, str):
+            if reference not in names:
+                raise ValueError(f"reference: unknown channel {reference!r}; have {names} or 'tacho'")
+            idx = names.index(reference)
+        else:
+            idx = _positive_int(reference, "reference", minimum=0)
+            if idx >= len(names):
+                raise ValueError(f"reference: channel {idx} does not exist ({len(names)} channels)")
+        r = v[idx]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rot = np.where(np.abs(r) > 0, np.conj(r) / np.abs(r), np.nan)
+        v = v * rot
+        ref = names[idx]
+    return OrderFunction(order, rpm, time, v, amplitude, names, method, ref, rpm_min, rpm_max)
+
+
+def vold_kalman(x, fs: float, angle: ShaftAngle, orders, *, bandwidth_hz: float | None = None,
+                bandwidth_orders: float | None = None, decimation: int | None = None) -> np.ndarray:
+    """Second-generation Vold–Kalman filter: joint complex envelopes of ``orders``.
+
+    Solves x(n) = Σ_k Re{c_k(n)·e^{i2πo_kθ(n)}} + η(n) with Δ²c_k small, jointly over all orders (it separates
+    crossing orders), by banded Cholesky with iterative refinement in f64, O(N) time and memory. The envelopes
+    are carried on nodes every ``decimation`` samples and interpolated linearly (default: 20 nodes per
+    1/bandwidth, which leaves the passband untouched; ``decimation=1`` is the classic sample-rate filter, whose
+    memory is about 4.8·K² kB per 1000 samples).
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n_channels, n)
+        Signal(s), any unit.
+    fs : float
+        Sampling rate, Hz.
+    angle : ShaftAngle
+    orders : float or sequence of float
+        Orders to track (cycles per reference revolution).
+    bandwidth_hz : float, optional
+        −3 dB bandwidth of the envelope low-pass, Hz, constant over the run.
+    bandwidth_orders : float, optional
+        The same in orders: bandwidth_orders × shaft speed (rev/s), a constant relative bandwidth over a
+        run-up. Give exactly one of the two.
+    decimation : int, optional
+        Samples per envelope node.
+
+    Returns
+    -------
+    ndarray of complex128, shape (n_orders, n) or (n_channels, n_orders, n)
+        Envelopes c_k (peak convention, unit of x, phase at θ = 0) at every sample; NaN outside the angle span.
+    """
+    arr, x2 = _signal(x)
+    ords = _orders(orders, "orders")
+    env = _core.vold_kalman(x2, real_scalar(fs, "fs"), _angle(angle), ords,
+                            bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
+                            bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
+                            decimation=None if decimation is None else _positive_int(decimation, "decimation"))
+    return env[0] if arr.ndim == 1 else env
