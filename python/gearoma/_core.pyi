@@ -2,6 +2,7 @@
 
 import numpy as np
 import numpy.typing as npt
+from typing import final
 
 __all__ = [
     "ShaftAngle",
@@ -33,6 +34,7 @@ def get_num_threads() -> int: ...
 
 # --- order tracking (src/py/order.rs) ---
 
+@final
 class ShaftAngle:
     """The shaft-angle model t(θ) (Rust side of gearoma.ShaftAngle)."""
 

@@ -132,8 +132,8 @@ class ShaftAngle:
         edge : str
             ``"rising"`` (default) or ``"falling"``: the edge that marks the angle.
         delay : float
-            Tacho delay, s: the pulse is recorded ``delay`` after the shaft passes its angle (phase shift
-            2π·o·f·delay on order o at f Hz).
+            Tacho delay, s: the pulse is recorded ``delay`` after the shaft passes its angle. The pulse times
+            are moved ``delay`` earlier, which lowers the phase of order o at f Hz by 2π·o·f·delay.
         smoothing : float, optional
             Rms pulse-timing jitter, s, to smooth away with a smoothing spline (default: interpolate).
         """
@@ -170,9 +170,9 @@ class ShaftAngle:
         return cls(core, ppr)
 
     def _eval(self, fn, v, name):
-        arr = real_array(v, name, ndim=(0, 1))
-        a, b = fn(np.atleast_1d(arr))
-        return (a[0], b[0]) if arr.ndim == 0 else (a, b)
+        scalar = np.ndim(v) == 0
+        a, b = fn(real_array(np.atleast_1d(v), name))
+        return (a[0], b[0]) if scalar else (a, b)
 
     def angle(self, t):
         """Shaft angle θ(t), rev (scalar or array like ``t`` [s])."""

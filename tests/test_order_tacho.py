@@ -1,0 +1,108 @@
+"""Tacho → shaft angle on synthetic run-ups with analytic truth: edges, speed, cleaning, ppr, delay, smoothing."""
+
+import numpy as np
+import pytest
+from synthetic_runup import Component, make_runup
+
+import gearoma
+
+
+@pytest.fixture(scope="module")
+def run():
+    return make_runup()
+
+
+def test_edges_and_speed_match_the_truth(run):
+    angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
+    assert angle.report.n_edges == run.edge_times.size
+    # Sub-sample edges: a few µs against a 39 µs sample interval, with 0.5 % tacho noise and ~1-sample edges.
+    np.testing.assert_allclose(angle.pulse_times, run.edge_times, atol=3e-6, rtol=0)
+    t = np.linspace(1.0, angle.span[1], 4000)
+    rel = np.abs(angle.rpm(t) / run.rpm(t) - 1)
+    assert np.median(rel) < 1e-4
+    # The angle is pinned at the pulses: no drift over the 91 revolutions. (Below 2 s, at 100-280 rpm, one
+    # knot per revolution leaves up to 4e-4 rev of spline error: the speed changes by half within two revs.)
+    late = t > 2.0
+    assert np.max(np.abs(angle.angle(t[late]) - run.theta(t[late]))) < 1e-4
+    assert angle.span == (angle.pulse_times[0], angle.pulse_times[-1])
+    assert angle.revolutions == (0.0, float(run.edge_times.size - 1))
+    assert angle.n_samples == run.x.size and angle.fs == run.fs
+
+
+def test_time_at_inverts_angle(run):
+    angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
+    t = np.linspace(*angle.span, 777)
+    np.testing.assert_allclose(angle.time_at(angle.angle(t)), t, rtol=0, atol=1e-10)
+    assert np.ndim(angle.rpm(2.0)) == 0 and np.ndim(angle.angle(2.0)) == 0 and np.ndim(angle.time_at(3.5)) == 0
+
+
+def test_cleaning_recovers_dropped_and_glitch_pulses_exactly():
+    drop, glitches = (7, 30, 64), (3.62, 7.913)
+    run = make_runup(drop=drop, glitches=glitches, seed=3)
+    angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
+    rep = angle.report
+    assert tuple(rep.inserted_indices) == drop
+    assert len(rep.dropped_times) == 2
+    np.testing.assert_allclose(rep.dropped_times, glitches, atol=2 / run.fs)
+    # The missing pulses land where the true edges were.
+    np.testing.assert_allclose(rep.inserted_times, run.edge_times[list(drop)], atol=1e-4)
+    assert rep.n_edges == run.edge_times.size - 3 + 2
+    t = np.linspace(1.0, angle.span[1], 4000)
+    assert np.median(np.abs(angle.rpm(t) / run.rpm(t) - 1)) < 1e-4
+    assert "dropped 2 glitch" in str(rep) and "inserted 3 missing" in str(rep)
+
+
+@pytest.mark.parametrize("ppr", [2, 5])
+def test_several_pulses_per_revolution(ppr):
+    run = make_runup(ppr=ppr, duration=4.0, theta0=-0.4 / ppr, components=(Component(3.0, 1.0),), resonance=None)
+    angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs, ppr=ppr)
+    np.testing.assert_allclose(angle.pulse_angles, np.arange(run.edge_times.size) / ppr)
+    t = np.linspace(1.0, angle.span[1], 1000)
+    assert np.max(np.abs(angle.angle(t) - run.theta(t))) < 1e-4
+
+
+def test_falling_edges_mark_the_end_of_each_pulse():
+    run = make_runup(duration=4.0, resonance=None)
+    falling = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs, edge="falling")
+    # Pulses are high for a quarter revolution: every falling edge sits at true angle k + 0.25.
+    at = run.theta(falling.pulse_times)
+    np.testing.assert_allclose(at - np.round(at - 0.25), 0.25, atol=1e-4)
+
+
+def test_tacho_delay_shifts_order_phase_by_2_pi_o_f_delay(run):
+    delay = 2e-4
+    a0 = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
+    a1 = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs, delay=delay)
+    f0 = gearoma.order_function(run.x, run.fs, a0, 23.0)
+    f1 = gearoma.order_function(run.x, run.fs, a1, 23.0)
+    # Pulses recorded `delay` late are moved earlier, so the angle reads r·delay more at any time and the
+    # order's phase drops by 2π·o·(rpm/60)·delay.
+    n = min(f0.rpm.size, f1.rpm.size)
+    dphi = np.angle(f1.values[0, :n] / f0.values[0, :n])
+    expected = -2 * np.pi * 23.0 * f0.rpm[:n] / 60 * delay
+    np.testing.assert_allclose(dphi[5:-5], expected[5:-5], atol=np.radians(0.5))
+
+
+def test_smoothing_spline_reduces_the_speed_error_of_jittery_pulses(run):
+    # A 16-pulse encoder with 20 µs rms timing jitter: interpolating the pulses turns jitter into speed noise.
+    ppr, jitter = 16, 20e-6
+    ang = np.arange(90 * ppr) / ppr
+    times = np.interp(ang, run.theta(run.t), run.t)
+    times -= (run.theta(times) - ang) / (run.rpm(times) / 60)
+    times += jitter * np.random.default_rng(5).standard_normal(times.size)
+    raw = gearoma.ShaftAngle.from_pulse_times(times, ppr)
+    smooth = gearoma.ShaftAngle.from_pulse_times(times, ppr, smoothing=jitter)
+    np.testing.assert_allclose(np.std(smooth.time_at(smooth.pulse_angles) - times), jitter, rtol=0.01)
+    t = np.linspace(1.0, 9.5, 2000)
+    err = lambda a: np.median(np.abs(a.rpm(t) / run.rpm(t) - 1))  # noqa: E731
+    assert err(smooth) < 0.25 * err(raw)
+
+
+def test_from_rpm_follows_a_known_speed():
+    t = np.linspace(0, 5, 501)
+    rpm = 300 + 120 * t  # θ = 5t + t² rev
+    angle = gearoma.ShaftAngle.from_rpm(t, rpm)
+    q = np.array([0.1, 2.345, 4.9])
+    np.testing.assert_allclose(angle.angle(q), 5 * q + q**2, atol=1e-7)
+    np.testing.assert_allclose(angle.rpm(q), 300 + 120 * q, rtol=1e-6)
+    assert angle.report is None and angle.n_samples is None
