@@ -27,7 +27,8 @@ pub const PASS: f64 = 0.4;
 /// Stopband edge of the kernel as a fraction of its rate B (≥ 95 dB attenuation above it).
 pub const STOP: f64 = 0.6;
 
-/// The windowed-sinc kernel h(u) = sinc(u)·kaiser(u/ZEROS), tabulated on u ∈ [0, ZEROS].
+/// The windowed-sinc kernel h(u) = sinc(u)·kaiser(u/ZEROS), tabulated on u ∈ [0, ZEROS] as interleaved
+/// (value, slope-to-next) pairs, so a linear interpolation reads one cache line.
 struct SincTable {
     table: Vec<f64>,
 }
@@ -51,7 +52,7 @@ impl SincTable {
         TABLE.get_or_init(|| {
             let n = ZEROS * PER_ZERO;
             let norm = bessel_i0(BETA);
-            let mut table: Vec<f64> = (0..=n)
+            let h: Vec<f64> = (0..=n)
                 .map(|i| {
                     let u = i as f64 / PER_ZERO as f64;
                     let sinc = if i == 0 { 1.0 } else { (PI * u).sin() / (PI * u) };
@@ -59,21 +60,71 @@ impl SincTable {
                     sinc * bessel_i0(BETA * (1.0 - r * r).max(0.0).sqrt()) / norm
                 })
                 .collect();
-            table.push(0.0); // Guard for the linear interpolation at u = ZEROS.
+            // Pairs (h_i, h_{i+1} − h_i); the last pair (at u = ZEROS, where h = 0) has slope 0.
+            let table = (0..=n).flat_map(|i| [h[i], if i < n { h[i + 1] - h[i] } else { 0.0 }]).collect();
             SincTable { table }
         })
     }
 
+    /// h at table position p = |u|·PER_ZERO, p ∈ [0, ZEROS·PER_ZERO].
     #[inline(always)]
+    fn at(&self, p: f64) -> f64 {
+        let i = p as usize;
+        let f = p - i as f64;
+        let k = 2 * i;
+        self.table[k] + f * self.table[k + 1]
+    }
+
+    #[cfg(test)]
     fn eval(&self, u: f64) -> f64 {
         let p = u.abs() * PER_ZERO as f64;
-        let i = p as usize;
-        if i >= ZEROS * PER_ZERO {
-            return 0.0;
+        if p >= (ZEROS * PER_ZERO) as f64 {
+            0.0
+        } else {
+            self.at(p)
         }
-        let f = p - i as f64;
-        let (a, b) = (self.table[i], self.table[i + 1]);
-        a + f * (b - a)
+    }
+
+    /// Σₙ x[n]·h((pos − n)·rho) over the kernel's support, for n in [n0, n1] (inside the kernel).
+    #[inline]
+    fn dot(&self, x: &[f64], pos: f64, rho: f64, n0: usize, n1: usize) -> f64 {
+        let scale = rho * PER_ZERO as f64;
+        let c = pos * scale;
+        // Left half (n ≤ pos, positive argument) and right half, each without a branch on the sign.
+        let mid = (pos.floor() as usize).clamp(n0.saturating_sub(1), n1);
+        let left = if mid >= n0 { self.half_dot(&x[n0..=mid], c - n0 as f64 * scale, -scale) } else { 0.0 };
+        left + self.half_dot(&x[mid + 1..=n1], (mid + 1) as f64 * scale - c, scale)
+    }
+
+    /// Σₖ x[k]·h at table positions p0 + k·step (all inside the table). The position runs in 32.32 fixed
+    /// point (integer steps; the drift over a kernel is below 1e-6 of a table cell), and four partial sums
+    /// break the dependency chain of one accumulator.
+    #[inline]
+    fn half_dot(&self, x: &[f64], p0: f64, step: f64) -> f64 {
+        const ONE: f64 = 4294967296.0; // 2^32
+        let t = &self.table;
+        let mut p = (p0.max(0.0) * ONE) as i64;
+        let dp = (step * ONE) as i64;
+        let mut acc = [0.0; 4];
+        let chunks = x.chunks_exact(4);
+        let rest = chunks.remainder();
+        for v in chunks {
+            for (l, a) in acc.iter_mut().enumerate() {
+                let q = p.max(0) as u64;
+                let i = 2 * (q >> 32) as usize;
+                let f = (q & 0xFFFF_FFFF) as f64 * (1.0 / ONE);
+                *a += v[l] * (t[i] + f * t[i + 1]);
+                p += dp;
+            }
+        }
+        for (l, v) in rest.iter().enumerate() {
+            let q = p.max(0) as u64;
+            let i = 2 * (q >> 32) as usize;
+            let f = (q & 0xFFFF_FFFF) as f64 * (1.0 / ONE);
+            acc[l] += v * (t[i] + f * t[i + 1]);
+            p += dp;
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 }
 
@@ -213,19 +264,17 @@ impl AnglePlan {
     fn resample_into(&self, x: &[f64], out: &mut [f64]) {
         let kernel = SincTable::get();
         let fs = self.fs;
-        let last = self.n_samples as i64 - 1;
-        out.par_chunks_mut(2048).enumerate().for_each(|(c, chunk)| {
+        let last = self.n_samples - 1;
+        // Small chunks: at low speed an output costs many more taps than at high speed.
+        out.par_chunks_mut(256).enumerate().for_each(|(c, chunk)| {
             for (k, y) in chunk.iter_mut().enumerate() {
-                let j = c * 2048 + k;
+                let j = c * 256 + k;
                 let (pos, rho) = (self.tau[j] * fs, self.rate[j] / fs);
+                // Support |pos − n|·rho < ZEROS, inside the record by construction of the grid.
                 let half = ZEROS as f64 / rho;
-                let n0 = ((pos - half).ceil() as i64).max(0);
-                let n1 = ((pos + half).floor() as i64).min(last);
-                let mut s = 0.0;
-                for n in n0..=n1 {
-                    s += x[n as usize] * kernel.eval((pos - n as f64) * rho);
-                }
-                *y = s * rho;
+                let n0 = ((pos - half).ceil().max(0.0) as usize).min(last);
+                let n1 = ((pos + half).floor() as usize).min(last);
+                *y = kernel.dot(x, pos, rho, n0, n1) * rho;
             }
         });
     }
