@@ -175,15 +175,34 @@ impl ShaftAngle {
     }
 
     /// θ(t) and θ′(t) at the samples n0..n1 of a record at `fs` (all inside the span; n in increasing order).
+    /// Each root starts from the previous one advanced by θ′/fs, so Newton needs one or two steps.
     pub fn angle_at_samples(&self, fs: f64, n0: usize, n1: usize) -> (Vec<f64>, Vec<f64>) {
-        let mut hint = 0;
-        (n0..n1)
-            .map(|n| {
-                let (th, seg) = self.spline.inverse(n as f64 / fs, &self.knot_t, hint);
-                hint = seg;
-                (th, 1.0 / self.spline.eval_in(seg, th).1)
-            })
-            .unzip()
+        let (mut theta, mut speed) = (Vec::with_capacity(n1 - n0), Vec::with_capacity(n1 - n0));
+        let mut seg = 0;
+        let mut prev: Option<(f64, f64)> = None;
+        for n in n0..n1 {
+            let t = n as f64 / fs;
+            let near = prev.and_then(|(th, w)| {
+                let guess = th + w / fs;
+                if guess > self.spline.knots()[seg + 1] && seg + 2 < self.spline.knots().len() {
+                    seg += 1;
+                }
+                self.spline.inverse_near(t, guess, seg)
+            });
+            let th = match near {
+                Some(th) => th,
+                None => {
+                    let (th, s) = self.spline.inverse(t, &self.knot_t, seg);
+                    seg = s;
+                    th
+                }
+            };
+            let w = 1.0 / self.spline.eval_in(seg, th).1;
+            theta.push(th);
+            speed.push(w);
+            prev = Some((th, w));
+        }
+        (theta, speed)
     }
 
     /// Sample indices [n0, n1) of a record at `fs` whose times lie inside the span.

@@ -4,6 +4,7 @@
 pub mod angle;
 pub mod banded;
 pub mod order;
+pub mod phasor;
 pub mod resample;
 pub mod spectrogram;
 pub mod spline;

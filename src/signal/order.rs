@@ -9,6 +9,7 @@
 
 use crate::error::{check, Error, Result};
 use crate::signal::angle::ShaftAngle;
+use crate::signal::phasor::{frac, turns};
 use crate::signal::resample::{AnglePlan, PASS};
 use crate::signal::window::Window;
 use ndarray::{Array3, ArrayView2};
@@ -150,7 +151,7 @@ pub fn cot(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, orders: &[f64]
     // Windowed phasor of each order over one block, relative to the block start; scaled to the peak convention.
     let tables: Vec<Vec<Complex64>> = orders
         .iter()
-        .map(|&o| (0..nb).map(|n| Complex64::from_polar(2.0 * blocks.window[n] / wsum, -2.0 * PI * frac(o * n as f64 / spr))).collect())
+        .map(|&o| (0..nb).map(|n| turns(-frac(o * n as f64 / spr)) * (2.0 * blocks.window[n] / wsum)).collect())
         .collect();
     let y = y.as_standard_layout();
     let flat = y.as_slice().expect("standard layout");
@@ -169,17 +170,11 @@ pub fn cot(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, orders: &[f64]
                 re += v * t.re;
                 im += v * t.im;
             }
-            let start = Complex64::from_polar(1.0, -2.0 * PI * frac(o * (plan.j0() + s as i64) as f64 / spr));
+            let start = turns(-frac(o * (plan.j0() + s as i64) as f64 / spr));
             *d = start * Complex64::new(re, im);
         }
     });
     Array3::from_shape_vec((nc, no, nblk), out).expect("shape matches buffer")
-}
-
-/// Fractional part, for phases of large angles.
-#[inline]
-pub fn frac(v: f64) -> f64 {
-    v - v.floor()
 }
 
 /// Order spectrum of every block of every channel: magnitudes in `amplitude` at orders k/N_rev up to

@@ -235,6 +235,26 @@ impl CubicSpline {
     }
 }
 
+impl CubicSpline {
+    /// Like [`CubicSpline::inverse`] from a close first guess `x0` in segment `seg` (e.g. the previous sample's
+    /// root plus one step): two Newton steps, or None if they leave the segment or do not converge.
+    #[inline]
+    pub fn inverse_near(&self, target: f64, x0: f64, seg: usize) -> Option<f64> {
+        let (a, b) = (self.x[seg], self.x[seg + 1]);
+        if !(x0 >= a && x0 <= b) {
+            return None;
+        }
+        let mut v = x0;
+        for _ in 0..2 {
+            let (y, d) = self.eval_in(seg, v);
+            v -= (y - target) / d;
+        }
+        let (y, d) = self.eval_in(seg, v);
+        let ok = v >= a && v <= b && ((y - target) / d).abs() <= 1e-14 * (1.0 + v.abs());
+        ok.then_some(v)
+    }
+}
+
 fn check_knots(x: &[f64], y: &[f64]) -> Result<()> {
     if x.len() != y.len() {
         return Err(Error::arg("y", format!("has {} values for {} knots", y.len(), x.len())));

@@ -7,7 +7,8 @@
 
 use crate::error::{Error, Result};
 use crate::signal::angle::ShaftAngle;
-use crate::signal::order::{frac, Blocks};
+use crate::signal::order::Blocks;
+use crate::signal::phasor::{frac, turns};
 use nalgebra::{DMatrix, DVector};
 use ndarray::{Array3, ArrayView2};
 use rayon::prelude::*;
@@ -60,14 +61,17 @@ pub fn tvdft(s: &SampleAngles, x: ArrayView2<f64>, blocks: &Blocks, revs: f64, o
     let flat = x.as_slice().expect("standard layout");
     let m = s.theta.len();
     let phasors: Vec<Vec<Complex64>> =
-        orders.iter().map(|&o| s.theta.par_iter().map(|&t| Complex64::from_polar(1.0, -2.0 * PI * frac(o * t))).collect()).collect();
+        orders.iter().map(|&o| s.theta.par_iter().map(|&t| turns(-frac(o * t))).collect()).collect();
+    // The Hann window of a block starting at angle a is 0.5 − 0.5·Re{E(θ)·e^{−i2πa/revs}} with E = e^{i2πθ/revs}.
+    let e: Vec<Complex64> = s.theta.par_iter().map(|&t| turns(frac(t / revs))).collect();
     let (no, nblk) = (orders.len(), blocks.len());
     let per_block: Vec<Result<Vec<Complex64>>> = (0..nblk)
         .into_par_iter()
         .map(|b| {
             let a = blocks.theta_start[b];
             let (i0, i1) = s.range(a, a + revs);
-            let q: Vec<f64> = (i0..i1).map(|i| (0.5 - 0.5 * (2.0 * PI * (s.theta[i] - a) / revs).cos()) * s.speed[i]).collect();
+            let rot = turns(-frac(a / revs));
+            let q: Vec<f64> = (i0..i1).map(|i| (0.5 - 0.5 * (e[i] * rot).re) * s.speed[i]).collect();
             let qsum: f64 = q.iter().sum();
             let mut out = vec![Complex64::new(0.0, 0.0); nc * no];
             let gram = if compensate { Some(gram_system(&q, qsum, &phasors, i0, i1)?) } else { None };

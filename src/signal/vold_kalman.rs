@@ -16,7 +16,7 @@
 
 use crate::error::{Error, Result};
 use crate::signal::banded::SymBand;
-use crate::signal::order::frac;
+use crate::signal::phasor::{frac, turns};
 use crate::signal::tvdft::SampleAngles;
 use ndarray::{Array3, ArrayView2};
 use rayon::prelude::*;
@@ -141,9 +141,9 @@ pub fn vold_kalman(s: &SampleAngles, x: ArrayView2<f64>, fs: f64, orders: &[f64]
                 let a = (i - m * d) as f64 / d as f64;
                 let (w0, w1) = (1.0 - a, a);
                 for (k, &o) in orders.iter().enumerate() {
-                    let (sn, cs) = (2.0 * PI * frac(o * s.theta[i])).sin_cos();
-                    phi[2 * k] = cs;
-                    phi[2 * k + 1] = -sn;
+                    let z = turns(frac(o * s.theta[i]));
+                    phi[2 * k] = z.re;
+                    phi[2 * k + 1] = -z.im;
                 }
                 let (c00, c01, c11) = (w0 * w0, w0 * w1, w1 * w1);
                 let mut t = 0;
