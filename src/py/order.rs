@@ -20,6 +20,7 @@ pub(crate) struct ShaftAngle {
 }
 
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+type Resampled<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 type Report = (f64, f64, usize, Vec<f64>, Vec<i64>);
 
 #[pymethods]
@@ -27,6 +28,7 @@ impl ShaftAngle {
     /// From a tacho pulse signal (edges, cleaning, spline).
     #[staticmethod]
     #[pyo3(signature = (tacho, fs, *, ppr, levels, edge, delay, smoothing))]
+    #[allow(clippy::too_many_arguments)]
     fn from_tacho(
         py: Python<'_>,
         tacho: PyReadonlyArray1<'_, f64>,
@@ -127,7 +129,7 @@ fn resample_to_angle<'py>(
     samples_per_rev: usize,
     max_order: Option<f64>,
     speed_floor: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Resampled<'py>> {
     let x = x.as_array().to_owned();
     let a = angle.inner.clone();
     let (theta, y) = detached(py, move || {

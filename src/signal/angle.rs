@@ -100,7 +100,7 @@ impl ShaftAngle {
 
     fn from_spline(spline: CubicSpline, times: &[f64]) -> Result<Self> {
         let (dmin, at) = spline.min_derivative();
-        if !(dmin > 0.0) {
+        if dmin.is_nan() || dmin <= 0.0 {
             return Err(Error::arg(
                 "tacho",
                 format!("the angle model runs backwards near θ = {at:.3} rev (t′(θ) = {dmin:.3e} s/rev): pulses are inconsistent"),

@@ -72,7 +72,7 @@ impl SymBand {
                     s -= l[ri + k] * l[rj + k];
                 }
                 if i == j {
-                    if !(s > 0.0) || !s.is_finite() {
+                    if !(s.is_finite() && s > 0.0) {
                         return Err(Error::numerical(format!("{what}: the system is not positive definite (pivot {i} = {s:e})")));
                     }
                     l[i * w + b] = s.sqrt();
@@ -135,16 +135,14 @@ mod tests {
 
     fn dense_mul(a: &SymBand, x: &[f64]) -> Vec<f64> {
         let n = a.n;
-        let mut y = vec![0.0; n];
-        for i in 0..n {
-            for j in 0..n {
-                let (p, q) = if i >= j { (i, j) } else { (j, i) };
-                if p - q <= a.b {
-                    y[i] += a.data[a.idx(p, q)] * x[j];
-                }
-            }
-        }
-        y
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&j| i.abs_diff(j) <= a.b)
+                    .map(|j| a.data[a.idx(i.max(j), i.min(j))] * x[j])
+                    .sum()
+            })
+            .collect()
     }
 
     #[test]

@@ -16,7 +16,6 @@ use ndarray::{Array3, ArrayView2};
 use rayon::prelude::*;
 use realfft::RealFftPlanner;
 use rustfft::num_complex::Complex64;
-use std::f64::consts::PI;
 
 /// Amplitude convention of order spectra and order functions: for a tone of peak A, "peak" reads A, "rms"
 /// reads A/√2 and "power" reads A²/2.
@@ -214,6 +213,7 @@ pub fn order_map(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, max_orde
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn constant_speed(rpm: f64, dur: f64) -> ShaftAngle {
         let t: Vec<f64> = (0..=100).map(|i| i as f64 * dur / 100.0).collect();

@@ -66,23 +66,15 @@ impl SincTable {
         })
     }
 
-    /// h at table position p = |u|·PER_ZERO, p ∈ [0, ZEROS·PER_ZERO].
-    #[inline(always)]
-    fn at(&self, p: f64) -> f64 {
-        let i = p as usize;
-        let f = p - i as f64;
-        let k = 2 * i;
-        self.table[k] + f * self.table[k + 1]
-    }
-
+    /// h(u), for the tests of the kernel's response.
     #[cfg(test)]
     fn eval(&self, u: f64) -> f64 {
         let p = u.abs() * PER_ZERO as f64;
         if p >= (ZEROS * PER_ZERO) as f64 {
-            0.0
-        } else {
-            self.at(p)
+            return 0.0;
         }
+        let i = p as usize;
+        self.table[2 * i] + (p - i as f64) * self.table[2 * i + 1]
     }
 
     /// Σₙ x[n]·h((pos − n)·rho) over the kernel's support, for n in [n0, n1] (inside the kernel).

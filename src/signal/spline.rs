@@ -333,22 +333,16 @@ fn reinsch(x: &[f64], y: &[f64], lambda: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         // (QᵀQ)ⱼₗ for l = j, j+1, j+2: overlapping rows of columns j and l.
         for l in j..(j + 3).min(k) {
             let ql = q(l);
-            let mut s = 0.0;
-            for r in 0..3 {
-                let row = j + r;
-                if row >= l && row < l + 3 {
-                    s += qj[r] * ql[row - l];
-                }
-            }
+            // Row j + r of column j meets row j + r − (l − j) of column l.
+            let s: f64 = qj.iter().enumerate().filter(|&(r, _)| j + r >= l).map(|(r, v)| v * ql[j + r - l]).sum();
             a.add(l, j, lambda * s);
         }
     }
     let gamma = solve_refined(&a, &rhs, 1, "smoothing")?;
     let mut g = y.to_vec();
     for j in 0..k {
-        let qj = q(j);
-        for r in 0..3 {
-            g[j + r] -= lambda * qj[r] * gamma[j];
+        for (r, qr) in q(j).iter().enumerate() {
+            g[j + r] -= lambda * qr * gamma[j];
         }
     }
     let mut m = vec![0.0; n];

@@ -64,7 +64,7 @@ pub fn default_levels(tacho: &[f64]) -> Result<(f64, f64)> {
     let k99 = ((n - 1) as f64 * 0.99).round() as usize;
     let p1 = *v.select_nth_unstable_by(k1, f64::total_cmp).1;
     let p99 = *v.select_nth_unstable_by(k99, f64::total_cmp).1;
-    if !(p99 > p1) {
+    if p99 <= p1 {
         return Err(Error::arg("tacho", format!("is flat between its 1st and 99th percentiles ({p1}): no pulses")));
     }
     Ok((p1 + 0.3 * (p99 - p1), p1 + 0.7 * (p99 - p1)))
@@ -210,7 +210,7 @@ pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edg
         Some((lo, hi)) => {
             check::finite("levels", lo)?;
             check::finite("levels", hi)?;
-            if !(lo < hi) {
+            if lo >= hi {
                 return Err(Error::arg("levels", format!("need low < high, got ({lo}, {hi})")));
             }
             (lo, hi)

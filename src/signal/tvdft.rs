@@ -13,7 +13,6 @@ use nalgebra::{DMatrix, DVector};
 use ndarray::{Array3, ArrayView2};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
-use std::f64::consts::PI;
 
 /// Shaft angle and angle increment at every record sample inside the angle span.
 #[derive(Debug, Clone)]
@@ -153,6 +152,7 @@ mod tests {
     use super::*;
     use crate::signal::order::cot;
     use crate::signal::resample::AnglePlan;
+    use std::f64::consts::PI;
 
     #[test]
     fn tvdft_agrees_with_cot_and_compensation_separates_close_orders() {
