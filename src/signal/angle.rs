@@ -142,11 +142,7 @@ impl ShaftAngle {
 
     /// t(θ) and t′(θ) (s, s/rev) for angles in any order; `name` is used in the out-of-span error.
     pub fn time_at(&self, theta: &[f64], name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
-        check::all_finite(name, theta)?;
-        let (a, b) = self.revolutions();
-        if let Some(&v) = theta.iter().find(|&&v| v < a || v > b) {
-            return Err(Error::arg(name, format!("{v} rev is outside the angle model's span [{a}, {b}] rev (it is never extrapolated)")));
-        }
+        within(name, theta, self.revolutions(), "rev")?;
         let mut hint = 0;
         Ok(theta
             .iter()
@@ -159,11 +155,7 @@ impl ShaftAngle {
 
     /// θ(t) and θ′(t) (rev, rev/s) for times in any order; `name` is used in the out-of-span error.
     pub fn angle_at(&self, t: &[f64], name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
-        check::all_finite(name, t)?;
-        let (a, b) = self.span();
-        if let Some(&v) = t.iter().find(|&&v| v < a || v > b) {
-            return Err(Error::arg(name, format!("{v} s is outside the angle model's span [{a}, {b}] s (it is never extrapolated)")));
-        }
+        within(name, t, self.span(), "s")?;
         let mut hint = 0;
         Ok(t.iter()
             .map(|&v| {
@@ -230,6 +222,15 @@ impl ShaftAngle {
             return Err(Error::arg("x", format!("its {n} samples at {fs} Hz do not overlap the angle span [{a}, {b}] s")));
         }
         Ok(())
+    }
+}
+
+/// Every value finite and inside [a, b] (the model is never extrapolated).
+fn within(name: &str, values: &[f64], (a, b): (f64, f64), unit: &str) -> Result<()> {
+    check::all_finite(name, values)?;
+    match values.iter().find(|&&v| v < a || v > b) {
+        Some(v) => Err(Error::arg(name, format!("{v} {unit} is outside the angle model's span [{a}, {b}] {unit} (it is never extrapolated)"))),
+        None => Ok(()),
     }
 }
 
