@@ -63,7 +63,7 @@ def peer(run, order):
 
 
 CHILD = r"""
-import json, resource, sys, time
+import json, sys, time
 sys.path.insert(0, {tests!r}); sys.path.insert(0, {bench!r})
 import numpy as np
 from synthetic_runup import make_runup
@@ -78,11 +78,16 @@ else:
     import rota.extract, rota.speed
     rpm = rota.speed.tacho_to_rpm(run.tacho, run.fs)
     call = lambda: rota.extract.order_waveform(run.x, run.fs, rpm, {orders}, bandwidth={bw}).envelopes.T
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+def status(key):
+    return next(int(l.split()[1]) for l in open("/proc/self/status") if l.startswith(key + ":"))
+# Reset the peak-RSS mark to the current RSS (Linux clear_refs), so the peak below is this call's alone.
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")
+before = status("VmRSS")
 t0 = time.perf_counter()
 env = call()
 dt = time.perf_counter() - t0
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+peak = status("VmHWM")
 sel = (run.rpm(run.t) > 300) & (run.rpm(run.t) < 900)
 k = {orders}.index(23.0)
 shift = 0.0 if impl.startswith("gearoma") else run.theta0
@@ -95,7 +100,8 @@ print(json.dumps(dict(seconds=dt, peak_mb=(peak - before) / 1024,
 
 
 def child(impl, threads=0):
-    """One Vold–Kalman call in a fresh process: wall time, peak RSS growth (Rust allocations included), accuracy."""
+    """One Vold–Kalman call in a fresh process: wall time, peak RSS above the RSS before the call (kB counted by
+    the kernel, so Rust allocations count), accuracy."""
     code = CHILD.format(tests=str(HERE.parent / "tests"), bench=str(HERE), impl=impl, threads=threads,
                         orders=VK_ORDERS, bw=VK_BANDWIDTH_HZ)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -145,7 +151,8 @@ def run(h):
     if peer_name is not None:
         g, p = results["gearoma, 2 threads"], results[peer_name]
         h.note(f"Vold–Kalman: gearoma (2 threads) is {p['seconds'] / g['seconds']:.1f}× faster than rota-order and "
-               f"uses {p['peak_mb'] / max(g['peak_mb'], 1e-3):.0f}× less memory (one call each in a fresh process; "
-               "peak MB is the growth of the peak RSS, so Rust allocations count).")
+               f"uses {p['peak_mb'] / g['peak_mb']:.0f}× less memory (one call each in a fresh process; peak MB is "
+               "the peak RSS during the call above the RSS before it, so Rust allocations count; the output "
+               f"envelopes alone are {len(VK_ORDERS) * data.x.size * 16 / 2**20:.1f} MB).")
     h.note(f"gearoma's Vold–Kalman carries the envelopes on nodes every {int(data.fs / (20 * VK_BANDWIDTH_HZ))} "
            "samples (20 per 1/bandwidth, the default); decimation=1 is the sample-rate filter.")

@@ -17,9 +17,11 @@ def periodic_signal(fs, duration, fmax, seed):
     return t, (amps[:, None] * np.cos(2 * np.pi * freqs[:, None] * t + phases[:, None])).sum(axis=0)
 
 
-@pytest.mark.parametrize("spr,fmax", [(64, 250.0), (256, 400.0)])  # down (AA active) and up from 1 kHz
-def test_constant_speed_resampling_equals_scipy_resample(spr, fmax):
-    fs, duration, rev_s = 1000.0, 4.0, 10.0
+# Down from 1 kHz (angle-domain anti-aliasing active), up from 1 kHz, and down from 8 kHz (the record is first
+# halved three times, since the kernel's rate, 640 Hz, is far below fs).
+@pytest.mark.parametrize("spr,fmax,fs", [(64, 250.0, 1000.0), (256, 400.0, 1000.0), (64, 250.0, 8000.0)])
+def test_constant_speed_resampling_equals_scipy_resample(spr, fmax, fs):
+    duration, rev_s = 4.0, 10.0
     t, x = periodic_signal(fs, duration, fmax, seed=spr)
     angle = gearoma.ShaftAngle.from_rpm(t, np.full(t.size, 60.0 * rev_s))
     theta, y = gearoma.resample_to_angle(x, fs, angle, samples_per_rev=spr)
@@ -28,8 +30,8 @@ def test_constant_speed_resampling_equals_scipy_resample(spr, fmax):
     np.testing.assert_allclose(theta, idx / spr, rtol=0, atol=1e-12)
     err_db = 20 * np.log10(np.sqrt(np.mean((y - ref[idx]) ** 2)) / np.sqrt(np.mean(ref[idx] ** 2)))
     assert err_db < -80.0, err_db
-    # The grid stops where the kernel would leave the record, and no earlier than it must.
-    assert 0.0 <= theta[0] * 1 / rev_s < 0.05 and duration - 0.05 < theta[-1] / rev_s <= duration
+    # The grid stops where the kernel (and the halfband stages) would leave the record, not much earlier.
+    assert 0.0 <= theta[0] / rev_s < 0.1 and duration - 0.1 < theta[-1] / rev_s <= duration
 
 
 def test_orders_above_max_order_are_rejected_in_the_angle_domain():

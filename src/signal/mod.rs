@@ -3,6 +3,7 @@
 
 pub mod angle;
 pub mod banded;
+pub mod halfband;
 pub mod order;
 pub mod phasor;
 pub mod resample;

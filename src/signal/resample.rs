@@ -5,12 +5,15 @@
 //! order (`max_order`, passband flat to it), so in time it follows the speed, B(t) = max_order/PASS · θ′(t),
 //! capped at the time-domain rate fs. This is exactly what "interpolate onto a dense angle grid, low-pass FIR
 //! in angle, decimate" computes, with the three stages fused analytically into one kernel evaluated on the
-//! original samples (cost ∝ fs/B per output sample, no dense grid held in memory). Where the speed falls below
+//! original samples (cost ∝ fs/B per output sample, no dense grid held in memory). When even the top speed's
+//! kernel rate is far below fs, the record is first halved (halfband FIR, [`crate::signal::halfband`]) as
+//! long as the rate stays ≥ 1.5·B, which keeps every output at 32–48 taps. Where the speed falls below
 //! `speed_floor` × its maximum, the kernel stops widening: that bounds work and memory at near-standstill,
 //! and orders there may alias (documented to the user).
 
 use crate::error::{check, Error, Result};
 use crate::signal::angle::ShaftAngle;
+use crate::signal::halfband;
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -136,6 +139,8 @@ pub struct AnglePlan {
     speed: Vec<f64>,
     /// Kernel rate at θⱼ, Hz.
     rate: Vec<f64>,
+    /// Halvings of the record before the kernel runs (its rate is then fs / 2^stages).
+    stages: u32,
 }
 
 /// The alias-free limit of `max_order` for `spr` samples per revolution: spr · PASS/(PASS + STOP).
@@ -182,14 +187,28 @@ impl AnglePlan {
         let (a, b) = angle.revolutions();
         let (jlo, jhi) = ((a * spr as f64).ceil() as i64, (b * spr as f64).floor() as i64);
         let theta: Vec<f64> = (jlo..=jhi).map(|j| j as f64 / spr as f64).collect();
-        let (tau, dt) = angle.time_at(&theta, "angle")?;
+        // In parallel chunks: each walks the spline segments in order.
+        let parts: Vec<(Vec<f64>, Vec<f64>)> =
+            theta.par_chunks(8192).map(|c| angle.time_at(c, "angle")).collect::<Result<_>>()?;
+        let (mut tau, mut dt) = (Vec::with_capacity(theta.len()), Vec::with_capacity(theta.len()));
+        for (a, b) in parts {
+            tau.extend(a);
+            dt.extend(b);
+        }
         let speed: Vec<f64> = dt.iter().map(|d| 1.0 / d).collect();
         let top = speed.iter().copied().fold(0.0, f64::max);
         let order_rate = max_order / PASS;
         let rate: Vec<f64> = speed.iter().map(|&r| (order_rate * r.max(speed_floor * top)).min(fs)).collect();
-        // Keep the contiguous run of outputs whose kernel support lies inside the record.
-        let t_end = (n_samples - 1) as f64 / fs;
-        let fits = |j: usize| tau[j] - ZEROS as f64 / rate[j] >= 0.0 && tau[j] + ZEROS as f64 / rate[j] <= t_end;
+        // Halve the record while its rate stays ≥ 1.5 × the highest kernel rate (and it keeps some length).
+        let b_max = rate.iter().copied().fold(0.0, f64::max);
+        let mut stages = 0u32;
+        while stages < 12 && fs / f64::from(1u32 << (stages + 1)) >= 1.5 * b_max && (n_samples >> (stages + 1)) > 4 * halfband::SUPPORT {
+            stages += 1;
+        }
+        // Keep the contiguous run of outputs whose kernel support lies on valid (decimated) samples.
+        let m = halfband::margin(stages) as f64 / fs;
+        let (t_lo, t_hi) = (m, (n_samples - 1) as f64 / fs - m);
+        let fits = |j: usize| tau[j] - ZEROS as f64 / rate[j] >= t_lo && tau[j] + ZEROS as f64 / rate[j] <= t_hi;
         let first = (0..tau.len()).find(|&j| fits(j));
         let last = (0..tau.len()).rev().find(|&j| fits(j));
         let (first, last) = match (first, last) {
@@ -205,6 +224,7 @@ impl AnglePlan {
             tau: tau[first..=last].to_vec(),
             speed: speed[first..=last].to_vec(),
             rate: rate[first..=last].to_vec(),
+            stages,
         })
     }
 
@@ -255,8 +275,10 @@ impl AnglePlan {
 
     fn resample_into(&self, x: &[f64], out: &mut [f64]) {
         let kernel = SincTable::get();
-        let fs = self.fs;
-        let last = self.n_samples - 1;
+        let decimated = (self.stages > 0).then(|| halfband::decimate(x, self.stages));
+        let x = decimated.as_deref().unwrap_or(x);
+        let fs = self.fs / f64::from(1u32 << self.stages);
+        let last = x.len() - 1;
         // Small chunks: at low speed an output costs many more taps than at high speed.
         out.par_chunks_mut(256).enumerate().for_each(|(c, chunk)| {
             for (k, y) in chunk.iter_mut().enumerate() {
