@@ -65,7 +65,10 @@ pub fn default_levels(tacho: &[f64]) -> Result<(f64, f64)> {
     let p1 = *v.select_nth_unstable_by(k1, f64::total_cmp).1;
     let p99 = *v.select_nth_unstable_by(k99, f64::total_cmp).1;
     if p99 <= p1 {
-        return Err(Error::arg("tacho", format!("is flat between its 1st and 99th percentiles ({p1}): no pulses")));
+        return Err(Error::arg(
+            "tacho",
+            format!("is flat between its 1st and 99th percentiles ({p1}): no pulses, or pulses high for under 1 % of the record (then pass levels=(low, high))"),
+        ));
     }
     Ok((p1 + 0.3 * (p99 - p1), p1 + 0.7 * (p99 - p1)))
 }
