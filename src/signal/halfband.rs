@@ -3,6 +3,7 @@
 //! what aliases lands in [0.4, 0.5]·fs_out. The angle resampler uses it when its kernel rate is far below the
 //! record's rate, so that each output needs 32–48 taps instead of 32·fs/B.
 
+use crate::signal::resample::bessel_i0;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -13,18 +14,6 @@ const HALF_TAPS: usize = 18;
 const BETA: f64 = 10.06;
 /// Input samples a stage needs on each side of an output.
 pub const SUPPORT: usize = 2 * HALF_TAPS - 1;
-
-fn bessel_i0(x: f64) -> f64 {
-    let (mut sum, mut term, q) = (1.0, 1.0, x * x / 4.0);
-    for k in 1..200 {
-        term *= q / (k * k) as f64;
-        sum += term;
-        if term < 1e-17 * sum {
-            break;
-        }
-    }
-    sum
-}
 
 /// The taps at offsets 1, 3, 5, …: h(k) = sin(πk/2)/(πk) · kaiser(k/(SUPPORT + 1)); the centre tap is ½.
 fn taps() -> &'static [f64; HALF_TAPS] {

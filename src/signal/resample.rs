@@ -36,8 +36,8 @@ struct SincTable {
     table: Vec<f64>,
 }
 
-fn bessel_i0(x: f64) -> f64 {
-    // Power series; converges fast for the β used here.
+/// The modified Bessel function I₀ of the Kaiser window (power series; converges fast for β ≤ 20).
+pub(crate) fn bessel_i0(x: f64) -> f64 {
     let (mut sum, mut term, q) = (1.0, 1.0, x * x / 4.0);
     for k in 1..200 {
         term *= q / (k * k) as f64;
