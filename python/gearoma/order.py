@@ -586,7 +586,7 @@ def vold_kalman(x, fs: float, angle: ShaftAngle, orders, *, bandwidth_hz: float 
     crossing orders), by banded Cholesky with iterative refinement in f64, O(N) time and memory. The envelopes
     are carried on nodes every ``decimation`` samples and interpolated linearly (default: 20 nodes per
     1/bandwidth, which leaves the passband untouched; ``decimation=1`` is the classic sample-rate filter, whose
-    memory is about 4.8·K² kB per 1000 samples).
+    memory is about 0.13·K² MB per 1000 samples for K orders).
 
     Parameters
     ----------
