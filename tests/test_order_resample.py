@@ -10,11 +10,12 @@ import gearoma
 def periodic_signal(fs, duration, fmax, seed):
     """A random band-limited signal with whole cycles in the record (so scipy's FFT resampling is exact)."""
     rng = np.random.default_rng(seed)
-    t = np.arange(int(fs * duration)) / fs
-    freqs = np.arange(1, int(fmax * duration)) / duration
-    amps = rng.standard_normal(freqs.size) / np.sqrt(freqs.size)
-    phases = rng.uniform(0, 2 * np.pi, freqs.size)
-    return t, (amps[:, None] * np.cos(2 * np.pi * freqs[:, None] * t + phases[:, None])).sum(axis=0)
+    n = int(fs * duration)
+    spec = np.zeros(n // 2 + 1, complex)
+    k = np.arange(1, int(fmax * duration))  # lines k/duration Hz, below fmax
+    spec[k] = rng.standard_normal(k.size) * np.exp(2j * np.pi * rng.uniform(size=k.size))
+    x = np.fft.irfft(spec, n)
+    return np.arange(n) / fs, x / x.std()
 
 
 # Down from 1 kHz (angle-domain anti-aliasing active), up from 1 kHz, and down from 8 kHz (the record is first
