@@ -7,6 +7,16 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 from . import _core
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
+from .order import (
+    CleaningReport,
+    OrderFunction,
+    OrderMap,
+    ShaftAngle,
+    order_function,
+    order_map,
+    resample_to_angle,
+    vold_kalman,
+)
 from .recording import FrequencyResponse, Recording
 from .spectral import spectrogram
 
@@ -26,21 +36,29 @@ def get_num_threads() -> int:
 
 
 __all__ = [
-    "Bench",
-    "FrequencyResponse",
-    "ModalResult",
-    "Modes",
-    "Recording",
-    "Stabilization",
-    "Stage",
-    "StaticState",
     "__version__",
+    "Bench",
+    "CleaningReport",
+    "FrequencyResponse",
     "get_num_threads",
     "lsce",
     "lsfd",
     "mac",
+    "ModalResult",
+    "Modes",
     "obma",
+    "order_function",
+    "order_map",
+    "OrderFunction",
+    "OrderMap",
     "plscf",
+    "Recording",
+    "resample_to_angle",
     "set_num_threads",
+    "ShaftAngle",
     "spectrogram",
+    "Stabilization",
+    "Stage",
+    "StaticState",
+    "vold_kalman",
 ]
