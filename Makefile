@@ -32,7 +32,7 @@ test-rust:
 	cargo test --release
 
 test-python: develop-test
-	$(PY) -m pytest -q tests $(if $(wildcard notebooks/*.ipynb),--nbmake notebooks)
+	GEAROMA_FAST=1 $(PY) -m pytest -q tests $(if $(wildcard notebooks/*.ipynb),--nbmake notebooks)
 
 test: test-rust test-python
 
