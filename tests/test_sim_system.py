@@ -29,7 +29,7 @@ def structure():
     return mass, damping, k, v, load
 
 
-WAVES = dict(k_low=[1e6, 1.5e6], k_high=[1.75e6, 2.6e6], duty=[0.55, 0.95], offset=[0.0, 0.3], mesh_order=12.84)
+WAVES = dict(k_mean=[1.4e6, 2.7e6], contact_ratio=[1.55, 1.95], offset=[0.0, 0.3], mesh_order=12.84)
 
 
 def run(**kw):
@@ -152,7 +152,10 @@ BAD = [
     (dict(noise={"nope": 1.0}), ValueError, "noise:"),
     (dict(outputs={"z": ("jerk", np.eye(N)[0])}), ValueError, "outputs:"),
     (dict(outputs={"z": ("displacement", np.ones(N + 1))}), ValueError, "outputs:"),
-    (dict(k_high=[1e5, 2.6e6]), ValueError, "k_high:"),
+    (dict(contact_ratio=[0.5, 1.95]), ValueError, "contact_ratio:"),
+    (dict(k_mean=[-1.0, 2.7e6]), ValueError, "k_mean:"),
+    (dict(mesh_wave="sine"), ValueError, "mesh_wave:"),
+    (dict(mesh_wave="trapezoid", ramp_width=0.0), ValueError, "ramp_width:"),
 ]
 
 
@@ -177,5 +180,5 @@ def test_a_diverging_run_stops_with_the_time_and_the_reason():
     # divergent (1e6 × its initial amplitude), well before the end of the run.
     mass, damping, k = np.eye(1), np.zeros((1, 1)), -np.full((1, 1), 1e4)
     with pytest.raises(ValueError, match=r"stopped at t = 0\.1[0-9]+ s .*diverged"):
-        gearoma.simulate_system(mass, damping, k, np.zeros((1, 0)), np.zeros(1), k_low=[], k_high=[], duty=[], offset=[],
+        gearoma.simulate_system(mass, damping, k, np.zeros((1, 0)), np.zeros(1), k_mean=[], contact_ratio=[], offset=[],
                                 mesh_order=1.0, rpm=100.0, duration=1.0, q0=[1e-3], progress=False)

@@ -254,12 +254,13 @@ def simulate_system(
     mesh_vectors,
     load,
     *,
-    k_low,
-    k_high,
-    duty,
+    k_mean,
+    contact_ratio,
     offset,
     mesh_order: float,
-    ramp: float = 0.0,
+    stiffness_ratio: float = 1.75,
+    mesh_wave: str = "rectangular",
+    ramp_width: float = 0.05,
     rpm=None,
     speed: tuple | Callable | None = None,
     duration: float | None = None,
@@ -282,7 +283,7 @@ def simulate_system(
     seed: int | None = None,
     progress: bool = True,
 ) -> RunUp:
-    """Run-up of a generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with two-level mesh waves.
+    """Run-up of a generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with gear-mesh stiffness waves.
 
     The bench's own entry point is :func:`simulate_runup`; this one takes the matrices, for structures of
     your own and for checking the integrator against known truth.
@@ -298,13 +299,18 @@ def simulate_system(
         V: mesh j adds k_j(t)·v_j v_jᵀ to the stiffness.
     load : array_like, shape (n,)
         Constant external load F (N, N·m).
-    k_low, k_high, duty, offset : array_like, shape (m,)
-        Mesh j's wave: k_high (N/m) for the first `duty` of each mesh cycle, k_low (N/m) otherwise, shifted by
-        `offset` mesh cycles (k_j at mesh phase φ is the wave at φ − offset_j).
+    k_mean, contact_ratio, offset : array_like, shape (m,)
+        Mesh j's wave, as the bench's (MODEL_SPEC §6.3–6.4): mean stiffness k̄_j (N/m), contact ratio ε_j ≥ 1 and
+        phase offset o_j (mesh cycles); at mesh phase φ the mesh is at local phase φ + o_j, stiff (k_hi = r·k_lo)
+        for the first frac(ε_j) of each cycle and k_lo = k̄_j/(1 + frac(ε_j)(r − 1)) otherwise.
     mesh_order : float
         Mesh cycles per input-shaft revolution: the mesh phase is mesh_order × input angle [rev].
-    ramp : float
-        Width of linear ramps centred on each switch, mesh cycles (0: rectangles; a trapezoid otherwise).
+    stiffness_ratio : float
+        r = k_hi/k_lo ≥ 1.
+    mesh_wave : str
+        ``"rectangular"`` or ``"trapezoid"`` (linear ramps of `ramp_width` mesh cycles centred on each switch).
+    ramp_width : float
+        Ramp width of the trapezoid, mesh cycles, in (0, 1).
     rpm : float or (float, float)
         Input speed: constant, or a linear ramp (start, end) over `duration` (run-up or run-down), rpm ≥ 0.
         Default (0, 1000).
@@ -368,7 +374,7 @@ def simulate_system(
         c_matrix, rayleigh = None, (real_scalar(damping[0], "damping"), real_scalar(damping[1], "damping"))
     else:
         c_matrix, rayleigh = real_array(damping, "damping", ndim=(2,)), None
-    waves = [real_array(a, name) for a, name in ((k_low, "k_low"), (k_high, "k_high"), (duty, "duty"), (offset, "offset"))]
+    waves = [real_array(a, name) for a, name in ((k_mean, "k_mean"), (contact_ratio, "contact_ratio"), (offset, "offset"))]
     rows = []
     for name, spec in (outputs or {}).items():
         if not isinstance(spec, (tuple, list)) or len(spec) not in (2, 3):
@@ -379,7 +385,8 @@ def simulate_system(
     rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
     sim = _core.Simulation.linear(
         mats[0], c_matrix, rayleigh, mats[1], mats[2], real_array(load, "load"), *waves,
-        ramp=real_scalar(ramp, "ramp"), mesh_order=real_scalar(mesh_order, "mesh_order"),
+        stiffness_ratio=real_scalar(stiffness_ratio, "stiffness_ratio"), mesh_wave=choice(mesh_wave, "mesh_wave", ("rectangular", "trapezoid")),
+        ramp_width=real_scalar(ramp_width, "ramp_width"), mesh_order=real_scalar(mesh_order, "mesh_order"),
         rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
         solver=choice(solver, "solver", SOLVERS), stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
         hht_alpha=real_scalar(hht_alpha, "hht_alpha"), outputs=rows, mesh_forces=bool(mesh_forces),
@@ -390,8 +397,8 @@ def simulate_system(
     tacho_noise = _tacho_noise(tacho_noise)
     rec = _advance(sim, progress, "simulate_system")[0]
     meta = dict(speed=speed_desc, duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver,
-                stiffness_sampling=stiffness_sampling, hht_alpha=hht_alpha, mesh_order=mesh_order, n_dof=n,
-                tacho_ppr=tacho_ppr, seed=seed)
+                stiffness_sampling=stiffness_sampling, hht_alpha=hht_alpha, mesh_order=mesh_order, mesh_wave=mesh_wave,
+                n_dof=n, tacho_ppr=tacho_ppr, seed=seed)
     labels = [f"mesh {j}" for j in range(mats[2].shape[1])]
     return _runup(rec, levels, tacho_noise, _rngs(seed, 1)[0], labels, meta)
 

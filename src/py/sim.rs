@@ -2,18 +2,19 @@
 //! in parallel with rayon) so that Python can show progress between chunks, then finished into dicts of
 //! NumPy arrays that `gearoma.sim` wraps.
 
-use super::detached;
 use super::model::PyBench;
-use crate::model::Bench;
-use crate::sim::bench;
+use super::{detached, to_pyerr};
 use crate::error::{Error, Result};
-use crate::sim::structure::{Rayleigh, Structure};
+use crate::model::Bench;
+use crate::model::{MeshSchedule, MeshWave, WaveShape};
+use crate::sim::bench;
+use crate::sim::dense::Factor;
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Record, Settings, Simulation};
 use crate::sim::solver::SolverKind;
-use crate::sim::dense::Factor;
-use crate::sim::stiffness::{MeshStiffness, Sampling, TwoLevelWaves};
+use crate::sim::stiffness::Sampling;
+use crate::sim::structure::{Rayleigh, Structure};
 use crate::sim::tacho::Tacho;
 use nalgebra::{DMatrix, DVector};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
@@ -51,12 +52,14 @@ fn profile(rpm: Option<(f64, f64)>, speed: Option<(Vec<f64>, Vec<f64>)>, duratio
 
 /// The default start of a generic run (MODEL_SPEC §5.9): the static deflection under F at the cycle-mean
 /// mesh stiffness.
-fn static_start(structure: &Structure, waves: &dyn MeshStiffness) -> Result<Vec<f64>> {
-    let mut k_mean = vec![0.0; structure.n_mesh()];
-    waves.k_average(0.0, 1.0, &mut k_mean);
+fn static_start(structure: &Structure, k_mean: &[f64]) -> Result<Vec<f64>> {
     let mut q = structure.load.as_slice().to_vec();
-    let f = Factor::new(structure.stiffness_at(&k_mean))
-        .ok_or_else(|| Error::arg("q0", "the mean stiffness is not positive definite, so there is no static start: give q0"))?;
+    let f = Factor::new(structure.stiffness_at(k_mean)).ok_or_else(|| {
+        Error::arg(
+            "q0",
+            "the mean stiffness is not positive definite, so there is no static start: give q0",
+        )
+    })?;
     f.solve_in_place(&mut q);
     Ok(q)
 }
@@ -95,7 +98,9 @@ pub(crate) struct PySimulation {
 
 impl PySimulation {
     fn runs(&mut self) -> PyResult<&mut Vec<Simulation>> {
-        self.runs.as_mut().ok_or_else(|| PyRuntimeError::new_err("the simulation was already finished"))
+        self.runs
+            .as_mut()
+            .ok_or_else(|| PyRuntimeError::new_err("the simulation was already finished"))
     }
 }
 
@@ -124,12 +129,14 @@ fn record_dict<'py>(py: Python<'py>, r: Record) -> PyResult<Bound<'py, PyDict>> 
 
 #[pymethods]
 impl PySimulation {
-    /// One run of the generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with two-level mesh waves;
+    /// One run of the generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F, with the mesh waves of the
+    /// model (mean stiffness, contact ratio, phase offset per mesh; `mesh_wave` "rectangular" or "trapezoid");
     /// C is a matrix (`damping`) or Rayleigh damping (`rayleigh` = (α, β), at the cycle-mean mesh stiffness).
     /// `outputs` are (name, unit, quantity, row) with quantity "displacement", "velocity" or "acceleration";
     /// `mesh_forces` adds "mesh_force[j]" = k_j v_jᵀ q for every mesh.
     #[staticmethod]
-    #[pyo3(signature = (mass, damping, rayleigh, stiffness, mesh_vectors, load, k_low, k_high, duty, offset, *, ramp, mesh_order,
+    #[pyo3(signature = (mass, damping, rayleigh, stiffness, mesh_vectors, load, k_mean, contact_ratio, offset, *, stiffness_ratio,
+        mesh_wave, ramp_width, mesh_order,
         rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, outputs, mesh_forces, q0, v0, tacho))]
     #[allow(clippy::too_many_arguments)]
     fn linear(
@@ -140,11 +147,12 @@ impl PySimulation {
         stiffness: PyReadonlyArray2<'_, f64>,
         mesh_vectors: PyReadonlyArray2<'_, f64>,
         load: PyReadonlyArray1<'_, f64>,
-        k_low: PyReadonlyArray1<'_, f64>,
-        k_high: PyReadonlyArray1<'_, f64>,
-        duty: PyReadonlyArray1<'_, f64>,
+        k_mean: PyReadonlyArray1<'_, f64>,
+        contact_ratio: PyReadonlyArray1<'_, f64>,
         offset: PyReadonlyArray1<'_, f64>,
-        ramp: f64,
+        stiffness_ratio: f64,
+        mesh_wave: &str,
+        ramp_width: f64,
         mesh_order: f64,
         rpm: Option<(f64, f64)>,
         speed: Option<(PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>)>,
@@ -161,46 +169,105 @@ impl PySimulation {
         tacho: (usize, f64, f64, f64, f64, f64),
     ) -> PyResult<Self> {
         // Own every input before releasing the GIL.
-        let mats = [("mass", &mass), ("stiffness", &stiffness), ("mesh_vectors", &mesh_vectors)].map(|(name, a)| matrix(name, a));
+        let mats = [
+            ("mass", &mass),
+            ("stiffness", &stiffness),
+            ("mesh_vectors", &mesh_vectors),
+        ]
+        .map(|(name, a)| matrix(name, a));
         let damping = damping.map(|c| matrix("damping", &c));
         let load = vector(&load);
-        let waves = (vector(&k_low), vector(&k_high), vector(&duty), vector(&offset));
+        let waves = (vector(&k_mean), vector(&contact_ratio), vector(&offset));
+        let shape = match mesh_wave {
+            "rectangular" => WaveShape::Rectangular,
+            "trapezoid" => WaveShape::Trapezoid,
+            _ => {
+                return Err(to_pyerr(Error::arg(
+                    "mesh_wave",
+                    format!("unknown wave {mesh_wave:?}; expected \"rectangular\" or \"trapezoid\""),
+                )))
+            }
+        };
         let speed = speed.map(|(t, r)| (vector(&t), vector(&r)));
-        let outputs: Vec<(String, String, String, Vec<f64>)> = outputs.into_iter().map(|(n, u, q, r)| (n, u, q, vector(&r))).collect();
+        let outputs: Vec<(String, String, String, Vec<f64>)> =
+            outputs.into_iter().map(|(n, u, q, r)| (n, u, q, vector(&r))).collect();
         let (q0, v0) = (q0.map(|a| vector(&a)), v0.map(|a| vector(&a)));
         let (solver, sampling) = (solver.to_owned(), stiffness_sampling.to_owned());
         let run = detached(py, move || {
-            let [m, k, v] = mats;
-            let (k_lo, k_hi, duty, offset) = waves;
-            let waves = Arc::new(TwoLevelWaves::new(k_lo, k_hi, duty, offset, ramp)?);
+            let [mass, k, v] = mats;
+            let (k_mean, contact_ratio, offset) = waves;
+            let m = k_mean.len();
+            if contact_ratio.len() != m || offset.len() != m {
+                return Err(Error::arg(
+                    "contact_ratio",
+                    format!(
+                        "k_mean, contact_ratio and offset need one entry per mesh, got {m}, {} and {}",
+                        contact_ratio.len(),
+                        offset.len()
+                    ),
+                ));
+            }
+            let waves: Vec<MeshWave> = (0..m)
+                .map(|j| MeshWave {
+                    k_mean: k_mean[j],
+                    contact_ratio: contact_ratio[j],
+                    offset: offset[j],
+                })
+                .collect();
+            let waves = Arc::new(MeshSchedule::new(&waves, shape, ramp_width, stiffness_ratio)?);
             let structure = match (damping, rayleigh) {
-                (Some(c), None) => Structure::new(m?, c?, k?, v?, DVector::from_vec(load))?,
-                (None, Some((alpha, beta))) => {
-                    let mut k_mean = vec![0.0; waves.n_mesh()];
-                    waves.k_average(0.0, 1.0, &mut k_mean);
-                    Structure::with_rayleigh(m?, k?, v?, DVector::from_vec(load), Rayleigh { alpha, beta, k_mean })?
+                (Some(c), None) => Structure::new(mass?, c?, k?, v?, DVector::from_vec(load))?,
+                (None, Some((alpha, beta))) => Structure::with_rayleigh(
+                    mass?,
+                    k?,
+                    v?,
+                    DVector::from_vec(load),
+                    Rayleigh {
+                        alpha,
+                        beta,
+                        k_mean: waves.k_mean(),
+                    },
+                )?,
+                _ => {
+                    return Err(Error::arg(
+                        "damping",
+                        "give a damping matrix or Rayleigh (alpha, beta), one of the two",
+                    ))
                 }
-                _ => return Err(Error::arg("damping", "give a damping matrix or Rayleigh (alpha, beta), one of the two")),
             };
             let n = structure.n_dof();
             let mut channels = Vec::with_capacity(outputs.len());
             for (name, unit, quantity, row) in outputs {
                 if row.len() != n {
-                    return Err(Error::arg("outputs", format!("the row of {name:?} has {} entries, expected {n}", row.len())));
+                    return Err(Error::arg(
+                        "outputs",
+                        format!("the row of {name:?} has {} entries, expected {n}", row.len()),
+                    ));
                 }
-                channels.push(Channel::new(name, unit, Linear { source: Source::parse(&quantity)?, terms: sparse(&row) }));
+                channels.push(Channel::new(
+                    name,
+                    unit,
+                    Linear {
+                        source: Source::parse(&quantity)?,
+                        terms: sparse(&row),
+                    },
+                ));
             }
             if mesh_forces {
                 for j in 0..structure.n_mesh() {
                     let terms = sparse(structure.mesh_vectors.column(j).as_slice());
-                    channels.push(Channel::new(format!("mesh_force[{j}]"), "N", MeshForce { mesh: j, terms }));
+                    channels.push(Channel::new(
+                        format!("mesh_force[{j}]"),
+                        "N",
+                        MeshForce { mesh: j, terms },
+                    ));
                 }
             }
             let set = settings(fs, fs_out, duration, &solver, &sampling, hht_alpha, mesh_order, tacho)?;
             let profile = profile(rpm, speed, duration)?;
             let q0 = match q0 {
                 Some(q) => q,
-                None => static_start(&structure, &*waves)?,
+                None => static_start(&structure, &waves.k_mean())?,
             };
             let v0 = v0.unwrap_or_else(|| vec![0.0; n]);
             Simulation::new(&structure, waves, profile, set, channels, &q0, &v0, None, None)
@@ -239,7 +306,10 @@ impl PySimulation {
             let set = settings(fs, fs_out, duration, &solver, &sampling, hht_alpha, 0.0, tacho)?;
             let profile = profile(rpm, speed, duration)?;
             // Each set-up solves the statics and factors the step matrix: in parallel too.
-            benches.par_iter().map(|b| bench::simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle)).collect::<Result<Vec<_>>>()
+            benches
+                .par_iter()
+                .map(|b| bench::simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle))
+                .collect::<Result<Vec<_>>>()
         })?;
         Ok(PySimulation { runs: Some(runs) })
     }
@@ -247,13 +317,17 @@ impl PySimulation {
     /// Integration steps of the longest run.
     #[getter]
     fn total_steps(&self) -> usize {
-        self.runs.as_ref().map_or(0, |r| r.iter().map(|s| s.total_steps()).max().unwrap_or(0))
+        self.runs
+            .as_ref()
+            .map_or(0, |r| r.iter().map(|s| s.total_steps()).max().unwrap_or(0))
     }
 
     /// Steps every run has taken so far (the slowest run's count).
     #[getter]
     fn steps_done(&self) -> usize {
-        self.runs.as_ref().map_or(0, |r| r.iter().map(|s| s.steps_done()).min().unwrap_or(0))
+        self.runs
+            .as_ref()
+            .map_or(0, |r| r.iter().map(|s| s.steps_done()).min().unwrap_or(0))
     }
 
     /// Advance every run by up to `n_steps` steps, in parallel; returns the new `steps_done`.
@@ -264,7 +338,11 @@ impl PySimulation {
             let results: Vec<Result<usize>> = runs.par_iter_mut().map(|r| r.advance(n_steps)).collect();
             for (i, res) in results.into_iter().enumerate() {
                 if let Err(e) = res {
-                    return Err(if several { Error::numerical(format!("run {i}: {e}")) } else { e });
+                    return Err(if several {
+                        Error::numerical(format!("run {i}: {e}"))
+                    } else {
+                        e
+                    });
                 }
             }
             Ok(())
@@ -274,8 +352,15 @@ impl PySimulation {
 
     /// Take any remaining steps and return one dict per run, in input order.
     fn finish<'py>(&mut self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        let runs = self.runs.take().ok_or_else(|| PyRuntimeError::new_err("the simulation was already finished"))?;
-        let records = detached(py, move || runs.into_par_iter().map(|r| r.finish()).collect::<Result<Vec<Record>>>())?;
+        let runs = self
+            .runs
+            .take()
+            .ok_or_else(|| PyRuntimeError::new_err("the simulation was already finished"))?;
+        let records = detached(py, move || {
+            runs.into_par_iter()
+                .map(|r| r.finish())
+                .collect::<Result<Vec<Record>>>()
+        })?;
         records.into_iter().map(|r| record_dict(py, r)).collect()
     }
 }

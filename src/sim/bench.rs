@@ -14,11 +14,10 @@
 //! - `"mesh_force"`: the dynamic mesh force k_j(t)·v_jᵀq of every mesh (N), as `"mesh_force[<mesh label>]"`.
 
 use crate::error::{Error, Result};
-use crate::model::{Bench, Member, MeshSchedule, WaveShape};
+use crate::model::{Bench, Member};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Probe, Source, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Settings, Simulation};
-use crate::sim::stiffness::MeshStiffness;
 use crate::sim::structure::{Rayleigh, Structure};
 use nalgebra::DMatrix;
 use std::sync::Arc;
@@ -26,35 +25,17 @@ use std::sync::Arc;
 /// The outputs a run-up records when none are named.
 pub const DEFAULT_OUTPUTS: &[&str] = &["T.ring.tangential", "T.ring.radial", "T.ring.torsion", "mesh_force"];
 
-impl MeshStiffness for MeshSchedule {
-    fn n_mesh(&self) -> usize {
-        MeshSchedule::n_mesh(self)
-    }
-
-    fn k_min(&self, out: &mut [f64]) {
-        out.copy_from_slice(&MeshSchedule::k_min(self));
-    }
-
-    fn k_point(&self, phi: f64, out: &mut [f64]) {
-        MeshSchedule::k_point(self, phi, out)
-    }
-
-    fn k_average(&self, phi_a: f64, phi_b: f64, out: &mut [f64]) {
-        MeshSchedule::k_average(self, phi_a, phi_b, out)
-    }
-
-    fn piecewise_constant(&self) -> bool {
-        self.shape() == WaveShape::Rectangular
-    }
-}
-
 /// The bench's matrices: M, K_fixed, V, C = αM + βK̄ in factored form, and the load with its component along
 /// the drive-line rigid modes `rigid` (mass-normalised columns) removed, F − Mφ₀(φ₀ᵀF), as in the static
 /// solution (MODEL_SPEC §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
 /// that the placeholder torsion springs give the rigid mode would make the drive line creep for the whole run.
 pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
     let (alpha, beta) = bench.rayleigh();
-    let rayleigh = Rayleigh { alpha, beta, k_mean: bench.mean_mesh_stiffness().as_slice().to_vec() };
+    let rayleigh = Rayleigh {
+        alpha,
+        beta,
+        k_mean: bench.mean_mesh_stiffness().as_slice().to_vec(),
+    };
     let mass = bench.mass();
     let mut load = bench.load_vector();
     for phi in rigid.column_iter() {
@@ -134,7 +115,11 @@ fn unknown(name: &str) -> Error {
 
 /// The channels for the output `names`; `sensor_angle` (rad) places ring sensors named without `@<deg>`.
 pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Vec<Channel>> {
-    let dof = |label: String| bench.dof_index(&label).map_err(|_| Error::arg("outputs", format!("the bench has no DOF {label:?}")));
+    let dof = |label: String| {
+        bench
+            .dof_index(&label)
+            .map_err(|_| Error::arg("outputs", format!("the bench has no DOF {label:?}")))
+    };
     let stage = |s: &str| match s {
         "R" => Ok(0),
         "T" => Ok(1),
@@ -145,7 +130,11 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
         if name == "mesh_force" {
             for (j, label) in bench.mesh_labels().iter().enumerate() {
                 let terms = sparse(bench.mesh_vectors().column(j).as_slice());
-                out.push(Channel::new(format!("mesh_force[{label}]"), "N", MeshForce { mesh: j, terms }));
+                out.push(Channel::new(
+                    format!("mesh_force[{label}]"),
+                    "N",
+                    MeshForce { mesh: j, terms },
+                ));
             }
             continue;
         }
@@ -164,22 +153,43 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
                 Source::Velocity => format!("{base}/s"),
                 Source::Acceleration => format!("{base}/s^2"),
             };
-            out.push(Channel::new(name.clone(), unit, Linear { source, terms: vec![(i, 1.0)] }));
+            out.push(Channel::new(
+                name.clone(),
+                unit,
+                Linear {
+                    source,
+                    terms: vec![(i, 1.0)],
+                },
+            ));
             continue;
         }
         let parts: Vec<&str> = name.splitn(3, '.').collect();
-        let [s, body, rest] = parts[..] else { return Err(unknown(name)) };
+        let [s, body, rest] = parts[..] else {
+            return Err(unknown(name));
+        };
         let si = stage(s).map_err(|_| unknown(name))?;
         let params = &bench.params().stages[si];
         let ring_dof = |d: &str| dof(format!("{s}.ring.{d}"));
         match (body, rest) {
             ("ring", "torsion") => {
-                out.push(Channel::new(name.clone(), "m/s^2", Linear { source: Source::Acceleration, terms: vec![(ring_dof("rot_z")?, params.r_base_ring)] }));
+                out.push(Channel::new(
+                    name.clone(),
+                    "m/s^2",
+                    Linear {
+                        source: Source::Acceleration,
+                        terms: vec![(ring_dof("rot_z")?, params.r_base_ring)],
+                    },
+                ));
             }
             ("ring", sensor) if sensor.starts_with("tangential") || sensor.starts_with("radial") => {
                 let (kind, angle) = match sensor.split_once('@') {
                     Some((kind, deg)) => {
-                        let deg: f64 = deg.parse().map_err(|_| Error::arg("outputs", format!("{name:?}: the sensor angle after '@' must be a number of degrees")))?;
+                        let deg: f64 = deg.parse().map_err(|_| {
+                            Error::arg(
+                                "outputs",
+                                format!("{name:?}: the sensor angle after '@' must be a number of degrees"),
+                            )
+                        })?;
                         (kind, deg.to_radians())
                     }
                     None => (sensor, sensor_angle),
@@ -190,7 +200,15 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
                     _ => return Err(unknown(name)),
                 };
                 let (sin, cos) = angle.sin_cos();
-                let probe = RingSensor { tangential, cos, sin, radius: params.r_base_ring, x: ring_dof("x")?, y: ring_dof("y")?, rz: ring_dof("rot_z")? };
+                let probe = RingSensor {
+                    tangential,
+                    cos,
+                    sin,
+                    radius: params.r_base_ring,
+                    x: ring_dof("x")?,
+                    y: ring_dof("y")?,
+                    rz: ring_dof("rot_z")?,
+                };
                 out.push(Channel::new(name.clone(), "m/s^2", probe));
             }
             (b @ ("carrier" | "ring" | "sun"), bearing) if bearing.starts_with("bearing.") => {
@@ -204,13 +222,30 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
                 let (x, y) = (d("x")?, d("y")?);
                 match component {
                     "X" | "Y" => {
-                        let probe = BearingForce { along_x: component == "X", kx: k[0], ky: k[1], x, y };
+                        let probe = BearingForce {
+                            along_x: component == "X",
+                            kx: k[0],
+                            ky: k[1],
+                            x,
+                            y,
+                        };
                         out.push(Channel::new(name.clone(), "N", probe));
                     }
                     "z" | "rot_x" | "rot_y" | "rot_z" => {
-                        let c = ["z", "rot_x", "rot_y", "rot_z"].iter().position(|c| *c == component).expect("matched above") + 2;
+                        let c = ["z", "rot_x", "rot_y", "rot_z"]
+                            .iter()
+                            .position(|c| *c == component)
+                            .expect("matched above")
+                            + 2;
                         let unit = if c == 2 { "N" } else { "N·m" };
-                        out.push(Channel::new(name.clone(), unit, Linear { source: Source::Displacement, terms: vec![(d(component)?, k[c])] }));
+                        out.push(Channel::new(
+                            name.clone(),
+                            unit,
+                            Linear {
+                                source: Source::Displacement,
+                                terms: vec![(d(component)?, k[c])],
+                            },
+                        ));
                     }
                     _ => return Err(unknown(name)),
                 }
@@ -224,7 +259,13 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
 /// A run-up of `bench` along `profile`, recording the outputs `names`. It starts from the static deflection
 /// at rest (MODEL_SPEC §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier
 /// (`settings.mesh_order` and `settings.frame_order` are set here).
-pub fn simulation(bench: &Bench, profile: SpeedProfile, mut settings: Settings, names: &[String], sensor_angle: f64) -> Result<Simulation> {
+pub fn simulation(
+    bench: &Bench,
+    profile: SpeedProfile,
+    mut settings: Settings,
+    names: &[String],
+    sensor_angle: f64,
+) -> Result<Simulation> {
     let kinematics = bench.kinematics();
     settings.mesh_order = kinematics.mesh_cycles_per_input_rev();
     settings.frame_order = kinematics.revs_per_input_rev(Member::Carrier);
@@ -235,5 +276,15 @@ pub fn simulation(bench: &Bench, profile: SpeedProfile, mut settings: Settings, 
     let v0 = vec![0.0; bench.n_dof()];
     let waves = Arc::new(bench.mesh_schedule());
     let labels = bench.dof_labels().to_vec();
-    Simulation::new(&structure, waves, profile, settings, channels, &q_static, &v0, Some(q_static.clone()), Some(labels))
+    Simulation::new(
+        &structure,
+        waves,
+        profile,
+        settings,
+        channels,
+        &q_static,
+        &v0,
+        Some(q_static.clone()),
+        Some(labels),
+    )
 }

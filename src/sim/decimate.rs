@@ -7,6 +7,7 @@
 //! Only the filter window is kept per channel, so memory is O(output samples).
 
 use crate::error::{Error, Result};
+use crate::signal::resample::bessel_i0;
 use crate::sim::dense::dot;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -28,15 +29,24 @@ impl DecimationPlan {
             return Err(Error::arg("fs_out", format!("must be finite and > 0 Hz, got {fs_out}")));
         }
         if fs_out > fs {
-            return Err(Error::arg("fs_out", format!("{fs_out} Hz exceeds the integration rate fs = {fs} Hz")));
+            return Err(Error::arg(
+                "fs_out",
+                format!("{fs_out} Hz exceeds the integration rate fs = {fs} Hz"),
+            ));
         }
         let ratio = fs / fs_out;
         let factor = ratio.round();
         if (ratio - factor).abs() > 1e-9 * ratio {
-            return Err(Error::arg("fs_out", format!("fs / fs_out must be a whole number, got {fs} / {fs_out} = {ratio}")));
+            return Err(Error::arg(
+                "fs_out",
+                format!("fs / fs_out must be a whole number, got {fs} / {fs_out} = {ratio}"),
+            ));
         }
         let factor = factor as usize;
-        Ok(DecimationPlan { factor, taps: Arc::new(design(factor)) })
+        Ok(DecimationPlan {
+            factor,
+            taps: Arc::new(design(factor)),
+        })
     }
 
     /// Decimation factor R = fs / fs_out.
@@ -57,7 +67,14 @@ impl DecimationPlan {
     /// A streaming decimator for one channel producing `n_out` output samples.
     pub fn channel(&self, n_out: usize) -> Decimator {
         let len = self.taps.len();
-        Decimator { plan: self.clone(), window: vec![0.0; 2 * len], pos: 0, seen: 0, out: Vec::with_capacity(n_out), n_out }
+        Decimator {
+            plan: self.clone(),
+            window: vec![0.0; 2 * len],
+            pos: 0,
+            seen: 0,
+            out: Vec::with_capacity(n_out),
+            n_out,
+        }
     }
 }
 
@@ -77,7 +94,11 @@ fn design(factor: usize) -> Vec<f64> {
     let mut taps: Vec<f64> = (0..len)
         .map(|i| {
             let x = i as f64 - half as f64;
-            let sinc = if x == 0.0 { 2.0 * cutoff } else { (2.0 * PI * cutoff * x).sin() / (PI * x) };
+            let sinc = if x == 0.0 {
+                2.0 * cutoff
+            } else {
+                (2.0 * PI * cutoff * x).sin() / (PI * x)
+            };
             let u = x / half as f64;
             sinc * bessel_i0(beta * (1.0 - u * u).max(0.0).sqrt()) / i0b
         })
@@ -85,18 +106,6 @@ fn design(factor: usize) -> Vec<f64> {
     let sum: f64 = taps.iter().sum();
     taps.iter_mut().for_each(|t| *t /= sum);
     taps
-}
-
-/// Modified Bessel function of the first kind, order 0 (power series; converges fast for the β used here).
-fn bessel_i0(x: f64) -> f64 {
-    let (mut term, mut sum, mut k) = (1.0, 1.0, 1.0);
-    let q = 0.25 * x * x;
-    while term > 1e-17 * sum {
-        term *= q / (k * k);
-        sum += term;
-        k += 1.0;
-    }
-    sum
 }
 
 /// One channel's filter window and its output samples.
@@ -209,7 +218,10 @@ mod tests {
     #[test]
     fn bad_rates_name_fs_out() {
         for fs_out in [0.0, 3000.0, 50_000.0, f64::NAN] {
-            assert!(DecimationPlan::new(40_000.0, fs_out).unwrap_err().to_string().starts_with("fs_out:"));
+            assert!(DecimationPlan::new(40_000.0, fs_out)
+                .unwrap_err()
+                .to_string()
+                .starts_with("fs_out:"));
         }
     }
 }

@@ -61,7 +61,12 @@ impl Factor {
             return None;
         }
         let u = l.transpose();
-        Some(Factor { n, l: l.as_slice().to_vec(), u: u.as_slice().to_vec(), inv_diag })
+        Some(Factor {
+            n,
+            l: l.as_slice().to_vec(),
+            u: u.as_slice().to_vec(),
+            inv_diag,
+        })
     }
 
     /// Overwrite `b` with A⁻¹ b.
@@ -85,7 +90,11 @@ impl Factor {
                 a[j + i * n] = s;
             }
         }
-        Inverse { n, a, scratch: vec![0.0; n] }
+        Inverse {
+            n,
+            a,
+            scratch: vec![0.0; n],
+        }
     }
 }
 
@@ -167,7 +176,11 @@ fn solve_body<const FUSED: bool>(f: &Factor, b: &mut [f64]) {
 fn add4<const FUSED: bool>(b: &mut [f64], cols: [&[f64]; 4], x: [f64; 4]) {
     let [c0, c1, c2, c3] = cols;
     for ((((bi, a0), a1), a2), a3) in b.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
-        *bi = madd::<FUSED>(*a3, x[3], madd::<FUSED>(*a2, x[2], madd::<FUSED>(*a1, x[1], madd::<FUSED>(*a0, x[0], *bi))));
+        *bi = madd::<FUSED>(
+            *a3,
+            x[3],
+            madd::<FUSED>(*a2, x[2], madd::<FUSED>(*a1, x[1], madd::<FUSED>(*a0, x[0], *bi))),
+        );
     }
 }
 
@@ -182,7 +195,11 @@ fn matvec_add_body<const FUSED: bool>(a: &[f64], x: &[f64], y: &mut [f64]) {
     let mut j = 0;
     while j + 4 <= x.len() {
         let col = |c: usize| &a[(j + c) * rows..(j + c + 1) * rows];
-        add4::<FUSED>(y, [col(0), col(1), col(2), col(3)], [x[j], x[j + 1], x[j + 2], x[j + 3]]);
+        add4::<FUSED>(
+            y,
+            [col(0), col(1), col(2), col(3)],
+            [x[j], x[j + 1], x[j + 2], x[j + 3]],
+        );
         j += 4;
     }
     for (col, &xj) in a[j * rows..].chunks_exact(rows).zip(&x[j..]) {
@@ -236,7 +253,11 @@ kernel!(
 fn dot_body<const FUSED: bool>(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let tail = ca.remainder().iter().zip(cb.remainder()).fold(0.0, |s, (x, y)| madd::<FUSED>(*x, *y, s));
+    let tail = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .fold(0.0, |s, (x, y)| madd::<FUSED>(*x, *y, s));
     for (x, y) in ca.zip(cb) {
         for i in 0..8 {
             acc[i] = madd::<FUSED>(x[i], y[i], acc[i]);
@@ -256,7 +277,11 @@ fn sub_columns_body<const FUSED: bool>(a: &[f64], cols: &[usize], s: &[f64], y: 
     let col = |j: usize| &a[j * rows..(j + 1) * rows];
     let mut p = 0;
     while p + 4 <= cols.len() {
-        add4::<FUSED>(y, [col(cols[p]), col(cols[p + 1]), col(cols[p + 2]), col(cols[p + 3])], [-s[p], -s[p + 1], -s[p + 2], -s[p + 3]]);
+        add4::<FUSED>(
+            y,
+            [col(cols[p]), col(cols[p + 1]), col(cols[p + 2]), col(cols[p + 3])],
+            [-s[p], -s[p + 1], -s[p + 2], -s[p + 3]],
+        );
         p += 4;
     }
     for q in p..cols.len() {
@@ -268,7 +293,13 @@ fn sub_columns_body<const FUSED: bool>(a: &[f64], cols: &[usize], s: &[f64], y: 
 
 /// Largest absolute entry (∞-norm of a vector); NaN if any entry is NaN.
 pub fn max_abs(x: &[f64]) -> f64 {
-    x.iter().fold(0.0_f64, |m, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v.abs()) })
+    x.iter().fold(0.0_f64, |m, v| {
+        if v.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(v.abs())
+        }
+    })
 }
 
 #[cfg(test)]

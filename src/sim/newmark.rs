@@ -36,7 +36,12 @@ impl Scheme {
         if !(alpha.is_finite() && (-1.0 / 3.0..=0.0).contains(&alpha)) {
             return Err(Error::arg("hht_alpha", format!("must be in [-1/3, 0], got {alpha}")));
         }
-        Ok(Scheme { dt, gamma: 0.5 - alpha, beta: 0.25 * (1.0 - alpha).powi(2), alpha })
+        Ok(Scheme {
+            dt,
+            gamma: 0.5 - alpha,
+            beta: 0.25 * (1.0 - alpha).powi(2),
+            alpha,
+        })
     }
 
     /// Coefficient of M in K̂, 1/(βΔt²).
@@ -66,7 +71,12 @@ pub enum StepFailure {
 enum Damping {
     Matrix(Operator),
     /// C = αM + β(K₀ + V diag(k̄) Vᵀ): applied through K₀, M and V at a fraction of a dense product.
-    Rayleigh { alpha: f64, beta: f64, k_mean: Vec<f64>, mass: Operator },
+    Rayleigh {
+        alpha: f64,
+        beta: f64,
+        k_mean: Vec<f64>,
+        mass: Operator,
+    },
 }
 
 /// The integrator's state (qₙ, q̇ₙ, q̈ₙ, kₙ) and its per-step machinery.
@@ -131,11 +141,19 @@ impl Newmark {
         if q0.len() != n || v0.len() != n || offset.len() != n {
             return Err(Error::arg(
                 "q0",
-                format!("initial displacement, velocity and static deflection need {n} entries, got {}, {} and {}", q0.len(), v0.len(), offset.len()),
+                format!(
+                    "initial displacement, velocity and static deflection need {n} entries, got {}, {} and {}",
+                    q0.len(),
+                    v0.len(),
+                    offset.len()
+                ),
             ));
         }
         if k_min.len() != m || k0.len() != m {
-            return Err(Error::arg("mesh_vectors", format!("{m} mesh vectors but {} mesh stiffnesses", k_min.len())));
+            return Err(Error::arg(
+                "mesh_vectors",
+                format!("{m} mesh vectors but {} mesh stiffnesses", k_min.len()),
+            ));
         }
         let wk = 1.0 + scheme.alpha;
         // K̂ = (1+α) K₀ + a0 M + (1+α) a1 C; the solver adds V diag((1+α) k) Vᵀ.
@@ -143,14 +161,21 @@ impl Newmark {
         let base: Vec<f64> = k_min.iter().map(|k| wk * k).collect();
         let solver = StepSolver::new(kind, &b, &s.mesh_vectors, &base)?;
         // Initial acceleration from the equation of motion at t = 0.
-        let mut force = s.load.clone() - &s.damping * DVector::from_column_slice(v0) - s.stiffness_at(k0) * DVector::from_column_slice(q0);
+        let mut force = s.load.clone()
+            - &s.damping * DVector::from_column_slice(v0)
+            - s.stiffness_at(k0) * DVector::from_column_slice(q0);
         let mass_factor = Factor::new(s.mass.clone()).ok_or_else(|| Error::arg("mass", "must be positive definite"))?;
         mass_factor.solve_in_place(force.as_mut_slice());
         let qs = DVector::from_column_slice(offset);
         let residual = &s.load - s.stiffness_at(k_min) * &qs;
         let offset_mesh = s.mesh_vectors.transpose() * &qs;
         let damping = match &s.rayleigh {
-            Some(r) => Damping::Rayleigh { alpha: r.alpha, beta: r.beta, k_mean: r.k_mean.clone(), mass: Operator::new(&s.mass) },
+            Some(r) => Damping::Rayleigh {
+                alpha: r.alpha,
+                beta: r.beta,
+                k_mean: r.k_mean.clone(),
+                mass: Operator::new(&s.mass),
+            },
             None => Damping::Matrix(Operator::new(&s.damping)),
         };
         Ok(Newmark {
@@ -216,7 +241,12 @@ impl Newmark {
                 self.k0.apply_add(ax, &mut self.rhs);
                 c.apply_add(ay, &mut self.rhs);
             }
-            Damping::Rayleigh { alpha: ra, beta: rb, mass, .. } => {
+            Damping::Rayleigh {
+                alpha: ra,
+                beta: rb,
+                mass,
+                ..
+            } => {
                 // Cy = αMy + βK₀y + βV(k̄ ⊙ Vᵀy): fold βy into the K₀ product.
                 self.v.apply_t(ay, &mut self.vc);
                 ax.iter_mut().zip(ay.iter()).for_each(|(x, y)| *x += rb * y);
@@ -231,7 +261,8 @@ impl Newmark {
         }
         for (j, &kn) in k_next.iter().enumerate() {
             let kp = self.k[j];
-            let mut z = (wk * kn - alpha * kp - self.k_ref[j]) * self.offset_mesh[j] + wk * kn * self.vp[j] - alpha * kp * self.vpn[j];
+            let mut z = (wk * kn - alpha * kp - self.k_ref[j]) * self.offset_mesh[j] + wk * kn * self.vp[j]
+                - alpha * kp * self.vpn[j];
             if let Damping::Rayleigh { beta: rb, k_mean, .. } = &self.damping {
                 z -= rb * k_mean[j] * self.vc[j];
             }
@@ -239,7 +270,9 @@ impl Newmark {
             self.ks[j] = wk * kn;
         }
         self.v.apply_add(&self.mesh, &mut self.rhs);
-        self.solver.solve(&self.ks, &mut self.rhs).map_err(StepFailure::Solver)?;
+        self.solver
+            .solve(&self.ks, &mut self.rhs)
+            .map_err(StepFailure::Solver)?;
         // rhs now holds Δ = βΔt² p̈ₙ₊₁.
         let mut size = 0.0_f64;
         for i in 0..n {
@@ -250,7 +283,10 @@ impl Newmark {
             size = size.max(q.abs());
         }
         if size > self.limit {
-            return Err(StepFailure::Diverged { max_abs: size, limit: self.limit });
+            return Err(StepFailure::Diverged {
+                max_abs: size,
+                limit: self.limit,
+            });
         }
         let (ca, cvel) = (1.0 / (beta * dt * dt), gamma / (beta * dt));
         for i in 0..n {
@@ -288,7 +324,18 @@ mod tests {
         let omega = 2.0 * std::f64::consts::PI * 10.0;
         for &steps_per_period in &[20.0, 40.0, 80.0] {
             let dt = 2.0 * std::f64::consts::PI / omega / steps_per_period;
-            let mut nm = Newmark::new(&sdof(omega, 0.0), Scheme::new(dt, 0.0).unwrap(), SolverKind::Dense, &[], &[1.0], &[0.0], &[], &[0.0], f64::INFINITY).unwrap();
+            let mut nm = Newmark::new(
+                &sdof(omega, 0.0),
+                Scheme::new(dt, 0.0).unwrap(),
+                SolverKind::Dense,
+                &[],
+                &[1.0],
+                &[0.0],
+                &[],
+                &[0.0],
+                f64::INFINITY,
+            )
+            .unwrap();
             // Upward zero crossings of the velocity mark the displacement maxima, one per period.
             let mut crossings = Vec::new();
             let mut prev = nm.qd[0];
@@ -306,8 +353,15 @@ mod tests {
             let err = period / exact - 1.0;
             let wdt = omega * dt;
             let theory = wdt / (2.0 * (wdt / 2.0).atan()) - 1.0;
-            assert!((err - theory).abs() < 2e-3 * theory, "{steps_per_period}: {err:e} vs {theory:e}");
-            assert!((err / (wdt * wdt / 12.0) - 1.0).abs() < 0.01 + wdt * wdt / 10.0, "{err:e} vs {:e}", wdt * wdt / 12.0);
+            assert!(
+                (err - theory).abs() < 2e-3 * theory,
+                "{steps_per_period}: {err:e} vs {theory:e}"
+            );
+            assert!(
+                (err / (wdt * wdt / 12.0) - 1.0).abs() < 0.01 + wdt * wdt / 10.0,
+                "{err:e} vs {:e}",
+                wdt * wdt / 12.0
+            );
         }
     }
 
@@ -329,7 +383,18 @@ mod tests {
             0.5 * qd.dot(&(&mass * &qd)) + 0.5 * q.dot(&(&kfull * &q))
         };
         for kind in [SolverKind::Woodbury, SolverKind::Dense] {
-            let mut nm = Newmark::new(&s, Scheme::new(1e-4, 0.0).unwrap(), kind, &[1e5; 12], &q0, &vec![0.0; n], &kmesh, &vec![0.0; n], f64::INFINITY).unwrap();
+            let mut nm = Newmark::new(
+                &s,
+                Scheme::new(1e-4, 0.0).unwrap(),
+                kind,
+                &[1e5; 12],
+                &q0,
+                &vec![0.0; n],
+                &kmesh,
+                &vec![0.0; n],
+                f64::INFINITY,
+            )
+            .unwrap();
             let e0 = energy(&nm);
             let mut worst = 0.0_f64;
             for _ in 0..2000 {
@@ -346,7 +411,18 @@ mod tests {
         let omega = 1e6;
         let dt = 1e-4;
         let run = |alpha: f64| {
-            let mut nm = Newmark::new(&sdof(omega, 0.0), Scheme::new(dt, alpha).unwrap(), SolverKind::Dense, &[], &[1.0], &[0.0], &[], &[0.0], f64::INFINITY).unwrap();
+            let mut nm = Newmark::new(
+                &sdof(omega, 0.0),
+                Scheme::new(dt, alpha).unwrap(),
+                SolverKind::Dense,
+                &[],
+                &[1.0],
+                &[0.0],
+                &[],
+                &[0.0],
+                f64::INFINITY,
+            )
+            .unwrap();
             for _ in 0..50 {
                 nm.step(&[]).unwrap();
             }
@@ -361,7 +437,18 @@ mod tests {
     #[test]
     fn divergence_and_non_finite_states_are_reported() {
         let s = sdof(10.0, 0.0);
-        let mut nm = Newmark::new(&s, Scheme::new(1e-3, 0.0).unwrap(), SolverKind::Dense, &[], &[1.0], &[0.0], &[], &[0.0], 0.5).unwrap();
+        let mut nm = Newmark::new(
+            &s,
+            Scheme::new(1e-3, 0.0).unwrap(),
+            SolverKind::Dense,
+            &[],
+            &[1.0],
+            &[0.0],
+            &[],
+            &[0.0],
+            0.5,
+        )
+        .unwrap();
         let mut failure = None;
         for _ in 0..1000 {
             if let Err(f) = nm.step(&[]) {
@@ -370,7 +457,18 @@ mod tests {
             }
         }
         assert!(matches!(failure, Some(StepFailure::Diverged { .. })), "{failure:?}");
-        let mut nm = Newmark::new(&s, Scheme::new(1e-3, 0.0).unwrap(), SolverKind::Dense, &[], &[f64::MAX], &[f64::MAX], &[], &[0.0], f64::INFINITY).unwrap();
+        let mut nm = Newmark::new(
+            &s,
+            Scheme::new(1e-3, 0.0).unwrap(),
+            SolverKind::Dense,
+            &[],
+            &[f64::MAX],
+            &[f64::MAX],
+            &[],
+            &[0.0],
+            f64::INFINITY,
+        )
+        .unwrap();
         assert!(matches!(nm.step(&[]), Err(StepFailure::NonFinite { dof: 0 })));
     }
 }

@@ -11,9 +11,17 @@ const SPARSE_BELOW: f64 = 0.25;
 /// y += A x and y = Aᵀ x for a fixed matrix.
 #[derive(Debug, Clone)]
 pub enum Operator {
-    Dense { rows: usize, a: Vec<f64> },
+    Dense {
+        rows: usize,
+        a: Vec<f64>,
+    },
     /// Compressed columns: column j holds (index[k], value[k]) for k in start[j]..start[j + 1].
-    Sparse { rows: usize, start: Vec<usize>, index: Vec<usize>, value: Vec<f64> },
+    Sparse {
+        rows: usize,
+        start: Vec<usize>,
+        index: Vec<usize>,
+        value: Vec<f64>,
+    },
 }
 
 impl Operator {
@@ -22,7 +30,10 @@ impl Operator {
         let nnz = a.iter().filter(|v| **v != 0.0).count();
         let (rows, cols) = a.shape();
         if (nnz as f64) > SPARSE_BELOW * (rows * cols) as f64 {
-            return Operator::Dense { rows, a: a.as_slice().to_vec() };
+            return Operator::Dense {
+                rows,
+                a: a.as_slice().to_vec(),
+            };
         }
         let (mut start, mut index, mut value) = (vec![0], Vec::with_capacity(nnz), Vec::with_capacity(nnz));
         for col in a.column_iter() {
@@ -32,7 +43,12 @@ impl Operator {
             }
             start.push(index.len());
         }
-        Operator::Sparse { rows, start, index, value }
+        Operator::Sparse {
+            rows,
+            start,
+            index,
+            value,
+        }
     }
 
     /// True for the sparse form.
@@ -44,7 +60,9 @@ impl Operator {
     pub fn apply_add(&self, x: &[f64], y: &mut [f64]) {
         match self {
             Operator::Dense { a, .. } => matvec_add(a, x, y),
-            Operator::Sparse { start, index, value, .. } => {
+            Operator::Sparse {
+                start, index, value, ..
+            } => {
                 for (j, &xj) in x.iter().enumerate() {
                     if xj != 0.0 {
                         for k in start[j]..start[j + 1] {
@@ -60,7 +78,9 @@ impl Operator {
     pub fn apply_t(&self, x: &[f64], y: &mut [f64]) {
         match self {
             Operator::Dense { a, .. } => matvec_t(a, x, y),
-            Operator::Sparse { start, index, value, .. } => {
+            Operator::Sparse {
+                start, index, value, ..
+            } => {
                 for (j, yj) in y.iter_mut().enumerate() {
                     *yj = (start[j]..start[j + 1]).map(|k| value[k] * x[index[k]]).sum();
                 }
@@ -82,7 +102,13 @@ mod tests {
 
     #[test]
     fn sparse_and_dense_forms_agree() {
-        let a = DMatrix::from_fn(9, 5, |i, j| if (i * 5 + j) % 7 == 0 { (i + 2 * j) as f64 - 3.5 } else { 0.0 });
+        let a = DMatrix::from_fn(9, 5, |i, j| {
+            if (i * 5 + j) % 7 == 0 {
+                (i + 2 * j) as f64 - 3.5
+            } else {
+                0.0
+            }
+        });
         let s = Operator::new(&a);
         assert!(s.is_sparse());
         let d = Operator::new(&DMatrix::from_element(9, 5, 1.0));

@@ -58,7 +58,10 @@ impl Source {
             "displacement" => Ok(Source::Displacement),
             "velocity" => Ok(Source::Velocity),
             "acceleration" => Ok(Source::Acceleration),
-            _ => Err(Error::arg("outputs", format!("unknown quantity {name:?}; expected \"displacement\", \"velocity\" or \"acceleration\""))),
+            _ => Err(Error::arg(
+                "outputs",
+                format!("unknown quantity {name:?}; expected \"displacement\", \"velocity\" or \"acceleration\""),
+            )),
         }
     }
 
@@ -73,7 +76,11 @@ impl Source {
 
 /// The nonzero entries (index, weight) of a dense row.
 pub fn sparse(row: &[f64]) -> Vec<(usize, f64)> {
-    row.iter().enumerate().filter(|(_, w)| **w != 0.0).map(|(i, w)| (i, *w)).collect()
+    row.iter()
+        .enumerate()
+        .filter(|(_, w)| **w != 0.0)
+        .map(|(i, w)| (i, *w))
+        .collect()
 }
 
 /// Σᵢ wᵢ zᵢ with z one of q, q̇, q̈.
@@ -114,7 +121,11 @@ pub struct Channel {
 
 impl Channel {
     pub fn new(name: impl Into<String>, unit: impl Into<String>, probe: impl Probe + 'static) -> Self {
-        Channel { name: name.into(), unit: unit.into(), probe: Box::new(probe) }
+        Channel {
+            name: name.into(),
+            unit: unit.into(),
+            probe: Box::new(probe),
+        }
     }
 }
 
@@ -122,7 +133,10 @@ impl Channel {
 pub fn check_unique(channels: &[Channel]) -> Result<()> {
     for (i, c) in channels.iter().enumerate() {
         if channels[..i].iter().any(|d| d.name == c.name) {
-            return Err(Error::arg("outputs", format!("the output name {:?} appears twice", c.name)));
+            return Err(Error::arg(
+                "outputs",
+                format!("the output name {:?} appears twice", c.name),
+            ));
         }
     }
     Ok(())

@@ -39,10 +39,16 @@ impl SpeedProfile {
     /// A user profile through the samples (`t` s, strictly increasing; `rpm` ≥ 0), linear between them.
     pub fn from_samples(t: &[f64], rpm: &[f64]) -> Result<Self> {
         if t.len() != rpm.len() {
-            return Err(Error::arg("speed", format!("t has {} samples but rpm has {}", t.len(), rpm.len())));
+            return Err(Error::arg(
+                "speed",
+                format!("t has {} samples but rpm has {}", t.len(), rpm.len()),
+            ));
         }
         if t.len() < 2 {
-            return Err(Error::arg("speed", format!("needs at least 2 (t, rpm) samples, got {}", t.len())));
+            return Err(Error::arg(
+                "speed",
+                format!("needs at least 2 (t, rpm) samples, got {}", t.len()),
+            ));
         }
         check::strictly_increasing("speed", t).map_err(|e| match e {
             Error::InvalidArgument { reason, .. } => Error::arg("speed", format!("time {reason}")),
@@ -50,7 +56,10 @@ impl SpeedProfile {
         })?;
         check::all_finite("speed", rpm)?;
         if let Some(i) = rpm.iter().position(|&v| v < 0.0) {
-            return Err(Error::arg("speed", format!("rpm must be >= 0; sample {i} is {} rpm", rpm[i])));
+            return Err(Error::arg(
+                "speed",
+                format!("rpm must be >= 0; sample {i} is {} rpm", rpm[i]),
+            ));
         }
         Self::build(t.to_vec(), rpm.to_vec())
     }
@@ -119,7 +128,12 @@ impl SpeedProfile {
 
     /// Highest speed over [0, `duration`], rpm (a piecewise-linear profile peaks at a knot or an end).
     pub fn max_rpm(&self, duration: f64) -> f64 {
-        let inside = self.t.iter().zip(&self.rpm).filter(|(t, _)| **t > 0.0 && **t < duration).map(|(_, r)| *r);
+        let inside = self
+            .t
+            .iter()
+            .zip(&self.rpm)
+            .filter(|(t, _)| **t > 0.0 && **t < duration)
+            .map(|(_, r)| *r);
         inside.chain([self.rpm(0.0), self.rpm(duration)]).fold(0.0, f64::max)
     }
 
@@ -189,13 +203,26 @@ mod tests {
 
     #[test]
     fn bad_profiles_name_their_argument() {
-        let e = SpeedProfile::from_samples(&[0.0, 2.0, 1.0], &[0.0, 1.0, 2.0]).unwrap_err().to_string();
+        let e = SpeedProfile::from_samples(&[0.0, 2.0, 1.0], &[0.0, 1.0, 2.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("speed:") && e.contains("increasing"), "{e}");
-        let e = SpeedProfile::from_samples(&[0.0, 1.0], &[0.0, -5.0]).unwrap_err().to_string();
+        let e = SpeedProfile::from_samples(&[0.0, 1.0], &[0.0, -5.0])
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("speed:") && e.contains("-5"), "{e}");
-        assert!(SpeedProfile::linear(0.0, -1.0, 10.0).unwrap_err().to_string().starts_with("rpm:"));
-        assert!(SpeedProfile::linear(0.0, 1.0, 0.0).unwrap_err().to_string().starts_with("duration:"));
-        assert!(SpeedProfile::linear(0.0, 1.0, -2.0).unwrap_err().to_string().starts_with("duration:"));
+        assert!(SpeedProfile::linear(0.0, -1.0, 10.0)
+            .unwrap_err()
+            .to_string()
+            .starts_with("rpm:"));
+        assert!(SpeedProfile::linear(0.0, 1.0, 0.0)
+            .unwrap_err()
+            .to_string()
+            .starts_with("duration:"));
+        assert!(SpeedProfile::linear(0.0, 1.0, -2.0)
+            .unwrap_err()
+            .to_string()
+            .starts_with("duration:"));
         let p = SpeedProfile::from_samples(&[0.0, 5.0], &[0.0, 1.0]).unwrap();
         assert!(p.check_covers(6.0).unwrap_err().to_string().starts_with("speed:"));
     }

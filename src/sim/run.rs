@@ -9,11 +9,11 @@ use crate::error::{Error, Result};
 use crate::sim::decimate::{DecimationPlan, Decimator};
 use crate::sim::dense::{max_abs, Factor};
 use crate::sim::newmark::{Newmark, Scheme, StepFailure};
-use crate::sim::structure::Structure;
 use crate::sim::probe::{check_unique, Channel, Frame, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::{MeshStiffness, Sampling};
+use crate::sim::structure::Structure;
 use crate::sim::tacho::{Pulses, Tacho};
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -62,7 +62,7 @@ pub struct Record {
     pub channels: Vec<(String, String, Vec<f64>)>,
     /// Integration steps taken (including the anti-alias look-ahead past the end).
     pub steps: usize,
-    /// Cholesky factors the solver held (the cached solver's distinct patterns).
+    /// Matrices the solver factored and kept (the cached solver's distinct stiffness patterns).
     pub factors: usize,
 }
 
@@ -87,12 +87,6 @@ pub struct Simulation {
     k: Vec<f64>,
 }
 
-impl std::fmt::Debug for dyn MeshStiffness {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "MeshStiffness({} meshes)", self.n_mesh())
-    }
-}
-
 impl Simulation {
     /// Set up a run from q(0) = `q0`, q̇(0) = `v0`. `q_static` is the static deflection the motion is
     /// integrated about and the scale divergence is judged against (default: [`static_deflection`] at the
@@ -114,16 +108,35 @@ impl Simulation {
             return Err(Error::arg("fs", format!("must be finite and > 0 Hz, got {}", s.fs)));
         }
         if !(s.duration.is_finite() && s.duration > 0.0) {
-            return Err(Error::arg("duration", format!("must be finite and > 0 s, got {}", s.duration)));
+            return Err(Error::arg(
+                "duration",
+                format!("must be finite and > 0 s, got {}", s.duration),
+            ));
         }
         if !s.frame_order.is_finite() {
-            return Err(Error::arg("frame_order", format!("must be finite, got {}", s.frame_order)));
+            return Err(Error::arg(
+                "frame_order",
+                format!("must be finite, got {}", s.frame_order),
+            ));
         }
         if !(s.mesh_order.is_finite() && s.mesh_order >= 0.0) {
-            return Err(Error::arg("mesh_order", format!("must be finite and >= 0 mesh cycles per revolution, got {}", s.mesh_order)));
+            return Err(Error::arg(
+                "mesh_order",
+                format!(
+                    "must be finite and >= 0 mesh cycles per revolution, got {}",
+                    s.mesh_order
+                ),
+            ));
         }
         if waves.n_mesh() != structure.n_mesh() {
-            return Err(Error::arg("mesh_vectors", format!("{} mesh vectors but {} mesh stiffness waves", structure.n_mesh(), waves.n_mesh())));
+            return Err(Error::arg(
+                "mesh_vectors",
+                format!(
+                    "{} mesh vectors but {} mesh stiffness waves",
+                    structure.n_mesh(),
+                    waves.n_mesh()
+                ),
+            ));
         }
         if s.solver == SolverKind::Cached && !(s.sampling == Sampling::Point && waves.piecewise_constant()) {
             return Err(Error::arg(
@@ -157,19 +170,41 @@ impl Simulation {
         if s.sampling == Sampling::Centred {
             // The run starts at t = 0: the first step's trapezoid weighs k(0) over [0, Δt/2] only, so the
             // one-sided mean keeps Σ weights × k = ∫ k dt exact (else a switch at t = 0 costs first order).
-            let (a, b) = (s.mesh_order * profile.angle(0.0), s.mesh_order * profile.angle(0.5 * dt));
+            let (a, b) = (
+                s.mesh_order * profile.angle(0.0),
+                s.mesh_order * profile.angle(0.5 * dt),
+            );
             if b > a {
                 waves.k_average(a, b, &mut k);
             }
         }
         let q_static = q_static.unwrap_or_else(|| static_deflection(structure, &k_min));
         let scale = max_abs(&q_static).max(max_abs(q0)).max(max_abs(v0) * s.duration);
-        let limit = if scale > 0.0 && scale.is_finite() { DIVERGENCE_FACTOR * scale } else { f64::INFINITY };
+        let limit = if scale > 0.0 && scale.is_finite() {
+            DIVERGENCE_FACTOR * scale
+        } else {
+            f64::INFINITY
+        };
         let newmark = Newmark::new(structure, scheme, s.solver, &k_min, q0, v0, &k, &q_static, limit)?;
         let tacho = s.tacho.signal(&profile, s.fs_out, n_out)?;
         let pulses = s.tacho.pulses(&profile, s.duration);
         let outputs = channels.iter().map(|_| plan.channel(n_out)).collect();
-        let mut sim = Simulation { settings, profile, waves, newmark, channels, outputs, labels, tacho, pulses, n_out, step: 0, n_steps, dt, k };
+        let mut sim = Simulation {
+            settings,
+            profile,
+            waves,
+            newmark,
+            channels,
+            outputs,
+            labels,
+            tacho,
+            pulses,
+            n_out,
+            step: 0,
+            n_steps,
+            dt,
+            k,
+        };
         sim.record(0);
         Ok(sim)
     }
@@ -223,7 +258,11 @@ impl Simulation {
     /// Read every probe at integration sample `j` and feed the decimators.
     fn record(&mut self, j: usize) {
         let t = j as f64 * self.dt;
-        let (angle, speed, acceleration) = (self.profile.angle(t), self.profile.rpm(t) / 60.0, self.profile.acceleration(t) / 60.0);
+        let (angle, speed, acceleration) = (
+            self.profile.angle(t),
+            self.profile.rpm(t) / 60.0,
+            self.profile.acceleration(t) / 60.0,
+        );
         let turn = 2.0 * PI * self.settings.frame_order;
         let theta = turn * angle;
         let (sin, cos) = theta.sin_cos();
@@ -232,7 +271,13 @@ impl Simulation {
             angle,
             speed,
             acceleration,
-            frame: Frame { angle: theta, cos, sin, rate: turn * speed, acceleration: turn * acceleration },
+            frame: Frame {
+                angle: theta,
+                cos,
+                sin,
+                rate: turn * speed,
+                acceleration: turn * acceleration,
+            },
             q: &self.newmark.q,
             qd: &self.newmark.qd,
             qdd: &self.newmark.qdd,
@@ -276,7 +321,10 @@ fn sample(waves: &dyn MeshStiffness, profile: &SpeedProfile, s: &Settings, dt: f
     match s.sampling {
         Sampling::Point => waves.k_point(s.mesh_order * profile.angle(t), out),
         Sampling::Centred => {
-            let (a, b) = (s.mesh_order * profile.angle(t - 0.5 * dt), s.mesh_order * profile.angle(t + 0.5 * dt));
+            let (a, b) = (
+                s.mesh_order * profile.angle(t - 0.5 * dt),
+                s.mesh_order * profile.angle(t + 0.5 * dt),
+            );
             if b > a {
                 waves.k_average(a, b, out)
             } else {

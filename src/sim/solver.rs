@@ -34,7 +34,10 @@ impl SolverKind {
             "dense" => Ok(SolverKind::Dense),
             "woodbury" => Ok(SolverKind::Woodbury),
             "cached" | "pattern" => Ok(SolverKind::Cached),
-            _ => Err(Error::arg("solver", format!("unknown solver {name:?}; expected \"woodbury\", \"dense\" or \"cached\""))),
+            _ => Err(Error::arg(
+                "solver",
+                format!("unknown solver {name:?}; expected \"woodbury\", \"dense\" or \"cached\""),
+            )),
         }
     }
 
@@ -60,9 +63,18 @@ impl StepSolver {
     /// Build a solver for B + V diag(k) Vᵀ with k ≥ `k_base` (used by Woodbury as its base).
     pub fn new(kind: SolverKind, b: &DMatrix<f64>, v: &DMatrix<f64>, k_base: &[f64]) -> Result<Self> {
         Ok(match kind {
-            SolverKind::Dense => StepSolver::Dense(Dense { b: b.clone(), v: v.clone() }),
+            SolverKind::Dense => StepSolver::Dense(Dense {
+                b: b.clone(),
+                v: v.clone(),
+            }),
             SolverKind::Woodbury => StepSolver::Woodbury(Woodbury::new(b, v, k_base)?),
-            SolverKind::Cached => StepSolver::Cached(Cached { dense: Dense { b: b.clone(), v: v.clone() }, inverses: HashMap::new() }),
+            SolverKind::Cached => StepSolver::Cached(Cached {
+                dense: Dense {
+                    b: b.clone(),
+                    v: v.clone(),
+                },
+                inverses: HashMap::new(),
+            }),
         })
     }
 
@@ -89,7 +101,9 @@ impl StepSolver {
 }
 
 fn not_definite(what: &str) -> Error {
-    Error::numerical(format!("the effective stiffness matrix ({what}) is not positive definite"))
+    Error::numerical(format!(
+        "the effective stiffness matrix ({what}) is not positive definite"
+    ))
 }
 
 /// Assemble B + V diag(k) Vᵀ.
@@ -164,7 +178,8 @@ pub struct Woodbury {
 impl Woodbury {
     fn new(b: &DMatrix<f64>, v: &DMatrix<f64>, k_base: &[f64]) -> Result<Self> {
         let (n, m) = (v.nrows(), v.ncols());
-        let factor = Factor::new(assemble(b, v, k_base)).ok_or_else(|| not_definite("Woodbury base at the lowest mesh stiffness"))?;
+        let factor = Factor::new(assemble(b, v, k_base))
+            .ok_or_else(|| not_definite("Woodbury base at the lowest mesh stiffness"))?;
         let mut z = v.as_slice().to_vec();
         z.chunks_exact_mut(n).for_each(|col| factor.solve_in_place(col));
         let mut w = vec![0.0; m * m];
@@ -204,7 +219,9 @@ impl Woodbury {
             if d > 0.0 {
                 self.active.push(j);
             } else if d < -1e-12 * base.abs() {
-                return Err(Error::numerical(format!("mesh {j} stiffness {kj} N/m is below the solver's lower bound {base} N/m")));
+                return Err(Error::numerical(format!(
+                    "mesh {j} stiffness {kj} N/m is below the solver's lower bound {base} N/m"
+                )));
             }
         }
         let na = self.active.len();
@@ -220,7 +237,8 @@ impl Woodbury {
             self.small[p + p * na] += 1.0 / (k[i] - self.k_base[i]);
             self.s[p] = self.vy[i];
         }
-        small_cholesky_solve(&mut self.small[..na * na], na, &mut self.s[..na]).ok_or_else(|| not_definite("Woodbury capacitance"))?;
+        small_cholesky_solve(&mut self.small[..na * na], na, &mut self.s[..na])
+            .ok_or_else(|| not_definite("Woodbury capacitance"))?;
         sub_columns(&self.z, &self.active, &self.s[..na], x);
         Ok(())
     }
@@ -273,7 +291,10 @@ pub(crate) mod tests {
 
     impl Lcg {
         pub(crate) fn uniform(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (self.0 >> 11) as f64 / (1u64 << 53) as f64
         }
     }
@@ -291,12 +312,22 @@ pub(crate) mod tests {
         let (n, m) = (72, 12);
         let (b, v) = system(n, m, 7);
         let k_base = vec![2.0; m];
-        let mut solvers: Vec<StepSolver> =
-            [SolverKind::Dense, SolverKind::Woodbury, SolverKind::Cached].iter().map(|&s| StepSolver::new(s, &b, &v, &k_base).unwrap()).collect();
+        let mut solvers: Vec<StepSolver> = [SolverKind::Dense, SolverKind::Woodbury, SolverKind::Cached]
+            .iter()
+            .map(|&s| StepSolver::new(s, &b, &v, &k_base).unwrap())
+            .collect();
         let mut g = Lcg(11);
         for trial in 0..20 {
             // Mixed patterns: some meshes at the base, some above, one barely above.
-            let k: Vec<f64> = (0..m).map(|j| if (trial + j) % 3 == 0 { 2.0 } else { 2.0 + 3.0 * g.uniform() + 1e-9 }).collect();
+            let k: Vec<f64> = (0..m)
+                .map(|j| {
+                    if (trial + j) % 3 == 0 {
+                        2.0
+                    } else {
+                        2.0 + 3.0 * g.uniform() + 1e-9
+                    }
+                })
+                .collect();
             let r: Vec<f64> = (0..n).map(|_| g.uniform() - 0.5).collect();
             let xs: Vec<Vec<f64>> = solvers
                 .iter_mut()

@@ -32,14 +32,23 @@ pub struct Structure {
 
 impl Structure {
     /// Check shapes, finiteness and symmetry; the names in errors are the Python argument names.
-    pub fn new(mass: DMatrix<f64>, damping: DMatrix<f64>, stiffness: DMatrix<f64>, mesh_vectors: DMatrix<f64>, load: DVector<f64>) -> Result<Self> {
+    pub fn new(
+        mass: DMatrix<f64>,
+        damping: DMatrix<f64>,
+        stiffness: DMatrix<f64>,
+        mesh_vectors: DMatrix<f64>,
+        load: DVector<f64>,
+    ) -> Result<Self> {
         let n = mass.nrows();
         if n == 0 {
             return Err(Error::arg("mass", "is empty"));
         }
         for (name, a) in [("mass", &mass), ("damping", &damping), ("stiffness", &stiffness)] {
             if a.shape() != (n, n) {
-                return Err(Error::arg(name, format!("expected shape ({n}, {n}), got {:?}", a.shape())));
+                return Err(Error::arg(
+                    name,
+                    format!("expected shape ({n}, {n}), got {:?}", a.shape()),
+                ));
             }
             if a.iter().any(|v| !v.is_finite()) {
                 return Err(Error::arg(name, "contains non-finite values"));
@@ -50,7 +59,10 @@ impl Structure {
             }
         }
         if mesh_vectors.nrows() != n {
-            return Err(Error::arg("mesh_vectors", format!("expected {n} rows (one per DOF), got shape {:?}", mesh_vectors.shape())));
+            return Err(Error::arg(
+                "mesh_vectors",
+                format!("expected {n} rows (one per DOF), got shape {:?}", mesh_vectors.shape()),
+            ));
         }
         if mesh_vectors.iter().any(|v| !v.is_finite()) {
             return Err(Error::arg("mesh_vectors", "contains non-finite values"));
@@ -61,21 +73,49 @@ impl Structure {
         if load.iter().any(|v| !v.is_finite()) {
             return Err(Error::arg("load", "contains non-finite values"));
         }
-        Ok(Structure { mass, damping, rayleigh: None, stiffness, mesh_vectors, load })
+        Ok(Structure {
+            mass,
+            damping,
+            rayleigh: None,
+            stiffness,
+            mesh_vectors,
+            load,
+        })
     }
 
     /// A structure with Rayleigh damping C = αM + β(K₀ + V diag(k̄) Vᵀ) (α in 1/s, β in s, k̄ in N/m).
-    pub fn with_rayleigh(mass: DMatrix<f64>, stiffness: DMatrix<f64>, mesh_vectors: DMatrix<f64>, load: DVector<f64>, rayleigh: Rayleigh) -> Result<Self> {
-        let Rayleigh { alpha, beta, ref k_mean } = rayleigh;
+    pub fn with_rayleigh(
+        mass: DMatrix<f64>,
+        stiffness: DMatrix<f64>,
+        mesh_vectors: DMatrix<f64>,
+        load: DVector<f64>,
+        rayleigh: Rayleigh,
+    ) -> Result<Self> {
+        let Rayleigh {
+            alpha,
+            beta,
+            ref k_mean,
+        } = rayleigh;
         for (name, v) in [("alpha", alpha), ("beta", beta)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::arg("damping", format!("Rayleigh {name} must be finite and >= 0, got {v}")));
+                return Err(Error::arg(
+                    "damping",
+                    format!("Rayleigh {name} must be finite and >= 0, got {v}"),
+                ));
             }
         }
         if k_mean.len() != mesh_vectors.ncols() {
-            return Err(Error::arg("damping", format!("{} mean mesh stiffnesses for {} meshes", k_mean.len(), mesh_vectors.ncols())));
+            return Err(Error::arg(
+                "damping",
+                format!(
+                    "{} mean mesh stiffnesses for {} meshes",
+                    k_mean.len(),
+                    mesh_vectors.ncols()
+                ),
+            ));
         }
-        let k_bar = &stiffness + &mesh_vectors * DMatrix::from_diagonal(&DVector::from_column_slice(k_mean)) * mesh_vectors.transpose();
+        let k_bar = &stiffness
+            + &mesh_vectors * DMatrix::from_diagonal(&DVector::from_column_slice(k_mean)) * mesh_vectors.transpose();
         let damping = &mass * alpha + k_bar * beta;
         let mut s = Structure::new(mass, damping, stiffness, mesh_vectors, load)?;
         s.rayleigh = Some(rayleigh);

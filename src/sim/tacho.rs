@@ -43,15 +43,31 @@ impl Tacho {
             return Err(Error::arg("tacho_duty", format!("must be in (0, 1), got {duty}")));
         }
         if !(phase.is_finite() && (0.0..1.0).contains(&phase)) {
-            return Err(Error::arg("tacho_phase", format!("must be in [0, 1) of a pitch, got {phase}")));
+            return Err(Error::arg(
+                "tacho_phase",
+                format!("must be in [0, 1) of a pitch, got {phase}"),
+            ));
         }
         if !(rise_time.is_finite() && rise_time >= 0.0) {
-            return Err(Error::arg("tacho_rise_time", format!("must be finite and >= 0 s, got {rise_time}")));
+            return Err(Error::arg(
+                "tacho_rise_time",
+                format!("must be finite and >= 0 s, got {rise_time}"),
+            ));
         }
         if !(low.is_finite() && high.is_finite() && high != low) {
-            return Err(Error::arg("tacho_levels", format!("must be two different finite voltages, got ({low}, {high})")));
+            return Err(Error::arg(
+                "tacho_levels",
+                format!("must be two different finite voltages, got ({low}, {high})"),
+            ));
         }
-        Ok(Tacho { ppr, duty, phase, rise_time, low, high })
+        Ok(Tacho {
+            ppr,
+            duty,
+            phase,
+            rise_time,
+            low,
+            high,
+        })
     }
 
     /// Every rising edge in [0, `t_end`], with its angle.
@@ -85,7 +101,11 @@ impl Tacho {
         let horizon = t_end + self.rise_time;
         let rising = self.edges(profile, horizon, 0.0);
         let falling = self.edges(profile, horizon, self.duty);
-        let mut edges: Vec<(f64, bool)> = rising.iter().map(|e| (e.0, true)).chain(falling.iter().map(|e| (e.0, false))).collect();
+        let mut edges: Vec<(f64, bool)> = rising
+            .iter()
+            .map(|e| (e.0, true))
+            .chain(falling.iter().map(|e| (e.0, false)))
+            .collect();
         edges.sort_by(|a, b| a.0.total_cmp(&b.0));
         if let Some(w) = edges.windows(2).find(|w| w[1].0 - w[0].0 < self.rise_time) {
             return Err(Error::arg(
@@ -154,7 +174,9 @@ mod tests {
         for &t in &pulses.times {
             // Linear interpolation of the 2.5 V crossing in the sample interval that holds it.
             let i0 = (t * fs).floor() as usize;
-            let i = (i0 - 1..=i0).find(|&i| x[i] < 2.5 && x[i + 1] >= 2.5).expect("a rising crossing next to the edge");
+            let i = (i0 - 1..=i0)
+                .find(|&i| x[i] < 2.5 && x[i + 1] >= 2.5)
+                .expect("a rising crossing next to the edge");
             let (a, b) = (x[i] - 2.5, x[i + 1] - 2.5);
             let tc = (i as f64 + a / (a - b)) / fs;
             assert!((tc - t).abs() < 2e-6, "{tc} vs {t}");
@@ -170,7 +192,13 @@ mod tests {
         let tacho = Tacho::new(100, 0.5, 0.0, 1e-4, 0.0, 5.0).unwrap();
         let e = tacho.signal(&p, 100_000.0, 1000).unwrap_err().to_string();
         assert!(e.starts_with("tacho_rise_time:"), "{e}");
-        assert!(Tacho::new(0, 0.5, 0.0, 0.0, 0.0, 5.0).unwrap_err().to_string().starts_with("tacho_ppr:"));
-        assert!(Tacho::new(1, 1.0, 0.0, 0.0, 0.0, 5.0).unwrap_err().to_string().starts_with("tacho_duty:"));
+        assert!(Tacho::new(0, 0.5, 0.0, 0.0, 0.0, 5.0)
+            .unwrap_err()
+            .to_string()
+            .starts_with("tacho_ppr:"));
+        assert!(Tacho::new(1, 1.0, 0.0, 0.0, 0.0, 5.0)
+            .unwrap_err()
+            .to_string()
+            .starts_with("tacho_duty:"));
     }
 }
