@@ -19,7 +19,8 @@ FS = 40_000.0
 OUTPUTS = ["T.ring.tangential", "T.ring.radial", "R.ring.tangential", "T.ring.torsion"]
 
 
-def runup(bench, duration: float, solver: str = "woodbury", sampling: str = "centred", fs_out: float = FS / 4, outputs=OUTPUTS):
+def runup(bench, duration: float, solver: str = "woodbury", sampling: str = "centred", fs_out: float = FS / 4,
+          outputs=OUTPUTS):
     """A 0 → 1000·duration/10 rpm run-up (the 10 s run-up's ramp rate) of `bench`, without progress bar."""
     return gearoma.simulate_runup(bench, rpm=(0.0, 100.0 * duration), duration=duration, fs=FS, fs_out=fs_out,
                                   outputs=outputs, solver=solver, stiffness_sampling=sampling, progress=False)
@@ -37,7 +38,8 @@ class NumpyWoodbury:
         self.mass, self.c, self.k0, self.v = mass, c, bench.k_fixed(), bench.mesh_vectors()
         st = bench.static()
         phi0 = st.rigid_modes
-        self.load = bench.load_vector() - mass @ phi0 @ (phi0.T @ bench.load_vector())  # as gearoma: rigid share removed
+        # As gearoma does: the load's share on the drive-line rigid mode removed.
+        self.load = bench.load_vector() - mass @ phi0 @ (phi0.T @ bench.load_vector())
         self.qs = st.q
         self.k_lo = bench.mesh_stiffness_min()
         dt = 1.0 / FS
@@ -69,7 +71,8 @@ class NumpyWoodbury:
             k = self.k((n + 0.5) * dt, (n + 1.5) * dt)
             pp = p + dt * v + (0.5 - beta) * dt * dt * a
             vp = v + (1 - gamma) * dt * a
-            rhs = self.residual - self.k0 @ pp - self.c @ vp - self.v @ ((k - self.k_lo) * self.mesh_s + k * (self.v.T @ pp))
+            mesh = (k - self.k_lo) * self.mesh_s + k * (self.v.T @ pp)
+            rhs = self.residual - self.k0 @ pp - self.c @ vp - self.v @ mesh
             y = sl.cho_solve(self.factor, rhs)
             d = k - self.k_lo
             act = np.flatnonzero(d > 0)
@@ -123,7 +126,8 @@ def run(h):
     wall = time.perf_counter() - t0
 
     loads = [200.0, 400.0, 600.0, 800.0]
-    many = lambda: gearoma.simulate_many(loads, rpm=(0.0, 100.0 * long), duration=long, fs=FS, outputs=OUTPUTS, progress=False)
+    many = lambda: gearoma.simulate_many(loads, rpm=(0.0, 100.0 * long), duration=long, fs=FS, outputs=OUTPUTS,
+                                         progress=False)
     case4 = f"simulate_many, 4 loads × {long:g} s"
     h.time(case4, "gearoma, 1 thread", many, repeat=2, min_time=0.0)
     gearoma.set_num_threads(2)
@@ -134,7 +138,8 @@ def run(h):
     rss = peak_rss_mb(f"import gearoma\nb = gearoma.Bench.paper(200.0)\nbench_sim.runup(b, {long!r})")
     h.note(f"one {long:g} s run-up 0 → {100 * long:g} rpm at 40 kHz ({int(long * FS)} steps), default solver, 4 outputs "
            f"decimated to 10 kHz, one thread: {wall:.3f} s wall (goal ≤ 1.0 s for 10 s)")
-    h.note(f"peak resident memory of that run: {rss:.0f} MB, {rss - base:.1f} MB above a 0.01 s run in the same set-up (goal ≤ 100 MB)")
+    h.note(f"peak resident memory of that run: {rss:.0f} MB, {rss - base:.1f} MB above a 0.01 s run in the same "
+           f"set-up (goal ≤ 100 MB)")
     h.note(f"NumPy reference vs gearoma over {ref_steps} steps (T.ring.torsion at the integration rate): max relative "
            f"difference {agreement:.1e}")
     h.note("µs per step: dense on a 0.25 s window, the reference on its first steps, gearoma woodbury/cached on the whole "

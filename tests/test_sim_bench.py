@@ -70,7 +70,8 @@ def test_o6_rotations_hold_only_harmonics_3_6_9_and_translations_none_of_them(be
 def test_o4_mean_dynamic_mesh_forces_at_low_speed_are_the_static_ones(bench):
     # 60 rpm: mesh frequency 12.8 Hz, well below the first elastic mode; mean over whole mesh cycles after 1 s.
     rpm = 60.0
-    r = gearoma.simulate_runup(bench, rpm=rpm, duration=3.0, fs=FS, fs_out=FS / 4, outputs=["mesh_force"], progress=False)
+    r = gearoma.simulate_runup(bench, rpm=rpm, duration=3.0, fs=FS, fs_out=FS / 4, outputs=["mesh_force"],
+                               progress=False)
     f_mesh = bench.gear_mesh_order() * rpm / 60.0
     cycles = int((r.duration - 1.0) * f_mesh)
     n = int(round(cycles / f_mesh * r.fs))
@@ -99,8 +100,9 @@ def test_convergence_order_of_the_stiffness_sampling_on_the_bench(bench, samplin
     errors = []
     for fs in (20_000.0, 40_000.0, 80_000.0):
         coarse, fine = run(fs), run(4 * fs)
-        errors.append(max(np.sqrt(np.mean((in_band(coarse.channels[n], 1e4) - in_band(x, 1e4)) ** 2) / np.mean(in_band(x, 1e4) ** 2))
-                          for n, x in fine.channels.items()))
+        rel = [np.sqrt(np.mean((in_band(coarse.channels[n], 1e4) - in_band(x, 1e4)) ** 2) / np.mean(in_band(x, 1e4) ** 2))
+               for n, x in fine.channels.items()]
+        errors.append(max(rel))
     observed = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((observed >= order[0]) & (observed <= order[1])), f"{sampling}: errors {errors}, orders {observed}"
 
@@ -113,7 +115,8 @@ def test_fixed_frame_ring_sensor_is_the_second_derivative_of_the_housing_frame_m
 
     outputs = ["T.ring.tangential@30", "T.ring.radial@30", "disp(T.ring.x)", "disp(T.ring.y)", "acc(T.ring.x)",
                "acc(T.ring.y)", "acc(T.ring.rot_z)"]
-    r = gearoma.simulate_runup(bench, rpm=(800.0, 1000.0), duration=0.5, fs=FS, fs_out=FS, outputs=outputs, progress=False)
+    r = gearoma.simulate_runup(bench, rpm=(800.0, 1000.0), duration=0.5, fs=FS, fs_out=FS, outputs=outputs,
+                               progress=False)
     c = r.channels
     theta_c = 2 * np.pi * bench.kinematics()["carrier"] * r.angle  # carrier angle, rad
     x, y = c["disp(T.ring.x)"], c["disp(T.ring.y)"]
@@ -121,7 +124,8 @@ def test_fixed_frame_ring_sensor_is_the_second_derivative_of_the_housing_frame_m
     ax = second(np.cos(theta_c) * x - np.sin(theta_c) * y)
     ay = second(np.sin(theta_c) * x + np.cos(theta_c) * y)
     phi, torsion = np.radians(30.0), bench.params()["T.r_base_ring"] * c["acc(T.ring.rot_z)"]
-    want = {"T.ring.tangential@30": -np.sin(phi) * ax + np.cos(phi) * ay + torsion, "T.ring.radial@30": np.cos(phi) * ax + np.sin(phi) * ay}
+    want = {"T.ring.tangential@30": -np.sin(phi) * ax + np.cos(phi) * ay + torsion,
+            "T.ring.radial@30": np.cos(phi) * ax + np.sin(phi) * ay}
     # Reading the carrier-frame accelerations as if they were the housing's (no Coriolis, centripetal, Euler terms).
     rel = phi - theta_c
     naive = {"T.ring.tangential@30": -np.sin(rel) * c["acc(T.ring.x)"] + np.cos(rel) * c["acc(T.ring.y)"] + torsion,
@@ -136,14 +140,16 @@ def test_fixed_frame_ring_sensor_is_the_second_derivative_of_the_housing_frame_m
 
 
 def test_simulate_many_runs_in_input_order_and_matches_single_runs(bench):
-    kw = dict(rpm=(0.0, 1000.0), duration=0.1, outputs=["T.ring.tangential", "mesh_force"], progress=False, noise=0.01, seed=7)
+    kw = dict(rpm=(0.0, 1000.0), duration=0.1, outputs=["T.ring.tangential", "mesh_force"], progress=False,
+              noise=0.01, seed=7)
     many = gearoma.simulate_many([400.0, bench, 800.0], **kw)
     assert [r.metadata["load"] for r in many] == [400.0, 200.0, 800.0]
     single = gearoma.simulate_runup(bench, **kw)
     # Run 1 of the batch has the noise of child 1 of the seed; the signal itself is the single run's.
     clean = gearoma.simulate_many([400.0, bench], **dict(kw, noise=None))
     np.testing.assert_array_equal(clean[1].mesh_force, single.mesh_force)
-    np.testing.assert_array_equal(many[0].channels["T.ring.tangential"], gearoma.simulate_many([400.0], **kw)[0].channels["T.ring.tangential"])
+    alone = gearoma.simulate_many([400.0], **kw)[0]
+    np.testing.assert_array_equal(many[0].channels["T.ring.tangential"], alone.channels["T.ring.tangential"])
     # Mesh forces scale with the load (linear model, Table 4 stiffness nearly constant).
     assert np.mean(many[2].mesh_force) / np.mean(many[0].mesh_force) == pytest.approx(2.0, rel=1e-3)
     # Thread count does not change a bit.
@@ -158,7 +164,8 @@ def test_simulate_many_runs_in_input_order_and_matches_single_runs(bench):
 
 
 BAD = [
-    (dict(fs=4_000.0, fs_out=1_000.0), ValueError, r"fs: 4000 Hz cannot resolve the mesh frequency 214\.0 Hz .* minimum is fs = 4280 Hz"),
+    (dict(fs=4_000.0, fs_out=1_000.0), ValueError,
+     r"fs: 4000 Hz cannot resolve the mesh frequency 214\.0 Hz .* minimum is fs = 4280 Hz"),
     (dict(outputs=["T.ring.tangental"]), ValueError, "outputs: unknown output"),
     (dict(outputs=["acc(T.moon.x)"]), ValueError, "outputs: the bench has no DOF"),
     (dict(outputs=["T.ring.tangential@north"]), ValueError, "outputs:"),

@@ -88,7 +88,8 @@ def test_user_profiles_arrays_and_callables():
     t = np.array([0.0, 0.5])
     down = run(rpm=None, speed=(t, np.array([1000.0, 0.0])))
     call = run(rpm=None, speed=lambda s: 1000.0 - 2000.0 * s, duration=0.5)
-    np.testing.assert_allclose(call.channels["x4"], down.channels["x4"], rtol=0, atol=1e-12 * np.abs(down.channels["x4"]).max())
+    scale = np.abs(down.channels["x4"]).max()
+    np.testing.assert_allclose(call.channels["x4"], down.channels["x4"], rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(down.rpm, 1000.0 - 2000.0 * down.t, atol=1e-9)
     # Pulses of a piecewise profile hold the exact angle θ(t_k) = (k + phase)/ppr.
     tk, rk = np.array([0.0, 0.1, 0.3, 0.5]), np.array([0.0, 900.0, 300.0, 600.0])
@@ -131,7 +132,7 @@ def test_result_converts_to_a_recording_and_plots():
 
 
 BAD = [
-    (dict(rpm=None, speed=(np.array([0.0, 0.3, 0.2, 0.5]), np.array([0.0, 1.0, 2.0, 3.0]))), ValueError, "speed:.*increasing"),
+    (dict(rpm=None, speed=(np.array([0.0, 0.3, 0.2, 0.5]), np.arange(4.0))), ValueError, "speed:.*increasing"),
     (dict(rpm=None, speed=(np.array([0.0, 0.5]), np.array([0.0, -10.0]))), ValueError, "speed:.*>= 0"),
     (dict(rpm=None, speed=lambda t: 100.0 - 1000.0 * t), ValueError, "speed:.*>= 0"),
     (dict(rpm=None, speed=(np.array([0.0, 0.2]), np.array([0.0, 100.0]))), ValueError, r"speed:.*covers"),

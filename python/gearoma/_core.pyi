@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension module `gearoma._core` (hand-written; checked by mypy.stubtest)."""
 
-from typing import Any, TypeAlias, final
+from typing import Any, TypeAlias, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -39,6 +39,19 @@ def spectrogram(
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
 
+class _RunOptions(TypedDict):
+    """What every run of a batch shares (see gearoma.simulate_runup)."""
+
+    rpm: tuple[float, float] | None
+    speed: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None
+    duration: float
+    fs: float
+    fs_out: float
+    solver: str
+    stiffness_sampling: str
+    hht_alpha: float
+    tacho: tuple[int, float, float, float, float, float]
+
 @final
 class Simulation:
     """A batch of run-ups advanced in chunks (GIL released, runs in parallel)."""
@@ -59,36 +72,14 @@ class Simulation:
         mesh_wave: str,
         ramp_width: float,
         mesh_order: float,
-        rpm: tuple[float, float] | None,
-        speed: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None,
-        duration: float,
-        fs: float,
-        fs_out: float,
-        solver: str,
-        stiffness_sampling: str,
-        hht_alpha: float,
         outputs: list[tuple[str, str, str, npt.NDArray[np.float64]]],
         mesh_forces: bool,
         q0: npt.NDArray[np.float64] | None,
         v0: npt.NDArray[np.float64] | None,
-        tacho: tuple[int, float, float, float, float, float],
+        run: _RunOptions,
     ) -> Simulation: ...
     @staticmethod
-    def bench(
-        benches: list[Bench],
-        *,
-        outputs: list[str],
-        sensor_angle: float,
-        rpm: tuple[float, float] | None,
-        speed: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None,
-        duration: float,
-        fs: float,
-        fs_out: float,
-        solver: str,
-        stiffness_sampling: str,
-        hht_alpha: float,
-        tacho: tuple[int, float, float, float, float, float],
-    ) -> Simulation: ...
+    def bench(benches: list[Bench], *, outputs: list[str], sensor_angle: float, run: _RunOptions) -> Simulation: ...
     @property
     def total_steps(self) -> int: ...
     @property

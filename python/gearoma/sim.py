@@ -183,6 +183,21 @@ def _rates(fs, fs_out) -> tuple[float, float]:
     return fs, fs_out
 
 
+def _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho_ppr, tacho_duty,
+                 tacho_phase, tacho_rise_time, tacho_levels) -> tuple[dict, dict]:
+    """The options every run of a `_core.Simulation` shares, checked, and the metadata that describes them."""
+    fs, fs_out = _rates(fs, fs_out)
+    rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
+    run = dict(rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
+               solver=choice(solver, "solver", SOLVERS),
+               stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
+               hht_alpha=real_scalar(hht_alpha, "hht_alpha"),
+               tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels))
+    meta = dict(speed=speed_desc, duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver,
+                stiffness_sampling=stiffness_sampling, hht_alpha=run["hht_alpha"], tacho_ppr=tacho_ppr)
+    return run, meta
+
+
 def _advance(sim, progress: bool, desc: str) -> list[dict]:
     """Run a `_core.Simulation` to the end in chunks, with a tqdm bar unless `progress` is False."""
     from tqdm.auto import tqdm
@@ -365,8 +380,10 @@ def simulate_system(
         Shapes or values out of range (naming the argument), a step too coarse for the mesh frequency (with the
         smallest admissible fs), or a run that diverged (with the time and the reason).
     """
-    fs, fs_out = _rates(fs, fs_out)
-    mats = [real_array(a, name, ndim=(2,)) for a, name in ((mass, "mass"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))]
+    run, meta = _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho_ppr,
+                             tacho_duty, tacho_phase, tacho_rise_time, tacho_levels)
+    mats = [real_array(a, name, ndim=(2,))
+            for a, name in ((mass, "mass"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))]
     n = mats[0].shape[0]
     if isinstance(damping, tuple):
         if len(damping) != 2:
@@ -374,7 +391,8 @@ def simulate_system(
         c_matrix, rayleigh = None, (real_scalar(damping[0], "damping"), real_scalar(damping[1], "damping"))
     else:
         c_matrix, rayleigh = real_array(damping, "damping", ndim=(2,)), None
-    waves = [real_array(a, name) for a, name in ((k_mean, "k_mean"), (contact_ratio, "contact_ratio"), (offset, "offset"))]
+    waves = [real_array(a, name)
+             for a, name in ((k_mean, "k_mean"), (contact_ratio, "contact_ratio"), (offset, "offset"))]
     rows = []
     for name, spec in (outputs or {}).items():
         if not isinstance(spec, (tuple, list)) or len(spec) not in (2, 3):
@@ -382,23 +400,18 @@ def simulate_system(
         quantity = choice(spec[0], "outputs", tuple(_QUANTITY_UNITS))
         unit = spec[2] if len(spec) == 3 else _QUANTITY_UNITS[quantity]
         rows.append((str(name), str(unit), quantity, real_array(spec[1], "outputs")))
-    rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
     sim = _core.Simulation.linear(
         mats[0], c_matrix, rayleigh, mats[1], mats[2], real_array(load, "load"), *waves,
-        stiffness_ratio=real_scalar(stiffness_ratio, "stiffness_ratio"), mesh_wave=choice(mesh_wave, "mesh_wave", ("rectangular", "trapezoid")),
+        stiffness_ratio=real_scalar(stiffness_ratio, "stiffness_ratio"),
+        mesh_wave=choice(mesh_wave, "mesh_wave", ("rectangular", "trapezoid")),
         ramp_width=real_scalar(ramp_width, "ramp_width"), mesh_order=real_scalar(mesh_order, "mesh_order"),
-        rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
-        solver=choice(solver, "solver", SOLVERS), stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
-        hht_alpha=real_scalar(hht_alpha, "hht_alpha"), outputs=rows, mesh_forces=bool(mesh_forces),
-        q0=None if q0 is None else real_array(q0, "q0"), v0=None if v0 is None else real_array(v0, "v0"),
-        tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
+        outputs=rows, mesh_forces=bool(mesh_forces),
+        q0=None if q0 is None else real_array(q0, "q0"), v0=None if v0 is None else real_array(v0, "v0"), run=run,
     )
     levels = _noise_levels(noise, [r[0] for r in rows])
     tacho_noise = _tacho_noise(tacho_noise)
     rec = _advance(sim, progress, "simulate_system")[0]
-    meta = dict(speed=speed_desc, duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver,
-                stiffness_sampling=stiffness_sampling, hht_alpha=hht_alpha, mesh_order=mesh_order, mesh_wave=mesh_wave,
-                n_dof=n, tacho_ppr=tacho_ppr, seed=seed)
+    meta.update(mesh_order=mesh_order, mesh_wave=mesh_wave, n_dof=n, seed=seed)
     labels = [f"mesh {j}" for j in range(mats[2].shape[1])]
     return _runup(rec, levels, tacho_noise, _rngs(seed, 1)[0], labels, meta)
 
@@ -443,22 +456,18 @@ def simulate_many(
     Run i's noise comes from child i of ``seed``.
     """
     if isinstance(benches_or_loads, (str, bytes)) or not isinstance(benches_or_loads, Sequence):
-        raise TypeError(f"benches_or_loads: expected a sequence of benches or loads, got {type(benches_or_loads).__name__}")
+        kind = type(benches_or_loads).__name__
+        raise TypeError(f"benches_or_loads: expected a sequence of benches or loads, got {kind}")
     benches = [_bench(b) for b in benches_or_loads]
     if not benches:
         raise ValueError("benches_or_loads: give at least one bench or load")
-    fs, fs_out = _rates(fs, fs_out)
+    run, meta = _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho_ppr,
+                             tacho_duty, tacho_phase, tacho_rise_time, tacho_levels)
     names = list(DEFAULT_OUTPUTS if outputs is None else outputs)
     if isinstance(outputs, str) or not all(isinstance(n, str) for n in names):
         raise TypeError("outputs: expected a sequence of output names (str)")
-    rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
-    sim = _core.Simulation.bench(
-        [b._core for b in benches], outputs=names, sensor_angle=real_scalar(sensor_angle, "sensor_angle"),
-        rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
-        solver=choice(solver, "solver", SOLVERS), stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
-        hht_alpha=real_scalar(hht_alpha, "hht_alpha"),
-        tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
-    )
+    sim = _core.Simulation.bench([b._core for b in benches], outputs=names,
+                                 sensor_angle=real_scalar(sensor_angle, "sensor_angle"), run=run)
     channel_names = [n for n in names if n != "mesh_force"]
     levels = _noise_levels(noise, channel_names)
     tacho_noise = _tacho_noise(tacho_noise)
@@ -466,11 +475,9 @@ def simulate_many(
     out = []
     for bench, rec, rng in zip(benches, records, _rngs(seed, len(benches))):
         p = bench.params()
-        meta = dict(load=p["load"], input_member=p["input_member"], mesh_wave=p["mesh_wave"], speed=speed_desc,
-                    duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver, stiffness_sampling=stiffness_sampling,
-                    hht_alpha=hht_alpha, mesh_order=bench.gear_mesh_order(), sensor_angle=sensor_angle, tacho_ppr=tacho_ppr,
-                    outputs=tuple(names), seed=seed)
-        out.append(_runup(rec, levels, tacho_noise, rng, bench.mesh_labels, meta))
+        run_meta = dict(meta, load=p["load"], input_member=p["input_member"], mesh_wave=p["mesh_wave"],
+                        mesh_order=bench.gear_mesh_order(), sensor_angle=sensor_angle, outputs=tuple(names), seed=seed)
+        out.append(_runup(rec, levels, tacho_noise, rng, bench.mesh_labels, run_meta))
     return out
 
 

@@ -36,17 +36,89 @@ fn vector(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
     a.as_array().to_vec()
 }
 
-/// The speed profile: a linear ramp `rpm = (start, end)` over `duration`, or samples `speed = (t, rpm)`.
-fn profile(rpm: Option<(f64, f64)>, speed: Option<(Vec<f64>, Vec<f64>)>, duration: f64) -> Result<SpeedProfile> {
-    match (rpm, speed) {
-        (_, Some((t, r))) => {
-            let p = SpeedProfile::from_samples(&t, &r)?;
-            crate::error::check::positive("duration", duration)?;
-            p.check_covers(duration)?;
-            Ok(p)
+/// The options every run of a batch shares, as `gearoma.sim` passes them (a dict; names as in
+/// `gearoma.simulate_runup`).
+#[derive(FromPyObject)]
+struct RunOptions<'py> {
+    #[pyo3(item)]
+    rpm: Option<(f64, f64)>,
+    #[pyo3(item)]
+    speed: Option<(PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
+    #[pyo3(item)]
+    duration: f64,
+    #[pyo3(item)]
+    fs: f64,
+    #[pyo3(item)]
+    fs_out: f64,
+    #[pyo3(item)]
+    solver: String,
+    #[pyo3(item)]
+    stiffness_sampling: String,
+    #[pyo3(item)]
+    hht_alpha: f64,
+    /// (pulses per revolution, duty, phase, rise time [s], low [V], high [V]).
+    #[pyo3(item)]
+    tacho: (usize, f64, f64, f64, f64, f64),
+}
+
+/// [`RunOptions`] owned, to cross into the GIL-free work.
+struct Options {
+    rpm: Option<(f64, f64)>,
+    speed: Option<(Vec<f64>, Vec<f64>)>,
+    duration: f64,
+    fs: f64,
+    fs_out: f64,
+    solver: String,
+    sampling: String,
+    hht_alpha: f64,
+    tacho: (usize, f64, f64, f64, f64, f64),
+}
+
+impl RunOptions<'_> {
+    fn owned(self) -> Options {
+        Options {
+            rpm: self.rpm,
+            speed: self.speed.map(|(t, r)| (vector(&t), vector(&r))),
+            duration: self.duration,
+            fs: self.fs,
+            fs_out: self.fs_out,
+            solver: self.solver,
+            sampling: self.stiffness_sampling,
+            hht_alpha: self.hht_alpha,
+            tacho: self.tacho,
         }
-        (Some((a, b)), None) => SpeedProfile::linear(a, b, duration),
-        (None, None) => Err(Error::arg("rpm", "give a speed: rpm=(start, end) or speed=(t, rpm)")),
+    }
+}
+
+impl Options {
+    /// The speed profile: a linear ramp `rpm = (start, end)` over `duration`, or samples `speed = (t, rpm)`.
+    fn profile(&self) -> Result<SpeedProfile> {
+        match (&self.rpm, &self.speed) {
+            (_, Some((t, r))) => {
+                let p = SpeedProfile::from_samples(t, r)?;
+                crate::error::check::positive("duration", self.duration)?;
+                p.check_covers(self.duration)?;
+                Ok(p)
+            }
+            (Some((a, b)), None) => SpeedProfile::linear(*a, *b, self.duration),
+            (None, None) => Err(Error::arg("rpm", "give a speed: rpm=(start, end) or speed=(t, rpm)")),
+        }
+    }
+
+    /// The integration settings (the mesh and frame orders are the structure's, set by the caller).
+    fn settings(&self, mesh_order: f64) -> Result<Settings> {
+        let (ppr, duty, phase, rise, low, high) = self.tacho;
+        Ok(Settings {
+            fs: self.fs,
+            fs_out: self.fs_out,
+            duration: self.duration,
+            solver: SolverKind::parse(&self.solver)?,
+            sampling: Sampling::parse(&self.sampling)?,
+            hht_alpha: self.hht_alpha,
+            mesh_order,
+            frame_order: 0.0,
+            tacho: Tacho::new(ppr, duty, phase, rise, low, high)?,
+        })
     }
 }
 
@@ -62,32 +134,6 @@ fn static_start(structure: &Structure, k_mean: &[f64]) -> Result<Vec<f64>> {
     })?;
     f.solve_in_place(&mut q);
     Ok(q)
-}
-
-/// Settings shared by every run of a batch (names as in `gearoma.simulate_runup`).
-#[allow(clippy::too_many_arguments)]
-fn settings(
-    fs: f64,
-    fs_out: f64,
-    duration: f64,
-    solver: &str,
-    stiffness_sampling: &str,
-    hht_alpha: f64,
-    mesh_order: f64,
-    tacho: (usize, f64, f64, f64, f64, f64),
-) -> Result<Settings> {
-    let (ppr, duty, phase, rise, low, high) = tacho;
-    Ok(Settings {
-        fs,
-        fs_out,
-        duration,
-        solver: SolverKind::parse(solver)?,
-        sampling: Sampling::parse(stiffness_sampling)?,
-        hht_alpha,
-        mesh_order,
-        frame_order: 0.0,
-        tacho: Tacho::new(ppr, duty, phase, rise, low, high)?,
-    })
 }
 
 /// A batch of runs in progress.
@@ -135,9 +181,8 @@ impl PySimulation {
     /// `outputs` are (name, unit, quantity, row) with quantity "displacement", "velocity" or "acceleration";
     /// `mesh_forces` adds "mesh_force[j]" = k_j v_jᵀ q for every mesh.
     #[staticmethod]
-    #[pyo3(signature = (mass, damping, rayleigh, stiffness, mesh_vectors, load, k_mean, contact_ratio, offset, *, stiffness_ratio,
-        mesh_wave, ramp_width, mesh_order,
-        rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, outputs, mesh_forces, q0, v0, tacho))]
+    #[pyo3(signature = (mass, damping, rayleigh, stiffness, mesh_vectors, load, k_mean, contact_ratio, offset, *,
+        stiffness_ratio, mesh_wave, ramp_width, mesh_order, outputs, mesh_forces, q0, v0, run))]
     #[allow(clippy::too_many_arguments)]
     fn linear(
         py: Python<'_>,
@@ -154,19 +199,11 @@ impl PySimulation {
         mesh_wave: &str,
         ramp_width: f64,
         mesh_order: f64,
-        rpm: Option<(f64, f64)>,
-        speed: Option<(PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>)>,
-        duration: f64,
-        fs: f64,
-        fs_out: f64,
-        solver: &str,
-        stiffness_sampling: &str,
-        hht_alpha: f64,
         outputs: Vec<(String, String, String, PyReadonlyArray1<'_, f64>)>,
         mesh_forces: bool,
         q0: Option<PyReadonlyArray1<'_, f64>>,
         v0: Option<PyReadonlyArray1<'_, f64>>,
-        tacho: (usize, f64, f64, f64, f64, f64),
+        run: RunOptions<'_>,
     ) -> PyResult<Self> {
         // Own every input before releasing the GIL.
         let mats = [
@@ -188,11 +225,10 @@ impl PySimulation {
                 )))
             }
         };
-        let speed = speed.map(|(t, r)| (vector(&t), vector(&r)));
         let outputs: Vec<(String, String, String, Vec<f64>)> =
             outputs.into_iter().map(|(n, u, q, r)| (n, u, q, vector(&r))).collect();
         let (q0, v0) = (q0.map(|a| vector(&a)), v0.map(|a| vector(&a)));
-        let (solver, sampling) = (solver.to_owned(), stiffness_sampling.to_owned());
+        let opts = run.owned();
         let run = detached(py, move || {
             let [mass, k, v] = mats;
             let (k_mean, contact_ratio, offset) = waves;
@@ -263,8 +299,7 @@ impl PySimulation {
                     ));
                 }
             }
-            let set = settings(fs, fs_out, duration, &solver, &sampling, hht_alpha, mesh_order, tacho)?;
-            let profile = profile(rpm, speed, duration)?;
+            let (set, profile) = (opts.settings(mesh_order)?, opts.profile()?);
             let q0 = match q0 {
                 Some(q) => q,
                 None => static_start(&structure, &waves.k_mean())?,
@@ -278,33 +313,22 @@ impl PySimulation {
     /// Run-ups of several benches (one run each, in parallel), recording the outputs `outputs` (names as in
     /// `crate::sim::bench`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
     #[staticmethod]
-    #[pyo3(signature = (benches, *, outputs, sensor_angle, rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (benches, *, outputs, sensor_angle, run))]
     fn bench(
         py: Python<'_>,
         benches: Vec<PyRef<'_, PyBench>>,
         outputs: Vec<String>,
         sensor_angle: f64,
-        rpm: Option<(f64, f64)>,
-        speed: Option<(PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>)>,
-        duration: f64,
-        fs: f64,
-        fs_out: f64,
-        solver: &str,
-        stiffness_sampling: &str,
-        hht_alpha: f64,
-        tacho: (usize, f64, f64, f64, f64, f64),
+        run: RunOptions<'_>,
     ) -> PyResult<Self> {
         let benches: Vec<Bench> = benches.iter().map(|b| b.inner.clone()).collect();
-        let speed = speed.map(|(t, r)| (vector(&t), vector(&r)));
-        let (solver, sampling) = (solver.to_owned(), stiffness_sampling.to_owned());
+        let opts = run.owned();
         let runs = detached(py, move || {
             if benches.is_empty() {
                 return Err(Error::arg("benches", "give at least one bench or load"));
             }
             crate::error::check::finite("sensor_angle", sensor_angle)?;
-            let set = settings(fs, fs_out, duration, &solver, &sampling, hht_alpha, 0.0, tacho)?;
-            let profile = profile(rpm, speed, duration)?;
+            let (set, profile) = (opts.settings(0.0)?, opts.profile()?);
             // Each set-up solves the statics and factors the step matrix: in parallel too.
             benches
                 .par_iter()

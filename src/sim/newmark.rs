@@ -318,24 +318,30 @@ mod tests {
         .unwrap()
     }
 
+    /// An integrator of a single-DOF oscillator from q = q0, q̇ = v0.
+    fn sdof_integrator(omega: f64, dt: f64, alpha: f64, q0: f64, v0: f64, limit: f64) -> Newmark {
+        let scheme = Scheme::new(dt, alpha).unwrap();
+        Newmark::new(
+            &sdof(omega, 0.0),
+            scheme,
+            SolverKind::Dense,
+            &[],
+            &[q0],
+            &[v0],
+            &[],
+            &[0.0],
+            limit,
+        )
+        .unwrap()
+    }
+
     #[test]
     fn sdof_period_elongation_is_the_trapezoidal_rule_value() {
         // The trapezoidal rule maps ω to ω̃ with tan(ω̃Δt/2) = ωΔt/2: period error ≈ (ωΔt)²/12.
         let omega = 2.0 * std::f64::consts::PI * 10.0;
         for &steps_per_period in &[20.0, 40.0, 80.0] {
             let dt = 2.0 * std::f64::consts::PI / omega / steps_per_period;
-            let mut nm = Newmark::new(
-                &sdof(omega, 0.0),
-                Scheme::new(dt, 0.0).unwrap(),
-                SolverKind::Dense,
-                &[],
-                &[1.0],
-                &[0.0],
-                &[],
-                &[0.0],
-                f64::INFINITY,
-            )
-            .unwrap();
+            let mut nm = sdof_integrator(omega, dt, 0.0, 1.0, 0.0, f64::INFINITY);
             // Upward zero crossings of the velocity mark the displacement maxima, one per period.
             let mut crossings = Vec::new();
             let mut prev = nm.qd[0];
@@ -411,18 +417,7 @@ mod tests {
         let omega = 1e6;
         let dt = 1e-4;
         let run = |alpha: f64| {
-            let mut nm = Newmark::new(
-                &sdof(omega, 0.0),
-                Scheme::new(dt, alpha).unwrap(),
-                SolverKind::Dense,
-                &[],
-                &[1.0],
-                &[0.0],
-                &[],
-                &[0.0],
-                f64::INFINITY,
-            )
-            .unwrap();
+            let mut nm = sdof_integrator(omega, dt, alpha, 1.0, 0.0, f64::INFINITY);
             for _ in 0..50 {
                 nm.step(&[]).unwrap();
             }
@@ -436,19 +431,7 @@ mod tests {
 
     #[test]
     fn divergence_and_non_finite_states_are_reported() {
-        let s = sdof(10.0, 0.0);
-        let mut nm = Newmark::new(
-            &s,
-            Scheme::new(1e-3, 0.0).unwrap(),
-            SolverKind::Dense,
-            &[],
-            &[1.0],
-            &[0.0],
-            &[],
-            &[0.0],
-            0.5,
-        )
-        .unwrap();
+        let mut nm = sdof_integrator(10.0, 1e-3, 0.0, 1.0, 0.0, 0.5);
         let mut failure = None;
         for _ in 0..1000 {
             if let Err(f) = nm.step(&[]) {
@@ -457,18 +440,7 @@ mod tests {
             }
         }
         assert!(matches!(failure, Some(StepFailure::Diverged { .. })), "{failure:?}");
-        let mut nm = Newmark::new(
-            &s,
-            Scheme::new(1e-3, 0.0).unwrap(),
-            SolverKind::Dense,
-            &[],
-            &[f64::MAX],
-            &[f64::MAX],
-            &[],
-            &[0.0],
-            f64::INFINITY,
-        )
-        .unwrap();
+        let mut nm = sdof_integrator(10.0, 1e-3, 0.0, f64::MAX, f64::MAX, f64::INFINITY);
         assert!(matches!(nm.step(&[]), Err(StepFailure::NonFinite { dof: 0 })));
     }
 }

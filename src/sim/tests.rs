@@ -148,42 +148,35 @@ fn channels(s: &Structure) -> Vec<Channel> {
     out
 }
 
-fn run(g: &Generic, profile: &SpeedProfile, set: Settings) -> Record {
-    let n = g.structure.n_dof();
-    let sim = Simulation::new(
+/// A run of `g` from its static start at rest, recording `channels`.
+fn start(g: &Generic, profile: &SpeedProfile, set: Settings, channels: Vec<Channel>) -> crate::Result<Simulation> {
+    let rest = vec![0.0; g.structure.n_dof()];
+    Simulation::new(
         &g.structure,
         g.waves.clone(),
         profile.clone(),
         set,
-        channels(&g.structure),
+        channels,
         &g.q0,
-        &vec![0.0; n],
+        &rest,
         None,
         None,
     )
-    .unwrap();
-    sim.finish().unwrap()
 }
 
-/// max over the channels whose name starts with `prefix` of max|a − b| / max|b − mean b|, with b taken at
-/// every `stride`-th sample (`dynamic`: relative to the variation about the mean, else to max|b|).
-fn relative_difference(a: &Record, b: &Record, stride: usize, prefix: &str, dynamic: bool) -> f64 {
+fn run(g: &Generic, profile: &SpeedProfile, set: Settings) -> Record {
+    start(g, profile, set, channels(&g.structure))
+        .unwrap()
+        .finish()
+        .unwrap()
+}
+
+/// max over channels of max|a − b| / max|b|.
+fn relative_difference(a: &Record, b: &Record) -> f64 {
     let mut worst = 0.0_f64;
-    for ((name, _, x), (_, _, y)) in a
-        .channels
-        .iter()
-        .zip(&b.channels)
-        .filter(|(c, _)| c.0.starts_with(prefix))
-    {
-        let y: Vec<f64> = y.iter().step_by(stride).copied().collect();
-        assert_eq!(x.len(), y.len(), "{name}");
-        let mean = if dynamic {
-            y.iter().sum::<f64>() / y.len() as f64
-        } else {
-            0.0
-        };
-        let scale = y.iter().fold(0.0_f64, |s, v| s.max((v - mean).abs()));
-        let diff = x.iter().zip(&y).fold(0.0_f64, |s, (u, v)| s.max((u - v).abs()));
+    for ((_, _, x), (_, _, y)) in a.channels.iter().zip(&b.channels) {
+        let scale = y.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+        let diff = x.iter().zip(y).fold(0.0_f64, |s, (u, v)| s.max((u - v).abs()));
         worst = worst.max(diff / scale);
     }
     worst
@@ -199,7 +192,7 @@ fn o7_dense_woodbury_and_cached_agree_to_1e_12() {
         .map(|&s| run(&g, &profile, settings(40_000.0, 40_000.0, 0.2, s, Sampling::Point)))
         .collect();
     for (name, r) in ["woodbury", "cached"].iter().zip(&records[1..]) {
-        let d = relative_difference(r, &records[0], 1, "", false);
+        let d = relative_difference(r, &records[0]);
         assert!(d < 1e-12, "{name} vs dense: {d:e}");
     }
     // The waves did switch: the cached solver met several on/off patterns.
@@ -273,19 +266,7 @@ fn chunked_advance_equals_one_pass() {
     let profile = SpeedProfile::linear(0.0, 1000.0, 0.05).unwrap();
     let set = settings(40_000.0, 10_000.0, 0.05, SolverKind::Woodbury, Sampling::Centred);
     let one = run(&g, &profile, set.clone());
-    let n = g.structure.n_dof();
-    let mut sim = Simulation::new(
-        &g.structure,
-        g.waves.clone(),
-        profile,
-        set,
-        channels(&g.structure),
-        &g.q0,
-        &vec![0.0; n],
-        None,
-        None,
-    )
-    .unwrap();
+    let mut sim = start(&g, &profile, set, channels(&g.structure)).unwrap();
     while !sim.is_done() {
         sim.advance(333).unwrap();
     }
@@ -300,21 +281,9 @@ fn chunked_advance_equals_one_pass() {
 fn a_step_too_coarse_for_the_mesh_frequency_is_refused_with_the_minimum() {
     let g = generic(12, 4, WaveShape::Rectangular, 3, &RESOLVED);
     let profile = SpeedProfile::linear(0.0, 1000.0, 1.0).unwrap();
-    let n = g.structure.n_dof();
     // 12.84 mesh cycles/rev at 1000 rpm = 214 Hz: 20 steps per cycle need 4280 Hz.
-    let e = Simulation::new(
-        &g.structure,
-        g.waves.clone(),
-        profile,
-        settings(4000.0, 1000.0, 1.0, SolverKind::Woodbury, Sampling::Centred),
-        vec![],
-        &g.q0,
-        &vec![0.0; n],
-        None,
-        None,
-    )
-    .unwrap_err()
-    .to_string();
+    let set = settings(4000.0, 1000.0, 1.0, SolverKind::Woodbury, Sampling::Centred);
+    let e = start(&g, &profile, set, vec![]).unwrap_err().to_string();
     assert!(e.starts_with("fs:") && e.contains("4280"), "{e}");
 }
 
@@ -322,20 +291,8 @@ fn a_step_too_coarse_for_the_mesh_frequency_is_refused_with_the_minimum() {
 fn cached_solver_needs_point_sampled_rectangles() {
     let g = generic(12, 4, WaveShape::Rectangular, 3, &RESOLVED);
     let profile = SpeedProfile::constant(100.0).unwrap();
-    let n = g.structure.n_dof();
-    let e = Simulation::new(
-        &g.structure,
-        g.waves.clone(),
-        profile,
-        settings(40_000.0, 10_000.0, 0.01, SolverKind::Cached, Sampling::Centred),
-        vec![],
-        &g.q0,
-        &vec![0.0; n],
-        None,
-        None,
-    )
-    .unwrap_err()
-    .to_string();
+    let set = settings(40_000.0, 10_000.0, 0.01, SolverKind::Cached, Sampling::Centred);
+    let e = start(&g, &profile, set, vec![]).unwrap_err().to_string();
     assert!(e.starts_with("solver:"), "{e}");
 }
 
@@ -357,12 +314,6 @@ fn rayleigh_damping_in_factored_form_equals_the_matrix() {
     };
     let profile = SpeedProfile::from_samples(&[0.0, 0.05], &[600.0, 603.0]).unwrap();
     let set = settings(40_000.0, 40_000.0, 0.05, SolverKind::Woodbury, Sampling::Centred);
-    let d = relative_difference(
-        &run(&g, &profile, set.clone()),
-        &run(&matrix, &profile, set),
-        1,
-        "",
-        false,
-    );
+    let d = relative_difference(&run(&g, &profile, set.clone()), &run(&matrix, &profile, set));
     assert!(d < 1e-12, "{d:e}");
 }
