@@ -3,7 +3,6 @@ the same Woodbury step, the 10 s run-up against its 1 s goal, simulate_many on 1
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import time
@@ -86,11 +85,17 @@ class NumpyWoodbury:
         return out
 
 
-def peak_rss_mb(code: str) -> float:
-    """Peak resident memory of a fresh interpreter running `code` (with this module importable), MB."""
-    script = "import resource, bench_sim\n" + code + "\nprint(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
-    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.abspath(__file__)))
-    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
+def peak_rss_mb(duration: float) -> float:
+    """Peak resident memory of a fresh interpreter (gearoma alone, no SciPy) doing one run-up of `duration` s, MB."""
+    # VmHWM, not ru_maxrss: the latter keeps the high-water mark of the forked parent across exec.
+    script = (
+        "import gearoma\n"
+        "b = gearoma.Bench.paper(200.0)\n"
+        f"gearoma.simulate_runup(b, rpm=(0.0, {100.0 * duration!r}), duration={duration!r}, outputs={OUTPUTS!r}, "
+        "progress=False)\n"
+        "print(next(line.split()[1] for line in open('/proc/self/status') if line.startswith('VmHWM')))"
+    )
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     return int(res.stdout.split()[-1]) / 1024
 
 
@@ -134,12 +139,11 @@ def run(h):
     h.time(case4, "gearoma, 2 threads", many, repeat=2, min_time=0.0, baseline="gearoma, 1 thread")
     gearoma.set_num_threads(0)
 
-    base = peak_rss_mb("import gearoma\nb = gearoma.Bench.paper(200.0)\nbench_sim.runup(b, 0.01)")
-    rss = peak_rss_mb(f"import gearoma\nb = gearoma.Bench.paper(200.0)\nbench_sim.runup(b, {long!r})")
+    base, rss = peak_rss_mb(0.01), peak_rss_mb(long)
     h.note(f"one {long:g} s run-up 0 → {100 * long:g} rpm at 40 kHz ({int(long * FS)} steps), default solver, 4 outputs "
            f"decimated to 10 kHz, one thread: {wall:.3f} s wall (goal ≤ 1.0 s for 10 s)")
-    h.note(f"peak resident memory of that run: {rss:.0f} MB, {rss - base:.1f} MB above a 0.01 s run in the same "
-           f"set-up (goal ≤ 100 MB)")
+    h.note(f"peak resident memory of that run in a fresh interpreter: {rss:.0f} MB in all, {rss - base:.1f} MB more "
+           f"than for a 0.01 s run (goal ≤ 100 MB)")
     h.note(f"NumPy reference vs gearoma over {ref_steps} steps (T.ring.torsion at the integration rate): max relative "
            f"difference {agreement:.1e}")
     h.note("µs per step: dense on a 0.25 s window, the reference on its first steps, gearoma woodbury/cached on the whole "
