@@ -109,10 +109,11 @@ def per_step(h, case: str, impl: str, fn, steps: int, baseline: str | None = Non
 
 def run(h):
     bench = gearoma.Bench.paper(200.0)
-    gearoma.set_num_threads(1)
     long = 1.0 if h.quick else 10.0
     ref_name = "NumPy/SciPy Woodbury (cho_solve)"
-    case = "µs per step, one thread"
+    # One run uses one core whatever the pool size; the default pool also keeps the reference's per-step calls
+    # into gearoma (Bench.mesh_stiffness) on the calling thread instead of handing each to a worker thread.
+    case = "µs per step (one run, one core)"
 
     ref = NumpyWoodbury(bench)
     ref_steps = 500 if h.quick else 2_000
@@ -134,6 +135,7 @@ def run(h):
     many = lambda: gearoma.simulate_many(loads, rpm=(0.0, 100.0 * long), duration=long, fs=FS, outputs=OUTPUTS,
                                          progress=False)
     case4 = f"simulate_many, 4 loads × {long:g} s"
+    gearoma.set_num_threads(1)
     h.time(case4, "gearoma, 1 thread", many, repeat=2, min_time=0.0)
     gearoma.set_num_threads(2)
     h.time(case4, "gearoma, 2 threads", many, repeat=2, min_time=0.0, baseline="gearoma, 1 thread")
@@ -141,7 +143,7 @@ def run(h):
 
     base, rss = peak_rss_mb(0.01), peak_rss_mb(long)
     h.note(f"one {long:g} s run-up 0 → {100 * long:g} rpm at 40 kHz ({int(long * FS)} steps), default solver, 4 outputs "
-           f"decimated to 10 kHz, one thread: {wall:.3f} s wall (goal ≤ 1.0 s for 10 s)")
+           f"decimated to 10 kHz: {wall:.3f} s wall (goal ≤ 1.0 s for 10 s)")
     h.note(f"peak resident memory of that run in a fresh interpreter: {rss:.0f} MB in all, {rss - base:.1f} MB more "
            f"than for a 0.01 s run (goal ≤ 100 MB)")
     h.note(f"NumPy reference vs gearoma over {ref_steps} steps (T.ring.torsion at the integration rate): max relative "
