@@ -143,6 +143,8 @@ BAD = [
     (dict(duration=-1.0), ValueError, "duration:"),
     (dict(fs=4_000.0, fs_out=1_000.0, duration=0.5), ValueError, r"fs:.*4280 Hz"),
     (dict(fs_out=3_000.0), ValueError, "fs_out:"),
+    (dict(fs=-1.0, rpm=None, speed=lambda t: 100.0 + 0 * t), ValueError, "fs:"),
+    (dict(fs_out=0.0), ValueError, "fs_out:"),
     (dict(fs_out=80_000.0), ValueError, "fs_out:"),
     (dict(solver="lu"), ValueError, "solver:"),
     (dict(solver="cached"), ValueError, "solver:.*point"),

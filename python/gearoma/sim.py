@@ -8,6 +8,7 @@ nominal mesh phase of the input-shaft angle, which is integrated exactly from th
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
@@ -180,6 +181,9 @@ def _tacho_noise(sigma) -> float:
 def _rates(fs, fs_out) -> tuple[float, float]:
     fs = real_scalar(fs, "fs")
     fs_out = fs / 4.0 if fs_out is None else real_scalar(fs_out, "fs_out")
+    for name, rate in (("fs", fs), ("fs_out", fs_out)):
+        if not (math.isfinite(rate) and rate > 0):
+            raise ValueError(f"{name}: must be finite and > 0 Hz, got {rate}")
     return fs, fs_out
 
 
@@ -544,3 +548,10 @@ def simulate_runup(bench, **kwargs) -> RunUp:
         coarse for the mesh frequency, an unknown output name; or a run that diverged (time and reason).
     """
     return simulate_many([bench], **kwargs)[0]
+
+
+# simulate_runup takes simulate_many's keyword options: show them in its signature (help(), IDEs, docs).
+_many = inspect.signature(simulate_many)
+_bench_parameter = inspect.Parameter("bench", inspect.Parameter.POSITIONAL_OR_KEYWORD)
+simulate_runup.__signature__ = _many.replace(  # type: ignore[attr-defined]
+    parameters=[_bench_parameter, *list(_many.parameters.values())[1:]], return_annotation=RunUp)
