@@ -190,3 +190,15 @@ def test_benches_or_loads_are_checked():
         gearoma.simulate_many(["paper"], duration=0.01, progress=False)
     with pytest.raises(ValueError, match="^benches_or_loads"):
         gearoma.simulate_many([], duration=0.01, progress=False)
+
+
+def test_the_simulated_tacho_reads_back_to_the_true_speed_and_angle(bench):
+    # The analogue pulse train, with noise, through the order-tracking front end (ShaftAngle.from_tacho).
+    r = gearoma.simulate_runup(bench, rpm=(100.0, 1000.0), duration=2.0, tacho_ppr=4, tacho_noise=0.05, seed=1,
+                               outputs=["T.ring.tangential"], progress=False)
+    shaft = gearoma.ShaftAngle.from_tacho(r.tacho, r.fs, ppr=4)
+    inside = (r.t > 0.2) & (r.t < 1.8)
+    np.testing.assert_allclose(shaft.rpm(r.t[inside]), r.rpm[inside], rtol=1e-2)
+    # The reconstructed angle starts at the first detected pulse: equal to the truth up to a constant.
+    drift = shaft.angle(r.pulse_times[5:-5]) - r.pulse_angles[5:-5]
+    assert np.ptp(drift) < 1e-3
