@@ -18,6 +18,7 @@ from .order import (
     vold_kalman,
 )
 from .recording import FrequencyResponse, Recording
+from .sim import RunUp, simulate_many, simulate_runup, simulate_system
 from .spectral import spectrogram
 
 __version__: str = _core.__version__
@@ -54,8 +55,12 @@ __all__ = [
     "plscf",
     "Recording",
     "resample_to_angle",
+    "RunUp",
     "set_num_threads",
     "ShaftAngle",
+    "simulate_many",
+    "simulate_runup",
+    "simulate_system",
     "spectrogram",
     "Stabilization",
     "Stage",

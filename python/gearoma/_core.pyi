@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension module `gearoma._core` (hand-written; checked by mypy.stubtest)."""
 
-from typing import Any, TypeAlias, final
+from typing import Any, TypeAlias, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +17,7 @@ __all__ = [
     "resample_to_angle",
     "set_num_threads",
     "ShaftAngle",
+    "Simulation",
     "spectrogram",
     "Stage",
     "vold_kalman",
@@ -38,6 +39,53 @@ def spectrogram(
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
 
+class _RunOptions(TypedDict):
+    """What every run of a batch shares (see gearoma.simulate_runup)."""
+
+    rpm: tuple[float, float] | None
+    speed: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None
+    duration: float
+    fs: float
+    fs_out: float
+    solver: str
+    stiffness_sampling: str
+    hht_alpha: float
+    tacho: tuple[int, float, float, float, float, float]
+
+@final
+class Simulation:
+    """A batch of run-ups advanced in chunks (GIL released, runs in parallel)."""
+
+    @staticmethod
+    def linear(
+        mass: npt.NDArray[np.float64],
+        damping: npt.NDArray[np.float64] | None,
+        rayleigh: tuple[float, float] | None,
+        stiffness: npt.NDArray[np.float64],
+        mesh_vectors: npt.NDArray[np.float64],
+        load: npt.NDArray[np.float64],
+        k_mean: npt.NDArray[np.float64],
+        contact_ratio: npt.NDArray[np.float64],
+        offset: npt.NDArray[np.float64],
+        *,
+        stiffness_ratio: float,
+        mesh_wave: str,
+        ramp_width: float,
+        mesh_order: float,
+        outputs: list[tuple[str, str, str, npt.NDArray[np.float64]]],
+        mesh_forces: bool,
+        q0: npt.NDArray[np.float64] | None,
+        v0: npt.NDArray[np.float64] | None,
+        run: _RunOptions,
+    ) -> Simulation: ...
+    @staticmethod
+    def bench(benches: list[Bench], *, outputs: list[str], sensor_angle: float, run: _RunOptions) -> Simulation: ...
+    @property
+    def total_steps(self) -> int: ...
+    @property
+    def steps_done(self) -> int: ...
+    def advance(self, n_steps: int) -> int: ...
+    def finish(self) -> list[dict[str, Any]]: ...
 # modal: pLSCF / LSCE diagrams return (dt [s], orders, pole count per order, poles [rad/s], shapes (n_out, n_poles),
 # participation (n_ref, n_poles)).
 _Diagram: TypeAlias = tuple[
