@@ -26,7 +26,7 @@ develop-test: $(VENV)/.created
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras test
 
 demo: develop
-	$(PY) -m gearoma demo --out results/demo
+	$(PY) -m gearoma paper --out results/paper
 
 test-rust:
 	cargo test --release

@@ -20,6 +20,7 @@ from .order import (
 from .recording import FrequencyResponse, Recording
 from .sim import RunUp, simulate_many, simulate_runup, simulate_system
 from .spectral import spectrogram
+from .study import Study, paper_study
 
 __version__: str = _core.__version__
 
@@ -52,6 +53,7 @@ __all__ = [
     "order_map",
     "OrderFunction",
     "OrderMap",
+    "paper_study",
     "plscf",
     "Recording",
     "resample_to_angle",
@@ -65,5 +67,6 @@ __all__ = [
     "Stabilization",
     "Stage",
     "StaticState",
+    "Study",
     "vold_kalman",
 ]

@@ -15,6 +15,16 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _paper(args: argparse.Namespace) -> int:
+    from .study import paper_study
+
+    study = paper_study(args.loads, duration=args.duration, fs=args.fs, orders=args.orders, progress=not args.no_progress)
+    md = study.report(Path(args.out))
+    print(study.summary())
+    print(f"\nreport: {md} (and {md.with_suffix('.html')}); figures in {md.parent / 'figures'}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m gearoma`` and the ``gearoma`` script; returns the exit status."""
     from . import __version__
@@ -25,11 +35,25 @@ def main(argv: list[str] | None = None) -> int:
     demo = sub.add_parser("demo", help="short spectrogram demo of a synthetic run-up; writes a PNG")
     demo.add_argument("--out", default="results/demo", help="output directory (default: results/demo)")
     demo.set_defaults(func=_demo)
+    paper = sub.add_parser("paper", help="the seed paper's study: run-ups at several loads, order tracking, OBMA, "
+                                         "comparison with the model; writes a report")
+    paper.add_argument("--out", default="results/paper", help="output directory (default: results/paper)")
+    paper.add_argument("--loads", type=float, nargs="+", default=[200.0, 400.0, 600.0, 800.0],
+                       help="loads, N·m (default: 200 400 600 800)")
+    paper.add_argument("--duration", type=float, default=10.0, help="run-up length 0 → 1000 rpm, s (default 10)")
+    paper.add_argument("--fs", type=float, default=40_000.0, help="integration rate, Hz (default 40000)")
+    paper.add_argument("--orders", type=float, nargs="*", default=None,
+                       help="orders to analyse besides those found in the order map (e.g. 64.4)")
+    paper.add_argument("--no-progress", action="store_true", help="no progress bars")
+    paper.set_defaults(func=_paper)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 2
-    return args.func(args)
+    try:
+        return args.func(args)
+    except ValueError as exc:
+        parser.exit(2, f"{parser.prog} {args.command}: error: {exc}\n")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,243 @@
+"""The paper study's report: figures that mirror the seed's (Fig. 5–14), the tables, the run parameters."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from . import _seed
+from ._report import Report
+
+_DB_RANGE = 70.0  # dynamic range of the colour maps, dB
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _grid(plt, n: int, **kw):
+    cols = 2 if n > 1 else 1
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, squeeze=False, constrained_layout=True, **kw)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes.flat
+
+
+def _fig_speed(study, plt):
+    fig, ax = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
+    r = study.results[0]
+    ax.plot(r.runup.t, r.runup.rpm, lw=2, color="0.6", label="simulated input speed")
+    for res in study.results:
+        t, rpm = res.rpm_from_tacho
+        ax.plot(t, rpm, lw=1, label=f"from the tacho, {res.load:g} N·m")
+    ax.set(xlabel="time [s]", ylabel="input (sun) shaft speed [rpm]", title="Input rotational speed (seed Fig. 5)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def _fig_mesh_stiffness(study, plt):
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), constrained_layout=True, sharey=True)
+    for ax, (t0, t1) in zip(axes, ((2.0, 2.15), (9.9, 9.93))):
+        for res in study.results:
+            run = res.runup
+            t = np.linspace(t0, t1, 6000)  # finer than the output rate: the dips last < 1 output sample at speed
+            phi = res.bench.gear_mesh_order() * np.interp(t, run.t, run.angle)
+            j = res.bench.mesh_labels.index("T.ring-planet1")
+            ax.plot(t, res.bench.mesh_stiffness(phi)[j] / 1e8, lw=1, label=f"{res.load:g} N·m")
+        ax.set(xlabel="time [s]", title=f"{t0:g}–{t1:g} s")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("ring–planet 1 mesh stiffness [10⁸ N/m]")
+    axes[1].legend(fontsize=8)
+    fig.suptitle("Ring–planet mesh stiffness during the run-up (seed Fig. 6)")
+    return fig
+
+
+def _fig_acceleration(study, plt, sensor: str):
+    fig, axes = _grid(plt, len(study.results), figsize=(10, 2.6 * math.ceil(len(study.results) / 2) + 0.6), sharex=True)
+    for ax, res in zip(axes, study.results):
+        ax.plot(res.runup.t, res.runup.channels[sensor], lw=0.3)
+        ax.set(title=f"{res.load:g} N·m", xlabel="time [s]", ylabel="acceleration [m/s²]")
+    fig.suptitle(f"Simulated {sensor} acceleration (seed Fig. 7/8)")
+    return fig
+
+
+def _fig_spectrograms(study, plt, sensor_index: int, sensor: str):
+    fig, axes = _grid(plt, len(study.results), figsize=(11, 3.2 * math.ceil(len(study.results) / 2) + 0.6))
+    for ax, res in zip(axes, study.results):
+        f, t, s = res.spectrogram
+        band = f <= 1500
+        db = 10 * np.log10(s[sensor_index][band] + 1e-300)
+        top = db.max()
+        mesh = ax.pcolormesh(t, f[band], db, shading="auto", vmin=top - _DB_RANGE, vmax=top, rasterized=True)
+        ax.set(title=f"{res.load:g} N·m", xlabel="time [s]", ylabel="frequency [Hz]")
+        fig.colorbar(mesh, ax=ax, label="dB re 1 (m/s²)²")
+    fig.suptitle(f"STFT of {sensor}, Hamming, 2 Hz/line (seed Fig. 9/10)")
+    return fig
+
+
+def _fig_order_maps(study, plt, sensor_index: int, sensor: str):
+    fig, axes = _grid(plt, len(study.results), figsize=(11, 3.2 * math.ceil(len(study.results) / 2) + 0.6))
+    for ax, res in zip(axes, study.results):
+        om = res.order_map
+        db = 20 * np.log10(np.abs(om.values[sensor_index]) + 1e-300)
+        top = np.nanmax(db)
+        mesh = ax.pcolormesh(om.orders, om.rpm, db.T, shading="auto", vmin=top - _DB_RANGE, vmax=top, rasterized=True)
+        for p in res.orders:
+            ax.axvline(p.order, color="w", lw=0.4, alpha=0.6)
+        ax.set(title=f"{res.load:g} N·m (white: analysed orders)", xlabel="order [input-shaft revolutions⁻¹]",
+               ylabel="input speed [rpm]")
+        fig.colorbar(mesh, ax=ax, label=f"{om.amplitude} amplitude [dB re 1 m/s²]")
+    fig.suptitle(f"rpm–order maps of {sensor} (seed Fig. 11)")
+    return fig
+
+
+def _fig_order_functions(res, plt, sensor_index: int, sensor: str):
+    fig, (a, p) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    for ao, of in zip(res.orders, res.order_functions):
+        v = of.values[sensor_index]
+        a.semilogy(of.rpm, np.abs(v), lw=1, label=ao.label)
+        p.plot(of.rpm, np.degrees(np.unwrap(np.angle(v))), lw=1)
+    a.set(ylabel=f"{res.order_functions[0].amplitude} amplitude [m/s²]",
+          title=f"Order functions of {sensor}, {res.load:g} N·m (seed Fig. 12/13)")
+    a.legend(fontsize=7, ncol=3)
+    p.set(xlabel="input speed [rpm]", ylabel="phase (unwrapped) [°]")
+    for ax in (a, p):
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def _fig_stabilization(res, plt):
+    ax = res.stabilization.plot()
+    fig = ax.figure
+    fig.set_size_inches(9, 4.5)
+    for m in res.matches:
+        ax.axvline(m.model_freq_hz, color="k", lw=0.6, ls=":")
+    ax.set_title(f"Stabilization diagram, {res.load:g} N·m (dotted: model modes)")
+    return fig
+
+
+def _fig_load_trends(study, plt):
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
+    loads = np.array(study.loads)
+    n = max(len(r.matches) for r in study.results)
+    for i in range(n):
+        ms = [r.matches[i] if i < len(r.matches) else None for r in study.results]
+        model = np.array([m.model_freq_hz if m else np.nan for m in ms])
+        ident = np.array([m.identified_freq_hz if m else np.nan for m in ms])
+        zi = np.array([100 * m.identified_damping if m else np.nan for m in ms])
+        zm = np.array([100 * m.model_damping if m else np.nan for m in ms])
+        if np.all(np.isnan(ident)):
+            continue
+        first = next(m for m in ms if m)
+        line, = axes[0].plot(loads, model, "--", lw=1)
+        axes[0].plot(loads, ident, "o-", color=line.get_color(),
+                     label=f"{first.kind}, {first.model_freq_hz:.0f} Hz at {loads[0]:g} N·m")
+        axes[1].plot(loads, 100 * (ident - model) / model, "o-", color=line.get_color())
+        axes[2].plot(loads, zm, "--", color=line.get_color())
+        axes[2].plot(loads, zi, "o-", color=line.get_color())
+    seed_loads = np.array(_seed.LOADS)
+    seed_z = [np.mean(_seed.table5(L)[:, 3]) for L in seed_loads]
+    axes[2].plot(seed_loads, seed_z, "k^-", label="seed Table 5 mean (exp.)")
+    axes[0].set(xlabel="load [N·m]", ylabel="natural frequency [Hz]", title="(a) frequency: identified (o), model (--)")
+    axes[1].set(xlabel="load [N·m]", ylabel="identified − model [%]", title="(b) frequency error")
+    axes[2].set(xlabel="load [N·m]", ylabel="damping ratio [%]", title="(c) damping: identified (o), Rayleigh (--)")
+    for ax in (axes[0], axes[2]):
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle("Load dependence of the identified modes (seed Fig. 14)")
+    return fig
+
+
+def write_report(study, out_dir) -> Path:
+    """Write the study's report (see :meth:`gearoma.study.Study.report`)."""
+    from . import __version__
+
+    plt = _plt()
+    out = Path(out_dir)
+    rep = Report(out, "gearoma paper study: order-based modal analysis of the back-to-back planetary bench")
+    cfg = study.config
+    main_sensor = cfg.sensors[0]
+    rep.paragraph(
+        f"gearoma {__version__}. Loads {', '.join(f'{v:g}' for v in study.loads)} N·m; {cfg.duration:g} s linear run-up "
+        f"{cfg.rpm[0]:g} → {cfg.rpm[1]:g} rpm of the input (sun) shaft, Newmark at {cfg.fs:g} Hz, outputs at "
+        f"{cfg.fs_out:g} Hz; shaft angle from the simulated {cfg.tacho_ppr}-pulse/rev tacho; order functions by "
+        f"{cfg.method} on {cfg.revs_per_block:g}-revolution blocks; OBMA (pLSCF) up to model order "
+        f"{cfg.max_model_order} in {cfg.band[0]:g}–{cfg.band[1]:g} Hz with automatic selection.")
+    rep.heading("Summary")
+    req = [(r.load, m) for r in study.results for m in r.required]
+    ok = [(L, m) for L, m in req if m.status == "identified" and abs(m.freq_error) <= cfg.freq_tol
+          and abs(m.damping_error) <= cfg.damping_tol]
+    rep.paragraph(
+        f"{len(ok)} of {len(req)} required modes are identified within {100 * cfg.freq_tol:g} % in frequency and "
+        f"{100 * cfg.damping_tol:g} % in damping of the model's own value (eigen-analysis at mean stiffness, "
+        "Rayleigh damping). A mode is required when an analysed order sweeps through it, it is visible at a sensor "
+        "and not overlapped by a neighbour in the model's own prediction of the order functions, and it is swept "
+        f"quasi-statically (criteria below). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
+        f"(simulation {study.timings.get('simulation_s', float('nan')):.1f} s).")
+    rep.heading("Identified vs model modes (the seed's Table 5 layout)")
+    rep.table(study.table_header(), study.table_rows(),
+              caption="Per mode and load: model frequency (eigen-analysis at mean stiffness), identified frequency, "
+                      "error, identified damping and the model's Rayleigh damping.")
+    rep.heading("Which modes are identified, and why not the others")
+    rep.paragraph(
+        "crossed: an analysed mesh harmonic l's carrier-frame frequency l·f_m sweeps through the mode in the analysed "
+        "speed range. share: in the model's first-order prediction of the order functions "
+        "(gearoma.prediction.OrderResponseModel), the mode's |contribution| over Σ|contributions| at its own "
+        f"frequency, best over analysed orders and sensors (visible from {cfg.visibility_share:g}); level: that "
+        f"contribution re the strongest one (visible above −{cfg.visibility_level_db:g} dB). overlapped by: modes "
+        f"with a share ≥ {cfg.overlap_share:g} at any analysed output closer than the sum of the two half-power "
+        "half-widths (ζ_k f_k + ζ_j f_j): one joint fit of a run-up cannot keep such poles within the tolerances. "
+        f"η sweep = (df/dt)/(2ζf)² at the crossing (quasi-stationary up to {cfg.max_sweep_rate:g}). MAC: identified "
+        "shape vs the predicted residues at the same outputs, per order over its sensors (each order has its own "
+        "unknown excitation, so shapes are defined up to a factor per order), weighted by the predicted residues. "
+        f"OBMA runs on the {cfg.frame}-frame "
+        "frequency of each order function: a mesh harmonic seen through a carrier sideband l·GMF ± c is excited at "
+        "l·f_m in the carrier frame, where the model's modes are (the housing-frame frequency is off by ±f_c).")
+    rep.table(list(study.STATUS_HEADER), study.status_rows())
+    rep.heading("Analysed orders")
+    rep.paragraph(f"Orders closer than the {cfg.revs_per_block:g}-revolution blocks' main lobe to a stronger one "
+                  "stay out of OBMA (they would be leaked copies of it).")
+    rows = []
+    for r in study.results:
+        fitted = {round(fo.order, 9): fo.channels for fo in r.obma_inputs}
+        for p in r.orders:
+            chans = fitted.get(round(p.order, 9))
+            rows.append([f"{r.load:g}", p.label, p.source, f"{p.level_db:.1f}", ", ".join(chans) if chans else "no"])
+    rep.table(["load N·m", "order", "source", "level in the order map dB", "in OBMA (sensors)"], rows)
+    rep.heading("Comparison with the seed's published Table 5")
+    rep.paragraph(
+        "The model follows the seed's Tables 1–4 as read consistently in MODEL_SPEC.md. It does not reproduce the "
+        "seed's Table 5: between 80 and 550 Hz this model has no in-plane mode at all (only ring axial modes, which "
+        "a tangential sensor cannot see), while the seed lists 13 numerical modes; only the torsional loop mode "
+        "corresponds in kind to the seed's first mode, and its load trend is opposite (it falls with the "
+        "reaction-ring inertia of Table 4). The table below shows the difference.")
+    rep.code(study.paper_table())
+    rep.heading("Figures")
+    rep.figure(_fig_speed(study, plt), "fig05_speed", "Input speed: the simulated profile and the speed recovered from the tacho signal.")
+    rep.figure(_fig_mesh_stiffness(study, plt), "fig06_mesh_stiffness", "Ring–planet mesh stiffness at the start and the end of the run-up.")
+    for i, sensor in enumerate(cfg.sensors):
+        rep.figure(_fig_acceleration(study, plt, sensor), f"fig07_acceleration_{i}", f"{sensor} acceleration vs time per load.")
+    rep.figure(_fig_spectrograms(study, plt, 0, main_sensor), "fig09_spectrograms", f"Spectrograms of {main_sensor}.")
+    rep.figure(_fig_order_maps(study, plt, 0, main_sensor), "fig11_order_maps", f"Order maps of {main_sensor}.")
+    for res in study.results:
+        tag = f"{res.load:g}".replace(".", "_")
+        rep.figure(_fig_order_functions(res, plt, 0, main_sensor), f"fig12_order_functions_{tag}",
+                   f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m.")
+        rep.figure(_fig_stabilization(res, plt), f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
+    rep.figure(_fig_load_trends(study, plt), "fig14_load_trends", "Frequency, error and damping vs load.")
+    rep.heading("Run parameters")
+    rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items()))
+    rep.code("\n".join(f"{k} = {v:.2f}" for k, v in study.timings.items()))
+    return rep.write()

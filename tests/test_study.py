@@ -1,0 +1,133 @@
+"""The paper study end to end: the closed loop simulate → tacho → order tracking → OBMA → model, the report, the CLI."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import gearoma
+from gearoma import _seed
+from gearoma.prediction import OrderResponseModel
+from gearoma.study import StudyConfig, paper_study
+
+
+@pytest.fixture(scope="module")
+def study():
+    return paper_study(progress=False)  # the defaults of `make demo`: four loads, 10 s run-ups at 40 kHz
+
+
+def test_closed_loop_identifies_every_required_mode_at_every_load(study):
+    cfg = study.config
+    for r in study.results:
+        print(f"\n{r.load:g} N·m")
+        for m in r.matches:
+            print(f"  {m.model_freq_hz:8.1f} Hz {m.kind:>26s}: {m.status}"
+                  + (f" {100 * m.freq_error:+.2f} %, ζ {100 * m.damping_error:+.1f} %" if m.identified else ""))
+        assert r.required, f"{r.load} N·m: no model mode qualifies for the closed loop"
+        for m in r.required:
+            assert m.identified, f"{r.load} N·m: required mode {m.model_freq_hz:.1f} Hz not identified"
+            assert abs(m.freq_error) <= cfg.freq_tol, (r.load, m)
+            assert abs(m.damping_error) <= cfg.damping_tol, (r.load, m)
+            assert m.mac > 0.9, (r.load, m)
+
+
+def test_required_modes_follow_the_model_physics(study):
+    """The reaction-ring translational pair (its frequency falls with the Table 4 ring mass) is crossed by the
+    4th/5th mesh harmonics, seen by the reaction-ring sensor and clear of neighbours at every load; out-of-plane
+    modes are never visible to tangential sensors."""
+    previous = math.inf
+    for r in study.results:
+        ring = [m for m in r.required if m.kind == "translational"]
+        assert len(ring) >= 1
+        f = min(m.model_freq_hz for m in ring)
+        assert f < previous
+        previous = f
+        for m in r.matches:
+            if "out of plane" in m.kind:
+                assert not m.required and m.share < 1e-6
+
+
+def test_identified_damping_rises_with_load_as_the_rayleigh_fit(study):
+    ring = [min(r.required, key=lambda m: m.model_freq_hz) for r in study.results]
+    z = [m.identified_damping for m in ring]
+    assert all(b > a for a, b in zip(z, z[1:]))
+
+
+def test_prediction_matches_the_simulated_order_functions():
+    """First-order parametric theory vs the full chain (Newmark, tacho, COT) at a small stiffness modulation,
+    where second-order terms vanish. The order function is phase-referenced to the tacho and the prediction to
+    the mesh cycle, so they agree up to one complex factor c per order: |c| = 1 within 10 % and the residual
+    ‖sim − c·pred‖ within 10 % of ‖sim‖ in 300–1000 Hz."""
+    s = paper_study(loads=(400.0,), progress=False, bench_overrides={"stiffness_ratio": 1.05})
+    r = s.results[0]
+    pred = OrderResponseModel.of(r.bench, r.modes)
+    checked = 0
+    for p, fo in zip(r.orders, r.obma_inputs):
+        if p.harmonic not in (4, 5):
+            continue
+        for i, sensor in enumerate(fo.channels):
+            band = (fo.freq_hz > 300) & (fo.freq_hz < 1000)
+            model = pred.response(p.harmonic, sensor, p.sideband, fo.freq_hz[band])[0]
+            sim = fo.values[i, band]
+            c = np.vdot(model, sim) / np.vdot(model, model)
+            residual = np.linalg.norm(sim - c * model) / np.linalg.norm(sim)
+            assert abs(abs(c) - 1) < 0.10 and residual < 0.10, (p.label, sensor, abs(c), residual)
+            checked += 1
+    assert checked >= 4
+
+
+def test_tables_and_the_seed_comparison(study):
+    text = study.table()
+    for load in study.loads:
+        assert f"{load:g} N·m model Hz" in text
+    paper = study.paper_table()
+    assert paper.count("mean |model − seed num|") == 4
+    # Seed oracle: Table 5's mean damping is what MODEL_SPEC §3.5 fits Rayleigh to.
+    assert [round(100 * _seed.mean_damping(L), 2) for L in _seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
+
+
+def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
+    md = study.report(tmp_path)
+    text = md.read_text()
+    html = md.with_suffix(".html").read_text()
+    figures = sorted((tmp_path / "figures").glob("*.png"))
+    names = {f.stem for f in figures}
+    for stem in ("fig05_speed", "fig06_mesh_stiffness", "fig09_spectrograms", "fig11_order_maps", "fig14_load_trends"):
+        assert stem in names
+    assert sum(n.startswith("stabilization_") for n in names) == 4
+    assert all(f.stat().st_size > 10_000 for f in figures)
+    for f in figures:
+        assert f"figures/{f.name}" in text and f"figures/{f.name}" in html
+    assert gearoma.__version__ in text and "Comparison with the seed's published Table 5" in text
+
+
+@pytest.mark.parametrize("options,name", [
+    (dict(loads=(-200.0,)), "loads"),
+    (dict(band=(500.0, 100.0)), "band"),
+    (dict(frame="rotating"), "frame"),
+    (dict(method="fft"), "method"),
+    (dict(duration=0.0), "duration"),
+])
+def test_bad_settings_name_the_setting(options, name):
+    with pytest.raises(ValueError, match=rf"^{name}:"):
+        StudyConfig(**options).validate()
+
+
+def test_cli_help_and_bad_arguments():
+    run = lambda *a: subprocess.run([sys.executable, "-m", "gearoma", *a], capture_output=True, text=True)  # noqa: E731
+    helped = run("--help")
+    assert helped.returncode == 0 and "paper" in helped.stdout and "demo" in helped.stdout
+    bad = run("paper", "--loads", "-5", "--out", "unused")
+    assert bad.returncode == 2 and "loads:" in bad.stderr
+    bad = run("paper", "--duration", "soon")
+    assert bad.returncode == 2 and "--duration" in bad.stderr
+
+
+def test_cli_paper_writes_the_report(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "gearoma", "paper", "--out", str(tmp_path), "--loads", "200",
+                           "--no-progress"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "required modes identified" in proc.stdout
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "report.html").is_file()
