@@ -15,10 +15,7 @@ _DB_RANGE = 70.0  # dynamic range of the colour maps, dB
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # headless sessions fall back to Agg by themselves
 
     return plt
 
@@ -126,8 +123,17 @@ def _fig_stabilization(res, plt):
     return fig
 
 
-def _fig_load_trends(study, plt):
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
+def plot_load_trends(study, axes=None):
+    """Frequency, frequency error and damping of the identified modes vs load (the seed's Fig. 14) on three axes
+    (created if not given); returns them."""
+    plt = _plt()
+    if axes is None:
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
+    else:
+        axes = np.asarray(axes).ravel()
+        if axes.size != 3:
+            raise ValueError(f"axes: expected 3 axes, got {axes.size}")
+        fig = axes[0].figure
     loads = np.array(study.loads)
     n = max(len(r.matches) for r in study.results)
     for i in range(n):
@@ -157,7 +163,7 @@ def _fig_load_trends(study, plt):
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle("Load dependence of the identified modes (seed Fig. 14)")
-    return fig
+    return axes
 
 
 def write_report(study, out_dir) -> Path:
@@ -236,7 +242,7 @@ def write_report(study, out_dir) -> Path:
         rep.figure(_fig_order_functions(res, plt, 0, main_sensor), f"fig12_order_functions_{tag}",
                    f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m.")
         rep.figure(_fig_stabilization(res, plt), f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
-    rep.figure(_fig_load_trends(study, plt), "fig14_load_trends", "Frequency, error and damping vs load.")
+    rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Frequency, error and damping vs load.")
     rep.heading("Run parameters")
     rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items()))
     rep.code("\n".join(f"{k} = {v:.2f}" for k, v in study.timings.items()))

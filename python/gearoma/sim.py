@@ -204,7 +204,7 @@ def _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, h
 
 def _advance(sim, progress: bool, desc: str) -> list[dict]:
     """Run a `_core.Simulation` to the end in chunks, with a tqdm bar unless `progress` is False."""
-    from tqdm.auto import tqdm
+    from tqdm import tqdm
 
     total = sim.total_steps
     chunk = max(2_000, total // 200)

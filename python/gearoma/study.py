@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
-from tqdm.auto import tqdm
+from tqdm import tqdm
 
 from . import _seed
 from ._validate import real_scalar
@@ -277,6 +277,13 @@ class Study:
                       f"{int(np.sum(ours < 550))} in-plane mode(s) below 550 Hz where the seed lists 13",
                       f" identified here: {ident or 'none'}"]
         return "\n".join(lines)
+
+    def plot(self, axes=None):
+        """Frequency, frequency error and damping of the identified modes vs load, with the model's values and the
+        seed's Table 5 mean damping (the seed's Fig. 14); returns the three axes."""
+        from ._study_report import plot_load_trends
+
+        return plot_load_trends(self, axes)
 
     def report(self, out_dir) -> "Path":  # noqa: F821
         """Write ``report.md`` and ``report.html`` with the figures (PNG) and tables into `out_dir`; returns the
