@@ -5,6 +5,7 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from .analysis import Analysis, analyze
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
 from .order import (
@@ -39,6 +40,8 @@ def get_num_threads() -> int:
 
 __all__ = [
     "__version__",
+    "Analysis",
+    "analyze",
     "Bench",
     "CleaningReport",
     "FrequencyResponse",

@@ -25,6 +25,44 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _read(path: Path, fs: float | None, tacho: str):
+    from . import io
+
+    suffix = path.suffix.lower()
+    if suffix in (".uff", ".unv"):
+        rec = io.read_uff(path, tacho=tacho)
+    elif suffix == ".tdms":
+        rec = io.read_tdms(path, tacho=tacho)
+    elif suffix == ".csv":
+        rec = io.read_csv(path, fs=fs, tacho=tacho)
+    elif suffix == ".npz":
+        rec = io.read_npz(path)
+        if tacho not in rec.names:
+            raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(rec.names)}")
+        from dataclasses import replace
+
+        rec = replace(rec, tacho_channel=tacho)
+    else:
+        raise ValueError(f"FILE: {path}: unknown format {suffix!r}; expected .uff/.unv, .tdms, .csv or .npz")
+    from .recording import Recording
+
+    if not isinstance(rec, Recording):
+        raise ValueError(f"FILE: {path} holds FRFs, not time records; analyze needs a run-up recording")
+    return rec
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from .analysis import analyze
+
+    rec = _read(Path(args.file), args.fs, args.tacho)
+    result = analyze(rec, channels=args.channel, orders=args.order or None, ppr=args.ppr,
+                     band=tuple(args.band) if args.band else None, max_model_order=args.max_model_order)
+    md = result.report(Path(args.out))
+    print(result.summary())
+    print(f"\nreport: {md} (and {md.with_suffix('.html')}); modes in {md.parent / 'modes.csv'}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m gearoma`` and the ``gearoma`` script; returns the exit status."""
     from . import __version__
@@ -46,13 +84,25 @@ def main(argv: list[str] | None = None) -> int:
                        help="orders to analyse besides those found in the order map (e.g. 64.4)")
     paper.add_argument("--no-progress", action="store_true", help="no progress bars")
     paper.set_defaults(func=_paper)
+    an = sub.add_parser("analyze", help="the same chain on a recording (UFF 58, TDMS, CSV, NPZ): spectrogram, order "
+                                        "map, order functions, OBMA; writes a report")
+    an.add_argument("file", metavar="FILE", help="recording: .uff/.unv (dataset 58), .tdms, .csv or .npz")
+    an.add_argument("--tacho", required=True, help="name of the tachometer channel")
+    an.add_argument("--channel", action="append", help="response channel to analyse (repeat; default: all others)")
+    an.add_argument("--order", type=float, action="append", help="order to analyse (repeat; default: the strongest)")
+    an.add_argument("--ppr", type=int, default=1, help="tacho pulses per revolution (default 1)")
+    an.add_argument("--fs", type=float, default=None, help="sampling rate, Hz (CSV files without a time column)")
+    an.add_argument("--band", type=float, nargs=2, metavar=("LOW", "HIGH"), help="OBMA band, Hz")
+    an.add_argument("--max-model-order", type=int, default=32, help="highest pLSCF model order (default 32)")
+    an.add_argument("--out", required=True, help="output directory")
+    an.set_defaults(func=_analyze)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 2
     try:
         return args.func(args)
-    except ValueError as exc:
+    except (ValueError, FileNotFoundError, ImportError) as exc:
         parser.exit(2, f"{parser.prog} {args.command}: error: {exc}\n")
 
 

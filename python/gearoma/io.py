@@ -125,6 +125,11 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
         if not name or name == "NONE":
             name = f"{str(s.get('rsp_ent_name', '')).strip()}:{s.get('rsp_node')}:{s.get('rsp_dir')}"
         inc = float(s["abscissa_inc"])
+        if inc <= 0:  # written as uneven: the abscissa values are in the file
+            dx = np.diff(np.asarray(s["x"], dtype=float))
+            if dx.size == 0 or np.ptp(dx) > 1e-6 * np.mean(dx):
+                raise ValueError(f"{p}: time response {name!r} is not uniformly sampled")
+            inc = float(np.mean(dx))
         fs = 1.0 / inc
         m = _FS_RE.search(str(s.get("id3", "")))
         if m and math.isclose(float(m.group(1)), fs, rel_tol=1e-5):
@@ -174,7 +179,8 @@ def _frf_from_uff(p: Path, sets: list[dict]) -> FrequencyResponse:
 
 
 def _uff58_set(*, func_type: int, index: int, name: str, ids: tuple[str, str, str, str], rsp: tuple[int, int],
-               ref: tuple[int, int], x: np.ndarray, data: np.ndarray, abscissa: tuple[int, str, str], unit: str) -> dict:
+               ref: tuple[int, int], x: np.ndarray, data: np.ndarray, abscissa: tuple[int, str, str], unit: str,
+               even: bool) -> dict:
     """One dataset-58 dict in double precision with every field pyuff's writer requires.
 
     `abscissa` is (specific data type, axis label, unit label): (17, "Time", "s") or (18, "Frequency", "Hz")."""
@@ -186,7 +192,7 @@ def _uff58_set(*, func_type: int, index: int, name: str, ids: tuple[str, str, st
         "id1": name[:80], "id2": ids[0], "id3": ids[1], "id4": ids[2], "id5": ids[3],
         "rsp_ent_name": name[:10], "rsp_node": rsp[0], "rsp_dir": rsp[1], "ref_ent_name": "NONE",
         "ref_node": ref[0], "ref_dir": ref[1], "ord_data_type": 6 if np.iscomplexobj(data) else 4, "num_pts": x.size,
-        "abscissa_spacing": int(x.size > 1 and np.allclose(np.diff(x), x[1] - x[0], rtol=1e-12, atol=0)),
+        "abscissa_spacing": int(even),
         "abscissa_min": float(x[0]), "abscissa_inc": float(x[1] - x[0]) if x.size > 1 else 0.0, "z_axis_value": 0.0,
         "x": x, "data": data,
         "abscissa_spec_data_type": abscissa[0], "abscissa_len_unit_exp": 0, "abscissa_force_unit_exp": 0,
@@ -203,7 +209,7 @@ def _uff58_time_set(rec: Recording, i: int) -> dict:
            "tacho" if rec.names[i] == rec.tacho_channel else "")
     return _uff58_set(func_type=_UFF_TIME_RESPONSE, index=i, name=rec.names[i], ids=ids, rsp=(i + 1, 0), ref=(0, 0),
                       x=rec.start_time + np.arange(rec.n_samples) / rec.fs, data=rec.data[i],
-                      abscissa=(17, "Time", "s"), unit=unit)
+                      abscissa=(17, "Time", "s"), unit=unit, even=True)
 
 
 def _uff58_frf_sets(fr: FrequencyResponse) -> list[dict]:
@@ -212,7 +218,8 @@ def _uff58_frf_sets(fr: FrequencyResponse) -> list[dict]:
         for r, ref in enumerate(fr.references):
             sets.append(_uff58_set(func_type=_UFF_FRF, index=len(sets), name=f"{out}/{ref}", ids=("gearoma FRF", out, ref, ""),
                                    rsp=(o + 1, 0), ref=(r + 1, 0), x=fr.freq_hz, data=fr.frf[o, r],
-                                   abscissa=(18, "Frequency", "Hz"), unit=fr.unit))
+                                   abscissa=(18, "Frequency", "Hz"), unit=fr.unit,
+                                   even=bool(np.allclose(np.diff(fr.freq_hz), fr.freq_hz[1] - fr.freq_hz[0], rtol=1e-9))))
     return sets
 
 

@@ -1,0 +1,70 @@
+"""gearoma.analyze and `python -m gearoma analyze`: the study's chain on recordings read from files."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import gearoma
+from gearoma import io
+
+
+@pytest.fixture(scope="module")
+def recording():
+    run = gearoma.simulate_runup(200.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.01, seed=5,
+                                 progress=False)
+    return run.to_recording()
+
+
+def test_analysis_finds_the_reaction_ring_mode(recording):
+    """Orders 4·GMF + c and 5·GMF − c, housing frame: the reaction-ring translational pair of the model (717.8 Hz,
+    Rayleigh ζ 4.43 %) within the carrier-sideband frame shift (≈ 0.4 %) plus 0.5 %, damping within 10 %."""
+    bench = gearoma.Bench.paper(200.0)
+    gmf, c = bench.gear_mesh_order(), bench.orders()["carrier"]
+    a = gearoma.analyze(recording, orders=[4 * gmf + c, 5 * gmf - c])
+    j = int(np.argmin(np.abs(a.modes.freq_hz - 717.8)))
+    assert abs(a.modes.freq_hz[j] / 717.8 - 1) < 0.009
+    assert abs(a.modes.damping[j] / 0.0443 - 1) < 0.10
+    assert a.angle.report.n_edges == 84
+
+
+def test_obma_from_uff58_equals_obma_in_memory(recording, tmp_path):
+    back = io.read_uff(io.write_uff(recording, tmp_path / "run.uff"))
+    a, b = gearoma.analyze(recording), gearoma.analyze(back)
+    assert a.orders == b.orders
+    np.testing.assert_array_equal(a.modes.freq_hz, b.modes.freq_hz)
+    np.testing.assert_array_equal(a.modes.damping, b.modes.damping)
+
+
+def test_bad_input_names_the_argument(recording):
+    with pytest.raises(ValueError, match="channel: no channel named 'nope'"):
+        gearoma.analyze(recording, channels=["nope"])
+    with pytest.raises(TypeError, match="recording:"):
+        gearoma.analyze(np.zeros((2, 100)))
+    with pytest.raises(ValueError, match="max_order:"):
+        gearoma.analyze(recording, max_order=1e4)
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "gearoma", "analyze", *args], capture_output=True, text=True)
+
+
+def test_cli_analyze_uff_writes_a_report(recording, tmp_path):
+    path = io.write_uff(recording, tmp_path / "run.uff")
+    proc = run_cli(str(path), "--tacho", "tacho", "--channel", "T.ring.tangential", "--channel", "R.ring.tangential",
+                   "--order", "51.556", "--order", "64.0", "--out", str(tmp_path / "out"))
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "out" / "report.md").is_file() and (tmp_path / "out" / "modes.csv").is_file()
+    assert "freq [Hz]" in proc.stdout
+
+
+def test_cli_analyze_errors(recording, tmp_path):
+    path = io.write_uff(recording, tmp_path / "run.uff")
+    proc = run_cli(str(path), "--tacho", "zebra", "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2 and "tacho: no channel named 'zebra'" in proc.stderr
+    proc = run_cli(str(tmp_path / "missing.uff"), "--tacho", "tacho", "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2 and "missing.uff: no such file" in proc.stderr
+    proc = run_cli(str(path.with_suffix(".wav")), "--tacho", "tacho", "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2 and "unknown format" in proc.stderr
+    assert not (tmp_path / "o").exists()
