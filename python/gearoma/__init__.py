@@ -27,7 +27,10 @@ __version__: str = _core.__version__
 
 
 def set_num_threads(n: int) -> None:
-    """Use `n` worker threads for gearoma's parallel work; ``n = 0`` restores the default (one per core)."""
+    """Use `n` worker threads for gearoma's parallel work; ``n = 0`` restores the default (one per core).
+
+    With ``n > 0`` every call into the core runs on a dedicated pool, which costs a thread hand-off (tens of µs)
+    per call: keep it for long calls and benchmarks of 1 vs 2 cores, not for many tiny calls in a loop."""
     if isinstance(n, bool) or not isinstance(n, int) or n < 0:
         raise ValueError(f"n: expected an integer >= 0, got {n!r}")
     _core.set_num_threads(n)
