@@ -69,9 +69,8 @@ def test_band_clean():
     band = (100.0, 500.0)
     inside = (M.freq_hz > band[0]) & (M.freq_hz < band[1])
     r = gearoma.plscf(F, H, max_order=60, band=band).select()
-    # Modes outside the band (96 Hz just below its edge, 575 Hz beyond the model's Nyquist) are not fitted
-    # exactly: measured 5e-6 in frequency, 2e-5 in damping.
-    check(r, M.freq_hz[inside], M.damping[inside], 2e-5, 1e-4)
+    # The modes outside the band (96 and 575 Hz) are absorbed by spare poles: the 1e-6 holds inside.
+    check(r, M.freq_hz[inside], M.damping[inside], 1e-6, 1e-6)
     assert np.all((r.freq_hz >= band[0]) & (r.freq_hz <= band[1]))
 
 
@@ -79,11 +78,10 @@ def test_band_noisy():
     band = (100.0, 500.0)
     inside = (M.freq_hz > band[0]) & (M.freq_hz < band[1])
     r = gearoma.plscf(F, HN, max_order=60, band=band).select()
-    # The 0.05 % is met by the modes below 300 Hz only; 372 and 455 Hz (6 % damping, its half-power
-    # band reaching the band's edge) read 0.1–0.2 % low over noise seeds: a bias, reported, not hidden.
-    check(r, M.freq_hz[inside], M.damping[inside], 2.5e-3, 0.05)
-    low = M.freq_hz[inside] < 300
-    assert rel(r.freq_hz[low], M.freq_hz[inside][low]).max() <= 1e-3
+    # 455 Hz (6 % damping) has its half-power band at the band's top: with z = e^{jωΔt} it read 0.15 % low on
+    # every noise seed (the image of its conjugate pole just above the band); the bilinear map has no images.
+    check(r, M.freq_hz[inside], M.damping[inside], 5e-4, 0.05)
+    assert np.sum((r.freq_hz > 200) & (r.freq_hz < 220)) == 2
 
 
 @pytest.mark.parametrize(

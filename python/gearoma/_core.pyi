@@ -41,6 +41,7 @@ def plscf(
     min_order: int,
     constraint: str,
     extra_numerator: int,
+    mapping: str,
     band: tuple[float, float] | None,
 ) -> _Diagram: ...
 def lsce(

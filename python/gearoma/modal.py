@@ -206,7 +206,8 @@ class ModalResult:
 class Stabilization:
     """Poles of every model order of one estimation (a stabilization diagram).
 
-    `orders` (int), `dt` (s) of the z-domain model, `method` ("plscf" or "lsce"); per order, `.poles(n)`
+    `orders` (int), `dt` (s) of the map between frequency and z (T of the bilinear map for `plscf`, Δt of
+    z = e^{sΔt} for `lsce` and `obma`), `method` ("plscf" or "lsce"); per order, `.poles(n)`
     (rad/s, Re λ < 0), `.freq_hz(n)`, `.damping(n)`, `.shapes(n)` (n_out, n_poles) and `.participation(n)`
     (n_ref, n_poles). Keeps the data it came from for `.plot()` and for LSFD shapes in `.select()`.
     """
@@ -469,8 +470,11 @@ def _diagram(raw, method: str, data=(), conjugate: str = "real") -> Stabilizatio
 def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", weights=None, min_order: int = 1) -> Stabilization:
     """Poly-reference least-squares complex frequency-domain estimator (PolyMAX) on any frequency grid.
 
-    Real-coefficient right matrix-fraction model in z = e^{jωΔt}, Δt = π/ω_max (ω_max the highest line used),
-    solved for every model order `min_order…max_order` from moments computed once (Rust, parallel over orders).
+    Real-coefficient right matrix-fraction model in z on the unit circle, solved for every model order
+    `min_order…max_order` from moments computed once (Rust, parallel over orders). The frequency axis is mapped
+    bilinearly, z = (1 + jωT/2)/(1 − jωT/2) with T = 4/(ω_min + ω_max) of the lines used: a rational H(s) stays
+    rational of the same degree in z, without the aliased images of z = e^{jωΔt} that bias modes near the top
+    of a band.
 
     Parameters
     ----------
@@ -506,7 +510,7 @@ def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", we
         w = np.ascontiguousarray(np.broadcast_to(w, (h.shape[0], f.size)))
     band = _band(band)
     raw = _core.plscf([(f, h, w)], max_order=max_order, min_order=min_order, constraint=constraint,
-                      extra_numerator=0, band=band)
+                      extra_numerator=0, mapping="bilinear", band=band)
     if band is not None:
         keep = (f >= band[0]) & (f <= band[1])
         f, h = f[keep], h[..., keep]
@@ -625,8 +629,10 @@ def obma(order_functions, *, max_order: int, band=None, compensate: bool = True,
             fit_groups.append((f, np.ascontiguousarray(comp[:, None, :]), w))
         else:
             fit_groups.append((f, np.ascontiguousarray(v[:, None, :]), None))
+    # The sampled map z = e^{jωΔt}: order functions have independent λ and λ* residues, so the bilinear map's
+    # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
     raw = _core.plscf(fit_groups, max_order=_int(max_order, "max_order", 1), min_order=_int(min_order, "min_order", 1),
                       constraint=choice(constraint, "constraint", ("a0", "an")),
-                      extra_numerator=0 if compensate else 2, band=None)
+                      extra_numerator=0 if compensate else 2, mapping="sampled", band=None)
     diagram = _diagram(raw, "plscf", lsfd_data, conjugate="independent")
     return diagram, diagram.select(freqs, **select_options)

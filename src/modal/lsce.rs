@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::modal::data::FrfSet;
 use crate::modal::linalg::lu_solve;
 use crate::modal::plscf::{denominator_roots, Constraint, Diagram, OrderPoles};
+use crate::modal::zmap::ZMap;
 use faer::c64;
 use rayon::prelude::*;
 use realfft::RealFftPlanner;
@@ -125,7 +126,9 @@ pub fn lsce(
         }
     };
 
-    let dt = std::f64::consts::PI / g.omega[nf - 1];
+    let map = ZMap::Sampled {
+        dt: std::f64::consts::PI / g.omega[nf - 1],
+    };
     let span = (g.omega[0], g.omega[nf - 1]);
     let mut orders: Vec<OrderPoles> = (min_order..=max_order)
         .rev()
@@ -146,7 +149,7 @@ pub fn lsce(
             }
             let mut alpha = x;
             alpha.extend((0..ni * ni).map(|k| if k / ni == k % ni { 1.0 } else { 0.0 }));
-            let roots = denominator_roots(&alpha, n, ni, Constraint::An, dt, span)?;
+            let roots = denominator_roots(&alpha, n, ni, Constraint::An, map, span)?;
             let mut out = empty;
             for r in roots {
                 out.poles.push(r.lam);
@@ -157,7 +160,7 @@ pub fn lsce(
         .collect::<Result<_>>()?;
     orders.sort_by_key(|o| o.order);
     Ok(Diagram {
-        dt,
+        dt: map.interval(),
         n_out: 0,
         n_ref: ni,
         orders,

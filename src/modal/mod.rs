@@ -7,8 +7,10 @@ pub mod linalg;
 pub mod lsce;
 pub mod lsfd;
 pub mod plscf;
+pub mod zmap;
 
 pub use data::FrfSet;
 pub use lsce::lsce;
 pub use lsfd::{lsfd, Conjugate, Residues};
 pub use plscf::{plscf, Constraint, Diagram, OrderPoles, PlscfOptions};
+pub use zmap::{Mapping, ZMap};

@@ -1,6 +1,8 @@
 //! Poly-reference least-squares complex frequency-domain estimator (pLSCF, "PolyMAX") on any frequency grid.
 //!
-//! Right matrix-fraction model with real coefficients in z = e^{jωΔt}, Δt = π/ω_max: H_o(ω) = B_o(z) A(z)⁻¹,
+//! Right matrix-fraction model with real coefficients in z on the unit circle, H_o(ω) = B_o(z) A(z)⁻¹, with the
+//! bilinear map z = (1 + jωT/2)/(1 − jωT/2), T = 4/(ω_min + ω_max) (see `zmap` for why not z = e^{jωΔt}; order
+//! functions keep that sampled map):
 //! B_o = Σ_{j≤n_b} z^j β_{o,j} (1 × n_ref), A = Σ_{j≤n} z^j α_j (n_ref × n_ref). Eliminating the numerators of
 //! the linearised weighted error w·(B_o − H_o A) leaves the reduced normal equations M α = 0 with
 //! M = Σ_o (T_o − S_oᵀ R_o⁻¹ S_o). As |z| = 1 every block of R, S and T depends only on j′ − j, so they are
@@ -11,6 +13,7 @@
 use crate::error::{Error, Result};
 use crate::modal::data::{FrfSet, Group};
 use crate::modal::linalg::{eigenvalues, lu_solve, null_vector, SkipCholesky};
+use crate::modal::zmap::{Mapping, ZMap};
 use faer::c64;
 use rayon::prelude::*;
 
@@ -47,6 +50,8 @@ pub struct PlscfOptions {
     pub constraint: Constraint,
     /// Numerator degree n_b = n + `extra_numerator` (e.g. 2 to keep an ω² factor in the data).
     pub extra_numerator: usize,
+    /// Map of the frequency axis onto the unit circle (see `zmap`).
+    pub mapping: Mapping,
 }
 
 /// Poles of one model order with Im λ > 0, Re λ < 0 and |λ| inside the data's span, by ascending frequency.
@@ -64,7 +69,7 @@ pub struct OrderPoles {
 /// Every order of a diagram.
 #[derive(Debug, Clone)]
 pub struct Diagram {
-    /// Sampling interval of the z-domain model, s.
+    /// Interval of the map between frequency and z, s: Δt of z = e^{sΔt} (LSCE), T of the bilinear map (pLSCF).
     pub dt: f64,
     pub n_out: usize,
     pub n_ref: usize,
@@ -100,7 +105,7 @@ fn group_moments(
     ni: usize,
     nb: usize,
     n: usize,
-    dt: f64,
+    map: ZMap,
 ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
     let nf = g.n_freq();
     let ns = nb + n + 1;
@@ -124,7 +129,7 @@ fn group_moments(
                 )
             },
             |((mut r, mut s, mut t), mut zp, mut gk), k| {
-                powers(g.omega[k] * dt, nb.max(n), &mut zp);
+                powers(map.angle(g.omega[k]), nb.max(n), &mut zp);
                 gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
                 for o in 0..g.n_out {
                     let w2 = g.w[o * nf + k].powi(2);
@@ -173,7 +178,7 @@ fn group_moments(
 }
 
 impl Moments {
-    fn new(data: &FrfSet, nb: usize, n: usize, dt: f64) -> Self {
+    fn new(data: &FrfSet, nb: usize, n: usize, map: ZMap) -> Self {
         let ni = data.n_ref;
         let mut m = Moments {
             nb,
@@ -182,7 +187,7 @@ impl Moments {
             t: vec![0.0; (n + 1) * ni * ni],
         };
         for g in &data.groups {
-            let (r, s, t) = group_moments(g, ni, nb, n, dt);
+            let (r, s, t) = group_moments(g, ni, nb, n, map);
             m.r.extend(r);
             m.s.extend(s);
             m.t.iter_mut().zip(&t).for_each(|(a, b)| *a += b);
@@ -191,8 +196,8 @@ impl Moments {
     }
 }
 
-/// Check the options and the size of the problem; Δt.
-fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<f64> {
+/// Check the options and the size of the problem; the map of the data's span onto the circle.
+fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<ZMap> {
     if opts.max_order == 0 {
         return Err(Error::arg("max_order", "must be >= 1"));
     }
@@ -223,18 +228,17 @@ fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<f64> {
             format!("{n} needs {unknowns} unknowns per reference but the data give only {equations} equations; lower max_order or add lines"),
         ));
     }
-    let (_, wmax) = data.span();
-    Ok(std::f64::consts::PI / wmax)
+    Ok(ZMap::for_span(opts.mapping, data.span()))
 }
 
 /// Stabilization diagram: the poles of every order `min_order..=max_order`, computed in parallel over orders.
 pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
-    let dt = prepare(data, opts)?;
+    let map = prepare(data, opts)?;
     let (n_max, ni, no) = (opts.max_order, data.n_ref, data.n_out());
     let e = opts.extra_numerator;
     let nb_max = n_max + e;
     let dmax = (n_max + 1) * ni;
-    let mom = Moments::new(data, nb_max, n_max, dt);
+    let mom = Moments::new(data, nb_max, n_max, map);
 
     // Per output: R_o = L_o L_oᵀ and Q_o = L_o⁻¹ S_o at the highest order, (n_b + 1) × dmax row-major.
     let factors: Vec<(SkipCholesky, Vec<f64>)> = (0..no)
@@ -309,11 +313,11 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
     reduced.reverse();
     let mut orders: Vec<OrderPoles> = reduced
         .into_par_iter()
-        .map(|(n, m)| solve_order(n, &m, &factors, ni, e, opts.constraint, dt, data.span()))
+        .map(|(n, m)| solve_order(n, &m, &factors, ni, e, opts.constraint, map, data.span()))
         .collect::<Result<_>>()?;
     orders.sort_by_key(|o| o.order);
     Ok(Diagram {
-        dt,
+        dt: map.interval(),
         n_out: no,
         n_ref: ni,
         orders,
@@ -329,7 +333,7 @@ fn solve_order(
     ni: usize,
     e: usize,
     constraint: Constraint,
-    dt: f64,
+    map: ZMap,
     span: (f64, f64),
 ) -> Result<OrderPoles> {
     let d = (n + 1) * ni;
@@ -387,7 +391,7 @@ fn solve_order(
         })
         .collect();
 
-    let roots = denominator_roots(&alpha, n, ni, constraint, dt, span)?;
+    let roots = denominator_roots(&alpha, n, ni, constraint, map, span)?;
 
     let no = factors.len();
     let mut out = OrderPoles {
@@ -432,7 +436,7 @@ pub(crate) fn denominator_roots(
     n: usize,
     ni: usize,
     constraint: Constraint,
-    dt: f64,
+    map: ZMap,
     span: (f64, f64),
 ) -> Result<Vec<Root>> {
     let nn = n * ni;
@@ -458,10 +462,12 @@ pub(crate) fn denominator_roots(
             Constraint::A0 => continue,
             Constraint::An => ev,
         };
-        if !(z.re.is_finite() && z.im.is_finite()) || z.norm() == 0.0 {
+        if !(z.re.is_finite() && z.im.is_finite()) {
             continue;
         }
-        let lam = c64::new(z.norm().ln(), z.im.atan2(z.re)) / dt;
+        let Some(lam) = map.pole(z) else {
+            continue;
+        };
         let w = lam.norm();
         if !(lam.im > 0.0
             && lam.re < 0.0
@@ -535,6 +541,7 @@ mod tests {
             min_order: 1,
             constraint,
             extra_numerator: 0,
+            mapping: Mapping::Bilinear,
         };
         (poles.to_vec(), plscf(&set, &opts).unwrap())
     }
@@ -567,6 +574,7 @@ mod tests {
             min_order: 1,
             constraint: Constraint::A0,
             extra_numerator: 0,
+            mapping: Mapping::Bilinear,
         };
         assert!(plscf(&set, &opts)
             .unwrap_err()

@@ -3,7 +3,7 @@
 use super::detached;
 use crate::modal::{
     lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, Conjugate, Constraint, Diagram,
-    FrfSet, PlscfOptions,
+    FrfSet, Mapping, PlscfOptions,
 };
 use numpy::{
     Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2,
@@ -173,10 +173,10 @@ fn lsfd<'py>(
     ))
 }
 
-/// pLSCF diagram of groups of outputs. Returns (dt [s], orders, pole count per order, poles λ [rad/s]
+/// pLSCF diagram of groups of outputs on the map `mapping` ("bilinear" or "sampled"). Returns (dt [s], orders, pole count per order, poles λ [rad/s]
 /// concatenated by order, shapes (n_out, n_poles), participation (n_ref, n_poles)).
 #[pyfunction]
-#[pyo3(signature = (groups, *, max_order, min_order, constraint, extra_numerator, band))]
+#[pyo3(signature = (groups, *, max_order, min_order, constraint, extra_numerator, mapping, band))]
 fn plscf<'py>(
     py: Python<'py>,
     groups: Vec<GroupIn<'py>>,
@@ -184,10 +184,12 @@ fn plscf<'py>(
     min_order: usize,
     constraint: &str,
     extra_numerator: usize,
+    mapping: &str,
     band: Option<(f64, f64)>,
 ) -> PyResult<DiagramOut<'py>> {
     let (n_ref, groups) = own_groups(groups)?;
     let constraint = constraint.to_owned();
+    let mapping = mapping.to_owned();
     let diagram = detached(py, move || {
         let set = build(n_ref, &groups, band)?;
         let opts = PlscfOptions {
@@ -195,6 +197,7 @@ fn plscf<'py>(
             min_order,
             constraint: Constraint::parse(&constraint)?,
             extra_numerator,
+            mapping: Mapping::parse(&mapping)?,
         };
         core_plscf(&set, &opts)
     })?;
