@@ -7,6 +7,7 @@ pub mod linalg;
 pub mod lsce;
 pub mod lsfd;
 pub mod plscf;
+pub mod roots;
 pub mod zmap;
 
 pub use data::FrfSet;

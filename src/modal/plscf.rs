@@ -12,9 +12,11 @@
 
 use crate::error::{Error, Result};
 use crate::modal::data::{FrfSet, Group};
-use crate::modal::linalg::{eigenvalues, lu_solve, null_vector, SkipCholesky};
+use crate::modal::linalg::{lu_solve, null_vector, SkipCholesky};
+use crate::modal::roots::{companion_roots, roots};
 use crate::modal::zmap::{Mapping, ZMap};
-use faer::c64;
+use faer::linalg::matmul::matmul;
+use faer::{c64, Accum, Mat, Par};
 use rayon::prelude::*;
 
 /// Which denominator coefficient is fixed to the identity.
@@ -87,16 +89,62 @@ struct Moments {
     t: Vec<f64>,
 }
 
-/// z^d = e^{jdθ} for d = 0…m, by recurrence re-anchored on exact values every 32 steps (error ≈ 32 ulp).
-fn powers(theta: f64, m: usize, out: &mut [c64]) {
-    let step = c64::new(theta.cos(), theta.sin());
-    out[0] = c64::new(1.0, 0.0);
+/// z^d = e^{jdθ} for d = 0…m as real and imaginary parts, by recurrence re-anchored on exact values every 32
+/// steps (error ≈ 32 ulp).
+fn powers(theta: f64, m: usize, re: &mut [f64], im: &mut [f64]) {
+    let (sin, cos) = theta.sin_cos();
+    re[0] = 1.0;
+    im[0] = 0.0;
     for d in 1..=m {
-        out[d] = if d % 32 == 0 {
-            c64::new((d as f64 * theta).cos(), (d as f64 * theta).sin())
+        (re[d], im[d]) = if d % 32 == 0 {
+            let (s, c) = (d as f64 * theta).sin_cos();
+            (c, s)
         } else {
-            out[d - 1] * step
+            (
+                re[d - 1] * cos - im[d - 1] * sin,
+                re[d - 1] * sin + im[d - 1] * cos,
+            )
         };
+    }
+}
+
+/// Per-thread sums of one group, laid out with the power d innermost so the updates are contiguous loops:
+/// `r[o][d]`, `s_pos[o][i][d]` (d = 0…n), `s_neg[o][i][d]` (power −d, d = 1…n_b; index 0 unused),
+/// `t[i][i′][d]`.
+struct Sums {
+    r: Vec<f64>,
+    s_pos: Vec<f64>,
+    s_neg: Vec<f64>,
+    t: Vec<f64>,
+}
+
+impl Sums {
+    fn zero(no: usize, ni: usize, nb: usize, n: usize) -> Self {
+        Sums {
+            r: vec![0.0; no * (nb + 1)],
+            s_pos: vec![0.0; no * ni * (n + 1)],
+            s_neg: vec![0.0; no * ni * (nb + 1)],
+            t: vec![0.0; ni * ni * (n + 1)],
+        }
+    }
+
+    fn add(mut self, other: Sums) -> Sums {
+        for (a, b) in [
+            (&mut self.r, &other.r),
+            (&mut self.s_pos, &other.s_pos),
+            (&mut self.s_neg, &other.s_neg),
+            (&mut self.t, &other.t),
+        ] {
+            a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+        }
+        self
+    }
+}
+
+/// a·x + b·y accumulated into `acc`, elementwise.
+fn axpby(acc: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
+    for ((v, xv), yv) in acc.iter_mut().zip(x).zip(y) {
+        *v += a * xv + b * yv;
     }
 }
 
@@ -107,49 +155,44 @@ fn group_moments(
     n: usize,
     map: ZMap,
 ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
-    let nf = g.n_freq();
-    let ns = nb + n + 1;
-    let zero = || {
-        (
-            vec![0.0; g.n_out * (nb + 1)],
-            vec![0.0; g.n_out * ns * ni],
-            vec![0.0; (n + 1) * ni * ni],
-        )
-    };
+    let (nf, no) = (g.n_freq(), g.n_out);
+    let dm = nb.max(n);
     let chunk = (nf / (4 * rayon::current_num_threads()).max(1)).max(16);
-    let (r, s, t) = (0..nf)
+    let sums = (0..nf)
         .into_par_iter()
         .with_min_len(chunk)
         .fold(
             || {
                 (
-                    zero(),
-                    vec![c64::new(0.0, 0.0); nb.max(n) + 1],
+                    Sums::zero(no, ni, nb, n),
+                    (vec![0.0; dm + 1], vec![0.0; dm + 1]),
                     vec![c64::new(0.0, 0.0); ni * ni],
                 )
             },
-            |((mut r, mut s, mut t), mut zp, mut gk), k| {
-                powers(map.angle(g.omega[k]), nb.max(n), &mut zp);
+            |(mut acc, (mut zr, mut zi), mut gk), k| {
+                powers(map.angle(g.omega[k]), dm, &mut zr, &mut zi);
                 gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
-                for o in 0..g.n_out {
+                for o in 0..no {
                     let w2 = g.w[o * nf + k].powi(2);
                     if w2 == 0.0 {
                         continue;
                     }
                     let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
-                    for d in 0..=nb {
-                        r[o * (nb + 1) + d] += w2 * zp[d].re;
-                    }
-                    let so = &mut s[o * ns * ni..(o + 1) * ns * ni];
-                    for (idx, d) in (-(nb as isize)..=n as isize).enumerate() {
-                        let z = if d >= 0 {
-                            zp[d as usize]
-                        } else {
-                            zp[(-d) as usize].conj()
-                        };
-                        for (i, hi) in h.iter().enumerate() {
-                            so[idx * ni + i] += w2 * (z * hi).re;
-                        }
+                    let r = &mut acc.r[o * (nb + 1)..(o + 1) * (nb + 1)];
+                    r.iter_mut().zip(&zr).for_each(|(v, x)| *v += w2 * x);
+                    for (i, hi) in h.iter().enumerate() {
+                        let (a, b) = (w2 * hi.re, w2 * hi.im);
+                        // Re(z^d h) = a Re z^d − b Im z^d; Re(z^{−d} h) = a Re z^d + b Im z^d.
+                        let pos = (o * ni + i) * (n + 1);
+                        axpby(&mut acc.s_pos[pos..pos + n + 1], a, &zr, -b, &zi);
+                        let neg = (o * ni + i) * (nb + 1);
+                        axpby(
+                            &mut acc.s_neg[neg + 1..neg + nb + 1],
+                            a,
+                            &zr[1..],
+                            b,
+                            &zi[1..],
+                        );
                     }
                     for i in 0..ni {
                         for i2 in 0..ni {
@@ -157,23 +200,39 @@ fn group_moments(
                         }
                     }
                 }
-                for d in 0..=n {
-                    for (tv, gv) in t[d * ni * ni..(d + 1) * ni * ni].iter_mut().zip(&gk) {
-                        *tv += (zp[d] * gv).re;
-                    }
+                for (q, gv) in gk.iter().enumerate() {
+                    let t = &mut acc.t[q * (n + 1)..(q + 1) * (n + 1)];
+                    axpby(t, gv.re, &zr, -gv.im, &zi);
                 }
-                ((r, s, t), zp, gk)
+                (acc, (zr, zi), gk)
             },
         )
         .map(|(acc, _, _)| acc)
-        .reduce(zero, |(mut r1, mut s1, mut t1), (r2, s2, t2)| {
-            r1.iter_mut().zip(&r2).for_each(|(a, b)| *a += b);
-            s1.iter_mut().zip(&s2).for_each(|(a, b)| *a += b);
-            t1.iter_mut().zip(&t2).for_each(|(a, b)| *a += b);
-            (r1, s1, t1)
-        });
-    let r = r.chunks(nb + 1).map(|c| c.to_vec()).collect();
-    let s = s.chunks(ns * ni).map(|c| c.to_vec()).collect();
+        .reduce(|| Sums::zero(no, ni, nb, n), Sums::add);
+    // Back to the layouts of `Moments`.
+    let ns = nb + n + 1;
+    let r = sums.r.chunks(nb + 1).map(|c| c.to_vec()).collect();
+    let s = (0..no)
+        .map(|o| {
+            let mut so = vec![0.0; ns * ni];
+            for i in 0..ni {
+                for (idx, d) in (-(nb as isize)..=n as isize).enumerate() {
+                    so[idx * ni + i] = if d >= 0 {
+                        sums.s_pos[(o * ni + i) * (n + 1) + d as usize]
+                    } else {
+                        sums.s_neg[(o * ni + i) * (nb + 1) + (-d) as usize]
+                    };
+                }
+            }
+            so
+        })
+        .collect();
+    let mut t = vec![0.0; (n + 1) * ni * ni];
+    for q in 0..ni * ni {
+        for d in 0..=n {
+            t[d * ni * ni + q] = sums.t[q * (n + 1) + d];
+        }
+    }
     (r, s, t)
 }
 
@@ -278,23 +337,27 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
         }
     }
 
-    // One sweep over the numerator rows accumulates Σ_o qᵀq; order n needs rows 0…n+e.
-    let mut p = vec![0.0; dmax * dmax];
+    // One sweep over the numerator rows accumulates P = Σ_o qᵀq; order n needs rows 0…n+e. Each row adds the
+    // rank-n_out update WᵀW, W the outputs' rows (a small matrix product).
+    let mut p = Mat::<f64>::zeros(dmax, dmax);
+    let mut w = Mat::<f64>::zeros(no, dmax);
     let mut rows_in = 0;
     let mut reduced: Vec<(usize, Vec<f64>)> = Vec::with_capacity(n_max + 1 - opts.min_order);
     for n in 1..=n_max {
         while rows_in <= n + e {
-            for (_, q) in &factors {
-                let row = &q[rows_in * dmax..(rows_in + 1) * dmax];
-                for (a, qa) in row.iter().enumerate() {
-                    if *qa != 0.0 {
-                        p[a * dmax..(a + 1) * dmax]
-                            .iter_mut()
-                            .zip(row)
-                            .for_each(|(pv, qb)| *pv += qa * qb);
-                    }
+            for (o, (_, q)) in factors.iter().enumerate() {
+                for (a, v) in q[rows_in * dmax..(rows_in + 1) * dmax].iter().enumerate() {
+                    w[(o, a)] = *v;
                 }
             }
+            matmul(
+                p.as_mut(),
+                Accum::Add,
+                w.transpose(),
+                w.as_ref(),
+                1.0,
+                Par::Seq,
+            );
             rows_in += 1;
         }
         if n >= opts.min_order {
@@ -302,19 +365,57 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
             let mut m = vec![0.0; d * d];
             for a in 0..d {
                 for b in 0..d {
-                    m[a * d + b] = tm[a * dmax + b] - p[a * dmax + b];
+                    m[a * d + b] = tm[a * dmax + b] - p[(a, b)];
                 }
             }
             reduced.push((n, m));
         }
     }
 
-    // Highest orders first: they are the slowest, so the pool stays balanced.
-    reduced.reverse();
-    let mut orders: Vec<OrderPoles> = reduced
+    // Denominators and numerators of every order (independent LU solves), then the roots order by order, each
+    // warm-started from the one below: the orders are cut into one run per thread, of equal Σ (n·n_ref)² cost.
+    let fits: Vec<(usize, Option<Fit>)> = reduced
         .into_par_iter()
-        .map(|(n, m)| solve_order(n, &m, &factors, ni, e, opts.constraint, map, data.span()))
-        .collect::<Result<_>>()?;
+        .map(|(n, m)| (n, fit_order(n, &m, &factors, ni, e, opts.constraint)))
+        .collect();
+    let runs = runs_of_equal_cost(&fits, rayon::current_num_threads());
+    let raw: Vec<Option<Vec<c64>>> = runs
+        .into_par_iter()
+        .map(|run| {
+            let mut prev: Option<Vec<c64>> = None;
+            run.iter()
+                .map(|(n, fit)| {
+                    let Some(fit) = fit else {
+                        prev = None;
+                        return Ok(None);
+                    };
+                    let c = monic(&fit.alpha, *n, ni, opts.constraint);
+                    let x = roots(&c, *n, ni, prev.as_deref())?;
+                    prev = Some(x.clone());
+                    Ok(Some(x))
+                })
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .flatten()
+        .collect();
+    let mut orders: Vec<OrderPoles> = fits
+        .into_par_iter()
+        .zip(raw)
+        .map(|((n, fit), x)| match (fit, x) {
+            (Some(fit), Some(x)) => {
+                let found = physical_roots(&fit.alpha, n, ni, opts.constraint, map, data.span(), x);
+                order_poles(n, &fit, found, ni, e)
+            }
+            _ => OrderPoles {
+                order: n,
+                poles: Vec::new(),
+                shapes: Vec::new(),
+                participation: Vec::new(),
+            },
+        })
+        .collect();
     orders.sort_by_key(|o| o.order);
     Ok(Diagram {
         dt: map.interval(),
@@ -324,18 +425,40 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
     })
 }
 
-/// Denominator, numerators, companion eigenvalues, shapes and participation of model order `n`.
-#[allow(clippy::too_many_arguments)]
-fn solve_order(
+/// Denominator α (`(n + 1)·n_ref × n_ref` row-major, blocks α_0…α_n) and numerators β_o (`(n_b + 1) × n_ref`
+/// per output) of one model order.
+struct Fit {
+    alpha: Vec<f64>,
+    betas: Vec<Vec<f64>>,
+}
+
+/// Contiguous runs of `fits` (ascending orders), one per thread, of about equal Σ (n·n_ref)² (the cost of a
+/// warm-started root search); a run starts cold, so no more runs than threads.
+fn runs_of_equal_cost<T>(fits: &[(usize, T)], threads: usize) -> Vec<&[(usize, T)]> {
+    let cost = |k: usize| (fits[k].0 as f64).powi(2);
+    let total: f64 = (0..fits.len()).map(cost).sum();
+    let per = total / threads.max(1) as f64;
+    let (mut runs, mut start, mut acc) = (Vec::new(), 0, 0.0);
+    for k in 0..fits.len() {
+        acc += cost(k);
+        if acc >= per * (runs.len() + 1) as f64 && runs.len() + 1 < threads {
+            runs.push(&fits[start..=k]);
+            start = k + 1;
+        }
+    }
+    runs.push(&fits[start..]);
+    runs
+}
+
+/// Solve the reduced normal equations `m` of order `n` for α, then the numerators; None if singular.
+fn fit_order(
     n: usize,
     m: &[f64],
     factors: &[(SkipCholesky, Vec<f64>)],
     ni: usize,
     e: usize,
     constraint: Constraint,
-    map: ZMap,
-    span: (f64, f64),
-) -> Result<OrderPoles> {
+) -> Option<Fit> {
     let d = (n + 1) * ni;
     // Columns of every Q_o: (highest order + 1)·n_ref.
     let dmax = factors.first().map_or(d, |(l, q)| q.len() / l.size());
@@ -356,12 +479,7 @@ fn solve_order(
     // M_ff is symmetric but, inside a narrow band, so ill-conditioned that a Cholesky pivot can round to ≤ 0:
     // LU with partial pivoting stays backward stable. A singular system leaves the order without poles.
     if lu_solve(&mff, nn, &mut x, ni).is_err() || x.iter().any(|v| !v.is_finite()) {
-        return Ok(OrderPoles {
-            order: n,
-            poles: Vec::new(),
-            shapes: Vec::new(),
-            participation: Vec::new(),
-        });
+        return None;
     }
     let mut alpha = vec![0.0; d * ni];
     for (k, a) in free.clone().enumerate() {
@@ -390,10 +508,13 @@ fn solve_order(
             y
         })
         .collect();
+    Some(Fit { alpha, betas })
+}
 
-    let roots = denominator_roots(&alpha, n, ni, constraint, map, span)?;
-
-    let no = factors.len();
+/// Poles, shapes B_o(z_r) u_r and participation of one order from its physical roots.
+fn order_poles(n: usize, fit: &Fit, roots: Vec<Root>, ni: usize, e: usize) -> OrderPoles {
+    let rows = n + e + 1;
+    let no = fit.betas.len();
     let mut out = OrderPoles {
         order: n,
         poles: Vec::new(),
@@ -402,7 +523,7 @@ fn solve_order(
     };
     for Root { lam, z, u, v } in roots {
         let mut shape = Vec::with_capacity(no);
-        for beta in &betas {
+        for beta in &fit.betas {
             let mut bz = vec![c64::new(0.0, 0.0); ni];
             let mut zj = c64::new(1.0, 0.0);
             for j in 0..rows {
@@ -417,7 +538,7 @@ fn solve_order(
         out.shapes.extend(unit_max(shape));
         out.participation.extend(unit_max(v));
     }
-    Ok(out)
+    out
 }
 
 /// A pole of the model with A(z_r)'s right (u) and left (v) null vectors.
@@ -428,9 +549,23 @@ pub(crate) struct Root {
     pub v: Vec<c64>,
 }
 
+/// The monic matrix polynomial whose roots x are the model's poles: in x = 1/z for α₀ = I (coefficient of x^m
+/// is α_{n−m}), in x = z for α_n = I; its blocks C_0…C_{n−1}, row-major.
+fn monic(alpha: &[f64], n: usize, ni: usize, constraint: Constraint) -> Vec<f64> {
+    let k2 = ni * ni;
+    (0..n)
+        .flat_map(|m| {
+            let src = match constraint {
+                Constraint::A0 => n - m,
+                Constraint::An => m,
+            };
+            alpha[src * k2..(src + 1) * k2].iter().copied()
+        })
+        .collect()
+}
+
 /// Roots of det A(z) = 0 for the denominator α (`(n + 1)·ni × ni` row-major, blocks α_0…α_n) that are
-/// physical poles: Im λ > 0, Re λ < 0, |λ| in `span` (rad/s); by ascending |λ|. The block companion is that
-/// of the monic polynomial: in u = 1/z for α₀ = I (coefficient of u^m is α_{n−m}), in z for α_n = I.
+/// physical poles: Im λ > 0, Re λ < 0, |λ| in `span` (rad/s); by ascending |λ|. From the block companion.
 pub(crate) fn denominator_roots(
     alpha: &[f64],
     n: usize,
@@ -439,24 +574,22 @@ pub(crate) fn denominator_roots(
     map: ZMap,
     span: (f64, f64),
 ) -> Result<Vec<Root>> {
-    let nn = n * ni;
-    let mut comp = vec![0.0; nn * nn];
-    for r in 0..nn - ni {
-        comp[r * nn + r + ni] = 1.0;
-    }
-    for blk in 0..n {
-        let src = match constraint {
-            Constraint::A0 => n - blk,
-            Constraint::An => blk,
-        };
-        for i in 0..ni {
-            for i2 in 0..ni {
-                comp[(nn - ni + i) * nn + blk * ni + i2] = -alpha[(src * ni + i) * ni + i2];
-            }
-        }
-    }
+    let x = companion_roots(&monic(alpha, n, ni, constraint), n, ni)?;
+    Ok(physical_roots(alpha, n, ni, constraint, map, span, x))
+}
+
+/// The physical poles among the roots `x` of `monic(alpha)`, with the null vectors of A(z_r).
+fn physical_roots(
+    alpha: &[f64],
+    n: usize,
+    ni: usize,
+    constraint: Constraint,
+    map: ZMap,
+    span: (f64, f64),
+    x: Vec<c64>,
+) -> Vec<Root> {
     let mut roots = Vec::new();
-    for ev in eigenvalues(&comp, nn)? {
+    for ev in x {
         let z = match constraint {
             Constraint::A0 if ev.norm() > 0.0 => ev.inv(),
             Constraint::A0 => continue,
@@ -495,7 +628,7 @@ pub(crate) fn denominator_roots(
         });
     }
     roots.sort_by(|a, b| a.lam.norm().total_cmp(&b.lam.norm()));
-    Ok(roots)
+    roots
 }
 
 /// Scale so the component of largest modulus is 1 (a zero vector stays zero).
