@@ -16,7 +16,7 @@ use crate::modal::linalg::{lu_solve, null_vector, SkipCholesky};
 use crate::modal::roots::{companion_roots, roots};
 use crate::modal::zmap::{Mapping, ZMap};
 use faer::linalg::matmul::matmul;
-use faer::{c64, Accum, Mat, Par};
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 /// Which denominator coefficient is fixed to the identity.
@@ -491,17 +491,14 @@ fn fit_order(
 
     // β_o = −L_o⁻ᵀ (Q_o α) on the first n_b + 1 rows: (n_b + 1) × ni per output.
     let rows = n + e + 1;
+    let alpha_mat = MatRef::from_row_major_slice(&alpha, d, ni);
     let betas: Vec<Vec<f64>> = factors
         .iter()
         .map(|(l, q)| {
             let mut y = vec![0.0; rows * ni];
-            for j in 0..rows {
-                for c in 0..ni {
-                    y[j * ni + c] = -(0..d)
-                        .map(|a| q[j * dmax + a] * alpha[a * ni + c])
-                        .sum::<f64>();
-                }
-            }
+            let qv = MatRef::from_row_major_slice_with_stride(q, rows, d, dmax);
+            let yv = MatMut::from_row_major_slice_mut(&mut y, rows, ni);
+            matmul(yv, Accum::Replace, qv, alpha_mat, -1.0, Par::Seq);
             for c in 0..ni {
                 l.backward(&mut y[c..], rows, ni);
             }

@@ -8,10 +8,16 @@
 
 use crate::error::Result;
 use crate::modal::linalg::eigenvalues;
-use faer::c64;
+use faer::{c64, Mat};
 
 /// Sweeps before giving up on the iteration.
 const MAX_SWEEPS: usize = 60;
+/// Relative distance from the real axis under which a starting root is taken as real…
+const REAL_TOL: f64 = 1e-12;
+/// …and under which an iterated pair splits into two roots that move on their own; so does a pair still moving
+/// after `SPLIT_SWEEPS` (most roots are final by then; a pair whose roots must become real circles instead).
+const SPLIT_TOL: f64 = 1e-7;
+const SPLIT_SWEEPS: usize = 8;
 /// A root is final once its Newton–Aberth correction w is below this fraction of its modulus (what is left
 /// after it is O(|w|²), under the rounding floor)…
 const ROOT_TOL: f64 = 1e-10;
@@ -44,30 +50,118 @@ pub fn roots(c: &[f64], n: usize, ni: usize, previous: Option<&[c64]>) -> Result
         let scale = (prev.iter().map(|x| x.norm().max(1e-300).ln()).sum::<f64>()
             / prev.len().max(1) as f64)
             .exp();
-        let mut start = prev.to_vec();
-        start.extend((0..ni).map(|k| {
+        let fresh = |k: usize| {
             let phi = 0.7 + 2.0 * std::f64::consts::PI * k as f64 / ni as f64;
             c64::new(phi.cos(), phi.sin()) * scale
-        }));
+        };
+        // P is real: its roots are real or conjugate pairs. Iterating one root of each pair halves the work.
+        let mut start = symmetric_start(prev)
+            .unwrap_or_else(|| prev.iter().map(|x| (*x, Kind::Free)).collect());
+        start.extend((0..ni / 2).map(|k| (fresh(k), Kind::Pair)));
+        if ni % 2 == 1 {
+            start.push((c64::new(-scale, 0.0), Kind::Free));
+        }
         if let Some(found) = aberth(c, n, ni, start) {
             return Ok(found);
         }
+    } else if let Some(found) = aberth(c, n, ni, cold_start(c, n, ni)) {
+        return Ok(found);
     }
     companion_roots(c, n, ni)
 }
 
-/// Ehrlich–Aberth iteration (Gauss–Seidel order) from `x`; None if it does not converge.
-fn aberth(c: &[f64], n: usize, ni: usize, x: Vec<c64>) -> Option<Vec<c64>> {
-    let m = x.len();
-    let (mut xr, mut xi): (Vec<f64>, Vec<f64>) = x.iter().map(|v| (v.re, v.im)).unzip();
-    let mut done = vec![false; m];
-    let mut last = vec![f64::INFINITY; m];
+/// Pairs spread evenly round the circle whose radius is the roots' geometric mean, |det C_0|^{1/(n·n_ref)},
+/// off the real axis (and one real root for an odd degree).
+fn cold_start(c: &[f64], n: usize, ni: usize) -> Vec<(c64, Kind)> {
+    let deg = n * ni;
+    let c0 = Mat::from_fn(ni, ni, |i, j| c[i * ni + j]);
+    let det = c0.determinant().abs();
+    let r = if det > 0.0 && det.is_finite() { det.powf(1.0 / deg as f64) } else { 1.0 };
+    let pairs = deg / 2;
+    let mut start: Vec<(c64, Kind)> = (0..pairs)
+        .map(|k| {
+            let phi = std::f64::consts::PI * (k as f64 + 0.5) / pairs as f64;
+            (c64::new(phi.cos(), phi.sin()) * r, Kind::Pair)
+        })
+        .collect();
+    if deg % 2 == 1 {
+        start.push((c64::new(-r, 0.0), Kind::Free));
+    }
+    start
+}
+
+/// How an entry of the iteration's list of roots moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// Iterated, kept in the upper half plane, with its conjugate as a `Mirror` entry.
+    Pair,
+    /// The conjugate of a `Pair`, not iterated.
+    Mirror,
+    /// Iterated on its own (real roots, and pairs that drew near the real axis and split).
+    Free,
+}
+
+/// One root per conjugate pair (Im > 0) and the real roots (within `REAL_TOL` of the axis) of `roots`, if as
+/// many lie above the axis as below (exactly so for a companion QR's and a symmetric iteration's output, to
+/// rounding for a free iteration's); None otherwise.
+fn symmetric_start(roots: &[c64]) -> Option<Vec<(c64, Kind)>> {
+    let side = |x: &c64| {
+        if x.im.abs() <= REAL_TOL * x.norm() {
+            0
+        } else {
+            x.im.signum() as i32
+        }
+    };
+    let upper = roots.iter().filter(|x| side(x) > 0).count();
+    let lower = roots.iter().filter(|x| side(x) < 0).count();
+    (upper == lower).then(|| {
+        roots
+            .iter()
+            .filter(|x| side(x) >= 0)
+            .map(|x| match side(x) {
+                0 => (*x, Kind::Free),
+                _ => (*x, Kind::Pair),
+            })
+            .collect()
+    })
+}
+
+/// Ehrlich–Aberth iteration (Gauss–Seidel order) from `start` (`Pair`s and `Free` roots); every root of P, or
+/// None if it does not converge. The list holds all roots of P: the starting ones, then the pairs' mirrors.
+fn aberth(c: &[f64], n: usize, ni: usize, start: Vec<(c64, Kind)>) -> Option<Vec<c64>> {
+    let mut kinds: Vec<Kind> = start.iter().map(|(_, k)| *k).collect();
+    let mut mirror = vec![usize::MAX; start.len()];
+    for i in 0..start.len() {
+        if kinds[i] == Kind::Pair {
+            mirror[i] = kinds.len();
+            kinds.push(Kind::Mirror);
+        }
+    }
+    let full = kinds.len();
+    if full != n * ni {
+        return None;
+    }
+    mirror.resize(full, usize::MAX);
+    let (mut xr, mut xi) = (vec![0.0; full], vec![0.0; full]);
+    let put = |xr: &mut [f64], xi: &mut [f64], kinds: &[Kind], i: usize, v: c64| {
+        (xr[i], xi[i]) = (v.re, v.im);
+        if kinds[i] == Kind::Pair {
+            (xr[mirror[i]], xi[mirror[i]]) = (v.re, -v.im);
+        }
+    };
+    for (i, (v, _)) in start.iter().enumerate() {
+        put(&mut xr, &mut xi, &kinds, i, *v);
+    }
+    let mut done = vec![false; full];
+    let mut last = vec![f64::INFINITY; full];
     let mut work = Newton::new(c, n, ni);
-    let mut ratios = vec![c64::new(0.0, 0.0); m];
-    for _ in 0..MAX_SWEEPS {
+    let mut ratios = vec![c64::new(0.0, 0.0); full];
+    for sweep in 0..MAX_SWEEPS {
         // A root's Newton ratio depends on that root only, so taking them all before the updates is still the
         // Gauss–Seidel sweep, and lets Horner run on several roots at once.
-        let moving: Vec<usize> = (0..m).filter(|&i| !done[i]).collect();
+        let moving: Vec<usize> = (0..full)
+            .filter(|&i| !done[i] && kinds[i] != Kind::Mirror)
+            .collect();
         work.ratios(&moving, &xr, &xi, &mut ratios);
         let mut all = true;
         for &i in &moving {
@@ -81,8 +175,21 @@ fn aberth(c: &[f64], n: usize, ni: usize, x: Vec<c64>) -> Option<Vec<c64>> {
             if !(w.re.is_finite() && w.im.is_finite()) {
                 return None;
             }
-            xr[i] -= w.re;
-            xi[i] -= w.im;
+            let mut x = c64::new(xr[i], xi[i]) - w;
+            if kinds[i] == Kind::Pair {
+                if x.im < 0.0 {
+                    x = x.conj(); // the same pair, named by its other root
+                }
+                if x.im <= SPLIT_TOL * x.norm() || sweep >= SPLIT_SWEEPS {
+                    // Near the axis, or still moving after a few sweeps, the pair may have to become two real
+                    // roots: both iterate on their own.
+                    let k = mirror[i];
+                    (kinds[i], kinds[k], done[k]) = (Kind::Free, Kind::Free, false);
+                    (xr[k], xi[k]) = (x.re * (1.0 + SPLIT_TOL), -x.im);
+                    all = false;
+                }
+            }
+            put(&mut xr, &mut xi, &kinds, i, x);
             let rel = w.norm() / xr[i].hypot(xi[i]);
             if rel <= ROOT_TOL || (rel <= FLOOR_TOL && rel > 0.5 * last[i]) {
                 done[i] = true;
