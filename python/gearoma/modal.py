@@ -8,6 +8,7 @@ Conventions: poles λ in rad/s with Re λ < 0 for a stable mode, natural frequen
 from __future__ import annotations
 
 import csv
+import statistics
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,6 +79,13 @@ def mac(a, b=None) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         out = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
     return out[0, 0] if a.ndim == 1 and b.ndim == 1 else out
+
+
+def _mac_columns(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """MAC between a[:, i] and b[:, i] for every column i (0 where a vector is zero)."""
+    num = np.abs(np.sum(a.conj() * b, axis=0)) ** 2
+    den = np.sum(np.abs(a) ** 2, axis=0) * np.sum(np.abs(b) ** 2, axis=0)
+    return np.divide(num, den, out=np.zeros_like(num), where=den > 0)
 
 
 @dataclass(frozen=True)
@@ -288,7 +296,7 @@ class Stabilization:
                 j = np.argmin(np.abs(f[:, None] - fq[None, :]), axis=1)
                 ok_f &= np.abs(f - fq[j]) <= tol_freq * fq[j]
                 ok_d &= np.abs(z - zq[j]) <= tol_damping * zq[j]
-                m = np.array([mac(v[:, i], vq[:, j[i]]) for i in range(p.size)]) if v.shape[0] else np.ones(p.size)
+                m = _mac_columns(v, vq[:, j]) if v.shape[0] else np.ones(p.size)
                 ok_v &= 1 - m <= tol_mac
             lab[ok_f] = "f"
             lab[ok_f & ok_d] = "d"
@@ -342,22 +350,24 @@ class Stabilization:
         rows = self._stable_table(labels)
         rows.sort(key=lambda r: abs(self._poles[r[0]][r[1]]))
         clusters: list[list] = []
+        moduli: list[list] = []  # |λ| of each cluster's members
         for r in rows:
             f = abs(self._poles[r[0]][r[1]])
-            v = self._vectors(r[0])[:, r[1]]
+            v = self._vectors(r[0])[:, r[1]][:, None]
             placed = False
-            for c in clusters[-3:][::-1]:  # sorted by frequency: only the latest clusters can be near
-                _, lam = self._members(c)
-                fm = np.median(np.abs(lam))
+            for c, fs in list(zip(clusters[-3:], moduli[-3:]))[::-1]:  # by frequency: only the latest can be near
+                fm = statistics.median(fs)
                 if abs(f - fm) > tol_freq * fm:
                     continue
-                if v.size and mac(v, self._vectors(c[-1][0])[:, c[-1][1]]) < 1 - 5 * tol_mac:
+                if v.size and _mac_columns(v, self._vectors(c[-1][0])[:, c[-1][1]][:, None])[0] < 1 - 5 * tol_mac:
                     continue
                 c.append(r)
+                fs.append(f)
                 placed = True
                 break
             if not placed:
                 clusters.append([r])
+                moduli.append([f])
         need = max(3, int(np.ceil(min_fraction * len(self.orders))))
         kept = [self._one_per_order(c) for c in clusters]
         return [c for c in kept if len(c) >= need]
