@@ -413,6 +413,50 @@ mod tests {
         }
     }
 
+    /// x·∏(x − r) over the roots `r` (conjugates added for complex ones): monic coefficients C_0…C_{n−1}.
+    fn scalar_from_roots(r: &[c64]) -> Vec<f64> {
+        let mut p = vec![c64::new(1.0, 0.0)];
+        for x in r.iter().flat_map(|x| if x.im == 0.0 { vec![*x] } else { vec![*x, x.conj()] }) {
+            let mut q = vec![c64::new(0.0, 0.0); p.len() + 1];
+            for (k, v) in p.iter().enumerate() {
+                q[k + 1] += v;
+                q[k] -= v * x;
+            }
+            p = q;
+        }
+        p[..p.len() - 1].iter().map(|v| v.re).collect()
+    }
+
+    #[test]
+    fn cold_and_warm_roots_of_a_scalar_polynomial_with_real_and_close_roots() {
+        // Real roots (two of them close), pairs, one pair near the real axis: a cold start, and a warm start
+        // from the polynomial one degree lower where the pair 0.3 ± 0.4j is a single real root.
+        let truth = [
+            c64::new(0.5, 0.0),
+            c64::new(0.5001, 0.0),
+            c64::new(-1.2, 0.0),
+            c64::new(0.9, 0.3),
+            c64::new(-0.2, 1.1),
+            c64::new(2.5, 1e-6),
+            c64::new(0.3, 0.4),
+        ];
+        let c = scalar_from_roots(&truth);
+        let n = c.len();
+        let before = scalar_from_roots(&[
+            truth[0], truth[1], truth[2], truth[3], truth[4], truth[5], c64::new(0.28, 0.0),
+        ]);
+        let prev = companion_roots(&before, n - 1, 1).unwrap();
+        let expect = companion_roots(&c, n, 1).unwrap();
+        for previous in [None, Some(prev.as_slice())] {
+            let found = roots(&c, n, 1, previous).unwrap();
+            assert_eq!(found.len(), n);
+            for e in &expect {
+                let d = found.iter().map(|x| (x - e).norm()).fold(f64::INFINITY, f64::min);
+                assert!(d < 1e-6 * e.norm(), "{previous:?}: root {e} missed by {d}");
+            }
+        }
+    }
+
     #[test]
     fn newton_ratio_of_a_scalar_polynomial() {
         // P(x) = x² − 3x + 2 = (x − 1)(x − 2): P/P′ at 3 is 2/3; at 10 (reversed evaluation) 72/17.
