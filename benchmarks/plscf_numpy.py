@@ -1,7 +1,7 @@
 """NumPy/SciPy reference of gearoma's poly-reference LSCF (the "same algorithm" baseline of bench_modal).
 
-Same formulation as the Rust core (bilinear map z = (1 + jωT/2)/(1 − jωT/2), T = 4/(ω_min + ω_max), real
-coefficients, moments computed once at the highest order, reduced normal equations, α₀ = I, block companion in
+Same formulation as the Rust core (bilinear map z = (1 + jωT/2)/(1 − jωT/2), 2/T = ω_min + (ω_max − ω_min)/4,
+real coefficients, moments computed once at the highest order, reduced normal equations, α₀ = I, block companion in
 1/z), written plainly with NumPy so a reader can check the core against it. One frequency grid shared by all
 outputs; unit weights.
 """
@@ -14,7 +14,7 @@ import numpy as np
 def moments(freq_hz, frf, max_order):
     """r(d), s_o(d), t(d) for d = −n…n: Σ_k z_k^d, Σ_k z_k^d H_o(k), Σ_o Σ_k z_k^d H_o(k)ᴴ H_o(k)."""
     w = 2 * np.pi * np.asarray(freq_hz)
-    t_map = 4 / (w.min() + w.max())
+    t_map = 2 / (w.min() + 0.25 * (w.max() - w.min()))
     d = np.arange(-max_order, max_order + 1)
     zd = np.exp(1j * np.outer(d, 2 * np.arctan(w * t_map / 2)))  # (2n+1, nf)
     r = zd.sum(1)

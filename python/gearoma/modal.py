@@ -482,9 +482,9 @@ def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", we
 
     Real-coefficient right matrix-fraction model in z on the unit circle, solved for every model order
     `min_order…max_order` from moments computed once (Rust, parallel over orders). The frequency axis is mapped
-    bilinearly, z = (1 + jωT/2)/(1 − jωT/2) with T = 4/(ω_min + ω_max) of the lines used: a rational H(s) stays
-    rational of the same degree in z, without the aliased images of z = e^{jωΔt} that bias modes near the top
-    of a band.
+    bilinearly, z = (1 + jωT/2)/(1 − jωT/2) with 2/T = ω_min + (ω_max − ω_min)/4 of the lines used: a rational
+    H(s) stays rational of the same degree in z, without the aliased images of z = e^{jωΔt} that bias modes
+    near the top of a band.
 
     Parameters
     ----------

@@ -1,8 +1,8 @@
 //! Poly-reference least-squares complex frequency-domain estimator (pLSCF, "PolyMAX") on any frequency grid.
 //!
 //! Right matrix-fraction model with real coefficients in z on the unit circle, H_o(ω) = B_o(z) A(z)⁻¹, with the
-//! bilinear map z = (1 + jωT/2)/(1 − jωT/2), T = 4/(ω_min + ω_max) (see `zmap` for why not z = e^{jωΔt}; order
-//! functions keep that sampled map):
+//! bilinear map z = (1 + jωT/2)/(1 − jωT/2), T = 2/(ω_min + (ω_max − ω_min)/4) (see `zmap` for why not
+//! z = e^{jωΔt}; order functions keep that sampled map):
 //! B_o = Σ_{j≤n_b} z^j β_{o,j} (1 × n_ref), A = Σ_{j≤n} z^j α_j (n_ref × n_ref). Eliminating the numerators of
 //! the linearised weighted error w·(B_o − H_o A) leaves the reduced normal equations M α = 0 with
 //! M = Σ_o (T_o − S_oᵀ R_o⁻¹ S_o). As |z| = 1 every block of R, S and T depends only on j′ − j, so they are

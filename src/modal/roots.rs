@@ -76,7 +76,11 @@ fn cold_start(c: &[f64], n: usize, ni: usize) -> Vec<(c64, Kind)> {
     let deg = n * ni;
     let c0 = Mat::from_fn(ni, ni, |i, j| c[i * ni + j]);
     let det = c0.determinant().abs();
-    let r = if det > 0.0 && det.is_finite() { det.powf(1.0 / deg as f64) } else { 1.0 };
+    let r = if det > 0.0 && det.is_finite() {
+        det.powf(1.0 / deg as f64)
+    } else {
+        1.0
+    };
     let pairs = deg / 2;
     let mut start: Vec<(c64, Kind)> = (0..pairs)
         .map(|k| {
@@ -416,7 +420,13 @@ mod tests {
     /// x·∏(x − r) over the roots `r` (conjugates added for complex ones): monic coefficients C_0…C_{n−1}.
     fn scalar_from_roots(r: &[c64]) -> Vec<f64> {
         let mut p = vec![c64::new(1.0, 0.0)];
-        for x in r.iter().flat_map(|x| if x.im == 0.0 { vec![*x] } else { vec![*x, x.conj()] }) {
+        for x in r.iter().flat_map(|x| {
+            if x.im == 0.0 {
+                vec![*x]
+            } else {
+                vec![*x, x.conj()]
+            }
+        }) {
             let mut q = vec![c64::new(0.0, 0.0); p.len() + 1];
             for (k, v) in p.iter().enumerate() {
                 q[k + 1] += v;
@@ -443,7 +453,13 @@ mod tests {
         let c = scalar_from_roots(&truth);
         let n = c.len();
         let before = scalar_from_roots(&[
-            truth[0], truth[1], truth[2], truth[3], truth[4], truth[5], c64::new(0.28, 0.0),
+            truth[0],
+            truth[1],
+            truth[2],
+            truth[3],
+            truth[4],
+            truth[5],
+            c64::new(0.28, 0.0),
         ]);
         let prev = companion_roots(&before, n - 1, 1).unwrap();
         let expect = companion_roots(&c, n, 1).unwrap();
@@ -451,7 +467,10 @@ mod tests {
             let found = roots(&c, n, 1, previous).unwrap();
             assert_eq!(found.len(), n);
             for e in &expect {
-                let d = found.iter().map(|x| (x - e).norm()).fold(f64::INFINITY, f64::min);
+                let d = found
+                    .iter()
+                    .map(|x| (x - e).norm())
+                    .fold(f64::INFINITY, f64::min);
                 assert!(d < 1e-6 * e.norm(), "{previous:?}: root {e} missed by {d}");
             }
         }

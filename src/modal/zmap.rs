@@ -20,7 +20,7 @@ use faer::c64;
 /// Which map pLSCF fits on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Mapping {
-    /// Bilinear, centred on the span (FRFs of a real structure).
+    /// Bilinear, z = j at the first quarter of the span (FRFs of a real structure).
     Bilinear,
     /// Sampled, Δt = π/ω_max (order functions).
     Sampled,
@@ -60,11 +60,15 @@ impl ZMap {
         }
     }
 
-    /// The bilinear map that puts the middle of the span (lo, hi) [rad/s] at z = j, so the lines fill the
-    /// upper half circle about its centre and neither end crowds z = ±1.
+    /// The bilinear map that puts ω_c = ω_lo + (ω_hi − ω_lo)/4 of the span (lo, hi) [rad/s] at z = j. With
+    /// ω_c at the middle the lines cover 70 % of the circle for a span from 0, and the monomial basis of the
+    /// numerators is then so ill-conditioned that the highest orders are lost to rounding (the Gram matrix of
+    /// z^0…z^55 does not factor even from 80-bit moments); at a quarter they cover 84 %, and the diagram is
+    /// smooth to order 60 on the benchmark case. Lower still crowds the top lines: measured on 6 noise seeds,
+    /// full span and a 100–500 Hz band, a quarter was best for both.
     pub fn bilinear_for(span: (f64, f64)) -> Self {
         ZMap::Bilinear {
-            t: 4.0 / (span.0 + span.1),
+            t: 2.0 / (span.0 + 0.25 * (span.1 - span.0)),
         }
     }
 
@@ -125,9 +129,11 @@ mod tests {
             assert!((zw.norm() - 1.0).abs() < 1e-14);
             assert!((zw.im.atan2(zw.re) - map.angle(w)).abs() < 1e-12);
         }
-        // The middle of the span lands at z = j.
+        // The first quarter of the span lands at z = j.
+        let quarter = 600.0 + 0.25 * 2400.0;
         assert!(
-            (ZMap::bilinear_for((600.0, 3000.0)).angle(1800.0) - std::f64::consts::FRAC_PI_2).abs()
+            (ZMap::bilinear_for((600.0, 3000.0)).angle(quarter) - std::f64::consts::FRAC_PI_2)
+                .abs()
                 < 1e-14
         );
     }
