@@ -160,7 +160,11 @@ def run(h):
         ez = np.max(np.abs(sel.damping / model.damping[want] - 1)) if ok else np.nan
         h.note(f"{case}: gearoma automatic selection: {len(sel)} modes (truth {want.sum()}), max freq err "
                f"{100 * ef:.3f} %, max damping err {100 * ez:.2f} % (cluster medians over orders)")
-    h.note(f"1-minute load average on the 2 shared cores before, between and after the cases: {', '.join(loads + [load()])}.")
+    h.note(f"1-minute load average of the 2 shared cores at the start, after each case's gearoma timings and at the "
+           f"end: {', '.join(loads + [load()])}.")
+    h.note("gearoma's order-60 column in the band: its highest orders there are noisy, the monomials z^0…z^60 being "
+           "ill-conditioned on the 46 % of the circle that 100–500 Hz covers (the NumPy reference truncates R's "
+           "eigenvalues below 1e-14 of the largest, which regularises); the stable clusters of the selection are not.")
     h.note("Accuracy columns: pole nearest each true mode at order 60, |Re λ| used so a mirrored pole counts.")
     h.note("Ratios of gearoma are against the fastest other implementation. Peak MB is tracemalloc's: Python "
            "allocations only, so gearoma's Rust work buffers are not counted.")
