@@ -8,6 +8,7 @@ Conventions: poles λ in rad/s with Re λ < 0 for a stable mode, natural frequen
 from __future__ import annotations
 
 import csv
+import statistics
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,6 +79,13 @@ def mac(a, b=None) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         out = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
     return out[0, 0] if a.ndim == 1 and b.ndim == 1 else out
+
+
+def _mac_columns(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """MAC between a[:, i] and b[:, i] for every column i (0 where a vector is zero)."""
+    num = np.abs(np.sum(a.conj() * b, axis=0)) ** 2
+    den = np.sum(np.abs(a) ** 2, axis=0) * np.sum(np.abs(b) ** 2, axis=0)
+    return np.divide(num, den, out=np.zeros_like(num), where=den > 0)
 
 
 @dataclass(frozen=True)
@@ -206,7 +214,8 @@ class ModalResult:
 class Stabilization:
     """Poles of every model order of one estimation (a stabilization diagram).
 
-    `orders` (int), `dt` (s) of the z-domain model, `method` ("plscf" or "lsce"); per order, `.poles(n)`
+    `orders` (int), `dt` (s) of the map between frequency and z (T of the bilinear map for `plscf`, Δt of
+    z = e^{sΔt} for `lsce` and `obma`), `method` ("plscf" or "lsce"); per order, `.poles(n)`
     (rad/s, Re λ < 0), `.freq_hz(n)`, `.damping(n)`, `.shapes(n)` (n_out, n_poles) and `.participation(n)`
     (n_ref, n_poles). Keeps the data it came from for `.plot()` and for LSFD shapes in `.select()`.
     """
@@ -287,7 +296,7 @@ class Stabilization:
                 j = np.argmin(np.abs(f[:, None] - fq[None, :]), axis=1)
                 ok_f &= np.abs(f - fq[j]) <= tol_freq * fq[j]
                 ok_d &= np.abs(z - zq[j]) <= tol_damping * zq[j]
-                m = np.array([mac(v[:, i], vq[:, j[i]]) for i in range(p.size)]) if v.shape[0] else np.ones(p.size)
+                m = _mac_columns(v, vq[:, j]) if v.shape[0] else np.ones(p.size)
                 ok_v &= 1 - m <= tol_mac
             lab[ok_f] = "f"
             lab[ok_f & ok_d] = "d"
@@ -341,22 +350,24 @@ class Stabilization:
         rows = self._stable_table(labels)
         rows.sort(key=lambda r: abs(self._poles[r[0]][r[1]]))
         clusters: list[list] = []
+        moduli: list[list] = []  # |λ| of each cluster's members
         for r in rows:
             f = abs(self._poles[r[0]][r[1]])
-            v = self._vectors(r[0])[:, r[1]]
+            v = self._vectors(r[0])[:, r[1]][:, None]
             placed = False
-            for c in clusters[-3:][::-1]:  # sorted by frequency: only the latest clusters can be near
-                _, lam = self._members(c)
-                fm = np.median(np.abs(lam))
+            for c, fs in list(zip(clusters[-3:], moduli[-3:]))[::-1]:  # by frequency: only the latest can be near
+                fm = statistics.median(fs)
                 if abs(f - fm) > tol_freq * fm:
                     continue
-                if v.size and mac(v, self._vectors(c[-1][0])[:, c[-1][1]]) < 1 - 5 * tol_mac:
+                if v.size and _mac_columns(v, self._vectors(c[-1][0])[:, c[-1][1]][:, None])[0] < 1 - 5 * tol_mac:
                     continue
                 c.append(r)
+                fs.append(f)
                 placed = True
                 break
             if not placed:
                 clusters.append([r])
+                moduli.append([f])
         need = max(3, int(np.ceil(min_fraction * len(self.orders))))
         kept = [self._one_per_order(c) for c in clusters]
         return [c for c in kept if len(c) >= need]
@@ -469,8 +480,11 @@ def _diagram(raw, method: str, data=(), conjugate: str = "real") -> Stabilizatio
 def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", weights=None, min_order: int = 1) -> Stabilization:
     """Poly-reference least-squares complex frequency-domain estimator (PolyMAX) on any frequency grid.
 
-    Real-coefficient right matrix-fraction model in z = e^{jωΔt}, Δt = π/ω_max (ω_max the highest line used),
-    solved for every model order `min_order…max_order` from moments computed once (Rust, parallel over orders).
+    Real-coefficient right matrix-fraction model in z on the unit circle, solved for every model order
+    `min_order…max_order` from moments computed once (Rust, parallel over orders). The frequency axis is mapped
+    bilinearly, z = (1 + jωT/2)/(1 − jωT/2) with 2/T = ω_min + (ω_max − ω_min)/4 of the lines used: a rational
+    H(s) stays rational of the same degree in z, without the aliased images of z = e^{jωΔt} that bias modes
+    near the top of a band.
 
     Parameters
     ----------
@@ -506,7 +520,7 @@ def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", we
         w = np.ascontiguousarray(np.broadcast_to(w, (h.shape[0], f.size)))
     band = _band(band)
     raw = _core.plscf([(f, h, w)], max_order=max_order, min_order=min_order, constraint=constraint,
-                      extra_numerator=0, band=band)
+                      extra_numerator=0, mapping="bilinear", band=band)
     if band is not None:
         keep = (f >= band[0]) & (f <= band[1])
         f, h = f[keep], h[..., keep]
@@ -625,8 +639,10 @@ def obma(order_functions, *, max_order: int, band=None, compensate: bool = True,
             fit_groups.append((f, np.ascontiguousarray(comp[:, None, :]), w))
         else:
             fit_groups.append((f, np.ascontiguousarray(v[:, None, :]), None))
+    # The sampled map z = e^{jωΔt}: order functions have independent λ and λ* residues, so the bilinear map's
+    # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
     raw = _core.plscf(fit_groups, max_order=_int(max_order, "max_order", 1), min_order=_int(min_order, "min_order", 1),
                       constraint=choice(constraint, "constraint", ("a0", "an")),
-                      extra_numerator=0 if compensate else 2, band=None)
+                      extra_numerator=0 if compensate else 2, mapping="sampled", band=None)
     diagram = _diagram(raw, "plscf", lsfd_data, conjugate="independent")
     return diagram, diagram.select(freqs, **select_options)

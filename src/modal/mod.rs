@@ -7,8 +7,11 @@ pub mod linalg;
 pub mod lsce;
 pub mod lsfd;
 pub mod plscf;
+pub mod roots;
+pub mod zmap;
 
 pub use data::FrfSet;
 pub use lsce::lsce;
 pub use lsfd::{lsfd, Conjugate, Residues};
 pub use plscf::{plscf, Constraint, Diagram, OrderPoles, PlscfOptions};
+pub use zmap::{Mapping, ZMap};
