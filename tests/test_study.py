@@ -33,6 +33,13 @@ def test_closed_loop_identifies_every_required_mode_at_every_load(study):
             assert m.mac > 0.9, (r.load, m)
 
 
+def test_closed_loop_with_sensor_noise():
+    """0.05 m/s² of white noise on every accelerometer (the reaction-ring order functions peak near 0.1 m/s²)."""
+    s = paper_study(loads=(400.0,), noise=0.05, seed=1, progress=False)
+    for m in s.results[0].required:
+        assert m.identified and abs(m.freq_error) <= 0.01 and abs(m.damping_error) <= 0.10, m
+
+
 def test_required_modes_follow_the_model_physics(study):
     """The reaction-ring translational pair (its frequency falls with the Table 4 ring mass) is crossed by the
     4th/5th mesh harmonics, seen by the reaction-ring sensor and clear of neighbours at every load; out-of-plane

@@ -264,6 +264,29 @@ class Stabilization:
         s = self._shapes[k]
         return s if s.shape[0] > 0 else self._participation[k]
 
+    def _row_spans(self, n_rows: int):
+        """(low, high) Hz of the data behind each shape row, or None when rows and data groups do not line up
+        (participation vectors, or no stored data)."""
+        if not self._data or sum(h.shape[0] for _, h in self._data) != n_rows:
+            return None
+        lo = np.concatenate([np.full(h.shape[0], f.min()) for f, h in self._data])
+        hi = np.concatenate([np.full(h.shape[0], f.max()) for f, h in self._data])
+        return lo, hi
+
+    def _vector_mac(self, v: np.ndarray, w: np.ndarray, f_hz: np.ndarray) -> np.ndarray:
+        """MAC of v[:, i] and w[:, i] over the rows whose data span the pole frequency f_hz[i]: an output
+        measured on another frequency range (an order function that never reaches the pole) says nothing about
+        the pole's shape, only its extrapolated numerator, which wanders from order to order."""
+        spans = self._row_spans(v.shape[0])
+        if spans is None:
+            return _mac_columns(v, w)
+        cover = (spans[0][:, None] <= f_hz[None, :]) & (f_hz[None, :] <= spans[1][:, None])
+        out = _mac_columns(v, w)
+        for i in np.flatnonzero(~cover.all(axis=0) & cover.any(axis=0)):
+            r = cover[:, i]
+            out[i] = _mac_columns(v[r, i:i + 1], w[r, i:i + 1])[0]
+        return out
+
     def labels(self, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1) -> list:
         """Stability letter of every pole of every order, against the nearest pole of each of the `levels`
         previous orders: "s" frequency, damping and vector stable; "v" frequency and vector; "d" frequency and
@@ -296,7 +319,7 @@ class Stabilization:
                 j = np.argmin(np.abs(f[:, None] - fq[None, :]), axis=1)
                 ok_f &= np.abs(f - fq[j]) <= tol_freq * fq[j]
                 ok_d &= np.abs(z - zq[j]) <= tol_damping * zq[j]
-                m = _mac_columns(v, vq[:, j]) if v.shape[0] else np.ones(p.size)
+                m = self._vector_mac(v, vq[:, j], f / (2 * np.pi)) if v.shape[0] else np.ones(p.size)
                 ok_v &= 1 - m <= tol_mac
             lab[ok_f] = "f"
             lab[ok_f & ok_d] = "d"
@@ -359,7 +382,8 @@ class Stabilization:
                 fm = statistics.median(fs)
                 if abs(f - fm) > tol_freq * fm:
                     continue
-                if v.size and _mac_columns(v, self._vectors(c[-1][0])[:, c[-1][1]][:, None])[0] < 1 - 5 * tol_mac:
+                last = self._vectors(c[-1][0])[:, c[-1][1]][:, None]
+                if v.size and self._vector_mac(v, last, np.array([f / (2 * np.pi)]))[0] < 1 - 5 * tol_mac:
                     continue
                 c.append(r)
                 fs.append(f)
@@ -437,10 +461,14 @@ class Stabilization:
         if len(self._data) == 1:
             f, h = self._data[0]
             return f, np.linalg.svd(np.moveaxis(h, -1, 0), compute_uv=False)[:, 0]
-        f = np.concatenate([g[0] for g in self._data])
-        v = np.concatenate([np.abs(g[1]).sum(axis=(0, 1)) for g in self._data])
-        o = np.argsort(f)
-        return f[o], v[o]
+        # Groups on their own grids: sum their |data| interpolated on one grid over the whole span.
+        grid = np.linspace(min(g[0].min() for g in self._data), max(g[0].max() for g in self._data), 2000)
+        total = np.zeros_like(grid)
+        for f, h in self._data:
+            o = np.argsort(f)
+            inside = (grid >= f.min()) & (grid <= f.max())
+            total[inside] += np.interp(grid[inside], f[o], np.abs(h).sum(axis=(0, 1))[o])
+        return grid, total
 
     def plot(self, ax=None, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1):
         """Classic stabilization diagram (order vs frequency, markers by label) over the CMIF/sum of the data."""
