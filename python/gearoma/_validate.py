@@ -5,22 +5,29 @@ from __future__ import annotations
 import numpy as np
 
 
-def real_array(x, name: str, *, ndim: tuple[int, ...] = (1,)) -> np.ndarray:
-    """`x` as a C-contiguous float64 array of one of the allowed dimensions, or a TypeError/ValueError naming it."""
+def numeric_array(x, name: str, *, ndim: tuple[int, ...] = (1,), complex_ok: bool = False) -> np.ndarray:
+    """`x` as a C-contiguous float64 (complex128 with `complex_ok`) array of one of the allowed dimensions, or a
+    TypeError/ValueError naming it."""
+    kind = "numeric" if complex_ok else "real numeric"
     if isinstance(x, (str, bytes)):
-        raise TypeError(f"{name}: expected a real numeric array, got {type(x).__name__}")
+        raise TypeError(f"{name}: expected a {kind} array, got {type(x).__name__}")
     try:
         arr = np.asarray(x)
     except Exception as exc:  # ragged lists and the like
         raise TypeError(f"{name}: cannot be read as a numeric array ({exc})") from None
-    if np.iscomplexobj(arr):
+    if not complex_ok and np.iscomplexobj(arr):
         raise TypeError(f"{name}: must be real, got a complex array")
-    if arr.dtype.kind not in "biuf":
-        raise TypeError(f"{name}: expected a real numeric array, got dtype {arr.dtype}")
+    if arr.dtype.kind not in ("biufc" if complex_ok else "biuf"):
+        raise TypeError(f"{name}: expected a {kind} array, got dtype {arr.dtype}")
     if arr.ndim not in ndim:
         allowed = " or ".join(f"{d}-D" for d in ndim)
         raise ValueError(f"{name}: expected a {allowed} array, got shape {arr.shape}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    return np.ascontiguousarray(arr, dtype=np.complex128 if complex_ok else np.float64)
+
+
+def real_array(x, name: str, *, ndim: tuple[int, ...] = (1,)) -> np.ndarray:
+    """`x` as a C-contiguous float64 array of one of the allowed dimensions, or a TypeError/ValueError naming it."""
+    return numeric_array(x, name, ndim=ndim)
 
 
 def real_scalar(x, name: str) -> float:

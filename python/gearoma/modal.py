@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validate import choice, real_array, real_scalar
+from ._validate import choice, numeric_array, real_array, real_scalar
 
 __all__ = ["ModalResult", "Stabilization", "Lsfd", "lsce", "lsfd", "mac", "obma", "plscf"]
 
@@ -22,18 +22,7 @@ LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vecto
 
 
 def _complex_array(x, name: str, ndim: tuple[int, ...]) -> np.ndarray:
-    if isinstance(x, (str, bytes)):
-        raise TypeError(f"{name}: expected a numeric array, got {type(x).__name__}")
-    try:
-        arr = np.asarray(x)
-    except Exception as exc:  # ragged lists
-        raise TypeError(f"{name}: cannot be read as a numeric array ({exc})") from None
-    if arr.dtype.kind not in "biufc":
-        raise TypeError(f"{name}: expected a numeric array, got dtype {arr.dtype}")
-    if arr.ndim not in ndim:
-        allowed = " or ".join(f"{d}-D" for d in ndim)
-        raise ValueError(f"{name}: expected a {allowed} array, got shape {arr.shape}")
-    return np.ascontiguousarray(arr, dtype=np.complex128)
+    return numeric_array(x, name, ndim=ndim, complex_ok=True)
 
 
 def _int(x, name: str, minimum: int) -> int:
