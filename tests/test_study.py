@@ -95,6 +95,23 @@ def test_tables_and_the_seed_comparison(study):
     assert [round(100 * _seed.mean_damping(L), 2) for L in _seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
 
 
+def test_table_to_csv_round_trip(study, tmp_path):
+    import csv
+
+    with open(study.to_csv(tmp_path / "modes.csv")) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == sum(len(r.matches) for r in study.results)
+    flat = [(r.load, m) for r in study.results for m in r.matches]
+    for row, (load, m) in zip(rows, flat):
+        assert float(row["load_Nm"]) == load and float(row["model_hz"]) == m.model_freq_hz
+        assert row["required"] == str(m.required)
+        if m.identified:
+            assert float(row["identified_hz"]) == m.identified_freq_hz
+            assert float(row["damping_error"]) == pytest.approx(m.damping_error, rel=1e-15)
+        else:
+            assert math.isnan(float(row["identified_hz"]))
+
+
 def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
     md = study.report(tmp_path)
     text = md.read_text()
@@ -108,6 +125,7 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
     for f in figures:
         assert f"figures/{f.name}" in text and f"figures/{f.name}" in html
     assert gearoma.__version__ in text and "Comparison with the seed's published Table 5" in text
+    assert (tmp_path / "modes.csv").is_file()
 
 
 @pytest.mark.parametrize("options,name", [

@@ -212,6 +212,8 @@ def write_report(study, out_dir) -> Path:
         "frequency of each order function: a mesh harmonic seen through a carrier sideband l·GMF ± c is excited at "
         "l·f_m in the carrier frame, where the model's modes are (the housing-frame frequency is off by ±f_c).")
     rep.table(list(study.STATUS_HEADER), study.status_rows())
+    study.to_csv(out / "modes.csv")
+    rep.paragraph("The same per load and mode, with full precision: modes.csv.")
     rep.heading("Analysed orders")
     rep.paragraph(f"Orders closer than the {cfg.revs_per_block:g}-revolution blocks' main lobe to a stronger one "
                   "stay out of OBMA (they would be leaked copies of it).")

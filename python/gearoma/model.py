@@ -168,13 +168,18 @@ class Modes:
         if ax is None:
             _, ax = plt.subplots(figsize=(8, 3))
         rows = {k: i for i, k in enumerate(KINDS)}
+        last = {}  # per row: (frequency, offset) of the last label, to stagger labels of close multiplets
         for g in self.multiplets(max_hz):
             f = self.freq_hz[g].mean()
             for k in dict.fromkeys(self.kind[g]):
                 marker = "o" if self.in_plane[g[0]] else "s"
                 ax.scatter(f, rows[k], s=30 * g.size, marker=marker, color=f"C{rows[k]}", alpha=0.8)
                 if g.size > 1:
-                    ax.annotate(f"×{g.size}", (f, rows[k]), textcoords="offset points", xytext=(0, 8), ha="center", fontsize=7)
+                    f0, dy0 = last.get(k, (0.0, -8))
+                    dy = -dy0 if f < 1.15 * f0 else 8  # close to the previous label: put it on the other side
+                    last[k] = (f, dy)
+                    ax.annotate(f"×{g.size}", (f, rows[k]), textcoords="offset points", xytext=(0, dy), ha="center",
+                                va="bottom" if dy > 0 else "top", fontsize=7)
         ax.set_yticks(range(len(KINDS)), KINDS)
         ax.set_ylim(-0.7, len(KINDS) - 0.3)
         ax.set_xscale("log")

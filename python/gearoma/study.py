@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -278,6 +279,27 @@ class Study:
                       f" identified here: {ident or 'none'}"]
         return "\n".join(lines)
 
+    CSV_HEADER = ("load_Nm", "model_hz", "class", "multiplicity", "model_damping", "required", "status", "crossed_by",
+                  "share", "level_db", "sweep_rate", "identified_hz", "identified_damping", "freq_error",
+                  "damping_error", "mac")
+
+    def to_csv(self, path) -> Path:
+        """Write one row per load and model mode (columns :attr:`CSV_HEADER`; frequencies Hz, damping and errors
+        as ratios, NaN where a mode is not identified) to `path`; returns the path."""
+        import csv
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(self.CSV_HEADER)
+            for r in self.results:
+                for m in r.matches:
+                    w.writerow([r.load, m.model_freq_hz, m.kind, m.multiplicity, m.model_damping, m.required, m.status,
+                                "; ".join(m.crossed_by), m.share, m.level_db, m.sweep_rate, m.identified_freq_hz,
+                                m.identified_damping, m.freq_error, m.damping_error, m.mac])
+        return path
+
     def plot(self, axes=None):
         """Frequency, frequency error and damping of the identified modes vs load, with the model's values and the
         seed's Table 5 mean damping (the seed's Fig. 14); returns the three axes."""
@@ -285,9 +307,9 @@ class Study:
 
         return plot_load_trends(self, axes)
 
-    def report(self, out_dir) -> "Path":  # noqa: F821
-        """Write ``report.md`` and ``report.html`` with the figures (PNG) and tables into `out_dir`; returns the
-        Markdown path."""
+    def report(self, out_dir) -> Path:
+        """Write ``report.md`` and ``report.html`` with the figures (PNG) and tables, and the table as
+        ``modes.csv`` (:meth:`to_csv`), into `out_dir`; returns the Markdown path."""
         from ._study_report import write_report
 
         return write_report(self, out_dir)
