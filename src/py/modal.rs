@@ -173,10 +173,12 @@ fn lsfd<'py>(
     ))
 }
 
-/// pLSCF diagram of groups of outputs on the map `mapping` ("bilinear" or "sampled"). Returns (dt [s], orders, pole count per order, poles λ [rad/s]
-/// concatenated by order, shapes (n_out, n_poles), participation (n_ref, n_poles)).
+/// pLSCF diagram of groups of outputs on the map `mapping` ("bilinear" or "sampled"). Returns (dt [s], orders,
+/// pole count per order, poles λ [rad/s] concatenated by order, shapes (n_out, n_poles), participation
+/// (n_ref, n_poles)).
 #[pyfunction]
 #[pyo3(signature = (groups, *, max_order, min_order, constraint, extra_numerator, mapping, band))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
 fn plscf<'py>(
     py: Python<'py>,
     groups: Vec<GroupIn<'py>>,
