@@ -85,15 +85,11 @@ def _fig_spectrograms(study, plt, sensor_index: int, sensor: str):
 def _fig_order_maps(study, plt, sensor_index: int, sensor: str):
     fig, axes = _grid(plt, len(study.results), figsize=(11, 3.2 * math.ceil(len(study.results) / 2) + 0.6))
     for ax, res in zip(axes, study.results):
-        om = res.order_map
-        db = 20 * np.log10(np.abs(om.values[sensor_index]) + 1e-300)
-        top = np.nanmax(db)
-        mesh = ax.pcolormesh(om.orders, om.rpm, db.T, shading="auto", vmin=top - _DB_RANGE, vmax=top, rasterized=True)
+        res.order_map.plot(ax=ax, channel=sensor_index, dynamic_range_db=_DB_RANGE)
         for p in res.orders:
             ax.axvline(p.order, color="w", lw=0.4, alpha=0.6)
         ax.set(title=f"{res.load:g} N·m (white: analysed orders)", xlabel="order [input-shaft revolutions⁻¹]",
                ylabel="input speed [rpm]")
-        fig.colorbar(mesh, ax=ax, label=f"{om.amplitude} amplitude [dB re 1 m/s²]")
     fig.suptitle(f"rpm–order maps of {sensor} (seed Fig. 11)")
     return fig
 

@@ -15,7 +15,7 @@ It neglects the parametric coupling between harmonics (the simulated order funct
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -62,6 +62,7 @@ class OrderResponseModel:
 
     bench: Bench
     modes: Modes
+    _forces: dict = field(default_factory=dict, repr=False)  # harmonic → F_l, computed once
 
     @classmethod
     def of(cls, bench: Bench, modes: Modes | None = None) -> OrderResponseModel:
@@ -78,11 +79,13 @@ class OrderResponseModel:
         """F_l (n_dof,) complex, N and N·m: the l-th mesh-cycle harmonic of −V diag(δk) Vᵀ q_s."""
         if harmonic < 1:
             raise ValueError(f"harmonic: must be >= 1, got {harmonic}")
-        phi = (np.arange(_N_PHASE) + 0.5) / _N_PHASE
-        k = self.bench.mesh_stiffness(phi)
-        k_hat = (k * np.exp(-2j * np.pi * harmonic * phi)).mean(axis=1)
-        v = self.bench.mesh_vectors()
-        return -v @ (2 * k_hat * (v.T @ self.bench.static().q))
+        if harmonic not in self._forces:
+            phi = (np.arange(_N_PHASE) + 0.5) / _N_PHASE
+            k = self.bench.mesh_stiffness(phi)
+            k_hat = (k * np.exp(-2j * np.pi * harmonic * phi)).mean(axis=1)
+            v = self.bench.mesh_vectors()
+            self._forces[harmonic] = -v @ (2 * k_hat * (v.T @ self.bench.static().q))
+        return self._forces[harmonic]
 
     def modal_terms(self, harmonic: int, sensor: str, sideband: int) -> np.ndarray:
         """(c·φ_k)(φ_kᵀ F_l) per mode, m/s² per unit of the dimensionless modal FRF (n_modes,)."""
@@ -100,15 +103,11 @@ class OrderResponseModel:
         per_mode = self.modal_terms(harmonic, sensor, sideband)[None, :] * (-(w**2)) / (wk**2 - w**2 + 2j * zk * wk * w)
         return per_mode.sum(axis=1), per_mode
 
-    def share_at_resonance(self, harmonic: int, sensor: str, sideband: int) -> np.ndarray:
-        """For each mode, |response of its multiplet| / |total response| at the mode's own frequency (0–1+).
-
-        A multiplet (repeated frequency) counts as one unit, since its basis is arbitrary."""
-        total, per_mode = self.response(harmonic, sensor, sideband, self.modes.freq_hz)
-        share = np.zeros(self.modes.freq_hz.size)
-        for j in np.unique(self.modes.multiplet):
-            members = np.flatnonzero(self.modes.multiplet == j)
-            rows = members  # the response evaluated at each member's frequency (equal within a multiplet)
-            own = np.abs(per_mode[rows][:, members].sum(axis=1))
-            share[members] = own / np.maximum(np.abs(total[rows]), 1e-300)
-        return share
+    def resonance_levels(self, harmonic: int, sensor: str, sideband: int) -> tuple[np.ndarray, np.ndarray]:
+        """At each mode's own frequency: |response of its multiplet| and Σ_k |contribution of mode k| (m/s², n_modes
+        each). Their ratio (0–1) is the mode's share of the response there; a multiplet (repeated frequency) counts
+        as one unit, since its basis is arbitrary."""
+        _, per_mode = self.response(harmonic, sensor, sideband, self.modes.freq_hz)
+        mult = self.modes.multiplet
+        own = np.array([abs(per_mode[k, mult == mult[k]].sum()) for k in range(mult.size)])
+        return own, np.abs(per_mode).sum(axis=1)

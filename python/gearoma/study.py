@@ -441,10 +441,8 @@ def _matches(bench: Bench, modes: Modes, run: RunUp, picked, ofs, ident: ModalRe
         if p.harmonic is None:
             continue
         for sensor in cfg.sensors:
-            _, per_mode = pred.response(p.harmonic, sensor, p.sideband, modes.freq_hz)
-            own = {k: abs(per_mode[k, modes.multiplet == modes.multiplet[k]].sum()) for k in heads}
-            table[(p.order, sensor)] = (own, np.abs(per_mode).sum(axis=1))
-    strongest = max((v for own, _ in table.values() for v in own.values()), default=1.0)
+            table[(p.order, sensor)] = pred.resonance_levels(p.harmonic, sensor, p.sideband)
+    strongest = max((own[k] for own, _ in table.values() for k in heads), default=1.0)
     # The fit is joint over every analysed (order, sensor): a neighbour that shows anywhere can bias a mode.
     seen = {j: max((own[j] / total[j] for own, total in table.values() if total[j] > 0), default=0.0) for j in heads}
     out, used = [], set()
