@@ -14,8 +14,8 @@ import numpy as np
 import gearoma
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from plscf_numpy import plscf_numpy  # noqa: E402
-from synthetic_frf import add_noise, frf_case  # noqa: E402
+from plscf_numpy import plscf_numpy
+from synthetic_frf import add_noise, frf_case
 
 NAME = "Modal: pLSCF stabilization diagram (2001 lines, 6 × 2 FRFs, orders 1–60, 2 % noise)"
 ORDER = 60
@@ -47,8 +47,9 @@ def sdypy_peer(frf, f, band):
     from sdypy import EMA
 
     def run():
-        m = EMA.Model(frf.reshape(-1, f.size), f, lower=band[0], upper=band[1], pol_order_high=ORDER,
-                      frf_form="accelerance")
+        m = EMA.Model(
+            frf.reshape(-1, f.size), f, lower=band[0], upper=band[1], pol_order_high=ORDER, frf_form="accelerance"
+        )
         m.get_poles(show_progress=False)
         return m
 
@@ -98,8 +99,9 @@ def run(h):
     k = (f >= BAND[0]) & (f <= BAND[1])
     cases = {
         "diagram, orders 1–60": dict(band=None, truth=model.poles, ref_data=(f, frf), sdypy_band=(0.5, f[-1])),
-        "band 100–500 Hz, orders 1–60": dict(band=BAND, truth=model.poles[inside], ref_data=(f[k], frf[..., k]),
-                                             sdypy_band=BAND),
+        "band 100–500 Hz, orders 1–60": dict(
+            band=BAND, truth=model.poles[inside], ref_data=(f[k], frf[..., k]), sdypy_band=BAND
+        ),
     }
     loads = [load()]
     for case, c in cases.items():
@@ -122,9 +124,11 @@ def run(h):
         loads.append(load())
 
         peers = []
-        for label, make in (("sdypy-EMA LSCF", lambda: sdypy_peer(frf, f, c["sdypy_band"])),
-                            ("strid PolyReferenceLSCF", lambda: strid_peer(frf, f)),
-                            ("pyOMA2 pLSCF", lambda: pyoma2_peer(frf, f))):
+        for label, make in (
+            ("sdypy-EMA LSCF", lambda c=c: sdypy_peer(frf, f, c["sdypy_band"])),
+            ("strid PolyReferenceLSCF", lambda: strid_peer(frf, f)),
+            ("pyOMA2 pLSCF", lambda: pyoma2_peer(frf, f)),
+        ):
             if c["band"] is not None and label != "sdypy-EMA LSCF":
                 continue  # no band option
             try:
@@ -158,15 +162,25 @@ def run(h):
         ok = len(sel) == want.sum()
         ef = np.max(np.abs(sel.freq_hz / model.freq_hz[want] - 1)) if ok else np.nan
         ez = np.max(np.abs(sel.damping / model.damping[want] - 1)) if ok else np.nan
-        h.note(f"{case}: gearoma automatic selection: {len(sel)} modes (truth {want.sum()}), max freq err "
-               f"{100 * ef:.3f} %, max damping err {100 * ez:.2f} % (cluster medians over orders)")
-    h.note(f"1-minute load average of the 2 shared cores at the start, after each case's gearoma timings and at the "
-           f"end: {', '.join(loads + [load()])}.")
-    h.note("gearoma's order-60 column in the band: its highest orders there are noisy, the monomials z^0…z^60 being "
-           "ill-conditioned on the 46 % of the circle that 100–500 Hz covers (the NumPy reference truncates R's "
-           "eigenvalues below 1e-14 of the largest, which regularises); the stable clusters of the selection are not.")
+        h.note(
+            f"{case}: gearoma automatic selection: {len(sel)} modes (truth {want.sum()}), max freq err "
+            f"{100 * ef:.3f} %, max damping err {100 * ez:.2f} % (cluster medians over orders)"
+        )
+    h.note(
+        f"1-minute load average of the 2 shared cores at the start, after each case's gearoma timings and at the "
+        f"end: {', '.join([*loads, load()])}."
+    )
+    h.note(
+        "gearoma's order-60 column in the band: its highest orders there are noisy, the monomials z^0…z^60 being "
+        "ill-conditioned on the 46 % of the circle that 100–500 Hz covers (the NumPy reference truncates R's "
+        "eigenvalues below 1e-14 of the largest, which regularises); the stable clusters of the selection are not."
+    )
     h.note("Accuracy columns: pole nearest each true mode at order 60, |Re λ| used so a mirrored pole counts.")
-    h.note("Ratios of gearoma are against the fastest other implementation. Peak MB is tracemalloc's: Python "
-           "allocations only, so gearoma's Rust work buffers are not counted.")
-    h.note("sdypy-EMA in the band: its lower limit zeroes the lines below 100 Hz and keeps Δt = 1/(2·500 Hz); its "
-           "normal equations are then nearly singular (its poles are off by 0.2–0.8 % even on clean band data).")
+    h.note(
+        "Ratios of gearoma are against the fastest other implementation. Peak MB is tracemalloc's: Python "
+        "allocations only, so gearoma's Rust work buffers are not counted."
+    )
+    h.note(
+        "sdypy-EMA in the band: its lower limit zeroes the lines below 100 Hz and keeps Δt = 1/(2·500 Hz); its "
+        "normal equations are then nearly singular (its poles are off by 0.2–0.8 % even on clean band data)."
+    )

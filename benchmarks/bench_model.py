@@ -60,8 +60,13 @@ def run(h):
     ref = np.sqrt(sl.eigh(K, M, eigvals_only=True)) / (2 * np.pi)
     h.time(case, "scipy.linalg.eigh(K, M)", lambda: sl.eigh(K, M))
     h.time(case, "numpy eigh of M^-1/2 K M^-1/2", lambda: _numpy_modes(K, M), baseline="scipy.linalg.eigh(K, M)")
-    h.time(case, "gearoma Bench.modes()", bench.modes, baseline="scipy.linalg.eigh(K, M)",
-           extra="includes symmetry classes, multiplets, energy shares")
+    h.time(
+        case,
+        "gearoma Bench.modes()",
+        bench.modes,
+        baseline="scipy.linalg.eigh(K, M)",
+        extra="includes symmetry classes, multiplets, energy shares",
+    )
     h.note(f"modes: max |f − f_scipy| / f over the 71 elastic modes = {np.max(np.abs(ours.freq_hz / ref[1:] - 1)):.1e}")
 
     case = "static state (rigid mode removed)"
@@ -80,5 +85,10 @@ def run(h):
     params = bench.params()
     k_ref = _numpy_mesh_average(params, phi, width)
     h.time(case, "numpy closed form", lambda: _numpy_mesh_average(params, phi, width))
-    h.time(case, "gearoma Bench.mesh_stiffness", lambda: bench.mesh_stiffness(phi, width=width), baseline="numpy closed form")
+    h.time(
+        case,
+        "gearoma Bench.mesh_stiffness",
+        lambda: bench.mesh_stiffness(phi, width=width),
+        baseline="numpy closed form",
+    )
     h.note(f"mesh stiffness: max |k − k_numpy| / k = {np.max(np.abs(k_ours / k_ref - 1)):.1e}")

@@ -17,10 +17,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
 sys.path.insert(0, str(HERE))
 
+import order_reference  # noqa: E402
 from harness import Row  # noqa: E402
 from synthetic_runup import make_runup  # noqa: E402
-
-import order_reference  # noqa: E402
 
 NAME = "Order tracking (10 s at 25.6 kHz run-up, 100 → 1000 rpm)"
 SPR = 512
@@ -102,8 +101,14 @@ print(json.dumps(dict(seconds=dt, peak_mb=(peak - before) / 1024,
 def child(impl, threads=0):
     """One Vold–Kalman call in a fresh process: wall time, peak RSS above the RSS before the call (kB counted by
     the kernel, so Rust allocations count), accuracy."""
-    code = CHILD.format(tests=str(HERE.parent / "tests"), bench=str(HERE), impl=impl, threads=threads,
-                        orders=VK_ORDERS, bw=VK_BANDWIDTH_HZ)
+    code = CHILD.format(
+        tests=str(HERE.parent / "tests"),
+        bench=str(HERE),
+        impl=impl,
+        threads=threads,
+        orders=VK_ORDERS,
+        bw=VK_BANDWIDTH_HZ,
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -115,18 +120,33 @@ def run(h):
     fastest = None
     for threads in (1, 2):
         gearoma.set_num_threads(threads)
-        fastest = h.time(case, f"gearoma COT, {threads} thread{'s' if threads > 1 else ''}", lambda: ours(data, 23.0),
-                         baseline="NumPy/SciPy reference")
-    h.time(case, "gearoma TVDFT (no resampling), 2 threads", lambda: ours(data, 23.0, "tvdft"),
-           baseline="NumPy/SciPy reference")
+        fastest = h.time(
+            case,
+            f"gearoma COT, {threads} thread{'s' if threads > 1 else ''}",
+            lambda: ours(data, 23.0),
+            baseline="NumPy/SciPy reference",
+        )
+    h.time(
+        case,
+        "gearoma TVDFT (no resampling), 2 threads",
+        lambda: ours(data, 23.0, "tvdft"),
+        baseline="NumPy/SciPy reference",
+    )
     gearoma.set_num_threads(0)
     if rota is not None:
-        t_peer = h.time(case, f"rota-order {rota.__version__} (tacho_to_rpm, rpm_order_map, order_slice)",
-                        lambda: peer(data, 23.0), repeat=3)
+        t_peer = h.time(
+            case,
+            f"rota-order {rota.__version__} (tacho_to_rpm, rpm_order_map, order_slice)",
+            lambda: peer(data, 23.0),
+            repeat=3,
+        )
         h.rows[-1].extra = f"gearoma COT (2 threads) is {t_peer / fastest:.1f}× faster"
 
-    impls = [("gearoma COT", lambda o: ours(data, o), 0.0), ("gearoma TVDFT", lambda o: ours(data, o, "tvdft"), 0.0),
-             ("NumPy/SciPy reference", lambda o: reference(data, o), 0.0)]
+    impls = [
+        ("gearoma COT", lambda o: ours(data, o), 0.0),
+        ("gearoma TVDFT", lambda o: ours(data, o, "tvdft"), 0.0),
+        ("NumPy/SciPy reference", lambda o: reference(data, o), 0.0),
+    ]
     if rota is not None:
         impls.append(("rota-order", lambda o: peer(data, o), data.theta0))
     for order in (23.0, 160.0):
@@ -136,8 +156,10 @@ def run(h):
             parts.append(f"{label} {db:.3f} dB / {deg:.2f}°")
         h.note(f"order {order:g}, median |error| over 150–950 rpm vs the analytic truth: " + "; ".join(parts))
     if rota is not None:
-        h.note("rota-order derives the angle by integrating its smoothed tacho speed (rpm_to_phase) and reads the "
-               "map line nearest the order; its phase is referenced to t = 0, shifted here to the tacho zero.")
+        h.note(
+            "rota-order derives the angle by integrating its smoothed tacho speed (rpm_to_phase) and reads the "
+            "map line nearest the order; its phase is referenced to t = 0, shifted here to the tacho zero."
+        )
 
     vk_case = f"Vold–Kalman, 256 k samples, {len(VK_ORDERS)} orders, {VK_BANDWIDTH_HZ:g} Hz"
     results = {"gearoma, 1 thread": child("gearoma", 1), "gearoma, 2 threads": child("gearoma", 2)}
@@ -146,13 +168,26 @@ def run(h):
         peer_name = f"rota-order {rota.__version__} order_waveform"
         results[peer_name] = child("rota")
     for impl, r in results.items():
-        h.rows.append(Row(vk_case, impl, r["seconds"], 1, None, r["peak_mb"],
-                          f"order 23: {r['db']:.3f} dB / {r['deg']:.2f}° median error, 300–900 rpm"))
+        h.rows.append(
+            Row(
+                vk_case,
+                impl,
+                r["seconds"],
+                1,
+                None,
+                r["peak_mb"],
+                f"order 23: {r['db']:.3f} dB / {r['deg']:.2f}° median error, 300–900 rpm",
+            )
+        )
     if peer_name is not None:
         g, p = results["gearoma, 2 threads"], results[peer_name]
-        h.note(f"Vold–Kalman: gearoma (2 threads) is {p['seconds'] / g['seconds']:.1f}× faster than rota-order and "
-               f"uses {p['peak_mb'] / g['peak_mb']:.0f}× less memory (one call each in a fresh process; peak MB is "
-               "the peak RSS during the call above the RSS before it, so Rust allocations count; the output "
-               f"envelopes alone are {len(VK_ORDERS) * data.x.size * 16 / 2**20:.1f} MB).")
-    h.note(f"gearoma's Vold–Kalman carries the envelopes on nodes every {int(data.fs / (20 * VK_BANDWIDTH_HZ))} "
-           "samples (20 per 1/bandwidth, the default); decimation=1 is the sample-rate filter.")
+        h.note(
+            f"Vold–Kalman: gearoma (2 threads) is {p['seconds'] / g['seconds']:.1f}× faster than rota-order and "
+            f"uses {p['peak_mb'] / g['peak_mb']:.0f}× less memory (one call each in a fresh process; peak MB is "
+            "the peak RSS during the call above the RSS before it, so Rust allocations count; the output "
+            f"envelopes alone are {len(VK_ORDERS) * data.x.size * 16 / 2**20:.1f} MB)."
+        )
+    h.note(
+        f"gearoma's Vold–Kalman carries the envelopes on nodes every {int(data.fs / (20 * VK_BANDWIDTH_HZ))} "
+        "samples (20 per 1/bandwidth, the default); decimation=1 is the sample-rate filter."
+    )

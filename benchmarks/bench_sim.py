@@ -18,11 +18,21 @@ FS = 40_000.0
 OUTPUTS = ["T.ring.tangential", "T.ring.radial", "R.ring.tangential", "T.ring.torsion"]
 
 
-def runup(bench, duration: float, solver: str = "woodbury", sampling: str = "centred", fs_out: float = FS / 4,
-          outputs=OUTPUTS):
+def runup(
+    bench, duration: float, solver: str = "woodbury", sampling: str = "centred", fs_out: float = FS / 4, outputs=OUTPUTS
+):
     """A 0 → 1000·duration/10 rpm run-up (the 10 s run-up's ramp rate) of `bench`, without progress bar."""
-    return gearoma.simulate_runup(bench, rpm=(0.0, 100.0 * duration), duration=duration, fs=FS, fs_out=fs_out,
-                                  outputs=outputs, solver=solver, stiffness_sampling=sampling, progress=False)
+    return gearoma.simulate_runup(
+        bench,
+        rpm=(0.0, 100.0 * duration),
+        duration=duration,
+        fs=FS,
+        fs_out=fs_out,
+        outputs=outputs,
+        solver=solver,
+        stiffness_sampling=sampling,
+        progress=False,
+    )
 
 
 class NumpyWoodbury:
@@ -56,7 +66,10 @@ class NumpyWoodbury:
 
     def k(self, t0: float, t1: float) -> np.ndarray:
         """Mean mesh stiffness over the phase interval of [t0, t1] of the 0 → 1000 rpm / 10 s ramp."""
-        theta = lambda s: 0.5 * (100.0 / 60.0) * max(s, 0.0) ** 2
+
+        def theta(s):
+            return 0.5 * (100.0 / 60.0) * max(s, 0.0) ** 2
+
         a, b = self.mesh_order * theta(t0), self.mesh_order * theta(t1)
         return self.bench.mesh_stiffness(np.array([0.5 * (a + b)]), width=b - a)[:, 0]
 
@@ -124,16 +137,27 @@ def run(h):
     lookahead = 64  # the anti-alias filter's half length at fs/fs_out = 4
     for solver, sampling, dur in (("woodbury", "centred", long), ("cached", "point", long), ("dense", "centred", 0.25)):
         steps = int(dur * FS) + lookahead
-        per_step(h, case, f"gearoma {solver} ({sampling} k)", lambda: runup(bench, dur, solver, sampling), steps,
-                 baseline=ref_name, repeat=2 if solver == "dense" else 3)
+        per_step(
+            h,
+            case,
+            f"gearoma {solver} ({sampling} k)",
+            lambda dur=dur, solver=solver, sampling=sampling: runup(bench, dur, solver, sampling),
+            steps,
+            baseline=ref_name,
+            repeat=2 if solver == "dense" else 3,
+        )
 
     t0 = time.perf_counter()
     runup(bench, long)
     wall = time.perf_counter() - t0
 
     loads = [200.0, 400.0, 600.0, 800.0]
-    many = lambda: gearoma.simulate_many(loads, rpm=(0.0, 100.0 * long), duration=long, fs=FS, outputs=OUTPUTS,
-                                         progress=False)
+
+    def many():
+        return gearoma.simulate_many(
+            loads, rpm=(0.0, 100.0 * long), duration=long, fs=FS, outputs=OUTPUTS, progress=False
+        )
+
     case4 = f"simulate_many, 4 loads × {long:g} s"
     gearoma.set_num_threads(1)
     h.time(case4, "gearoma, 1 thread", many, repeat=2, min_time=0.0)
@@ -142,11 +166,19 @@ def run(h):
     gearoma.set_num_threads(0)
 
     base, rss = peak_rss_mb(0.01), peak_rss_mb(long)
-    h.note(f"one {long:g} s run-up 0 → {100 * long:g} rpm at 40 kHz ({int(long * FS)} steps), default solver, 4 outputs "
-           f"decimated to 10 kHz: {wall:.3f} s wall (goal ≤ 1.0 s for 10 s)")
-    h.note(f"peak resident memory of that run in a fresh interpreter: {rss:.0f} MB in all, {rss - base:.1f} MB more "
-           f"than for a 0.01 s run (goal ≤ 100 MB)")
-    h.note(f"NumPy reference vs gearoma over {ref_steps} steps (T.ring.torsion at the integration rate): max relative "
-           f"difference {agreement:.1e}")
-    h.note("µs per step: dense on a 0.25 s window, the reference on its first steps, gearoma woodbury/cached on the whole "
-           "run (set-up included: statics, factorisation, tacho); the machine is shared, so wall times carry its load.")
+    h.note(
+        f"one {long:g} s run-up 0 → {100 * long:g} rpm at 40 kHz ({int(long * FS)} steps), default solver, 4 outputs "
+        f"decimated to 10 kHz: {wall:.3f} s wall (goal ≤ 1.0 s for 10 s)"
+    )
+    h.note(
+        f"peak resident memory of that run in a fresh interpreter: {rss:.0f} MB in all, {rss - base:.1f} MB more "
+        f"than for a 0.01 s run (goal ≤ 100 MB)"
+    )
+    h.note(
+        f"NumPy reference vs gearoma over {ref_steps} steps (T.ring.torsion at the integration rate): max relative "
+        f"difference {agreement:.1e}"
+    )
+    h.note(
+        "µs per step: dense on a 0.25 s window, the reference on its first steps, gearoma woodbury/cached on the whole "
+        "run (set-up included: statics, factorisation, tacho); the machine is shared, so wall times carry its load."
+    )

@@ -24,6 +24,8 @@ def run(h):
     h.time(case, "scipy.signal.spectrogram", ref)
     for threads in (1, 2):
         gearoma.set_num_threads(threads)
-        h.time(case, f"gearoma, {threads} thread{'s' if threads > 1 else ''}", ours, baseline="scipy.signal.spectrogram")
+        h.time(
+            case, f"gearoma, {threads} thread{'s' if threads > 1 else ''}", ours, baseline="scipy.signal.spectrogram"
+        )
     gearoma.set_num_threads(0)
     h.note(f"max |gearoma − scipy| / max(scipy) = {err:.1e}")

@@ -22,12 +22,20 @@ def run(h):
         return s
 
     def cli():
-        subprocess.run([sys.executable, "-m", "gearoma", "paper", "--out", out, "--no-progress"], check=True,
-                       capture_output=True)
+        subprocess.run(
+            [sys.executable, "-m", "gearoma", "paper", "--out", out, "--no-progress"], check=True, capture_output=True
+        )
 
     h.time("4 loads", "gearoma.paper_study + Study.report (in process)", study_and_report, repeat=3, min_time=0.0)
-    h.time("4 loads", "python -m gearoma paper (what make demo runs, interpreter start included)", cli, repeat=3,
-           min_time=0.0)
+    h.time(
+        "4 loads",
+        "python -m gearoma paper (what make demo runs, interpreter start included)",
+        cli,
+        repeat=3,
+        min_time=0.0,
+    )
     h.note("stages of the last in-process run: " + ", ".join(f"{k} {v:.2f} s" for k, v in stages.items()))
-    h.note("goal: ≤ 20 s for the four default loads, excluding compilation (no reference implementation exists); "
-           "a whole `make demo` from a fresh clone (venv, pip, release build, run) took 2 min 22 s here")
+    h.note(
+        "goal: ≤ 20 s for the four default loads, excluding compilation (no reference implementation exists); "
+        "a whole `make demo` from a fresh clone (venv, pip, release build, run) took 2 min 22 s here"
+    )

@@ -34,8 +34,17 @@ class Harness:
     rows: list[Row] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
-    def time(self, case: str, impl: str, fn: Callable[[], object], *, repeat: int = 7, min_time: float = 0.2,
-             baseline: str | None = None, extra: str = "") -> float:
+    def time(
+        self,
+        case: str,
+        impl: str,
+        fn: Callable[[], object],
+        *,
+        repeat: int = 7,
+        min_time: float = 0.2,
+        baseline: str | None = None,
+        extra: str = "",
+    ) -> float:
         """Median wall time of `fn()` in s over `repeat` rounds (each round loops until `min_time`).
 
         `baseline` names the implementation of the same `case` that the ratio is taken against.

@@ -64,10 +64,10 @@ def order_function(x, tacho, fs, order, *, samples_per_rev=512, revs_per_block=4
     y_dense = xs(tau)
     y = ss.upfirdn(h, y_dense, up=1, down=q)
     lag = half // q
-    y = y[2 * lag:(y_dense.size - 1) // q + 1]  # outputs whose filter lies wholly on data
+    y = y[2 * lag : (y_dense.size - 1) // q + 1]  # outputs whose filter lies wholly on data
     theta = th[0] + (np.arange(y.size) + lag) / samples_per_rev
     nb = revs_per_block * samples_per_rev
-    hop = int(round(nb * (1 - overlap)))
+    hop = round(nb * (1 - overlap))
     starts = np.arange(0, y.size - nb + 1, hop)
     w = ss.get_window("hann", nb)
     blocks = np.lib.stride_tricks.sliding_window_view(y, nb)[starts]

@@ -50,7 +50,7 @@ def poles_at_order(n, t_map, r, s, t, max_order):
     comp = np.zeros((n * ni, n * ni))
     comp[:-ni, ni:] = np.eye((n - 1) * ni)
     for m_ in range(n):
-        comp[-ni:, m_ * ni:(m_ + 1) * ni] = -alpha[n - m_].T
+        comp[-ni:, m_ * ni : (m_ + 1) * ni] = -alpha[n - m_].T
     u = np.linalg.eigvals(comp)
     z = 1 / u[np.abs(u) > 1e-300]
     lam = (2 / t_map) * (z - 1) / (z + 1)

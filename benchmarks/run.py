@@ -40,7 +40,12 @@ def machine() -> str:
         parts.append(f"SciPy {scipy.__version__}")
     except ImportError:
         pass
-    return f"{cpu}, {os.cpu_count()} cores; " + ", ".join(parts) + "; OPENBLAS_NUM_THREADS=" + os.environ.get("OPENBLAS_NUM_THREADS", "unset")
+    return (
+        f"{cpu}, {os.cpu_count()} cores; "
+        + ", ".join(parts)
+        + "; OPENBLAS_NUM_THREADS="
+        + os.environ.get("OPENBLAS_NUM_THREADS", "unset")
+    )
 
 
 def main() -> int:

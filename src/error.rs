@@ -15,7 +15,10 @@ pub enum Error {
 impl Error {
     /// `Error::InvalidArgument` for argument `name`.
     pub fn arg(name: impl Into<String>, reason: impl Into<String>) -> Self {
-        Error::InvalidArgument { name: name.into(), reason: reason.into() }
+        Error::InvalidArgument {
+            name: name.into(),
+            reason: reason.into(),
+        }
     }
 
     /// `Error::Numerical` with a message.
@@ -73,7 +76,10 @@ pub mod check {
     pub fn all_finite(name: &str, values: &[f64]) -> Result<()> {
         match values.iter().position(|v| !v.is_finite()) {
             None => Ok(()),
-            Some(i) => Err(Error::arg(name, format!("contains a non-finite value ({}) at index {i}", values[i]))),
+            Some(i) => Err(Error::arg(
+                name,
+                format!("contains a non-finite value ({}) at index {i}", values[i]),
+            )),
         }
     }
 
@@ -84,7 +90,12 @@ pub mod check {
             None => Ok(()),
             Some(i) => Err(Error::arg(
                 name,
-                format!("must be strictly increasing; value at index {} ({}) is not above index {i} ({})", i + 1, values[i + 1], values[i]),
+                format!(
+                    "must be strictly increasing; value at index {} ({}) is not above index {i} ({})",
+                    i + 1,
+                    values[i + 1],
+                    values[i]
+                ),
             )),
         }
     }

@@ -44,7 +44,10 @@ class ModalModel:
         """FRF matrix (n_out, n_ref, n_freq) at `freq_hz`: "receptance" (m/N) or "accelerance" (m/s²/N)."""
         jw = 2j * np.pi * np.asarray(freq_hz, dtype=float)
         lam, a = self.poles, self.residues()
-        h = (a[..., None] / (jw - lam[:, None, None, None]) + a.conj()[..., None] / (jw - lam.conj()[:, None, None, None])).sum(0)
+        h = (
+            a[..., None] / (jw - lam[:, None, None, None])
+            + a.conj()[..., None] / (jw - lam.conj()[:, None, None, None])
+        ).sum(0)
         if kind == "receptance":
             return h
         if kind == "accelerance":
@@ -99,8 +102,17 @@ class SyntheticOrderFunction:
     channels: tuple[str, ...] = field(default=())
 
 
-def runup_order_function(m: ModalModel, order: float, rpm=(300.0, 6000.0), n: int = 1500, *, x_dof: int = 0,
-                         y_dof: int = 3, noise: float = 0.0, seed: int = 0) -> SyntheticOrderFunction:
+def runup_order_function(
+    m: ModalModel,
+    order: float,
+    rpm=(300.0, 6000.0),
+    n: int = 1500,
+    *,
+    x_dof: int = 0,
+    y_dof: int = 3,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> SyntheticOrderFunction:
     """Order `order` of a linear run-up over `rpm` sampled at `n` speeds: f = order·rpm/60 (Hz)."""
     r = np.linspace(rpm[0], rpm[1], n)
     f = order * r / 60.0

@@ -38,8 +38,11 @@ class Component:
 
     def envelope(self, rpm):
         rpm = np.asarray(rpm, dtype=float)
-        c = self.amp * (1.0 + self.amp_slope * rpm / 1000.0) * np.exp(
-            1j * np.radians(self.phase_deg + self.phase_slope_deg * rpm / 1000.0))
+        c = (
+            self.amp
+            * (1.0 + self.amp_slope * rpm / 1000.0)
+            * np.exp(1j * np.radians(self.phase_deg + self.phase_slope_deg * rpm / 1000.0))
+        )
         if self.resonance is not None:
             c = c * sdof(self.order * rpm / 60.0, *self.resonance)
         return c
@@ -104,10 +107,25 @@ def _edge_times(run, fs, n, angles):
     return tk
 
 
-def make_runup(*, fs: float = 25_600.0, duration: float = 10.0, rpm=(100.0, 1000.0), fluctuation=(2.0, 0.25),
-               components=DEFAULT_COMPONENTS, ppr: int = 1, theta0: float = -0.4, tacho_volts: float = 5.0,
-               tacho_rise: float = 40e-6, tacho_noise: float = 0.005, duty: float = 0.25, drop=(), glitches=(),
-               resonance=(1500.0, 0.01, 0.05), noise: float = 0.03, seed: int = 0) -> SyntheticRunUp:
+def make_runup(
+    *,
+    fs: float = 25_600.0,
+    duration: float = 10.0,
+    rpm=(100.0, 1000.0),
+    fluctuation=(2.0, 0.25),
+    components=DEFAULT_COMPONENTS,
+    ppr: int = 1,
+    theta0: float = -0.4,
+    tacho_volts: float = 5.0,
+    tacho_rise: float = 40e-6,
+    tacho_noise: float = 0.005,
+    duty: float = 0.25,
+    drop=(),
+    glitches=(),
+    resonance=(1500.0, 0.01, 0.05),
+    noise: float = 0.03,
+    seed: int = 0,
+) -> SyntheticRunUp:
     """Build a run-up.
 
     Parameters
@@ -137,10 +155,22 @@ def make_runup(*, fs: float = 25_600.0, duration: float = 10.0, rpm=(100.0, 1000
         White-noise std added to x.
     """
     rng = np.random.default_rng(seed)
-    n = int(round(fs * duration))
+    n = round(fs * duration)
     t = np.arange(n) / fs
-    run = SyntheticRunUp(fs, t, np.empty(0), np.empty(0), tuple(components), float(rpm[0]), float(rpm[1]),
-                         float(duration), tuple(map(float, fluctuation)), float(theta0), int(ppr), np.empty(0))
+    run = SyntheticRunUp(
+        fs,
+        t,
+        np.empty(0),
+        np.empty(0),
+        tuple(components),
+        float(rpm[0]),
+        float(rpm[1]),
+        float(duration),
+        tuple(map(float, fluctuation)),
+        float(theta0),
+        int(ppr),
+        np.empty(0),
+    )
     th = run.theta(t)
     r = run.rpm(t)
     x = np.zeros(n)
@@ -177,9 +207,23 @@ def make_runup(*, fs: float = 25_600.0, duration: float = 10.0, rpm=(100.0, 1000
         tacho += np.where(on, pulse, 0.0)
     tacho = tacho_volts * tacho
     for g in glitches:
-        i = int(round(g * fs))
-        tacho[i:i + 3] = tacho_volts
+        i = round(g * fs)
+        tacho[i : i + 3] = tacho_volts
     tacho += tacho_noise * tacho_volts * rng.standard_normal(n)
     edges = rise[np.isfinite(rise)]
-    return SyntheticRunUp(fs, t, x, tacho, tuple(components), float(rpm[0]), float(rpm[1]), float(duration),
-                          tuple(map(float, fluctuation)), float(theta0), int(ppr), edges, tuple(drop), tuple(glitches))
+    return SyntheticRunUp(
+        fs,
+        t,
+        x,
+        tacho,
+        tuple(components),
+        float(rpm[0]),
+        float(rpm[1]),
+        float(duration),
+        tuple(map(float, fluctuation)),
+        float(theta0),
+        int(ppr),
+        edges,
+        tuple(drop),
+        tuple(glitches),
+    )

@@ -12,8 +12,9 @@ from gearoma import io
 
 @pytest.fixture(scope="module")
 def recording():
-    run = gearoma.simulate_runup(200.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.01, seed=5,
-                                 progress=False)
+    run = gearoma.simulate_runup(
+        200.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.01, seed=5, progress=False
+    )
     return run.to_recording()
 
 
@@ -52,8 +53,21 @@ def run_cli(*args):
 
 def test_cli_analyze_uff_writes_a_report(recording, tmp_path):
     path = io.write_uff(recording, tmp_path / "run.uff")
-    proc = run_cli(str(path), "--tacho", "tacho", "--channel", "T.ring.tangential", "--channel", "R.ring.tangential",
-                   "--order", "51.556", "--order", "64.0", "--out", str(tmp_path / "out"))
+    proc = run_cli(
+        str(path),
+        "--tacho",
+        "tacho",
+        "--channel",
+        "T.ring.tangential",
+        "--channel",
+        "R.ring.tangential",
+        "--order",
+        "51.556",
+        "--order",
+        "64.0",
+        "--out",
+        str(tmp_path / "out"),
+    )
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out" / "report.md").is_file() and (tmp_path / "out" / "modes.csv").is_file()
     assert "freq [Hz]" in proc.stdout

@@ -15,9 +15,16 @@ def make_recording(n=3000, fs=2560.0):
     t = np.arange(n) / fs
     acc = rng.standard_normal((2, n)) * [[0.3], [1.7]]
     tacho = np.where((t * 13.0) % 1.0 < 0.5, 5.0, 0.0)
-    return Recording(np.vstack([acc, tacho]), fs, ("ring_R", "ring_T", "tacho"), ("g", "m/s²", "V"),
-                     sensitivity=[0.1016, 0.0103, np.nan], tacho_channel="tacho", start_time=0.25,
-                     metadata={"load": 200})
+    return Recording(
+        np.vstack([acc, tacho]),
+        fs,
+        ("ring_R", "ring_T", "tacho"),
+        ("g", "m/s²", "V"),
+        sensitivity=[0.1016, 0.0103, np.nan],
+        tacho_channel="tacho",
+        start_time=0.25,
+        metadata={"load": 200},
+    )
 
 
 def assert_same(a: Recording, b: Recording, rtol=0.0):
@@ -43,14 +50,17 @@ def test_recording_access_and_units():
         r.channel("nope")
 
 
-@pytest.mark.parametrize("kw,msg", [
-    (dict(data=np.zeros((2, 10)), names=("a",), units=("V", "V")), "names"),
-    (dict(data=np.zeros((2, 10)), names=("a", "a"), units=("V", "V")), "duplicate"),
-    (dict(data=np.array([[0.0, np.nan]]), names=("a",), units=("V",)), "non-finite"),
-    (dict(data=np.zeros((1, 10)), names=("a",), units=("V",), fs=0.0), "fs"),
-    (dict(data=np.zeros((1, 10)), names=("a",), units=("V",), tacho_channel="b"), "tacho_channel"),
-    (dict(data=np.zeros((1, 10)), names=("a",), units=("V",), sensitivity=[-1.0]), "sensitivity"),
-])
+@pytest.mark.parametrize(
+    "kw,msg",
+    [
+        (dict(data=np.zeros((2, 10)), names=("a",), units=("V", "V")), "names"),
+        (dict(data=np.zeros((2, 10)), names=("a", "a"), units=("V", "V")), "duplicate"),
+        (dict(data=np.array([[0.0, np.nan]]), names=("a",), units=("V",)), "non-finite"),
+        (dict(data=np.zeros((1, 10)), names=("a",), units=("V",), fs=0.0), "fs"),
+        (dict(data=np.zeros((1, 10)), names=("a",), units=("V",), tacho_channel="b"), "tacho_channel"),
+        (dict(data=np.zeros((1, 10)), names=("a",), units=("V",), sensitivity=[-1.0]), "sensitivity"),
+    ],
+)
 def test_recording_rejects_bad_fields(kw, msg):
     kw.setdefault("fs", 100.0)
     with pytest.raises(ValueError, match=msg):
@@ -98,7 +108,9 @@ def test_modes_uff55_read_back_with_pyuff(tmp_path):
 
     rng = np.random.default_rng(3)
     shapes = rng.standard_normal((4, 3)) + 1j * rng.standard_normal((4, 3))
-    modes = SimpleNamespace(freq_hz=np.array([66.31, 151.27, 514.9]), damping=np.array([0.0336, 0.041, 0.0512]), shapes=shapes)
+    modes = SimpleNamespace(
+        freq_hz=np.array([66.31, 151.27, 514.9]), damping=np.array([0.0336, 0.041, 0.0512]), shapes=shapes
+    )
     path = io.write_modes_uff(modes, tmp_path / "modes.uff")
     sets = pyuff.UFF(str(path)).read_sets()
     assert [s["type"] for s in sets] == [164, 55, 55, 55]
@@ -131,8 +143,20 @@ def test_uff_without_dataset_58(tmp_path):
     import pyuff
 
     pyuff.UFF(str(tmp_path / "units.uff")).write_sets(
-        [{"type": 164, "units_code": 1, "units_description": "SI", "temp_mode": 2, "length": 1.0, "force": 1.0,
-          "temp": 1.0, "temp_offset": 273.15}], mode="add")
+        [
+            {
+                "type": 164,
+                "units_code": 1,
+                "units_description": "SI",
+                "temp_mode": 2,
+                "length": 1.0,
+                "force": 1.0,
+                "temp": 1.0,
+                "temp_offset": 273.15,
+            }
+        ],
+        mode="add",
+    )
     with pytest.raises(ValueError, match="units.uff: contains no dataset 58"):
         io.read_uff(tmp_path / "units.uff")
 

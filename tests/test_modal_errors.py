@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from synthetic_frf import frf_case, model, runup_order_function
 
 import gearoma
-from synthetic_frf import frf_case, runup_order_function, model
 
 F, H, _ = frf_case(n_lines=401)
 

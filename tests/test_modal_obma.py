@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from synthetic_frf import model, runup_order_function
 
 import gearoma
-from synthetic_frf import model, runup_order_function
 
 M = model()
 
@@ -75,7 +75,6 @@ def test_noisy_order_functions():
     assert len(r) == M.freq_hz.size, np.round(r.freq_hz, 2)
     assert np.abs(r.freq_hz / M.freq_hz - 1).max() < 2e-3
     assert np.abs(r.damping / M.damping - 1).max() < 0.15
-
 
 
 def test_shape_mac_uses_only_the_outputs_whose_data_reach_the_pole():

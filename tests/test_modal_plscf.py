@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from synthetic_frf import add_noise, frf_case
 
 import gearoma
-from synthetic_frf import add_noise, frf_case
 
 F, H, M = frf_case()  # 2001 lines 0–1000 Hz, 6 outputs × 2 references, accelerance, 9 modes
 HN = add_noise(H, 0.02)
@@ -164,5 +164,5 @@ def test_result_table_csv_and_plot(tmp_path):
     ax = st.plot()
     n_poles = sum(st.poles(n).size for n in st.orders)
     assert sum(len(line.get_xdata()) for line in ax.get_lines()) == n_poles
-    f, cmif = st.indicator()
+    _f, cmif = st.indicator()
     np.testing.assert_allclose(cmif, np.linalg.svd(np.moveaxis(H, -1, 0), compute_uv=False)[:, 0])

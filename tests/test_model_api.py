@@ -33,7 +33,9 @@ def test_matrices_are_symmetric_positive_definite_with_the_low_rank_mesh_part(be
 
 
 def test_placeholders_off_leave_exactly_one_null_vector(bench):
-    zero = {n: 0.0 for n in ["R.sun.k_rot_z", "R.carrier.k_rot_z", "R.ring.k_rot_z", "T.sun.k_rot_z", "T.carrier.k_rot_z"]}
+    zero = {
+        n: 0.0 for n in ["R.sun.k_rot_z", "R.carrier.k_rot_z", "R.ring.k_rot_z", "T.sun.k_rot_z", "T.carrier.k_rot_z"]
+    }
     M, K, _ = bench.with_params(zero).matrices()
     lam = sl.eigh(K, M, eigvals_only=True)
     # Round-off of the generalized problem is ~1e-16 of its largest eigenvalue (3e13 rad²/s²).
@@ -58,9 +60,16 @@ def test_energy_shares_sum_to_one_and_predict_frequency_sensitivity(bench, modes
     # simple mode (multiplets would need the subspace) with its strain-energy share of that bearing group.
     eps = 1e-4
     p = bench.params()
-    stiffer = bench.with_params({"T.ring.k_x": p["T.ring.k_x"] * (1 + eps), "T.ring.k_y": p["T.ring.k_y"] * (1 + eps),
-                                 "T.ring.k_z": p["T.ring.k_z"] * (1 + eps), "T.ring.k_rot_x": p["T.ring.k_rot_x"] * (1 + eps),
-                                 "T.ring.k_rot_y": p["T.ring.k_rot_y"] * (1 + eps), "T.ring.k_rot_z": p["T.ring.k_rot_z"] * (1 + eps)})
+    stiffer = bench.with_params(
+        {
+            "T.ring.k_x": p["T.ring.k_x"] * (1 + eps),
+            "T.ring.k_y": p["T.ring.k_y"] * (1 + eps),
+            "T.ring.k_z": p["T.ring.k_z"] * (1 + eps),
+            "T.ring.k_rot_x": p["T.ring.k_rot_x"] * (1 + eps),
+            "T.ring.k_rot_y": p["T.ring.k_rot_y"] * (1 + eps),
+            "T.ring.k_rot_z": p["T.ring.k_rot_z"] * (1 + eps),
+        }
+    )
     f1 = stiffer.modes().freq_hz
     share = modes.strain_energy[modes.strain_energy_names.index("T.bearing.ring")]
     simple = modes.multiplicity == 1

@@ -202,7 +202,7 @@ def test_o4_static_load_sharing_at_200_nm():
     # Reaction-ring rotation 1.014e-3 rad: the loop stiffness 1.97e5 N·m/rad.
     assert st.reaction_ring_rotation == pytest.approx(1.014e-3, rel=1e-3)
     # The deflection is an equilibrium: K q = F up to the placeholder torques on the rigid mode.
-    M, K, _ = bench.matrices()
+    _M, K, _ = bench.matrices()
     F = bench.load_vector()
     residual = K @ st.q - F
     assert np.abs(residual).max() < 1e-6 * t_l

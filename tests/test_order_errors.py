@@ -18,18 +18,26 @@ def case():
 def pulse_train(n_pulses, n=4096):
     x = np.zeros(n)
     for k in range(n_pulses):
-        x[200 + 900 * k:260 + 900 * k] = 1.0
+        x[200 + 900 * k : 260 + 900 * k] = 1.0
     return x
 
 
 TACHO_BAD = [
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(2), FS), ValueError, "tacho: has only 2 pulse"),
-    (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, levels=(2.0, 3.0)), ValueError, "tacho: no pulse crosses"),
+    (
+        lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, levels=(2.0, 3.0)),
+        ValueError,
+        "tacho: no pulse crosses",
+    ),
     (lambda: gearoma.ShaftAngle.from_tacho(np.ones(4096), FS), ValueError, "tacho: is flat"),
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, ppr=0), ValueError, "ppr:"),
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, ppr=-2), ValueError, "ppr:"),
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, ppr=1.5), TypeError, "ppr:"),
-    (lambda: gearoma.ShaftAngle.from_tacho(np.where(np.arange(4096) == 7, np.nan, pulse_train(4)), FS), ValueError, "tacho: .*index 7"),
+    (
+        lambda: gearoma.ShaftAngle.from_tacho(np.where(np.arange(4096) == 7, np.nan, pulse_train(4)), FS),
+        ValueError,
+        "tacho: .*index 7",
+    ),
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), 0.0), ValueError, "fs:"),
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, levels=(0.7, 0.3)), ValueError, "levels:"),
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, edge="up"), ValueError, "edge:"),
@@ -37,7 +45,11 @@ TACHO_BAD = [
     (lambda: gearoma.ShaftAngle.from_tacho(pulse_train(4), FS, delay=np.inf), ValueError, "delay:"),
     (lambda: gearoma.ShaftAngle.from_rpm([0.0, 1.0, 2.0], [100.0, np.nan, 100.0]), ValueError, "rpm:"),
     (lambda: gearoma.ShaftAngle.from_rpm([0.0, 1.0, 2.0], [100.0, -5.0, 100.0]), ValueError, "rpm: must be > 0"),
-    (lambda: gearoma.ShaftAngle.from_rpm([0.0, 2.0, 1.0], [100.0, 100.0, 100.0]), ValueError, "t: must be strictly increasing"),
+    (
+        lambda: gearoma.ShaftAngle.from_rpm([0.0, 2.0, 1.0], [100.0, 100.0, 100.0]),
+        ValueError,
+        "t: must be strictly increasing",
+    ),
     (lambda: gearoma.ShaftAngle.from_rpm([0.0, 1.0], [100.0, 100.0]), ValueError, "t:"),
     (lambda: gearoma.ShaftAngle.from_pulse_times([0.0, 1.0], 1), ValueError, "times:"),
     (lambda: gearoma.ShaftAngle.from_pulse_times([0.0, 1.0, np.nan], 1), ValueError, "times:"),

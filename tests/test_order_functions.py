@@ -54,8 +54,9 @@ def test_cot_and_tvdft_agree(run, angle, order):
 
 
 def test_vold_kalman_reads_the_resonant_order(run, angle):
-    of = gearoma.order_function(run.x, run.fs, angle, 23.0, method="vold_kalman", bandwidth_orders=0.5,
-                                compensate=[1.0, 2.0, 4.5, 46.0, 160.0])
+    of = gearoma.order_function(
+        run.x, run.fs, angle, 23.0, method="vold_kalman", bandwidth_orders=0.5, compensate=[1.0, 2.0, 4.5, 46.0, 160.0]
+    )
     db, deg = errors(run, of)
     assert db <= 0.05 and deg <= 0.5, (db, deg)
 

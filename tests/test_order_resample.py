@@ -26,7 +26,7 @@ def test_constant_speed_resampling_equals_scipy_resample(spr, fmax, fs):
     t, x = periodic_signal(fs, duration, fmax, seed=spr)
     angle = gearoma.ShaftAngle.from_rpm(t, np.full(t.size, 60.0 * rev_s))
     theta, y = gearoma.resample_to_angle(x, fs, angle, samples_per_rev=spr)
-    ref = ss.resample(x, int(round(spr * rev_s * duration)))
+    ref = ss.resample(x, round(spr * rev_s * duration))
     idx = np.round(theta * spr).astype(int)
     np.testing.assert_allclose(theta, idx / spr, rtol=0, atol=1e-12)
     err_db = 20 * np.log10(np.sqrt(np.mean((y - ref[idx]) ** 2)) / np.sqrt(np.mean(ref[idx] ** 2)))
@@ -54,8 +54,7 @@ def test_anti_aliasing_follows_the_speed_in_a_run_up():
     fs, duration = 8000.0, 4.0
     t = np.arange(int(fs * duration)) / fs
     angle = gearoma.ShaftAngle.from_rpm(t, 60.0 * (5.0 + 5.0 * t))
-    theta, y = gearoma.resample_to_angle(np.cos(2 * np.pi * 1000.0 * t), fs, angle, samples_per_rev=64,
-                                         max_order=20.0)
+    _theta, y = gearoma.resample_to_angle(np.cos(2 * np.pi * 1000.0 * t), fs, angle, samples_per_rev=64, max_order=20.0)
     assert np.max(np.abs(y)) < 10 ** (-90 / 20)
 
 

@@ -21,11 +21,29 @@ def steady_rpm(bench, steps_per_mesh_period: int) -> float:
 
 def test_o7_dense_woodbury_and_cached_agree_to_1e_12_over_0p2_s(bench):
     # 0.2 s of a run-up through 600 rpm with point-sampled rectangular waves (which the cached solver needs).
-    outputs = ["T.ring.tangential", "R.ring.radial", "acc(T.sun.rot_z)", "disp(R.planet2.x)", "vel(T.carrier.rot_z)",
-               "T.ring.bearing.rot_z", "mesh_force"]
-    runs = {s: gearoma.simulate_runup(bench, rpm=(600.0, 612.0), duration=0.2, fs=FS, fs_out=FS, outputs=outputs,
-                                      solver=s, stiffness_sampling="point", progress=False)
-            for s in ("dense", "woodbury", "cached")}
+    outputs = [
+        "T.ring.tangential",
+        "R.ring.radial",
+        "acc(T.sun.rot_z)",
+        "disp(R.planet2.x)",
+        "vel(T.carrier.rot_z)",
+        "T.ring.bearing.rot_z",
+        "mesh_force",
+    ]
+    runs = {
+        s: gearoma.simulate_runup(
+            bench,
+            rpm=(600.0, 612.0),
+            duration=0.2,
+            fs=FS,
+            fs_out=FS,
+            outputs=outputs,
+            solver=s,
+            stiffness_sampling="point",
+            progress=False,
+        )
+        for s in ("dense", "woodbury", "cached")
+    }
     ref = runs["dense"]
     assert ref.metadata["solver_factors"] == 0 and runs["cached"].metadata["solver_factors"] > 5
     for solver in ("woodbury", "cached"):
@@ -39,7 +57,7 @@ def test_o7_dense_woodbury_and_cached_agree_to_1e_12_over_0p2_s(bench):
 
 def harmonics(x: np.ndarray, samples_per_period: int, n_periods: int, top: int) -> np.ndarray:
     """Amplitudes of mesh harmonics 1..top over the last `n_periods` whole mesh periods of `x`."""
-    seg = x[-samples_per_period * n_periods:]
+    seg = x[-samples_per_period * n_periods :]
     spec = np.abs(np.fft.rfft(seg - seg.mean())) / seg.size
     return spec[n_periods * np.arange(1, top + 1)]
 
@@ -48,14 +66,34 @@ def test_o6_rotations_hold_only_harmonics_3_6_9_and_translations_none_of_them(be
     # Constant speed, 300 steps per mesh period (a multiple of the 3 planets), steady state after 2.4 s. The
     # rotations are the two rings' and the twists of the two shafts (sun and carrier rotations alone also carry
     # the slow creep of the drive-line rigid mode, which the placeholder torsion springs leave free).
-    dofs = ["T.ring.rot_z", "R.ring.rot_z", "T.sun.rot_z", "R.sun.rot_z", "T.carrier.rot_z", "R.carrier.rot_z",
-            "T.sun.x", "T.ring.y", "R.carrier.x", "R.sun.y"]
-    r = gearoma.simulate_runup(bench, rpm=steady_rpm(bench, 300), duration=3.5, fs=FS, fs_out=FS,
-                               outputs=[f"disp({d})" for d in dofs], progress=False)
+    dofs = [
+        "T.ring.rot_z",
+        "R.ring.rot_z",
+        "T.sun.rot_z",
+        "R.sun.rot_z",
+        "T.carrier.rot_z",
+        "R.carrier.rot_z",
+        "T.sun.x",
+        "T.ring.y",
+        "R.carrier.x",
+        "R.sun.y",
+    ]
+    r = gearoma.simulate_runup(
+        bench,
+        rpm=steady_rpm(bench, 300),
+        duration=3.5,
+        fs=FS,
+        fs_out=FS,
+        outputs=[f"disp({d})" for d in dofs],
+        progress=False,
+    )
     q = {d: r.channels[f"disp({d})"] for d in dofs}
-    rotations = {"T.ring.rot_z": q["T.ring.rot_z"], "R.ring.rot_z": q["R.ring.rot_z"],
-                 "sun shaft twist": q["T.sun.rot_z"] - q["R.sun.rot_z"],
-                 "carrier tube twist": q["T.carrier.rot_z"] - q["R.carrier.rot_z"]}
+    rotations = {
+        "T.ring.rot_z": q["T.ring.rot_z"],
+        "R.ring.rot_z": q["R.ring.rot_z"],
+        "sun shaft twist": q["T.sun.rot_z"] - q["R.sun.rot_z"],
+        "carrier tube twist": q["T.carrier.rot_z"] - q["R.carrier.rot_z"],
+    }
     translations = {d: q[d] for d in dofs[6:]}
     ell = np.arange(1, 31)
     triple = ell % 3 == 0
@@ -70,11 +108,12 @@ def test_o6_rotations_hold_only_harmonics_3_6_9_and_translations_none_of_them(be
 def test_o4_mean_dynamic_mesh_forces_at_low_speed_are_the_static_ones(bench):
     # 60 rpm: mesh frequency 12.8 Hz, well below the first elastic mode; mean over whole mesh cycles after 1 s.
     rpm = 60.0
-    r = gearoma.simulate_runup(bench, rpm=rpm, duration=3.0, fs=FS, fs_out=FS / 4, outputs=["mesh_force"],
-                               progress=False)
+    r = gearoma.simulate_runup(
+        bench, rpm=rpm, duration=3.0, fs=FS, fs_out=FS / 4, outputs=["mesh_force"], progress=False
+    )
     f_mesh = bench.gear_mesh_order() * rpm / 60.0
     cycles = int((r.duration - 1.0) * f_mesh)
-    n = int(round(cycles / f_mesh * r.fs))
+    n = round(cycles / f_mesh * r.fs)
     mean = r.mesh_force[:, -n:].mean(axis=1)
     static = bench.static().mesh_force
     np.testing.assert_allclose(mean, static, rtol=1e-3)
@@ -93,15 +132,24 @@ def test_convergence_order_of_the_stiffness_sampling_on_the_bench(bench, samplin
     # Relative RMS error below 2 kHz (MODEL_SPEC §7.2's metric) against a 4× finer step, at 20, 40 and 80 kHz:
     # second order with the step-centred average of the rectangular waves, first order point-sampled.
     def run(fs):
-        return gearoma.simulate_runup(bench, rpm=(600.0, 640.0), duration=0.25, fs=fs, fs_out=10_000.0,
-                                      outputs=["T.ring.tangential", "R.ring.tangential"], stiffness_sampling=sampling,
-                                      progress=False)
+        return gearoma.simulate_runup(
+            bench,
+            rpm=(600.0, 640.0),
+            duration=0.25,
+            fs=fs,
+            fs_out=10_000.0,
+            outputs=["T.ring.tangential", "R.ring.tangential"],
+            stiffness_sampling=sampling,
+            progress=False,
+        )
 
     errors = []
     for fs in (20_000.0, 40_000.0, 80_000.0):
         coarse, fine = run(fs), run(4 * fs)
-        rel = [np.sqrt(np.mean((in_band(coarse.channels[n], 1e4) - in_band(x, 1e4)) ** 2) / np.mean(in_band(x, 1e4) ** 2))
-               for n, x in fine.channels.items()]
+        rel = [
+            np.sqrt(np.mean((in_band(coarse.channels[n], 1e4) - in_band(x, 1e4)) ** 2) / np.mean(in_band(x, 1e4) ** 2))
+            for n, x in fine.channels.items()
+        ]
         errors.append(max(rel))
     observed = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((observed >= order[0]) & (observed <= order[1])), f"{sampling}: errors {errors}, orders {observed}"
@@ -113,35 +161,56 @@ def test_fixed_frame_ring_sensor_is_the_second_derivative_of_the_housing_frame_m
     # low-passed to 200 Hz, where the finite differences are exact to < 1e-3.
     from scipy.signal import butter, sosfiltfilt
 
-    outputs = ["T.ring.tangential@30", "T.ring.radial@30", "disp(T.ring.x)", "disp(T.ring.y)", "acc(T.ring.x)",
-               "acc(T.ring.y)", "acc(T.ring.rot_z)"]
-    r = gearoma.simulate_runup(bench, rpm=(800.0, 1000.0), duration=0.5, fs=FS, fs_out=FS, outputs=outputs,
-                               progress=False)
+    outputs = [
+        "T.ring.tangential@30",
+        "T.ring.radial@30",
+        "disp(T.ring.x)",
+        "disp(T.ring.y)",
+        "acc(T.ring.x)",
+        "acc(T.ring.y)",
+        "acc(T.ring.rot_z)",
+    ]
+    r = gearoma.simulate_runup(
+        bench, rpm=(800.0, 1000.0), duration=0.5, fs=FS, fs_out=FS, outputs=outputs, progress=False
+    )
     c = r.channels
     theta_c = 2 * np.pi * bench.kinematics()["carrier"] * r.angle  # carrier angle, rad
     x, y = c["disp(T.ring.x)"], c["disp(T.ring.y)"]
-    second = lambda u: np.gradient(np.gradient(u, r.t), r.t)
+
+    def second(u):
+        return np.gradient(np.gradient(u, r.t), r.t)
+
     ax = second(np.cos(theta_c) * x - np.sin(theta_c) * y)
     ay = second(np.sin(theta_c) * x + np.cos(theta_c) * y)
     phi, torsion = np.radians(30.0), bench.params()["T.r_base_ring"] * c["acc(T.ring.rot_z)"]
-    want = {"T.ring.tangential@30": -np.sin(phi) * ax + np.cos(phi) * ay + torsion,
-            "T.ring.radial@30": np.cos(phi) * ax + np.sin(phi) * ay}
+    want = {
+        "T.ring.tangential@30": -np.sin(phi) * ax + np.cos(phi) * ay + torsion,
+        "T.ring.radial@30": np.cos(phi) * ax + np.sin(phi) * ay,
+    }
     # Reading the carrier-frame accelerations as if they were the housing's (no Coriolis, centripetal, Euler terms).
     rel = phi - theta_c
-    naive = {"T.ring.tangential@30": -np.sin(rel) * c["acc(T.ring.x)"] + np.cos(rel) * c["acc(T.ring.y)"] + torsion,
-             "T.ring.radial@30": np.cos(rel) * c["acc(T.ring.x)"] + np.sin(rel) * c["acc(T.ring.y)"]}
+    naive = {
+        "T.ring.tangential@30": -np.sin(rel) * c["acc(T.ring.x)"] + np.cos(rel) * c["acc(T.ring.y)"] + torsion,
+        "T.ring.radial@30": np.cos(rel) * c["acc(T.ring.x)"] + np.sin(rel) * c["acc(T.ring.y)"],
+    }
     sos = butter(4, 200.0, fs=r.fs, output="sos")
-    low = lambda u: sosfiltfilt(sos, u)[2000:-2000]
+
+    def low(u):
+        return sosfiltfilt(sos, u)[2000:-2000]
+
+    def relative_rms(u, ref):
+        return np.sqrt(np.mean(u**2)) / np.sqrt(np.mean(ref**2))
+
     for name in want:
         got = low(c[name])
-        rms = lambda u: np.sqrt(np.mean(u**2)) / np.sqrt(np.mean(got**2))
-        assert rms(low(want[name]) - got) < 5e-3, name
-        assert rms(low(naive[name]) - got) > 1e-2, name
+        assert relative_rms(low(want[name]) - got, got) < 5e-3, name
+        assert relative_rms(low(naive[name]) - got, got) > 1e-2, name
 
 
 def test_simulate_many_runs_in_input_order_and_matches_single_runs(bench):
-    kw = dict(rpm=(0.0, 1000.0), duration=0.1, outputs=["T.ring.tangential", "mesh_force"], progress=False,
-              noise=0.01, seed=7)
+    kw = dict(
+        rpm=(0.0, 1000.0), duration=0.1, outputs=["T.ring.tangential", "mesh_force"], progress=False, noise=0.01, seed=7
+    )
     many = gearoma.simulate_many([400.0, bench, 800.0], **kw)
     assert [r.metadata["load"] for r in many] == [400.0, 200.0, 800.0]
     single = gearoma.simulate_runup(bench, **kw)
@@ -164,8 +233,11 @@ def test_simulate_many_runs_in_input_order_and_matches_single_runs(bench):
 
 
 BAD = [
-    (dict(fs=4_000.0, fs_out=1_000.0), ValueError,
-     r"fs: 4000 Hz cannot resolve the mesh frequency 214\.0 Hz .* minimum is fs = 4280 Hz"),
+    (
+        dict(fs=4_000.0, fs_out=1_000.0),
+        ValueError,
+        r"fs: 4000 Hz cannot resolve the mesh frequency 214\.0 Hz .* minimum is fs = 4280 Hz",
+    ),
     (dict(outputs=["T.ring.tangental"]), ValueError, "outputs: unknown output"),
     (dict(outputs=["acc(T.moon.x)"]), ValueError, "outputs: the bench has no DOF"),
     (dict(outputs=["T.ring.tangential@north"]), ValueError, "outputs:"),
@@ -194,8 +266,16 @@ def test_benches_or_loads_are_checked():
 
 def test_the_simulated_tacho_reads_back_to_the_true_speed_and_angle(bench):
     # The analogue pulse train, with noise, through the order-tracking front end (ShaftAngle.from_tacho).
-    r = gearoma.simulate_runup(bench, rpm=(100.0, 1000.0), duration=2.0, tacho_ppr=4, tacho_noise=0.05, seed=1,
-                               outputs=["T.ring.tangential"], progress=False)
+    r = gearoma.simulate_runup(
+        bench,
+        rpm=(100.0, 1000.0),
+        duration=2.0,
+        tacho_ppr=4,
+        tacho_noise=0.05,
+        seed=1,
+        outputs=["T.ring.tangential"],
+        progress=False,
+    )
     shaft = gearoma.ShaftAngle.from_tacho(r.tacho, r.fs, ppr=4)
     inside = (r.t > 0.2) & (r.t < 1.8)
     np.testing.assert_allclose(shaft.rpm(r.t[inside]), r.rpm[inside], rtol=1e-2)

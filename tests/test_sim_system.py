@@ -33,8 +33,14 @@ WAVES = dict(k_mean=[1.4e6, 2.7e6], contact_ratio=[1.55, 1.95], offset=[0.0, 0.3
 
 
 def run(**kw):
-    args = dict(WAVES, rpm=(0.0, 1000.0), duration=0.5, fs=40_000.0, progress=False,
-                outputs={"a1": ("acceleration", np.eye(N)[1]), "x4": ("displacement", np.eye(N)[4])})
+    args = dict(
+        WAVES,
+        rpm=(0.0, 1000.0),
+        duration=0.5,
+        fs=40_000.0,
+        progress=False,
+        outputs={"a1": ("acceleration", np.eye(N)[1]), "x4": ("displacement", np.eye(N)[4])},
+    )
     args.update(kw)
     return gearoma.simulate_system(*structure(), **args)
 
@@ -183,5 +189,18 @@ def test_a_diverging_run_stops_with_the_time_and_the_reason():
     # divergent (1e6 × its initial amplitude), well before the end of the run.
     mass, damping, k = np.eye(1), np.zeros((1, 1)), -np.full((1, 1), 1e4)
     with pytest.raises(ValueError, match=r"stopped at t = 0\.1[0-9]+ s .*diverged"):
-        gearoma.simulate_system(mass, damping, k, np.zeros((1, 0)), np.zeros(1), k_mean=[], contact_ratio=[], offset=[],
-                                mesh_order=1.0, rpm=100.0, duration=1.0, q0=[1e-3], progress=False)
+        gearoma.simulate_system(
+            mass,
+            damping,
+            k,
+            np.zeros((1, 0)),
+            np.zeros(1),
+            k_mean=[],
+            contact_ratio=[],
+            offset=[],
+            mesh_order=1.0,
+            rpm=100.0,
+            duration=1.0,
+            q0=[1e-3],
+            progress=False,
+        )

@@ -34,7 +34,7 @@ def test_matches_scipy(scaling, nperseg, n, window):
 def test_detrend_options_match_scipy(detrend):
     rng = np.random.default_rng(1)
     x = rng.standard_normal(3000) + np.linspace(0, 5, 3000)
-    f, t, s = gearoma.spectrogram(x, 100.0, resolution=1.0, overlap=0.25, detrend=detrend)
+    _f, _t, s = gearoma.spectrogram(x, 100.0, resolution=1.0, overlap=0.25, detrend=detrend)
     _, _, sr = scipy_reference(x, 100.0, 100, 25, "hamming", "spectrum", detrend=detrend if detrend else False)
     np.testing.assert_allclose(s, sr, rtol=1e-10, atol=1e-12 * sr.max())
 
@@ -54,7 +54,7 @@ def test_matches_scipy_on_random_shapes(n, nperseg, overlap, seed):
         with pytest.raises(ValueError, match="overlap"):
             gearoma.spectrogram(x, fs, resolution=fs / nperseg, overlap=overlap)
         return
-    f, t, s = gearoma.spectrogram(x, fs, resolution=fs / nperseg, overlap=overlap, scaling="density")
+    _f, _t, s = gearoma.spectrogram(x, fs, resolution=fs / nperseg, overlap=overlap, scaling="density")
     _, _, sr = scipy_reference(x, fs, nperseg, noverlap, "hamming", "density")
     np.testing.assert_allclose(s, sr, rtol=1e-10, atol=1e-10 * sr.max())
 

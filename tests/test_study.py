@@ -23,8 +23,10 @@ def test_closed_loop_identifies_every_required_mode_at_every_load(study):
     for r in study.results:
         print(f"\n{r.load:g} N·m")
         for m in r.matches:
-            print(f"  {m.model_freq_hz:8.1f} Hz {m.kind:>26s}: {m.status}"
-                  + (f" {100 * m.freq_error:+.2f} %, ζ {100 * m.damping_error:+.1f} %" if m.identified else ""))
+            print(
+                f"  {m.model_freq_hz:8.1f} Hz {m.kind:>26s}: {m.status}"
+                + (f" {100 * m.freq_error:+.2f} %, ζ {100 * m.damping_error:+.1f} %" if m.identified else "")
+            )
         assert r.required, f"{r.load} N·m: no model mode qualifies for the closed loop"
         for m in r.required:
             assert m.identified, f"{r.load} N·m: required mode {m.model_freq_hz:.1f} Hz not identified"
@@ -128,13 +130,16 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
     assert (tmp_path / "modes.csv").is_file()
 
 
-@pytest.mark.parametrize("options,name", [
-    (dict(loads=(-200.0,)), "loads"),
-    (dict(band=(500.0, 100.0)), "band"),
-    (dict(frame="rotating"), "frame"),
-    (dict(method="fft"), "method"),
-    (dict(duration=0.0), "duration"),
-])
+@pytest.mark.parametrize(
+    "options,name",
+    [
+        (dict(loads=(-200.0,)), "loads"),
+        (dict(band=(500.0, 100.0)), "band"),
+        (dict(frame="rotating"), "frame"),
+        (dict(method="fft"), "method"),
+        (dict(duration=0.0), "duration"),
+    ],
+)
 def test_bad_settings_name_the_setting(options, name):
     with pytest.raises(ValueError, match=rf"^{name}:"):
         StudyConfig(**options).validate()
@@ -151,8 +156,11 @@ def test_cli_help_and_bad_arguments():
 
 
 def test_cli_paper_writes_the_report(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "gearoma", "paper", "--out", str(tmp_path), "--loads", "200",
-                           "--no-progress"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "gearoma", "paper", "--out", str(tmp_path), "--loads", "200", "--no-progress"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "required modes identified" in proc.stdout
     assert (tmp_path / "report.md").is_file() and (tmp_path / "report.html").is_file()

@@ -18,7 +18,9 @@ def _demo(args: argparse.Namespace) -> int:
 def _paper(args: argparse.Namespace) -> int:
     from .study import paper_study
 
-    study = paper_study(args.loads, duration=args.duration, fs=args.fs, orders=args.orders, progress=not args.no_progress)
+    study = paper_study(
+        args.loads, duration=args.duration, fs=args.fs, orders=args.orders, progress=not args.no_progress
+    )
     md = study.report(Path(args.out))
     print(study.summary())
     print(f"\nreport: {md} (and {md.with_suffix('.html')}); figures in {md.parent / 'figures'}")
@@ -55,8 +57,14 @@ def _analyze(args: argparse.Namespace) -> int:
     from .analysis import analyze
 
     rec = _read(Path(args.file), args.fs, args.tacho)
-    result = analyze(rec, channels=args.channel, orders=args.order or None, ppr=args.ppr,
-                     band=tuple(args.band) if args.band else None, max_model_order=args.max_model_order)
+    result = analyze(
+        rec,
+        channels=args.channel,
+        orders=args.order or None,
+        ppr=args.ppr,
+        band=tuple(args.band) if args.band else None,
+        max_model_order=args.max_model_order,
+    )
     md = result.report(Path(args.out))
     print(result.summary())
     print(f"\nreport: {md} (and {md.with_suffix('.html')}); modes in {md.parent / 'modes.csv'}")
@@ -67,25 +75,43 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``python -m gearoma`` and the ``gearoma`` script; returns the exit status."""
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="python -m gearoma", description="gearoma: order-based modal analysis of planetary gearboxes")
+    parser = argparse.ArgumentParser(
+        prog="python -m gearoma", description="gearoma: order-based modal analysis of planetary gearboxes"
+    )
     parser.add_argument("--version", action="version", version=f"gearoma {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="command")
     demo = sub.add_parser("demo", help="short spectrogram demo of a synthetic run-up; writes a PNG")
     demo.add_argument("--out", default="results/demo", help="output directory (default: results/demo)")
     demo.set_defaults(func=_demo)
-    paper = sub.add_parser("paper", help="the seed paper's study: run-ups at several loads, order tracking, OBMA, "
-                                         "comparison with the model; writes a report")
+    paper = sub.add_parser(
+        "paper",
+        help="the seed paper's study: run-ups at several loads, order tracking, OBMA, "
+        "comparison with the model; writes a report",
+    )
     paper.add_argument("--out", default="results/paper", help="output directory (default: results/paper)")
-    paper.add_argument("--loads", type=float, nargs="+", default=[200.0, 400.0, 600.0, 800.0],
-                       help="loads, N·m (default: 200 400 600 800)")
+    paper.add_argument(
+        "--loads",
+        type=float,
+        nargs="+",
+        default=[200.0, 400.0, 600.0, 800.0],
+        help="loads, N·m (default: 200 400 600 800)",
+    )
     paper.add_argument("--duration", type=float, default=10.0, help="run-up length 0 → 1000 rpm, s (default 10)")
     paper.add_argument("--fs", type=float, default=40_000.0, help="integration rate, Hz (default 40000)")
-    paper.add_argument("--orders", type=float, nargs="*", default=None,
-                       help="orders to analyse besides those found in the order map (e.g. 64.4)")
+    paper.add_argument(
+        "--orders",
+        type=float,
+        nargs="*",
+        default=None,
+        help="orders to analyse besides those found in the order map (e.g. 64.4)",
+    )
     paper.add_argument("--no-progress", action="store_true", help="no progress bars")
     paper.set_defaults(func=_paper)
-    an = sub.add_parser("analyze", help="the same chain on a recording (UFF 58, TDMS, CSV, NPZ): spectrogram, order "
-                                        "map, order functions, OBMA; writes a report")
+    an = sub.add_parser(
+        "analyze",
+        help="the same chain on a recording (UFF 58, TDMS, CSV, NPZ): spectrogram, order "
+        "map, order functions, OBMA; writes a report",
+    )
     an.add_argument("file", metavar="FILE", help="recording: .uff/.unv (dataset 58), .tdms, .csv or .npz")
     an.add_argument("--tacho", required=True, help="name of the tachometer channel")
     an.add_argument("--channel", action="append", help="response channel to analyse (repeat; default: all others)")

@@ -6,8 +6,11 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "__version__",
     "Bench",
+    "ShaftAngle",
+    "Simulation",
+    "Stage",
+    "__version__",
     "get_num_threads",
     "lsce",
     "lsfd",
@@ -16,10 +19,7 @@ __all__ = [
     "plscf",
     "resample_to_angle",
     "set_num_threads",
-    "ShaftAngle",
-    "Simulation",
     "spectrogram",
-    "Stage",
     "vold_kalman",
 ]
 
@@ -35,7 +35,6 @@ def spectrogram(
     scaling: str,
     detrend: str,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
 
@@ -86,6 +85,7 @@ class Simulation:
     def steps_done(self) -> int: ...
     def advance(self, n_steps: int) -> int: ...
     def finish(self) -> list[dict[str, Any]]: ...
+
 # modal: pLSCF / LSCE diagrams return (dt [s], orders, pole count per order, poles [rad/s], shapes (n_out, n_poles),
 # participation (n_ref, n_poles)).
 _Diagram: TypeAlias = tuple[
@@ -130,6 +130,7 @@ def lsfd(
     npt.NDArray[np.complex128],
     npt.NDArray[np.complex128],
 ]: ...
+
 _Value = int | float | str
 
 @final
@@ -172,6 +173,7 @@ class Stage:
     def dof_labels(self, planar: bool) -> list[str]: ...
     def matrices(self, planar: bool) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
     def modes(self, planar: bool, rigid_below_hz: float, multiplicity_tol: float) -> dict[str, Any]: ...
+
 # --- order tracking (src/py/order.rs) ---
 
 @final

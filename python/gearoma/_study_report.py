@@ -88,8 +88,11 @@ def _fig_order_maps(study, plt, sensor_index: int, sensor: str):
         res.order_map.plot(ax=ax, channel=sensor_index, dynamic_range_db=_DB_RANGE)
         for p in res.orders:
             ax.axvline(p.order, color="w", lw=0.4, alpha=0.6)
-        ax.set(title=f"{res.load:g} N·m (white: analysed orders)", xlabel="order [input-shaft revolutions⁻¹]",
-               ylabel="input speed [rpm]")
+        ax.set(
+            title=f"{res.load:g} N·m (white: analysed orders)",
+            xlabel="order [input-shaft revolutions⁻¹]",
+            ylabel="input speed [rpm]",
+        )
     fig.suptitle(f"rpm–order maps of {sensor} (seed Fig. 11)")
     return fig
 
@@ -100,8 +103,10 @@ def _fig_order_functions(res, plt, sensor_index: int, sensor: str):
         v = of.values[sensor_index]
         a.semilogy(of.rpm, np.abs(v), lw=1, label=ao.label)
         p.plot(of.rpm, np.degrees(np.unwrap(np.angle(v))), lw=1)
-    a.set(ylabel=f"{res.order_functions[0].amplitude} amplitude [m/s²]",
-          title=f"Order functions of {sensor}, {res.load:g} N·m (seed Fig. 12/13)")
+    a.set(
+        ylabel=f"{res.order_functions[0].amplitude} amplitude [m/s²]",
+        title=f"Order functions of {sensor}, {res.load:g} N·m (seed Fig. 12/13)",
+    )
     a.legend(fontsize=7, ncol=3)
     p.set(xlabel="input speed [rpm]", ylabel="phase (unwrapped) [°]")
     for ax in (a, p):
@@ -141,9 +146,14 @@ def plot_load_trends(study, axes=None):
         if np.all(np.isnan(ident)):
             continue
         first = next(m for m in ms if m)
-        line, = axes[0].plot(loads, model, "--", lw=1)
-        axes[0].plot(loads, ident, "o-", color=line.get_color(),
-                     label=f"{first.kind}, {first.model_freq_hz:.0f} Hz at {loads[0]:g} N·m")
+        (line,) = axes[0].plot(loads, model, "--", lw=1)
+        axes[0].plot(
+            loads,
+            ident,
+            "o-",
+            color=line.get_color(),
+            label=f"{first.kind}, {first.model_freq_hz:.0f} Hz at {loads[0]:g} N·m",
+        )
         axes[1].plot(loads, 100 * (ident - model) / model, "o-", color=line.get_color())
         axes[2].plot(loads, zm, "--", color=line.get_color())
         axes[2].plot(loads, zi, "o-", color=line.get_color())
@@ -172,26 +182,35 @@ def write_report(study, out_dir) -> Path:
     cfg = study.config
     main_sensor = cfg.sensors[0]
     rep.paragraph(
-        f"gearoma {__version__}. Loads {', '.join(f'{v:g}' for v in study.loads)} N·m; {cfg.duration:g} s linear run-up "
+        f"gearoma {__version__}. Loads {', '.join(f'{v:g}' for v in study.loads)} N·m; "
+        f"{cfg.duration:g} s linear run-up "
         f"{cfg.rpm[0]:g} → {cfg.rpm[1]:g} rpm of the input (sun) shaft, Newmark at {cfg.fs:g} Hz, outputs at "
         f"{cfg.fs_out:g} Hz; shaft angle from the simulated {cfg.tacho_ppr}-pulse/rev tacho; order functions by "
         f"{cfg.method} on {cfg.revs_per_block:g}-revolution blocks; OBMA (pLSCF) up to model order "
-        f"{cfg.max_model_order} in {cfg.band[0]:g}–{cfg.band[1]:g} Hz with automatic selection.")
+        f"{cfg.max_model_order} in {cfg.band[0]:g}–{cfg.band[1]:g} Hz with automatic selection."
+    )
     rep.heading("Summary")
     req = [(r.load, m) for r in study.results for m in r.required]
-    ok = [(L, m) for L, m in req if m.status == "identified" and abs(m.freq_error) <= cfg.freq_tol
-          and abs(m.damping_error) <= cfg.damping_tol]
+    ok = [
+        (L, m)
+        for L, m in req
+        if m.status == "identified" and abs(m.freq_error) <= cfg.freq_tol and abs(m.damping_error) <= cfg.damping_tol
+    ]
     rep.paragraph(
         f"{len(ok)} of {len(req)} required modes are identified within {100 * cfg.freq_tol:g} % in frequency and "
         f"{100 * cfg.damping_tol:g} % in damping of the model's own value (eigen-analysis at mean stiffness, "
         "Rayleigh damping). A mode is required when an analysed order sweeps through it, it is visible at a sensor "
         "and not overlapped by a neighbour in the model's own prediction of the order functions, and it is swept "
         f"quasi-statically (criteria below). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
-        f"(simulation {study.timings.get('simulation_s', float('nan')):.1f} s).")
+        f"(simulation {study.timings.get('simulation_s', float('nan')):.1f} s)."
+    )
     rep.heading("Identified vs model modes (the seed's Table 5 layout)")
-    rep.table(study.table_header(), study.table_rows(),
-              caption="Per mode and load: model frequency (eigen-analysis at mean stiffness), identified frequency, "
-                      "error, identified damping and the model's Rayleigh damping.")
+    rep.table(
+        study.table_header(),
+        study.table_rows(),
+        caption="Per mode and load: model frequency (eigen-analysis at mean stiffness), identified frequency, "
+        "error, identified damping and the model's Rayleigh damping.",
+    )
     rep.heading("Which modes are identified, and why not the others")
     rep.paragraph(
         "crossed: an analysed mesh harmonic l's carrier-frame frequency l·f_m sweeps through the mode in the analysed "
@@ -206,13 +225,16 @@ def write_report(study, out_dir) -> Path:
         "unknown excitation, so shapes are defined up to a factor per order), weighted by the predicted residues. "
         f"OBMA runs on the {cfg.frame}-frame "
         "frequency of each order function: a mesh harmonic seen through a carrier sideband l·GMF ± c is excited at "
-        "l·f_m in the carrier frame, where the model's modes are (the housing-frame frequency is off by ±f_c).")
+        "l·f_m in the carrier frame, where the model's modes are (the housing-frame frequency is off by ±f_c)."
+    )
     rep.table(list(study.STATUS_HEADER), study.status_rows())
     study.to_csv(out / "modes.csv")
     rep.paragraph("The same per load and mode, with full precision: modes.csv.")
     rep.heading("Analysed orders")
-    rep.paragraph(f"Orders closer than the {cfg.revs_per_block:g}-revolution blocks' main lobe to a stronger one "
-                  "stay out of OBMA (they would be leaked copies of it).")
+    rep.paragraph(
+        f"Orders closer than the {cfg.revs_per_block:g}-revolution blocks' main lobe to a stronger one "
+        "stay out of OBMA (they would be leaked copies of it)."
+    )
     rows = []
     for r in study.results:
         fitted = {round(fo.order, 9): fo.channels for fo in r.obma_inputs}
@@ -226,19 +248,33 @@ def write_report(study, out_dir) -> Path:
         "seed's Table 5: between 80 and 550 Hz this model has no in-plane mode at all (only ring axial modes, which "
         "a tangential sensor cannot see), while the seed lists 13 numerical modes; only the torsional loop mode "
         "corresponds in kind to the seed's first mode, and its load trend is opposite (it falls with the "
-        "reaction-ring inertia of Table 4). The table below shows the difference.")
+        "reaction-ring inertia of Table 4). The table below shows the difference."
+    )
     rep.code(study.paper_table())
     rep.heading("Figures")
-    rep.figure(_fig_speed(study, plt), "fig05_speed", "Input speed: the simulated profile and the speed recovered from the tacho signal.")
-    rep.figure(_fig_mesh_stiffness(study, plt), "fig06_mesh_stiffness", "Ring–planet mesh stiffness at the start and the end of the run-up.")
+    rep.figure(
+        _fig_speed(study, plt),
+        "fig05_speed",
+        "Input speed: the simulated profile and the speed recovered from the tacho signal.",
+    )
+    rep.figure(
+        _fig_mesh_stiffness(study, plt),
+        "fig06_mesh_stiffness",
+        "Ring–planet mesh stiffness at the start and the end of the run-up.",
+    )
     for i, sensor in enumerate(cfg.sensors):
-        rep.figure(_fig_acceleration(study, plt, sensor), f"fig07_acceleration_{i}", f"{sensor} acceleration vs time per load.")
+        rep.figure(
+            _fig_acceleration(study, plt, sensor), f"fig07_acceleration_{i}", f"{sensor} acceleration vs time per load."
+        )
     rep.figure(_fig_spectrograms(study, plt, 0, main_sensor), "fig09_spectrograms", f"Spectrograms of {main_sensor}.")
     rep.figure(_fig_order_maps(study, plt, 0, main_sensor), "fig11_order_maps", f"Order maps of {main_sensor}.")
     for res in study.results:
         tag = f"{res.load:g}".replace(".", "_")
-        rep.figure(_fig_order_functions(res, plt, 0, main_sensor), f"fig12_order_functions_{tag}",
-                   f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m.")
+        rep.figure(
+            _fig_order_functions(res, plt, 0, main_sensor),
+            f"fig12_order_functions_{tag}",
+            f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m.",
+        )
         rep.figure(_fig_stabilization(res, plt), f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
     rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Frequency, error and damping vs load.")
     rep.heading("Run parameters")

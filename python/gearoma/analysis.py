@@ -4,9 +4,9 @@ user or from the order map's strongest lines, and the modes are identified in th
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from .order import OrderFunction, OrderMap, ShaftAngle, order_function, order_ma
 from .recording import Recording
 from .spectral import spectrogram
 
-__all__ = ["AnalysisSettings", "Analysis", "analyze"]
+__all__ = ["Analysis", "AnalysisSettings", "analyze"]
 
 
 @dataclass(frozen=True)
@@ -51,8 +51,13 @@ class Analysis:
 
     def summary(self) -> str:
         """The analysed orders and the identified modes, as printable text."""
-        lines = [f"{self.recording!r}", f"tacho: {self.angle}", f"cleaning: {self.angle.report}",
-                 "orders: " + ", ".join(f"{o:.3f}" for o in self.orders), self.modes.table()]
+        lines = [
+            f"{self.recording!r}",
+            f"tacho: {self.angle}",
+            f"cleaning: {self.angle.report}",
+            "orders: " + ", ".join(f"{o:.3f}" for o in self.orders),
+            self.modes.table(),
+        ]
         return "\n".join(lines + list(self.notes))
 
     def report(self, out_dir) -> Path:
@@ -77,7 +82,9 @@ class Analysis:
         fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
         db = 10 * np.log10(s[0] + 1e-300)
         mesh = ax.pcolormesh(t, f, db, shading="auto", vmin=db.max() - 70, vmax=db.max(), rasterized=True)
-        ax.set(xlabel="time [s]", ylabel="frequency [Hz]", title=f"STFT of {self.settings.channels[0]}, Hamming, 2 Hz/line")
+        ax.set(
+            xlabel="time [s]", ylabel="frequency [Hz]", title=f"STFT of {self.settings.channels[0]}, Hamming, 2 Hz/line"
+        )
         fig.colorbar(mesh, ax=ax, label=f"dB re 1 {unit}²")
         rep.figure(fig, "spectrogram", "Spectrogram of the first analysed channel.")
         ax = self.order_map.plot(channel=0)
@@ -112,10 +119,20 @@ def _strongest_orders(om: OrderMap, n: int, spacing: float) -> list[float]:
     return sorted(picked)
 
 
-def analyze(recording: Recording, *, channels: Sequence[str] | None = None, orders: Sequence[float] | None = None,
-            ppr: int = 1, n_orders: int = 3, map_revs: float = 16.0, revs_per_block: float = 1.0,
-            overlap: float = 0.75, band: tuple[float, float] | None = None, max_model_order: int = 32,
-            max_order: float | None = None) -> Analysis:
+def analyze(
+    recording: Recording,
+    *,
+    channels: Sequence[str] | None = None,
+    orders: Sequence[float] | None = None,
+    ppr: int = 1,
+    n_orders: int = 3,
+    map_revs: float = 16.0,
+    revs_per_block: float = 1.0,
+    overlap: float = 0.75,
+    band: tuple[float, float] | None = None,
+    max_model_order: int = 32,
+    max_order: float | None = None,
+) -> Analysis:
     """Order-based modal analysis of a recording: tacho → shaft angle, spectrogram, order map, order functions,
     OBMA with automatic selection.
 
@@ -165,9 +182,11 @@ def analyze(recording: Recording, *, channels: Sequence[str] | None = None, orde
     orders = tuple(float(o) for o in orders)
     if not orders:
         raise ValueError("orders: none to analyse")
-    ofs = tuple(order_function(x, fs, angle, o, revs_per_block=revs_per_block, overlap=overlap, channels=chans)
-                for o in orders)
+    ofs = tuple(
+        order_function(x, fs, angle, o, revs_per_block=revs_per_block, overlap=overlap, channels=chans) for o in orders
+    )
     stab, modes = obma(list(ofs), max_order=max_model_order, band=band, compensate=False, tol_mac=0.1)
-    settings = AnalysisSettings(chans, orders, ppr, n_orders, map_revs, revs_per_block, overlap, band,
-                                max_model_order, max_order)
+    settings = AnalysisSettings(
+        chans, orders, ppr, n_orders, map_revs, revs_per_block, overlap, band, max_model_order, max_order
+    )
     return Analysis(recording, settings, angle, spec, om, orders, ofs, stab, modes, tuple(notes))

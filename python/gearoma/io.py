@@ -12,21 +12,40 @@ import math
 import os
 import re
 import tempfile
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
 from .recording import FrequencyResponse, Recording
 
 __all__ = [
-    "read_uff", "write_uff", "write_modes_uff", "read_tdms", "write_tdms", "read_csv", "write_csv",
-    "read_npz", "write_npz",
+    "read_csv",
+    "read_npz",
+    "read_tdms",
+    "read_uff",
+    "write_csv",
+    "write_modes_uff",
+    "write_npz",
+    "write_tdms",
+    "write_uff",
 ]
 
 # UFF 58 ordinate specific data types (universal file format, record 8) for the units we write.
-_UFF_DATA_TYPE = {"m/s^2": 12, "g": 12, "mm/s^2": 12, "m/s": 11, "mm/s": 11, "m": 8, "mm": 8, "um": 8, "N": 13, "Pa": 15}
+_UFF_DATA_TYPE = {
+    "m/s^2": 12,
+    "g": 12,
+    "mm/s^2": 12,
+    "m/s": 11,
+    "mm/s": 11,
+    "m": 8,
+    "mm": 8,
+    "um": 8,
+    "N": 13,
+    "Pa": 15,
+}
 _UFF_TIME_RESPONSE, _UFF_FRF = 1, 4
 # Markers our writer puts in the free ID lines so that our reader recovers what dataset 58 has no field for.
 _FS_RE = re.compile(r"fs=([0-9.eE+-]+)")
@@ -66,9 +85,13 @@ def _atomic(path) -> Iterator[Path]:
 def _same_rate_and_length(path: Path, names, rates, lengths) -> None:
     for name, fs, n in zip(names, rates, lengths):
         if not math.isclose(fs, rates[0], rel_tol=1e-9):
-            raise ValueError(f"{path}: channels have different sample rates: {names[0]!r} {rates[0]:g} Hz, {name!r} {fs:g} Hz")
+            raise ValueError(
+                f"{path}: channels have different sample rates: {names[0]!r} {rates[0]:g} Hz, {name!r} {fs:g} Hz"
+            )
         if n != lengths[0]:
-            raise ValueError(f"{path}: channels have different lengths: {names[0]!r} {lengths[0]} samples, {name!r} {n} samples")
+            raise ValueError(
+                f"{path}: channels have different lengths: {names[0]!r} {lengths[0]} samples, {name!r} {n} samples"
+            )
 
 
 def _pick_tacho(path: Path, names, tacho: str | None, marked: str | None) -> str | None:
@@ -117,7 +140,9 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
     if kinds == {_UFF_FRF}:
         return _frf_from_uff(p, sets)
     if kinds != {_UFF_TIME_RESPONSE}:
-        raise ValueError(f"{p}: dataset 58 function types {sorted(kinds)}; expected only time responses (1) or only FRFs (4)")
+        raise ValueError(
+            f"{p}: dataset 58 function types {sorted(kinds)}; expected only time responses (1) or only FRFs (4)"
+        )
     names, units, rates, lengths, sens, data = [], [], [], [], [], []
     marked = None
     for s in sets:
@@ -148,8 +173,16 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
         data.append(y.astype(float))
     _same_rate_and_length(p, names, rates, lengths)
     t0 = float(sets[0].get("abscissa_min", 0.0))
-    return Recording(np.vstack(data), rates[0], tuple(names), tuple(units), np.array(sens),
-                     tacho_channel=_pick_tacho(p, names, tacho, marked), start_time=t0, metadata={"source": str(p)})
+    return Recording(
+        np.vstack(data),
+        rates[0],
+        tuple(names),
+        tuple(units),
+        np.array(sens),
+        tacho_channel=_pick_tacho(p, names, tacho, marked),
+        start_time=t0,
+        metadata={"source": str(p)},
+    )
 
 
 def _frf_from_uff(p: Path, sets: list[dict]) -> FrequencyResponse:
@@ -178,48 +211,115 @@ def _frf_from_uff(p: Path, sets: list[dict]) -> FrequencyResponse:
     return FrequencyResponse(freq, frf, tuple(outs), tuple(refs), unit, metadata={"source": str(p)})
 
 
-def _uff58_set(*, func_type: int, index: int, name: str, ids: tuple[str, str, str, str], rsp: tuple[int, int],
-               ref: tuple[int, int], x: np.ndarray, data: np.ndarray, abscissa: tuple[int, str, str], unit: str,
-               even: bool) -> dict:
+def _uff58_set(
+    *,
+    func_type: int,
+    index: int,
+    name: str,
+    ids: tuple[str, str, str, str],
+    rsp: tuple[int, int],
+    ref: tuple[int, int],
+    x: np.ndarray,
+    data: np.ndarray,
+    abscissa: tuple[int, str, str],
+    unit: str,
+    even: bool,
+) -> dict:
     """One dataset-58 dict in double precision with every field pyuff's writer requires.
 
     `abscissa` is (specific data type, axis label, unit label): (17, "Time", "s") or (18, "Frequency", "Hz")."""
-    none = {f"{axis}_{k}": v for axis in ("orddenom", "z_axis") for k, v in
-            (("spec_data_type", 0), ("len_unit_exp", 0), ("force_unit_exp", 0), ("temp_unit_exp", 0))}
-    none.update(orddenom_axis_lab="NONE", orddenom_axis_units_lab="NONE", z_axis_axis_lab="NONE", z_axis_axis_units_lab="NONE")
+    none = {
+        f"{axis}_{k}": v
+        for axis in ("orddenom", "z_axis")
+        for k, v in (("spec_data_type", 0), ("len_unit_exp", 0), ("force_unit_exp", 0), ("temp_unit_exp", 0))
+    }
+    none.update(
+        orddenom_axis_lab="NONE", orddenom_axis_units_lab="NONE", z_axis_axis_lab="NONE", z_axis_axis_units_lab="NONE"
+    )
     return {
-        "type": 58, "binary": 1, "func_type": func_type, "func_id": index + 1, "ver_num": 0, "load_case_id": 0,
-        "id1": name[:80], "id2": ids[0], "id3": ids[1], "id4": ids[2], "id5": ids[3],
-        "rsp_ent_name": name[:10], "rsp_node": rsp[0], "rsp_dir": rsp[1], "ref_ent_name": "NONE",
-        "ref_node": ref[0], "ref_dir": ref[1], "ord_data_type": 6 if np.iscomplexobj(data) else 4, "num_pts": x.size,
+        "type": 58,
+        "binary": 1,
+        "func_type": func_type,
+        "func_id": index + 1,
+        "ver_num": 0,
+        "load_case_id": 0,
+        "id1": name[:80],
+        "id2": ids[0],
+        "id3": ids[1],
+        "id4": ids[2],
+        "id5": ids[3],
+        "rsp_ent_name": name[:10],
+        "rsp_node": rsp[0],
+        "rsp_dir": rsp[1],
+        "ref_ent_name": "NONE",
+        "ref_node": ref[0],
+        "ref_dir": ref[1],
+        "ord_data_type": 6 if np.iscomplexobj(data) else 4,
+        "num_pts": x.size,
         "abscissa_spacing": int(even),
-        "abscissa_min": float(x[0]), "abscissa_inc": float(x[1] - x[0]) if x.size > 1 else 0.0, "z_axis_value": 0.0,
-        "x": x, "data": data,
-        "abscissa_spec_data_type": abscissa[0], "abscissa_len_unit_exp": 0, "abscissa_force_unit_exp": 0,
-        "abscissa_temp_unit_exp": 0, "abscissa_axis_lab": abscissa[1], "abscissa_axis_units_lab": abscissa[2],
-        "ordinate_spec_data_type": _UFF_DATA_TYPE.get(unit.split("/N")[0], 1), "ordinate_len_unit_exp": 0,
-        "ordinate_force_unit_exp": 0, "ordinate_temp_unit_exp": 0, "ordinate_axis_lab": name[:20],
-        "ordinate_axis_units_lab": unit or "NONE", **none,
+        "abscissa_min": float(x[0]),
+        "abscissa_inc": float(x[1] - x[0]) if x.size > 1 else 0.0,
+        "z_axis_value": 0.0,
+        "x": x,
+        "data": data,
+        "abscissa_spec_data_type": abscissa[0],
+        "abscissa_len_unit_exp": 0,
+        "abscissa_force_unit_exp": 0,
+        "abscissa_temp_unit_exp": 0,
+        "abscissa_axis_lab": abscissa[1],
+        "abscissa_axis_units_lab": abscissa[2],
+        "ordinate_spec_data_type": _UFF_DATA_TYPE.get(unit.split("/N")[0], 1),
+        "ordinate_len_unit_exp": 0,
+        "ordinate_force_unit_exp": 0,
+        "ordinate_temp_unit_exp": 0,
+        "ordinate_axis_lab": name[:20],
+        "ordinate_axis_units_lab": unit or "NONE",
+        **none,
     }
 
 
 def _uff58_time_set(rec: Recording, i: int) -> dict:
     unit = rec.units[i]
-    ids = ("gearoma recording", f"fs={rec.fs!r}", f"sensitivity={float(rec.sensitivity[i])!r} V/{unit}",
-           "tacho" if rec.names[i] == rec.tacho_channel else "")
-    return _uff58_set(func_type=_UFF_TIME_RESPONSE, index=i, name=rec.names[i], ids=ids, rsp=(i + 1, 0), ref=(0, 0),
-                      x=rec.start_time + np.arange(rec.n_samples) / rec.fs, data=rec.data[i],
-                      abscissa=(17, "Time", "s"), unit=unit, even=True)
+    ids = (
+        "gearoma recording",
+        f"fs={rec.fs!r}",
+        f"sensitivity={float(rec.sensitivity[i])!r} V/{unit}",
+        "tacho" if rec.names[i] == rec.tacho_channel else "",
+    )
+    return _uff58_set(
+        func_type=_UFF_TIME_RESPONSE,
+        index=i,
+        name=rec.names[i],
+        ids=ids,
+        rsp=(i + 1, 0),
+        ref=(0, 0),
+        x=rec.start_time + np.arange(rec.n_samples) / rec.fs,
+        data=rec.data[i],
+        abscissa=(17, "Time", "s"),
+        unit=unit,
+        even=True,
+    )
 
 
 def _uff58_frf_sets(fr: FrequencyResponse) -> list[dict]:
     sets = []
     for o, out in enumerate(fr.outputs):
         for r, ref in enumerate(fr.references):
-            sets.append(_uff58_set(func_type=_UFF_FRF, index=len(sets), name=f"{out}/{ref}", ids=("gearoma FRF", out, ref, ""),
-                                   rsp=(o + 1, 0), ref=(r + 1, 0), x=fr.freq_hz, data=fr.frf[o, r],
-                                   abscissa=(18, "Frequency", "Hz"), unit=fr.unit,
-                                   even=bool(np.allclose(np.diff(fr.freq_hz), fr.freq_hz[1] - fr.freq_hz[0], rtol=1e-9))))
+            sets.append(
+                _uff58_set(
+                    func_type=_UFF_FRF,
+                    index=len(sets),
+                    name=f"{out}/{ref}",
+                    ids=("gearoma FRF", out, ref, ""),
+                    rsp=(o + 1, 0),
+                    ref=(r + 1, 0),
+                    x=fr.freq_hz,
+                    data=fr.frf[o, r],
+                    abscissa=(18, "Frequency", "Hz"),
+                    unit=fr.unit,
+                    even=bool(np.allclose(np.diff(fr.freq_hz), fr.freq_hz[1] - fr.freq_hz[0], rtol=1e-9)),
+                )
+            )
     return sets
 
 
@@ -273,20 +373,49 @@ def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
     if nodes.shape != (n_dof,) or dirs.shape != (n_dof,) or np.any((dirs < 1) | (dirs > 3)):
         raise ValueError(f"nodes/directions: expected {n_dof} node numbers and directions in 1..3")
     uniq = np.unique(nodes)
-    sets: list[dict] = [{"type": 164, "units_code": 1, "units_description": "SI", "temp_mode": 2,
-                         "length": 1.0, "force": 1.0, "temp": 1.0, "temp_offset": 273.15}]
+    sets: list[dict] = [
+        {
+            "type": 164,
+            "units_code": 1,
+            "units_description": "SI",
+            "temp_mode": 2,
+            "length": 1.0,
+            "force": 1.0,
+            "temp": 1.0,
+            "temp_offset": 273.15,
+        }
+    ]
     for k in range(f.size):
         w = 2 * np.pi * f[k]
         lam = complex(-z[k] * w, w * np.sqrt(max(0.0, 1 - z[k] ** 2)))
         r = np.zeros((3, uniq.size), complex)
         for row in range(n_dof):
             r[dirs[row] - 1, np.searchsorted(uniq, nodes[row])] = shapes[row, k]
-        sets.append({
-            "type": 55, "id1": f"gearoma mode {k + 1}", "id2": "complex mode", "id3": "",
-            "id4": f"f={float(f[k])!r} Hz zeta={float(z[k])!r}", "id5": "", "model_type": 1, "analysis_type": 3, "data_ch": 2,
-            "spec_data_type": 12, "data_type": 5, "n_data_per_node": 3, "load_case": 1, "mode_n": k + 1,
-            "eig": lam, "modal_a": 0j, "modal_b": 0j, "node_nums": uniq, "r1": r[0], "r2": r[1], "r3": r[2],
-        })
+        sets.append(
+            {
+                "type": 55,
+                "id1": f"gearoma mode {k + 1}",
+                "id2": "complex mode",
+                "id3": "",
+                "id4": f"f={float(f[k])!r} Hz zeta={float(z[k])!r}",
+                "id5": "",
+                "model_type": 1,
+                "analysis_type": 3,
+                "data_ch": 2,
+                "spec_data_type": 12,
+                "data_type": 5,
+                "n_data_per_node": 3,
+                "load_case": 1,
+                "mode_n": k + 1,
+                "eig": lam,
+                "modal_a": 0j,
+                "modal_b": 0j,
+                "node_nums": uniq,
+                "r1": r[0],
+                "r2": r[1],
+                "r3": r[2],
+            }
+        )
     with _atomic(path) as tmp:
         pyuff.UFF(str(tmp)).write_sets(sets, mode="add")
     return Path(path)
@@ -339,9 +468,16 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
         data.append(y)
     _same_rate_and_length(p, names, rates, lengths)
     t0 = float(chans[0].properties.get("wf_start_offset", 0.0))
-    return Recording(np.vstack(data), rates[0], tuple(names), tuple(units), np.array(sens),
-                     tacho_channel=_pick_tacho(p, names, tacho, marked), start_time=t0,
-                     metadata={"source": str(p), "group": group})
+    return Recording(
+        np.vstack(data),
+        rates[0],
+        tuple(names),
+        tuple(units),
+        np.array(sens),
+        tacho_channel=_pick_tacho(p, names, tacho, marked),
+        start_time=t0,
+        metadata={"source": str(p), "group": group},
+    )
 
 
 def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
@@ -352,8 +488,10 @@ def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
             objs = []
             for i, name in enumerate(recording.names):
                 props: dict[str, Any] = {
-                    "wf_increment": 1.0 / recording.fs, "wf_start_offset": recording.start_time,
-                    "wf_samples": recording.n_samples, "unit_string": recording.units[i],
+                    "wf_increment": 1.0 / recording.fs,
+                    "wf_start_offset": recording.start_time,
+                    "wf_samples": recording.n_samples,
+                    "unit_string": recording.units[i],
                     "gearoma_sensitivity": float(recording.sensitivity[i]),
                     "gearoma_tacho": name == recording.tacho_channel,
                 }
@@ -416,8 +554,15 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
         if fs is None:
             raise ValueError(f"fs: {p} has no time column; pass fs= (Hz)")
         t0 = 0.0
-    return Recording(values.T.copy(), fs, tuple(names), tuple(units), tacho_channel=_pick_tacho(p, names, tacho, None),
-                     start_time=t0, metadata={"source": str(p)})
+    return Recording(
+        values.T.copy(),
+        fs,
+        tuple(names),
+        tuple(units),
+        tacho_channel=_pick_tacho(p, names, tacho, None),
+        start_time=t0,
+        metadata={"source": str(p)},
+    )
 
 
 def write_csv(recording: Recording, path) -> Path:
@@ -436,10 +581,17 @@ def write_npz(recording: Recording, path) -> Path:
     """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path."""
     with _atomic(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez(fh, data=recording.data, fs=recording.fs, names=np.array(recording.names),
-                     units=np.array(recording.units), sensitivity=recording.sensitivity,
-                     tacho_channel=np.array(recording.tacho_channel or ""), start_time=recording.start_time,
-                     metadata=np.array(json.dumps(recording.metadata, default=str)))
+            np.savez(
+                fh,
+                data=recording.data,
+                fs=recording.fs,
+                names=np.array(recording.names),
+                units=np.array(recording.units),
+                sensitivity=recording.sensitivity,
+                tacho_channel=np.array(recording.tacho_channel or ""),
+                start_time=recording.start_time,
+                metadata=np.array(json.dumps(recording.metadata, default=str)),
+            )
     return Path(path)
 
 
@@ -462,6 +614,13 @@ def read_npz(path) -> Recording:
         tacho = str(z["tacho_channel"]) if "tacho_channel" in z.files else ""
         meta = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
         meta.setdefault("source", str(p))
-        return Recording(data, float(z["fs"]), names, units, z["sensitivity"] if "sensitivity" in z.files else None,
-                         tacho_channel=tacho or None, start_time=float(z["start_time"]) if "start_time" in z.files else 0.0,
-                         metadata=meta)
+        return Recording(
+            data,
+            float(z["fs"]),
+            names,
+            units,
+            z["sensitivity"] if "sensitivity" in z.files else None,
+            tacho_channel=tacho or None,
+            start_time=float(z["start_time"]) if "start_time" in z.files else 0.0,
+            metadata=meta,
+        )

@@ -16,7 +16,7 @@ import numpy as np
 from . import _core
 from ._validate import choice, numeric_array, real_array, real_scalar
 
-__all__ = ["ModalResult", "Stabilization", "Lsfd", "lsce", "lsfd", "mac", "obma", "plscf"]
+__all__ = ["Lsfd", "ModalResult", "Stabilization", "lsce", "lsfd", "mac", "obma", "plscf"]
 
 LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vector, all three
 
@@ -49,7 +49,9 @@ def _frf3(freq_hz, frf):
     if h.ndim == 2:
         h = h[:, None, :]
     if h.shape[-1] != f.size:
-        raise ValueError(f"frf: last axis has {h.shape[-1]} lines but freq_hz has {f.size}; frequency must be the last axis")
+        raise ValueError(
+            f"frf: last axis has {h.shape[-1]} lines but freq_hz has {f.size}; frequency must be the last axis"
+        )
     return f, h
 
 
@@ -192,8 +194,16 @@ class ModalResult:
             w = csv.writer(fh)
             w.writerow(["mode", "freq_hz", "spread_freq_hz", "damping", "spread_damping", "cluster_size"])
             for i in range(len(self)):
-                w.writerow([i + 1, self.freq_hz[i], self.spread_freq_hz[i], self.damping[i], self.spread_damping[i],
-                            int(self.cluster_size[i])])
+                w.writerow(
+                    [
+                        i + 1,
+                        self.freq_hz[i],
+                        self.spread_freq_hz[i],
+                        self.damping[i],
+                        self.spread_damping[i],
+                        int(self.cluster_size[i]),
+                    ]
+                )
 
     def __repr__(self) -> str:
         return f"ModalResult({len(self)} modes)\n{self.table()}"
@@ -273,10 +283,12 @@ class Stabilization:
         out = _mac_columns(v, w)
         for i in np.flatnonzero(~cover.all(axis=0) & cover.any(axis=0)):
             r = cover[:, i]
-            out[i] = _mac_columns(v[r, i:i + 1], w[r, i:i + 1])[0]
+            out[i] = _mac_columns(v[r, i : i + 1], w[r, i : i + 1])[0]
         return out
 
-    def labels(self, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1) -> list:
+    def labels(
+        self, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1
+    ) -> list:
         """Stability letter of every pole of every order, against the nearest pole of each of the `levels`
         previous orders: "s" frequency, damping and vector stable; "v" frequency and vector; "d" frequency and
         damping; "f" frequency only; "o" none (and every pole of the first `levels` orders).
@@ -324,8 +336,17 @@ class Stabilization:
                 rows.append((k, i))
         return rows
 
-    def select(self, freqs=None, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02,
-               levels: int = 1, min_fraction: float = 0.3, pick_tol: float = 0.02) -> ModalResult:
+    def select(
+        self,
+        freqs=None,
+        *,
+        tol_freq: float = 0.01,
+        tol_damping: float = 0.05,
+        tol_mac: float = 0.02,
+        levels: int = 1,
+        min_fraction: float = 0.3,
+        pick_tol: float = 0.02,
+    ) -> ModalResult:
         """Modes from the diagram.
 
         Automatic (``freqs=None``): the stable poles ("s", see `labels`) of all orders are clustered by
@@ -341,7 +362,11 @@ class Stabilization:
         labels = self.labels(tol_freq=tol_freq, tol_damping=tol_damping, tol_mac=tol_mac, levels=levels)
         if not (0 < real_scalar(min_fraction, "min_fraction") <= 1):
             raise ValueError(f"min_fraction: must be in (0, 1], got {min_fraction}")
-        clusters = self._pick(freqs, labels, pick_tol) if freqs is not None else self._cluster(labels, tol_freq, tol_mac, min_fraction)
+        clusters = (
+            self._pick(freqs, labels, pick_tol)
+            if freqs is not None
+            else self._cluster(labels, tol_freq, tol_mac, min_fraction)
+        )
         return self._result(clusters)
 
     def _members(self, rows):
@@ -459,15 +484,22 @@ class Stabilization:
             total[inside] += np.interp(grid[inside], f[o], np.abs(h).sum(axis=(0, 1))[o])
         return grid, total
 
-    def plot(self, ax=None, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1):
+    def plot(
+        self, ax=None, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1
+    ):
         """Classic stabilization diagram (order vs frequency, markers by label) over the CMIF/sum of the data."""
         import matplotlib.pyplot as plt
 
         if ax is None:
             _, ax = plt.subplots(figsize=(9, 5))
         labels = self.labels(tol_freq=tol_freq, tol_damping=tol_damping, tol_mac=tol_mac, levels=levels)
-        style = {"o": ("o", "0.6", "new"), "f": ("x", "tab:orange", "f"), "d": ("d", "tab:blue", "f+d"),
-                 "v": ("^", "tab:purple", "f+v"), "s": ("s", "tab:green", "stable")}
+        style = {
+            "o": ("o", "0.6", "new"),
+            "f": ("x", "tab:orange", "f"),
+            "d": ("d", "tab:blue", "f+d"),
+            "v": ("^", "tab:purple", "f+v"),
+            "s": ("s", "tab:green", "stable"),
+        }
         for letter, (mk, col, name) in style.items():
             xs = np.concatenate([np.abs(p[lab == letter]) / (2 * np.pi) for p, lab in zip(self._poles, labels)] or [[]])
             ys = np.concatenate([np.full(np.sum(lab == letter), n) for n, lab in zip(self.orders, labels)] or [[]])
@@ -488,13 +520,20 @@ def _diagram(raw, method: str, data=(), conjugate: str = "real") -> Stabilizatio
     idx = np.concatenate([[0], np.cumsum(counts)]).astype(int)
     sl = [slice(idx[i], idx[i + 1]) for i in range(len(orders))]
     return Stabilization(
-        np.asarray(orders, int), float(dt), method,
-        tuple(poles[s] for s in sl), tuple(shapes[:, s] for s in sl), tuple(part[:, s] for s in sl),
-        tuple(data), conjugate,
+        np.asarray(orders, int),
+        float(dt),
+        method,
+        tuple(poles[s] for s in sl),
+        tuple(shapes[:, s] for s in sl),
+        tuple(part[:, s] for s in sl),
+        tuple(data),
+        conjugate,
     )
 
 
-def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", weights=None, min_order: int = 1) -> Stabilization:
+def plscf(
+    freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", weights=None, min_order: int = 1
+) -> Stabilization:
     """Poly-reference least-squares complex frequency-domain estimator (PolyMAX) on any frequency grid.
 
     Real-coefficient right matrix-fraction model in z on the unit circle, solved for every model order
@@ -536,8 +575,15 @@ def plscf(freq_hz, frf, *, max_order: int, band=None, constraint: str = "a0", we
             raise ValueError(f"weights: expected shape ({f.size},) or ({h.shape[0]}, {f.size}), got {w.shape}")
         w = np.ascontiguousarray(np.broadcast_to(w, (h.shape[0], f.size)))
     band = _band(band)
-    raw = _core.plscf([(f, h, w)], max_order=max_order, min_order=min_order, constraint=constraint,
-                      extra_numerator=0, mapping="bilinear", band=band)
+    raw = _core.plscf(
+        [(f, h, w)],
+        max_order=max_order,
+        min_order=min_order,
+        constraint=constraint,
+        extra_numerator=0,
+        mapping="bilinear",
+        band=band,
+    )
     if band is not None:
         keep = (f >= band[0]) & (f <= band[1])
         f, h = f[keep], h[..., keep]
@@ -553,8 +599,14 @@ def lsce(freq_hz, frf, *, max_order: int, min_order: int = 1, skip: int = 1, n_s
     IRF samples are used (0: half of them). Shapes are empty: labels use participation vectors.
     """
     f, h = _frf3(freq_hz, frf)
-    raw = _core.lsce(f, h, max_order=_int(max_order, "max_order", 1), min_order=_int(min_order, "min_order", 1),
-                     skip=_int(skip, "skip", 0), n_samples=_int(n_samples, "n_samples", 0))
+    raw = _core.lsce(
+        f,
+        h,
+        max_order=_int(max_order, "max_order", 1),
+        min_order=_int(min_order, "min_order", 1),
+        skip=_int(skip, "skip", 0),
+        n_samples=_int(n_samples, "n_samples", 0),
+    )
     return _diagram(raw, "lsce", [(f, h)])
 
 
@@ -576,13 +628,26 @@ def _order_function_arrays(of, i):
     rpm = None if rpm is None else rpm[o]
     if np.any(np.diff(f) == 0):
         k = int(np.flatnonzero(np.diff(f) == 0)[0])
-        raise ValueError(f"{name}.freq_hz: duplicate frequency {f[k]} Hz (a speed held constant?); average or drop the repeats")
+        raise ValueError(
+            f"{name}.freq_hz: duplicate frequency {f[k]} Hz (a speed held constant?); average or drop the repeats"
+        )
     return name, f, v, rpm
 
 
-def obma(order_functions, *, max_order: int, band=None, compensate: bool = True, cap_hz=None,
-         mask_ends: float = 0.02, mask_hz=(), constraint: str = "a0", min_order: int = 1, freqs=None,
-         **select_options):
+def obma(
+    order_functions,
+    *,
+    max_order: int,
+    band=None,
+    compensate: bool = True,
+    cap_hz=None,
+    mask_ends: float = 0.02,
+    mask_hz=(),
+    constraint: str = "a0",
+    min_order: int = 1,
+    freqs=None,
+    **select_options,
+):
     """Order-based modal analysis: pLSCF on order functions, then LSFD with complex participation.
 
     A rotating force at ω = o·Ω gives O_p(ω) ∝ ω²(H_px(ω) − jH_py(ω)) (seed eq. 4–6). Every channel of
@@ -658,8 +723,14 @@ def obma(order_functions, *, max_order: int, band=None, compensate: bool = True,
             fit_groups.append((f, np.ascontiguousarray(v[:, None, :]), None))
     # The sampled map z = e^{jωΔt}: order functions have independent λ and λ* residues, so the bilinear map's
     # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
-    raw = _core.plscf(fit_groups, max_order=_int(max_order, "max_order", 1), min_order=_int(min_order, "min_order", 1),
-                      constraint=choice(constraint, "constraint", ("a0", "an")),
-                      extra_numerator=0 if compensate else 2, mapping="sampled", band=None)
+    raw = _core.plscf(
+        fit_groups,
+        max_order=_int(max_order, "max_order", 1),
+        min_order=_int(min_order, "min_order", 1),
+        constraint=choice(constraint, "constraint", ("a0", "an")),
+        extra_numerator=0 if compensate else 2,
+        mapping="sampled",
+        band=None,
+    )
     diagram = _diagram(raw, "plscf", lsfd_data, conjugate="independent")
     return diagram, diagram.select(freqs, **select_options)

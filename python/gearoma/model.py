@@ -178,8 +178,15 @@ class Modes:
                     f0, dy0 = last.get(k, (0.0, -8))
                     dy = -dy0 if f < 1.15 * f0 else 8  # close to the previous label: put it on the other side
                     last[k] = (f, dy)
-                    ax.annotate(f"×{g.size}", (f, rows[k]), textcoords="offset points", xytext=(0, dy), ha="center",
-                                va="bottom" if dy > 0 else "top", fontsize=7)
+                    ax.annotate(
+                        f"×{g.size}",
+                        (f, rows[k]),
+                        textcoords="offset points",
+                        xytext=(0, dy),
+                        ha="center",
+                        va="bottom" if dy > 0 else "top",
+                        fontsize=7,
+                    )
         ax.set_yticks(range(len(KINDS)), KINDS)
         ax.set_ylim(-0.7, len(KINDS) - 0.3)
         ax.set_xscale("log")

@@ -66,7 +66,8 @@ class CleaningReport:
         ins = ", ".join(f"#{k} at {t:.6f} s" for k, t in zip(self.inserted_indices, self.inserted_times)) or "none"
         return (
             f"{self.n_edges} edges between levels {self.levels[0]:.4g} / {self.levels[1]:.4g}; "
-            f"dropped {len(self.dropped_times)} glitch(es): {drop}; inserted {len(self.inserted_indices)} missing: {ins}"
+            f"dropped {len(self.dropped_times)} glitch(es): {drop}; "
+            f"inserted {len(self.inserted_indices)} missing: {ins}"
         )
 
 
@@ -109,8 +110,17 @@ class ShaftAngle:
         self.ppr = ppr
 
     @classmethod
-    def from_tacho(cls, tacho, fs: float, *, ppr: int = 1, levels=None, edge: str = "rising", delay: float = 0.0,
-                   smoothing: float | None = None) -> ShaftAngle:
+    def from_tacho(
+        cls,
+        tacho,
+        fs: float,
+        *,
+        ppr: int = 1,
+        levels=None,
+        edge: str = "rising",
+        delay: float = 0.0,
+        smoothing: float | None = None,
+    ) -> ShaftAngle:
         """Shaft angle from a tachometer pulse signal (zebra tape, LED/laser, TTL; any unit).
 
         Edges: Schmitt trigger between ``levels`` (default: 30 % and 70 % of the range between the 1st and
@@ -147,9 +157,15 @@ class ShaftAngle:
                 raise TypeError(f"levels: expected (low, high), got {levels!r}") from None
             levels = (real_scalar(lo, "levels"), real_scalar(hi, "levels"))
         edge = choice(edge, "edge", ("rising", "falling"))
-        core = _core.ShaftAngle.from_tacho(arr, fs, ppr=ppr, levels=levels, edge=edge,
-                                           delay=real_scalar(delay, "delay"),
-                                           smoothing=_optional_scalar(smoothing, "smoothing"))
+        core = _core.ShaftAngle.from_tacho(
+            arr,
+            fs,
+            ppr=ppr,
+            levels=levels,
+            edge=edge,
+            delay=real_scalar(delay, "delay"),
+            smoothing=_optional_scalar(smoothing, "smoothing"),
+        )
         return cls(core, ppr)
 
     @classmethod
@@ -165,8 +181,9 @@ class ShaftAngle:
     def from_pulse_times(cls, times, ppr: int = 1, *, smoothing: float | None = None) -> ShaftAngle:
         """Shaft angle from clean pulse times [s] (an encoder): pulse k at angle k/ppr rev, no cleaning."""
         ppr = _positive_int(ppr, "ppr")
-        core = _core.ShaftAngle.from_pulse_times(real_array(times, "times"), ppr,
-                                                 smoothing=_optional_scalar(smoothing, "smoothing"))
+        core = _core.ShaftAngle.from_pulse_times(
+            real_array(times, "times"), ppr, smoothing=_optional_scalar(smoothing, "smoothing")
+        )
         return cls(core, ppr)
 
     def _eval(self, fn, v, name):
@@ -258,8 +275,9 @@ def _spr(samples_per_rev):
     return None if samples_per_rev is None else _positive_int(samples_per_rev, "samples_per_rev", minimum=4)
 
 
-def resample_to_angle(x, fs: float, angle: ShaftAngle, *, samples_per_rev: int, max_order: float | None = None,
-                      speed_floor: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+def resample_to_angle(
+    x, fs: float, angle: ShaftAngle, *, samples_per_rev: int, max_order: float | None = None, speed_floor: float = 0.02
+) -> tuple[np.ndarray, np.ndarray]:
     """Computed order tracking: resample ``x`` onto the uniform angle grid θⱼ = j / samples_per_rev.
 
     A windowed-sinc kernel (Kaiser, 32 taps at the time-domain rate, polyphase table) evaluates ``x`` at
@@ -291,10 +309,14 @@ def resample_to_angle(x, fs: float, angle: ShaftAngle, *, samples_per_rev: int, 
         Resampled signal, unit of x.
     """
     arr, x2 = _signal(x)
-    theta, y = _core.resample_to_angle(x2, real_scalar(fs, "fs"), _angle(angle),
-                                       samples_per_rev=_positive_int(samples_per_rev, "samples_per_rev", minimum=4),
-                                       max_order=_optional_scalar(max_order, "max_order"),
-                                       speed_floor=real_scalar(speed_floor, "speed_floor"))
+    theta, y = _core.resample_to_angle(
+        x2,
+        real_scalar(fs, "fs"),
+        _angle(angle),
+        samples_per_rev=_positive_int(samples_per_rev, "samples_per_rev", minimum=4),
+        max_order=_optional_scalar(max_order, "max_order"),
+        speed_floor=real_scalar(speed_floor, "speed_floor"),
+    )
     return theta, (y[0] if arr.ndim == 1 else y)
 
 
@@ -367,9 +389,19 @@ class OrderMap:
         return ax
 
 
-def order_map(x, fs: float, angle: ShaftAngle, *, max_order: float, revs_per_block: float = 4.0,
-              overlap: float = 0.75, amplitude: str = "peak", channels=None, samples_per_rev: int | None = None,
-              speed_floor: float = 0.02) -> OrderMap:
+def order_map(
+    x,
+    fs: float,
+    angle: ShaftAngle,
+    *,
+    max_order: float,
+    revs_per_block: float = 4.0,
+    overlap: float = 0.75,
+    amplitude: str = "peak",
+    channels=None,
+    samples_per_rev: int | None = None,
+    speed_floor: float = 0.02,
+) -> OrderMap:
     """rpm–order map: Hann-windowed order spectra of blocks of ``revs_per_block`` revolutions.
 
     Parameters
@@ -394,12 +426,19 @@ def order_map(x, fs: float, angle: ShaftAngle, *, max_order: float, revs_per_blo
     speed_floor : float
         See :func:`resample_to_angle`.
     """
-    arr, x2 = _signal(x)
+    _arr, x2 = _signal(x)
     amplitude = choice(amplitude, "amplitude", AMPLITUDES)
     orders, (time, rpm, rpm_min, rpm_max), values, spr, revs = _core.order_map(
-        x2, real_scalar(fs, "fs"), _angle(angle), max_order=real_scalar(max_order, "max_order"),
-        samples_per_rev=_spr(samples_per_rev), revs_per_block=real_scalar(revs_per_block, "revs_per_block"),
-        overlap=real_scalar(overlap, "overlap"), amplitude=amplitude, speed_floor=real_scalar(speed_floor, "speed_floor"))
+        x2,
+        real_scalar(fs, "fs"),
+        _angle(angle),
+        max_order=real_scalar(max_order, "max_order"),
+        samples_per_rev=_spr(samples_per_rev),
+        revs_per_block=real_scalar(revs_per_block, "revs_per_block"),
+        overlap=real_scalar(overlap, "overlap"),
+        amplitude=amplitude,
+        speed_floor=real_scalar(speed_floor, "speed_floor"),
+    )
     return OrderMap(orders, rpm, time, values, amplitude, _channels(channels, x2.shape[0]), revs, spr, rpm_min, rpm_max)
 
 
@@ -446,9 +485,18 @@ class OrderFunction:
         idx = np.asarray(mask)
         if idx.dtype == bool and idx.shape != self.rpm.shape:
             raise ValueError(f"mask: expected shape {self.rpm.shape}, got {idx.shape}")
-        pick = (lambda a: None if a is None else a[idx])
-        return replace(self, rpm=self.rpm[idx], time=self.time[idx], values=self.values[:, idx],
-                       rpm_min=pick(self.rpm_min), rpm_max=pick(self.rpm_max))
+
+        def pick(a):
+            return None if a is None else a[idx]
+
+        return replace(
+            self,
+            rpm=self.rpm[idx],
+            time=self.time[idx],
+            values=self.values[:, idx],
+            rpm_min=pick(self.rpm_min),
+            rpm_max=pick(self.rpm_max),
+        )
 
     def sorted(self) -> OrderFunction:
         """The blocks in strictly increasing frequency (a run-down reversed).
@@ -459,7 +507,9 @@ class OrderFunction:
         order = np.argsort(self.freq_hz, kind="stable")
         out = self.select(order)
         if np.any(np.diff(out.freq_hz) <= 0):
-            raise ValueError("freq_hz: blocks repeat a frequency (constant speed); pick a strictly monotonic part with select()")
+            raise ValueError(
+                "freq_hz: blocks repeat a frequency (constant speed); pick a strictly monotonic part with select()"
+            )
         return out
 
     def plot(self, ax=None, *, channel: int | None = None):
@@ -479,15 +529,33 @@ class OrderFunction:
         return ax
 
     def __repr__(self) -> str:
-        return (f"OrderFunction(order={self.order:g}, {self.values.shape[1]} blocks {self.rpm.min():.0f}–{self.rpm.max():.0f} rpm, "
-                f"channels={self.channels}, method={self.method!r}, amplitude={self.amplitude!r}, reference={self.reference!r})")
+        return (
+            f"OrderFunction(order={self.order:g}, {self.values.shape[1]} blocks "
+            f"{self.rpm.min():.0f}–{self.rpm.max():.0f} rpm, channels={self.channels}, method={self.method!r}, "
+            f"amplitude={self.amplitude!r}, reference={self.reference!r})"
+        )
 
 
-def order_function(x, fs: float, angle: ShaftAngle, order: float, *, method: str = "cot", revs_per_block: float = 4.0,
-                   overlap: float = 0.75, amplitude: str = "peak", reference="tacho", channels=None,
-                   samples_per_rev: int | None = None, max_order: float | None = None, compensate=(),
-                   bandwidth_hz: float | None = None, bandwidth_orders: float | None = None,
-                   decimation: int | None = None, speed_floor: float = 0.02) -> OrderFunction:
+def order_function(
+    x,
+    fs: float,
+    angle: ShaftAngle,
+    order: float,
+    *,
+    method: str = "cot",
+    revs_per_block: float = 4.0,
+    overlap: float = 0.75,
+    amplitude: str = "peak",
+    reference="tacho",
+    channels=None,
+    samples_per_rev: int | None = None,
+    max_order: float | None = None,
+    compensate=(),
+    bandwidth_hz: float | None = None,
+    bandwidth_orders: float | None = None,
+    decimation: int | None = None,
+    speed_floor: float = 0.02,
+) -> OrderFunction:
     """The complex order function of one order, for every channel, on angle blocks.
 
     Methods
@@ -539,24 +607,34 @@ def order_function(x, fs: float, angle: ShaftAngle, order: float, *, method: str
     -------
     OrderFunction
     """
-    arr, x2 = _signal(x)
+    _arr, x2 = _signal(x)
     method = choice(method, "method", METHODS)
     amplitude = choice(amplitude, "amplitude", AMPLITUDES)
     if amplitude == "power":
-        raise ValueError("amplitude: 'power' has no phase; order functions are complex: use 'peak' or 'rms' and |values|**2")
+        raise ValueError(
+            "amplitude: 'power' has no phase; order functions are complex: use 'peak' or 'rms' and |values|**2"
+        )
     order = real_scalar(order, "order")
     others = _orders(compensate, "compensate")
     if others and method == "cot":
         raise ValueError("compensate: joint estimation needs method 'tvdft' or 'vold_kalman'")
     names = _channels(channels, x2.shape[0])
     (time, rpm, rpm_min, rpm_max), values, _, _ = _core.order_function(
-        x2, real_scalar(fs, "fs"), _angle(angle), [order, *others], method=method,
-        samples_per_rev=_spr(samples_per_rev), max_order=_optional_scalar(max_order, "max_order"),
-        revs_per_block=real_scalar(revs_per_block, "revs_per_block"), overlap=real_scalar(overlap, "overlap"),
-        compensate=bool(others), bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
+        x2,
+        real_scalar(fs, "fs"),
+        _angle(angle),
+        [order, *others],
+        method=method,
+        samples_per_rev=_spr(samples_per_rev),
+        max_order=_optional_scalar(max_order, "max_order"),
+        revs_per_block=real_scalar(revs_per_block, "revs_per_block"),
+        overlap=real_scalar(overlap, "overlap"),
+        compensate=bool(others),
+        bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
         bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
         decimation=None if decimation is None else _positive_int(decimation, "decimation"),
-        speed_floor=real_scalar(speed_floor, "speed_floor"))
+        speed_floor=real_scalar(speed_floor, "speed_floor"),
+    )
     v = values[:, 0, :]
     if amplitude == "rms":
         v = v / np.sqrt(2.0)
@@ -578,8 +656,16 @@ def order_function(x, fs: float, angle: ShaftAngle, order: float, *, method: str
     return OrderFunction(order, rpm, time, v, amplitude, names, method, ref, rpm_min, rpm_max)
 
 
-def vold_kalman(x, fs: float, angle: ShaftAngle, orders, *, bandwidth_hz: float | None = None,
-                bandwidth_orders: float | None = None, decimation: int | None = None) -> np.ndarray:
+def vold_kalman(
+    x,
+    fs: float,
+    angle: ShaftAngle,
+    orders,
+    *,
+    bandwidth_hz: float | None = None,
+    bandwidth_orders: float | None = None,
+    decimation: int | None = None,
+) -> np.ndarray:
     """Second-generation Vold–Kalman filter: joint complex envelopes of ``orders``.
 
     Solves x(n) = Σ_k Re{c_k(n)·e^{i2πo_kθ(n)}} + η(n) with Δ²c_k small, jointly over all orders (it separates
@@ -612,8 +698,13 @@ def vold_kalman(x, fs: float, angle: ShaftAngle, orders, *, bandwidth_hz: float 
     """
     arr, x2 = _signal(x)
     ords = _orders(orders, "orders")
-    env = _core.vold_kalman(x2, real_scalar(fs, "fs"), _angle(angle), ords,
-                            bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
-                            bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
-                            decimation=None if decimation is None else _positive_int(decimation, "decimation"))
+    env = _core.vold_kalman(
+        x2,
+        real_scalar(fs, "fs"),
+        _angle(angle),
+        ords,
+        bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
+        bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
+        decimation=None if decimation is None else _positive_int(decimation, "decimation"),
+    )
     return env[0] if arr.ndim == 1 else env

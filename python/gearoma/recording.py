@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-__all__ = ["Recording", "FrequencyResponse", "canonical_unit"]
+__all__ = ["FrequencyResponse", "Recording", "canonical_unit"]
 
 STANDARD_GRAVITY = 9.80665  # m/s² per g
 
@@ -171,7 +172,9 @@ class Recording:
     def tacho(self) -> np.ndarray:
         """The tachometer signal (usually V); ValueError if the recording names no tacho channel."""
         if self.tacho_channel is None:
-            raise ValueError("tacho_channel: this recording has no tacho channel; set tacho_channel= (or tacho= when reading)")
+            raise ValueError(
+                "tacho_channel: this recording has no tacho channel; set tacho_channel= (or tacho= when reading)"
+            )
         return self.channel(self.tacho_channel)
 
     @property
@@ -207,8 +210,11 @@ class Recording:
 
     # --- display ------------------------------------------------------------------------------------------------
     def __repr__(self) -> str:
-        chans = ", ".join(f"{n} [{u}]" + (" (tacho)" if n == self.tacho_channel else "") for n, u in zip(self.names, self.units))
-        return f"Recording({self.n_channels} channels × {self.n_samples} samples at {self.fs:g} Hz, {self.duration:.3f} s: {chans})"
+        chans = ", ".join(
+            f"{n} [{u}]" + (" (tacho)" if n == self.tacho_channel else "") for n, u in zip(self.names, self.units)
+        )
+        size = f"{self.n_channels} channels × {self.n_samples} samples at {self.fs:g} Hz, {self.duration:.3f} s"
+        return f"Recording({size}: {chans})"
 
     def plot(self, channels: Sequence[str] | None = None, ax=None):
         """Channels vs time, one axis per channel (stacked); returns the axes (an array if several)."""
@@ -216,7 +222,9 @@ class Recording:
 
         names = list(channels) if channels is not None else list(self.names)
         if ax is None:
-            _, ax = plt.subplots(len(names), 1, sharex=True, figsize=(8, 1.8 * len(names) + 0.8), constrained_layout=True, squeeze=False)
+            _, ax = plt.subplots(
+                len(names), 1, sharex=True, figsize=(8, 1.8 * len(names) + 0.8), constrained_layout=True, squeeze=False
+            )
             axes = ax[:, 0]
         else:
             axes = np.atleast_1d(ax)
@@ -264,7 +272,9 @@ class FrequencyResponse:
         if np.any(np.diff(f) <= 0):
             raise ValueError("freq_hz: must be strictly increasing")
         if len(self.outputs) != h.shape[0] or len(self.references) != h.shape[1]:
-            raise ValueError(f"outputs/references: {len(self.outputs)} × {len(self.references)} names for frf of shape {h.shape}")
+            raise ValueError(
+                f"outputs/references: {len(self.outputs)} × {len(self.references)} names for frf of shape {h.shape}"
+            )
         object.__setattr__(self, "freq_hz", f)
         object.__setattr__(self, "frf", h)
         object.__setattr__(self, "outputs", tuple(self.outputs))
@@ -272,5 +282,7 @@ class FrequencyResponse:
         object.__setattr__(self, "metadata", dict(self.metadata))
 
     def __repr__(self) -> str:
-        return (f"FrequencyResponse({len(self.outputs)} outputs × {len(self.references)} references, "
-                f"{self.freq_hz.size} lines {self.freq_hz[0]:g}–{self.freq_hz[-1]:g} Hz, unit {self.unit!r})")
+        return (
+            f"FrequencyResponse({len(self.outputs)} outputs × {len(self.references)} references, "
+            f"{self.freq_hz.size} lines {self.freq_hz[0]:g}–{self.freq_hz[-1]:g} Hz, unit {self.unit!r})"
+        )

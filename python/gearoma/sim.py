@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import inspect
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
@@ -93,14 +94,22 @@ class RunUp:
             raise ValueError("channels: 'tacho' is reserved for the tacho signal")
         data = np.vstack([self.channels[n] for n in names] + [self.tacho])
         meta = dict(self.metadata, pulse_times=self.pulse_times, pulse_angles=self.pulse_angles, true_rpm=self.rpm)
-        return Recording(data, self.fs, tuple(names) + ("tacho",), tuple(self.units[n] for n in names) + ("V",),
-                         tacho_channel="tacho", metadata=meta)
+        return Recording(
+            data,
+            self.fs,
+            (*tuple(names), "tacho"),
+            (*tuple(self.units[n] for n in names), "V"),
+            tacho_channel="tacho",
+            metadata=meta,
+        )
 
     def __repr__(self) -> str:
         chans = ", ".join(f"{n} [{u}]" for n, u in self.units.items())
         mesh = f", mesh_force {self.mesh_force.shape}" if self.mesh_force is not None else ""
-        return (f"RunUp({self.t.size} samples at {self.fs:g} Hz over {self.duration:.3f} s, "
-                f"{self.rpm[0]:.0f}→{self.rpm[-1]:.0f} rpm, {self.pulse_times.size} tacho pulses; {chans}{mesh})")
+        return (
+            f"RunUp({self.t.size} samples at {self.fs:g} Hz over {self.duration:.3f} s, "
+            f"{self.rpm[0]:.0f}→{self.rpm[-1]:.0f} rpm, {self.pulse_times.size} tacho pulses; {chans}{mesh})"
+        )
 
     def plot(self, channels: Sequence[str] | None = None, ax=None):
         """The chosen channels (default: all) vs time, with the rpm on a twin axis; returns the axes."""
@@ -125,6 +134,7 @@ class RunUp:
 
 # --- argument handling shared by the simulate_* functions -------------------------------------------------------
 
+
 def _speed(rpm, speed, duration, fs_out: float):
     """(rpm pair or None, (t, rpm) samples or None, duration, description) from the user's speed arguments."""
     if speed is not None and rpm is not None:
@@ -145,7 +155,7 @@ def _speed(rpm, speed, duration, fs_out: float):
         duration = 10.0 if duration is None else duration
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration: must be finite and > 0 s, got {duration}")
-        t = np.arange(int(math.floor(duration * fs_out * (1 + 1e-12))) + 1) / fs_out
+        t = np.arange(math.floor(duration * fs_out * (1 + 1e-12)) + 1) / fs_out
         try:
             r = np.broadcast_to(np.asarray(speed(t), dtype=float), t.shape)
         except Exception as exc:
@@ -167,8 +177,14 @@ def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> tuple:
     rise = 2.0 / fs_out if rise_time is None else real_scalar(rise_time, "tacho_rise_time")
     if len(levels) != 2:
         raise ValueError(f"tacho_levels: expected (low, high) volts, got {levels!r}")
-    return (int(ppr), real_scalar(duty, "tacho_duty"), real_scalar(phase, "tacho_phase"), rise,
-            real_scalar(levels[0], "tacho_levels"), real_scalar(levels[1], "tacho_levels"))
+    return (
+        int(ppr),
+        real_scalar(duty, "tacho_duty"),
+        real_scalar(phase, "tacho_phase"),
+        rise,
+        real_scalar(levels[0], "tacho_levels"),
+        real_scalar(levels[1], "tacho_levels"),
+    )
 
 
 def _tacho_noise(sigma) -> float:
@@ -187,18 +203,45 @@ def _rates(fs, fs_out) -> tuple[float, float]:
     return fs, fs_out
 
 
-def _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho_ppr, tacho_duty,
-                 tacho_phase, tacho_rise_time, tacho_levels) -> tuple[dict, dict]:
+def _run_options(
+    rpm,
+    speed,
+    duration,
+    fs,
+    fs_out,
+    solver,
+    stiffness_sampling,
+    hht_alpha,
+    tacho_ppr,
+    tacho_duty,
+    tacho_phase,
+    tacho_rise_time,
+    tacho_levels,
+) -> tuple[dict, dict]:
     """The options every run of a `_core.Simulation` shares, checked, and the metadata that describes them."""
     fs, fs_out = _rates(fs, fs_out)
     rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
-    run = dict(rpm=rpm_pair, speed=samples, duration=duration, fs=fs, fs_out=fs_out,
-               solver=choice(solver, "solver", SOLVERS),
-               stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
-               hht_alpha=real_scalar(hht_alpha, "hht_alpha"),
-               tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels))
-    meta = dict(speed=speed_desc, duration=duration, fs_integration=fs, fs_out=fs_out, solver=solver,
-                stiffness_sampling=stiffness_sampling, hht_alpha=run["hht_alpha"], tacho_ppr=tacho_ppr)
+    run = dict(
+        rpm=rpm_pair,
+        speed=samples,
+        duration=duration,
+        fs=fs,
+        fs_out=fs_out,
+        solver=choice(solver, "solver", SOLVERS),
+        stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
+        hht_alpha=real_scalar(hht_alpha, "hht_alpha"),
+        tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
+    )
+    meta = dict(
+        speed=speed_desc,
+        duration=duration,
+        fs_integration=fs,
+        fs_out=fs_out,
+        solver=solver,
+        stiffness_sampling=stiffness_sampling,
+        hht_alpha=run["hht_alpha"],
+        tacho_ppr=tacho_ppr,
+    )
     return run, meta
 
 
@@ -241,8 +284,14 @@ def _noise_levels(noise, names: Sequence[str]) -> dict[str, float]:
     return levels
 
 
-def _runup(rec: dict, noise: dict[str, float], tacho_noise: float, rng: np.random.Generator | None,
-           mesh_labels: Sequence[str], metadata: dict) -> RunUp:
+def _runup(
+    rec: dict,
+    noise: dict[str, float],
+    tacho_noise: float,
+    rng: np.random.Generator | None,
+    mesh_labels: Sequence[str],
+    metadata: dict,
+) -> RunUp:
     """A RunUp from one finished record of `_core.Simulation`, with its sensor noise added."""
     chans: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
@@ -259,12 +308,24 @@ def _runup(rec: dict, noise: dict[str, float], tacho_noise: float, rng: np.rando
     if tacho_noise > 0:
         tacho = tacho + rng.normal(0.0, tacho_noise, tacho.shape)
     meta = dict(metadata, steps=rec["steps"], solver_factors=rec["factors"])
-    return RunUp(rec["t"], rec["fs"], rec["rpm"], rec["angle"], tacho, chans, units,
-                 np.vstack(mesh) if mesh else None, tuple(mesh_labels) if mesh else (),
-                 rec["pulse_times"], rec["pulse_angles"], meta)
+    return RunUp(
+        rec["t"],
+        rec["fs"],
+        rec["rpm"],
+        rec["angle"],
+        tacho,
+        chans,
+        units,
+        np.vstack(mesh) if mesh else None,
+        tuple(mesh_labels) if mesh else (),
+        rec["pulse_times"],
+        rec["pulse_angles"],
+        meta,
+    )
 
 
 # --- the generic structure ------------------------------------------------------------------------------------
+
 
 def simulate_system(
     mass,
@@ -384,10 +445,25 @@ def simulate_system(
         Shapes or values out of range (naming the argument), a step too coarse for the mesh frequency (with the
         smallest admissible fs), or a run that diverged (with the time and the reason).
     """
-    run, meta = _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho_ppr,
-                             tacho_duty, tacho_phase, tacho_rise_time, tacho_levels)
-    mats = [real_array(a, name, ndim=(2,))
-            for a, name in ((mass, "mass"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))]
+    run, meta = _run_options(
+        rpm,
+        speed,
+        duration,
+        fs,
+        fs_out,
+        solver,
+        stiffness_sampling,
+        hht_alpha,
+        tacho_ppr,
+        tacho_duty,
+        tacho_phase,
+        tacho_rise_time,
+        tacho_levels,
+    )
+    mats = [
+        real_array(a, name, ndim=(2,))
+        for a, name in ((mass, "mass"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))
+    ]
     n = mats[0].shape[0]
     if isinstance(damping, tuple):
         if len(damping) != 2:
@@ -395,8 +471,9 @@ def simulate_system(
         c_matrix, rayleigh = None, (real_scalar(damping[0], "damping"), real_scalar(damping[1], "damping"))
     else:
         c_matrix, rayleigh = real_array(damping, "damping", ndim=(2,)), None
-    waves = [real_array(a, name)
-             for a, name in ((k_mean, "k_mean"), (contact_ratio, "contact_ratio"), (offset, "offset"))]
+    waves = [
+        real_array(a, name) for a, name in ((k_mean, "k_mean"), (contact_ratio, "contact_ratio"), (offset, "offset"))
+    ]
     rows = []
     for name, spec in (outputs or {}).items():
         if not isinstance(spec, (tuple, list)) or len(spec) not in (2, 3):
@@ -405,12 +482,22 @@ def simulate_system(
         unit = spec[2] if len(spec) == 3 else _QUANTITY_UNITS[quantity]
         rows.append((str(name), str(unit), quantity, real_array(spec[1], "outputs")))
     sim = _core.Simulation.linear(
-        mats[0], c_matrix, rayleigh, mats[1], mats[2], real_array(load, "load"), *waves,
+        mats[0],
+        c_matrix,
+        rayleigh,
+        mats[1],
+        mats[2],
+        real_array(load, "load"),
+        *waves,
         stiffness_ratio=real_scalar(stiffness_ratio, "stiffness_ratio"),
         mesh_wave=choice(mesh_wave, "mesh_wave", ("rectangular", "trapezoid")),
-        ramp_width=real_scalar(ramp_width, "ramp_width"), mesh_order=real_scalar(mesh_order, "mesh_order"),
-        outputs=rows, mesh_forces=bool(mesh_forces),
-        q0=None if q0 is None else real_array(q0, "q0"), v0=None if v0 is None else real_array(v0, "v0"), run=run,
+        ramp_width=real_scalar(ramp_width, "ramp_width"),
+        mesh_order=real_scalar(mesh_order, "mesh_order"),
+        outputs=rows,
+        mesh_forces=bool(mesh_forces),
+        q0=None if q0 is None else real_array(q0, "q0"),
+        v0=None if v0 is None else real_array(v0, "v0"),
+        run=run,
     )
     levels = _noise_levels(noise, [r[0] for r in rows])
     tacho_noise = _tacho_noise(tacho_noise)
@@ -421,6 +508,7 @@ def simulate_system(
 
 
 # --- the paper bench ------------------------------------------------------------------------------------------
+
 
 def _bench(b) -> Bench:
     if isinstance(b, Bench):
@@ -465,13 +553,27 @@ def simulate_many(
     benches = [_bench(b) for b in benches_or_loads]
     if not benches:
         raise ValueError("benches_or_loads: give at least one bench or load")
-    run, meta = _run_options(rpm, speed, duration, fs, fs_out, solver, stiffness_sampling, hht_alpha, tacho_ppr,
-                             tacho_duty, tacho_phase, tacho_rise_time, tacho_levels)
+    run, meta = _run_options(
+        rpm,
+        speed,
+        duration,
+        fs,
+        fs_out,
+        solver,
+        stiffness_sampling,
+        hht_alpha,
+        tacho_ppr,
+        tacho_duty,
+        tacho_phase,
+        tacho_rise_time,
+        tacho_levels,
+    )
     names = list(DEFAULT_OUTPUTS if outputs is None else outputs)
     if isinstance(outputs, str) or not all(isinstance(n, str) for n in names):
         raise TypeError("outputs: expected a sequence of output names (str)")
-    sim = _core.Simulation.bench([b._core for b in benches], outputs=names,
-                                 sensor_angle=real_scalar(sensor_angle, "sensor_angle"), run=run)
+    sim = _core.Simulation.bench(
+        [b._core for b in benches], outputs=names, sensor_angle=real_scalar(sensor_angle, "sensor_angle"), run=run
+    )
     channel_names = [n for n in names if n != "mesh_force"]
     levels = _noise_levels(noise, channel_names)
     tacho_noise = _tacho_noise(tacho_noise)
@@ -479,8 +581,16 @@ def simulate_many(
     out = []
     for bench, rec, rng in zip(benches, records, _rngs(seed, len(benches))):
         p = bench.params()
-        run_meta = dict(meta, load=p["load"], input_member=p["input_member"], mesh_wave=p["mesh_wave"],
-                        mesh_order=bench.gear_mesh_order(), sensor_angle=sensor_angle, outputs=tuple(names), seed=seed)
+        run_meta = dict(
+            meta,
+            load=p["load"],
+            input_member=p["input_member"],
+            mesh_wave=p["mesh_wave"],
+            mesh_order=bench.gear_mesh_order(),
+            sensor_angle=sensor_angle,
+            outputs=tuple(names),
+            seed=seed,
+        )
         out.append(_runup(rec, levels, tacho_noise, rng, bench.mesh_labels, run_meta))
     return out
 
@@ -554,4 +664,5 @@ def simulate_runup(bench, **kwargs) -> RunUp:
 _many = inspect.signature(simulate_many)
 _bench_parameter = inspect.Parameter("bench", inspect.Parameter.POSITIONAL_OR_KEYWORD)
 simulate_runup.__signature__ = _many.replace(  # type: ignore[attr-defined]
-    parameters=[_bench_parameter, *list(_many.parameters.values())[1:]], return_annotation=RunUp)
+    parameters=[_bench_parameter, *list(_many.parameters.values())[1:]], return_annotation=RunUp
+)

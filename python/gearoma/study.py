@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from tqdm import tqdm
@@ -27,7 +27,7 @@ from .prediction import OrderResponseModel
 from .sim import RunUp, simulate_many
 from .spectral import spectrogram
 
-__all__ = ["StudyConfig", "LoadStudy", "ModeMatch", "Study", "paper_study"]
+__all__ = ["LoadStudy", "ModeMatch", "Study", "StudyConfig", "paper_study"]
 
 
 @dataclass(frozen=True)
@@ -71,8 +71,17 @@ class StudyConfig:
         for load in self.loads:
             if not (math.isfinite(load) and load > 0):
                 raise ValueError(f"loads: each load must be finite and > 0 N·m, got {load}")
-        for name in ("duration", "fs", "fs_out", "revs_per_block", "map_revs", "freq_tol", "damping_tol", "match_tol",
-                     "max_sweep_rate"):
+        for name in (
+            "duration",
+            "fs",
+            "fs_out",
+            "revs_per_block",
+            "map_revs",
+            "freq_tol",
+            "damping_tol",
+            "match_tol",
+            "max_sweep_rate",
+        ):
             v = real_scalar(getattr(self, name), name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}: must be finite and > 0, got {v}")
@@ -199,7 +208,8 @@ class Study:
         return tuple(r.load for r in self.results)
 
     def table_rows(self) -> list[list[str]]:
-        """Rows of :meth:`table`: mode, class, then per load model Hz, identified Hz, error %, damping %, model damping %."""
+        """Rows of :meth:`table`: mode, class, then per load model Hz, identified Hz, error %, damping %, model
+        damping %."""
         n = max(len(r.matches) for r in self.results)
         rows = []
         for i in range(n):
@@ -211,9 +221,13 @@ class Study:
                     continue
                 m = r.matches[i]
                 ident = not math.isnan(m.identified_freq_hz)
-                row += [f"{m.model_freq_hz:.1f}", f"{m.identified_freq_hz:.1f}" if ident else "–",
-                        f"{100 * m.freq_error:+.2f}" if ident else "–",
-                        f"{100 * m.identified_damping:.2f}" if ident else "–", f"{100 * m.model_damping:.2f}"]
+                row += [
+                    f"{m.model_freq_hz:.1f}",
+                    f"{m.identified_freq_hz:.1f}" if ident else "–",
+                    f"{100 * m.freq_error:+.2f}" if ident else "–",
+                    f"{100 * m.identified_damping:.2f}" if ident else "–",
+                    f"{100 * m.model_damping:.2f}",
+                ]
             rows.append(row)
         return rows
 
@@ -232,8 +246,21 @@ class Study:
         fmt = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
         return "\n".join([fmt(head), "-" * len(fmt(head))] + [fmt(r) for r in rows])
 
-    STATUS_HEADER = ("load N·m", "model Hz", "class", "status", "crossed by", "share", "level dB", "η sweep",
-                     "overlapped by Hz", "ident. Hz", "error %", "ζ error %", "MAC")
+    STATUS_HEADER = (
+        "load N·m",
+        "model Hz",
+        "class",
+        "status",
+        "crossed by",
+        "share",
+        "level dB",
+        "η sweep",
+        "overlapped by Hz",
+        "ident. Hz",
+        "error %",
+        "ζ error %",
+        "MAC",
+    )
 
     def status_rows(self) -> list[list[str]]:
         """Per load and model mode (columns :attr:`STATUS_HEADER`): whether the closed loop requires it and why
@@ -242,14 +269,23 @@ class Study:
         for r in self.results:
             for m in r.matches:
                 ident = m.identified
-                rows.append([f"{r.load:g}", f"{m.model_freq_hz:.1f}", f"{m.kind} ×{m.multiplicity}", m.status,
-                             ", ".join(m.crossed_by) or "–", f"{m.share:.2f}", f"{m.level_db:.0f}",
-                             "–" if math.isnan(m.sweep_rate) else f"{m.sweep_rate:.3g}",
-                             ", ".join(f"{v:.0f}" for v in m.overlapped_by) or "–",
-                             f"{m.identified_freq_hz:.1f}" if ident else "–",
-                             f"{100 * m.freq_error:+.2f}" if ident else "–",
-                             f"{100 * m.damping_error:+.1f}" if ident else "–",
-                             "–" if math.isnan(m.mac) else f"{m.mac:.2f}"])
+                rows.append(
+                    [
+                        f"{r.load:g}",
+                        f"{m.model_freq_hz:.1f}",
+                        f"{m.kind} ×{m.multiplicity}",
+                        m.status,
+                        ", ".join(m.crossed_by) or "–",
+                        f"{m.share:.2f}",
+                        f"{m.level_db:.0f}",
+                        "–" if math.isnan(m.sweep_rate) else f"{m.sweep_rate:.3g}",
+                        ", ".join(f"{v:.0f}" for v in m.overlapped_by) or "–",
+                        f"{m.identified_freq_hz:.1f}" if ident else "–",
+                        f"{100 * m.freq_error:+.2f}" if ident else "–",
+                        f"{100 * m.damping_error:+.1f}" if ident else "–",
+                        "–" if math.isnan(m.mac) else f"{m.mac:.2f}",
+                    ]
+                )
         return rows
 
     def paper_table(self) -> str:
@@ -263,7 +299,10 @@ class Study:
                 continue
             keep = r.modes.in_plane & (r.modes.freq_hz < 1200)
             ours = np.unique(np.round(r.modes.freq_hz[keep], 6))
-            lines += [f"== {r.load:g} N·m", " mode  seed num Hz  seed exp Hz  seed ζ %   nearest model Hz   model − seed num Hz"]
+            lines += [
+                f"== {r.load:g} N·m",
+                " mode  seed num Hz  seed exp Hz  seed ζ %   nearest model Hz   model − seed num Hz",
+            ]
             diffs = []
             for k, (num, exp, _, zeta) in enumerate(_seed.table5(r.load)):
                 if math.isnan(num):
@@ -272,16 +311,36 @@ class Study:
                 near = float(ours[np.argmin(np.abs(ours - num))])
                 diffs.append(abs(near - num))
                 lines.append(f" {k + 1:4d}  {num:11.0f}  {exp:11.0f}  {zeta:8.2f}   {near:16.1f}   {near - num:+19.1f}")
-            ident = ", ".join(f"{m.identified_freq_hz:.1f} Hz (ζ {100 * m.identified_damping:.2f} %)" for m in r.matches
-                              if m.identified)
-            lines += [f" mean |model − seed num| = {np.mean(diffs):.1f} Hz over {len(diffs)} modes; the model has "
-                      f"{int(np.sum(ours < 550))} in-plane mode(s) below 550 Hz where the seed lists 13",
-                      f" identified here: {ident or 'none'}"]
+            ident = ", ".join(
+                f"{m.identified_freq_hz:.1f} Hz (ζ {100 * m.identified_damping:.2f} %)"
+                for m in r.matches
+                if m.identified
+            )
+            lines += [
+                f" mean |model − seed num| = {np.mean(diffs):.1f} Hz over {len(diffs)} modes; the model has "
+                f"{int(np.sum(ours < 550))} in-plane mode(s) below 550 Hz where the seed lists 13",
+                f" identified here: {ident or 'none'}",
+            ]
         return "\n".join(lines)
 
-    CSV_HEADER = ("load_Nm", "model_hz", "class", "multiplicity", "model_damping", "required", "status", "crossed_by",
-                  "share", "level_db", "sweep_rate", "identified_hz", "identified_damping", "freq_error",
-                  "damping_error", "mac")
+    CSV_HEADER = (
+        "load_Nm",
+        "model_hz",
+        "class",
+        "multiplicity",
+        "model_damping",
+        "required",
+        "status",
+        "crossed_by",
+        "share",
+        "level_db",
+        "sweep_rate",
+        "identified_hz",
+        "identified_damping",
+        "freq_error",
+        "damping_error",
+        "mac",
+    )
 
     def to_csv(self, path) -> Path:
         """Write one row per load and model mode (columns :attr:`CSV_HEADER`; frequencies Hz, damping and errors
@@ -295,9 +354,26 @@ class Study:
             w.writerow(self.CSV_HEADER)
             for r in self.results:
                 for m in r.matches:
-                    w.writerow([r.load, m.model_freq_hz, m.kind, m.multiplicity, m.model_damping, m.required, m.status,
-                                "; ".join(m.crossed_by), m.share, m.level_db, m.sweep_rate, m.identified_freq_hz,
-                                m.identified_damping, m.freq_error, m.damping_error, m.mac])
+                    w.writerow(
+                        [
+                            r.load,
+                            m.model_freq_hz,
+                            m.kind,
+                            m.multiplicity,
+                            m.model_damping,
+                            m.required,
+                            m.status,
+                            "; ".join(m.crossed_by),
+                            m.share,
+                            m.level_db,
+                            m.sweep_rate,
+                            m.identified_freq_hz,
+                            m.identified_damping,
+                            m.freq_error,
+                            m.damping_error,
+                            m.mac,
+                        ]
+                    )
         return path
 
     def plot(self, axes=None):
@@ -317,15 +393,25 @@ class Study:
     def summary(self) -> str:
         """A few lines per load: the required modes and their result, the other identified modes."""
         cfg = self.config
-        lines = [repr(self), f"(tolerances {100 * cfg.freq_tol:g} % in frequency, {100 * cfg.damping_tol:g} % in damping; "
-                             f"wall time {self.timings.get('total_s', math.nan):.1f} s)"]
+        lines = [
+            repr(self),
+            f"(tolerances {100 * cfg.freq_tol:g} % in frequency, {100 * cfg.damping_tol:g} % in damping; "
+            f"wall time {self.timings.get('total_s', math.nan):.1f} s)",
+        ]
         for r in self.results:
             lines.append(f"{r.load:g} N·m: analysed orders {', '.join(p.label for p in r.orders)}")
             for m in r.matches:
                 if not (m.required or m.identified):
                     continue
-                res = (f"{m.identified_freq_hz:8.1f} Hz ({100 * m.freq_error:+.2f} %), ζ {100 * m.identified_damping:5.2f} % "
-                       f"({100 * m.damping_error:+.1f} % re {100 * m.model_damping:.2f} %)") if m.identified else "not found"
+                res = (
+                    (
+                        f"{m.identified_freq_hz:8.1f} Hz ({100 * m.freq_error:+.2f} %), "
+                        f"ζ {100 * m.identified_damping:5.2f} % "
+                        f"({100 * m.damping_error:+.1f} % re {100 * m.model_damping:.2f} %)"
+                    )
+                    if m.identified
+                    else "not found"
+                )
                 lines.append(f"   model {m.model_freq_hz:7.1f} Hz {m.kind:>16s}: {res}  [{m.status}]")
         return "\n".join(lines)
 
@@ -375,9 +461,11 @@ def _pick_orders(bench: Bench, om: OrderMap, cfg: StudyConfig) -> list[AnalysedO
     levels = np.array([_level(om, o) for o, _, _ in cands])
     ref = levels.max()
     family_best = {l: max(lv for (_, ll, _), lv in zip(cands, levels) if ll == l) for _, l, _ in cands}
-    picked = [AnalysedOrder(o, l, s, 20 * np.log10(lv / ref), "mesh harmonic")
-              for (o, l, s), lv in zip(cands, levels)
-              if lv >= ref * 10 ** (-cfg.order_level_db / 20) and lv >= family_best[l] * 10 ** (-cfg.family_level_db / 20)]
+    picked = [
+        AnalysedOrder(o, l, s, 20 * np.log10(lv / ref), "mesh harmonic")
+        for (o, l, s), lv in zip(cands, levels)
+        if lv >= ref * 10 ** (-cfg.order_level_db / 20) and lv >= family_best[l] * 10 ** (-cfg.family_level_db / 20)
+    ]
     for o in cfg.extra_orders:
         if not (0 < o <= max_order):
             raise ValueError(f"orders: {o} is outside the analysed order range (0, {max_order:.1f}]")
@@ -421,12 +509,24 @@ def _obma_inputs(picked, ofs, cfg: StudyConfig, bench: Bench) -> list[tuple[Anal
         peak = np.nanmax(np.abs(of.values), axis=1)
         keep = peak >= peak.max() * 10 ** (-cfg.channel_level_db / 20)
         excitation = p.harmonic * gmf if (cfg.frame == "carrier" and p.harmonic is not None) else p.order
-        out.append((p, FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm,
-                                          tuple(c for c, k in zip(of.channels, keep) if k))))
+        out.append(
+            (
+                p,
+                FrameOrderFunction(
+                    p.order,
+                    excitation * of.rpm / 60,
+                    of.values[keep],
+                    of.rpm,
+                    tuple(c for c, k in zip(of.channels, keep) if k),
+                ),
+            )
+        )
     return out
 
 
-def _matches(bench: Bench, modes: Modes, run: RunUp, picked, ofs, ident: ModalResult, rows, cfg: StudyConfig) -> list[ModeMatch]:
+def _matches(
+    bench: Bench, modes: Modes, run: RunUp, picked, ofs, ident: ModalResult, rows, cfg: StudyConfig
+) -> list[ModeMatch]:
     """Compare every model multiplet in the band with the identified modes (criteria: see :func:`paper_study`)."""
     gmf = bench.gear_mesh_order()
     pred = OrderResponseModel.of(bench, modes)
@@ -462,10 +562,22 @@ def _matches(bench: Bench, modes: Modes, run: RunUp, picked, ofs, ident: ModalRe
                 own, total = table[(p.order, sensor)]
                 share = own[k] / total[k] if total[k] > 0 else 0.0
                 level = 20 * np.log10(max(own[k], 1e-300) / strongest)
-                overl = tuple(float(modes.freq_hz[j]) for j in heads if j != k and seen[j] >= cfg.overlap_share
-                              and abs(modes.freq_hz[j] - f) < z * f + zeta[j] * modes.freq_hz[j])
-                reason = ("not visible" if share < cfg.visibility_share or level < -cfg.visibility_level_db else
-                          "overlapping" if overl else "swept too fast" if eta > cfg.max_sweep_rate else "")
+                overl = tuple(
+                    float(modes.freq_hz[j])
+                    for j in heads
+                    if j != k
+                    and seen[j] >= cfg.overlap_share
+                    and abs(modes.freq_hz[j] - f) < z * f + zeta[j] * modes.freq_hz[j]
+                )
+                reason = (
+                    "not visible"
+                    if share < cfg.visibility_share or level < -cfg.visibility_level_db
+                    else "overlapping"
+                    if overl
+                    else "swept too fast"
+                    if eta > cfg.max_sweep_rate
+                    else ""
+                )
                 cand = (reason == "", share, float(share), float(level), float(eta), overl, reason)
                 if best is None or cand[:2] > best[:2]:
                     best = cand
@@ -473,14 +585,19 @@ def _matches(bench: Bench, modes: Modes, run: RunUp, picked, ofs, ident: ModalRe
         if best is None:
             best = (False, 0.0, 0.0, -np.inf, math.nan, (), "not crossed")
         ok, _, share, level, eta, overl, reason = best
-        m = ModeMatch(float(f), kind, int(modes.multiplicity[k]), float(z), tuple(crossing), share, level, eta, overl,
-                      ok, reason)
+        m = ModeMatch(
+            float(f), kind, int(modes.multiplicity[k]), float(z), tuple(crossing), share, level, eta, overl, ok, reason
+        )
         if ident.freq_hz.size:
             j = int(np.argmin(np.abs(ident.freq_hz - f)))
             if abs(ident.freq_hz[j] - f) <= cfg.match_tol * f and j not in used:
                 used.add(j)
-                m = replace(m, identified_freq_hz=float(ident.freq_hz[j]), identified_damping=float(ident.damping[j]),
-                            mac=_mac(pred, modes, k, rows, ident, j))
+                m = replace(
+                    m,
+                    identified_freq_hz=float(ident.freq_hz[j]),
+                    identified_damping=float(ident.damping[j]),
+                    mac=_mac(pred, modes, k, rows, ident, j),
+                )
         out.append(m)
     return out
 
@@ -560,15 +677,29 @@ def paper_study(
     -------
     Study
     """
-    cfg = StudyConfig(loads=tuple(float(v) for v in loads), duration=float(duration), fs=float(fs),
-                      extra_orders=tuple(float(o) for o in (orders or ())), **options)
+    cfg = StudyConfig(
+        loads=tuple(float(v) for v in loads),
+        duration=float(duration),
+        fs=float(fs),
+        extra_orders=tuple(float(o) for o in (orders or ())),
+        **options,
+    )
     cfg.validate()
     timings = {}
     t0 = time.perf_counter()
     benches = [Bench.paper(load, **cfg.bench_overrides) for load in cfg.loads]
-    runs = simulate_many(benches, rpm=cfg.rpm, duration=cfg.duration, fs=cfg.fs, fs_out=cfg.fs_out,
-                         outputs=list(cfg.sensors), tacho_ppr=cfg.tacho_ppr,
-                         noise=cfg.noise if cfg.noise > 0 else None, seed=cfg.seed, progress=progress)
+    runs = simulate_many(
+        benches,
+        rpm=cfg.rpm,
+        duration=cfg.duration,
+        fs=cfg.fs,
+        fs_out=cfg.fs_out,
+        outputs=list(cfg.sensors),
+        tacho_ppr=cfg.tacho_ppr,
+        noise=cfg.noise if cfg.noise > 0 else None,
+        seed=cfg.seed,
+        progress=progress,
+    )
     timings["simulation_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     results = []
@@ -587,8 +718,14 @@ def _analyse(bench: Bench, run: RunUp, cfg: StudyConfig) -> LoadStudy:
     angle = ShaftAngle.from_tacho(run.tacho, fs, ppr=cfg.tacho_ppr)
     spec = spectrogram(x, fs, resolution=2.0, window="hamming", overlap=0.5)
     top_order = 0.4 * fs * 60 / cfg.rpm[1]  # alias-free at top speed
-    om = order_map(x, fs, angle, max_order=min(top_order, cfg.max_harmonic * bench.gear_mesh_order() + 5.0),
-                   revs_per_block=cfg.map_revs, channels=cfg.sensors)
+    om = order_map(
+        x,
+        fs,
+        angle,
+        max_order=min(top_order, cfg.max_harmonic * bench.gear_mesh_order() + 5.0),
+        revs_per_block=cfg.map_revs,
+        channels=cfg.sensors,
+    )
     picked = _pick_orders(bench, om, cfg)
     ofs = _order_functions(x, fs, angle, picked, cfg, bench)
     pairs = _obma_inputs(picked, ofs, cfg, bench)
@@ -598,5 +735,18 @@ def _analyse(bench: Bench, run: RunUp, cfg: StudyConfig) -> LoadStudy:
     rows = [(p, c) for p, fo in pairs for c in fo.channels]
     modes = bench.modes()
     matches = _matches(bench, modes, run, picked, ofs, ident, rows, cfg)
-    return LoadStudy(float(run.metadata["load"]), bench, modes, run, angle, spec, om, tuple(picked), tuple(ofs),
-                     tuple(inputs), stab, ident, tuple(matches))
+    return LoadStudy(
+        float(run.metadata["load"]),
+        bench,
+        modes,
+        run,
+        angle,
+        spec,
+        om,
+        tuple(picked),
+        tuple(ofs),
+        tuple(inputs),
+        stab,
+        ident,
+        tuple(matches),
+    )

@@ -47,13 +47,7 @@ impl FrfSet {
 
     /// Add outputs measured at `freq_hz` (Hz): `frf` is `[output][reference][line]` flattened (NumPy's
     /// (n_out, n_ref, n_freq) in C order), `weights` `[output][line]` or `None` for unit weights.
-    pub fn push(
-        &mut self,
-        freq_hz: &[f64],
-        frf: &[c64],
-        n_out: usize,
-        weights: Option<&[f64]>,
-    ) -> Result<()> {
+    pub fn push(&mut self, freq_hz: &[f64], frf: &[c64], n_out: usize, weights: Option<&[f64]>) -> Result<()> {
         let (nf, ni) = (freq_hz.len(), self.n_ref);
         if n_out == 0 {
             return Err(Error::arg("frf", "has no outputs"));
@@ -72,15 +66,9 @@ impl FrfSet {
         }
         check::strictly_increasing("freq_hz", freq_hz)?;
         if freq_hz[0] < 0.0 {
-            return Err(Error::arg(
-                "freq_hz",
-                format!("must be >= 0 Hz, got {}", freq_hz[0]),
-            ));
+            return Err(Error::arg("freq_hz", format!("must be >= 0 Hz, got {}", freq_hz[0])));
         }
-        if let Some(i) = frf
-            .iter()
-            .position(|v| !(v.re.is_finite() && v.im.is_finite()))
-        {
+        if let Some(i) = frf.iter().position(|v| !(v.re.is_finite() && v.im.is_finite())) {
             let (o, r, k) = (i / (ni * nf), (i / nf) % ni, i % nf);
             return Err(Error::arg(
                 "frf",
@@ -96,11 +84,7 @@ impl FrfSet {
                 if w.len() != n_out * nf {
                     return Err(Error::arg(
                         "weights",
-                        format!(
-                            "must have n_out × n_freq = {} values, got {}",
-                            n_out * nf,
-                            w.len()
-                        ),
+                        format!("must have n_out × n_freq = {} values, got {}", n_out * nf, w.len()),
                     ));
                 }
                 check::all_finite("weights", w)?;
@@ -134,11 +118,7 @@ impl FrfSet {
 
     /// Lowest and highest line over all groups, rad/s.
     pub fn span(&self) -> (f64, f64) {
-        let lo = self
-            .groups
-            .iter()
-            .map(|g| g.omega[0])
-            .fold(f64::INFINITY, f64::min);
+        let lo = self.groups.iter().map(|g| g.omega[0]).fold(f64::INFINITY, f64::min);
         let hi = self
             .groups
             .iter()

@@ -63,10 +63,7 @@ impl SkipCholesky {
                 b[j * stride] = 0.0;
                 continue;
             }
-            let s = b[j * stride]
-                - (0..j)
-                    .map(|k| self.l[j * n + k] * b[k * stride])
-                    .sum::<f64>();
+            let s = b[j * stride] - (0..j).map(|k| self.l[j * n + k] * b[k * stride]).sum::<f64>();
             b[j * stride] = s / self.l[j * n + j];
         }
     }
@@ -79,10 +76,7 @@ impl SkipCholesky {
                 y[j * stride] = 0.0;
                 continue;
             }
-            let s = y[j * stride]
-                - (j + 1..m)
-                    .map(|k| self.l[k * n + j] * y[k * stride])
-                    .sum::<f64>();
+            let s = y[j * stride] - (j + 1..m).map(|k| self.l[k * n + j] * y[k * stride]).sum::<f64>();
             y[j * stride] = s / self.l[j * n + j];
         }
     }
@@ -103,9 +97,8 @@ pub fn lu_solve(a: &[f64], n: usize, b: &mut [f64], ncols: usize) -> Result<()> 
     let mut lu = Mat::from_fn(n, n, |i, j| a[i * n + j]);
     let mut rhs = Mat::from_fn(n, ncols, |i, j| b[i * ncols + j]);
     let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
-    let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default()).or(
-        solve::solve_in_place_scratch::<usize, f64>(n, ncols, Par::Seq),
-    );
+    let req = factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
+        .or(solve::solve_in_place_scratch::<usize, f64>(n, ncols, Par::Seq));
     let mut buf = MemBuffer::new(req);
     let stack = MemStack::new(&mut buf);
     let (_, p) = factor::lu_in_place(
@@ -207,11 +200,7 @@ pub fn null_vector(a: &[c64], n: usize) -> Vec<c64> {
     for k in (0..n - 1).rev() {
         let p = m[k * n + k];
         let s: c64 = (k + 1..n).map(|j| m[k * n + j] * y[j]).sum();
-        y[k] = if p.norm() > 0.0 {
-            -s / p
-        } else {
-            c64::new(0.0, 0.0)
-        };
+        y[k] = if p.norm() > 0.0 { -s / p } else { c64::new(0.0, 0.0) };
     }
     let mut x = vec![c64::new(0.0, 0.0); n];
     for (k, &c) in col.iter().enumerate() {
@@ -231,9 +220,7 @@ mod tests {
         // SPD 3×3: solve and compare with the known solution.
         let a = [4.0, 2.0, 0.6, 2.0, 3.0, 0.4, 0.6, 0.4, 2.0];
         let x = [1.0, -2.0, 0.5];
-        let mut b: Vec<f64> = (0..3)
-            .map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum())
-            .collect();
+        let mut b: Vec<f64> = (0..3).map(|i| (0..3).map(|j| a[i * 3 + j] * x[j]).sum()).collect();
         SkipCholesky::new(&a, 3).solve(&mut b, 3, 1);
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-12);
@@ -251,23 +238,16 @@ mod tests {
         let ch = SkipCholesky::new(&g, 3);
         assert_eq!(ch.rank(3), 2);
         let target = [3.0, -1.0];
-        let mut rhs: Vec<f64> = cols
-            .iter()
-            .map(|cc| cc[0] * target[0] + cc[1] * target[1])
-            .collect();
+        let mut rhs: Vec<f64> = cols.iter().map(|cc| cc[0] * target[0] + cc[1] * target[1]).collect();
         ch.solve(&mut rhs, 3, 1);
-        let fit: Vec<f64> = (0..2)
-            .map(|r| (0..3).map(|k| cols[k][r] * rhs[k]).sum())
-            .collect();
+        let fit: Vec<f64> = (0..2).map(|r| (0..3).map(|k| cols[k][r] * rhs[k]).sum()).collect();
         assert!((fit[0] - target[0]).abs() < 1e-12 && (fit[1] - target[1]).abs() < 1e-12);
     }
 
     #[test]
     fn eigenvalues_of_a_rotation_and_a_null_vector() {
         let ev = eigenvalues(&[0.0, -2.0, 2.0, 0.0], 2).unwrap();
-        assert!(ev
-            .iter()
-            .all(|v| (v.norm() - 2.0).abs() < 1e-14 && v.re.abs() < 1e-14));
+        assert!(ev.iter().all(|v| (v.norm() - 2.0).abs() < 1e-14 && v.re.abs() < 1e-14));
         let a = [
             c64::new(1.0, 1.0),
             c64::new(2.0, 2.0),

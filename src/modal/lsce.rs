@@ -16,13 +16,7 @@ use realfft::RealFftPlanner;
 /// LSCE diagram for orders `min_order..=max_order` from the FRFs of a one-group `data` on a uniform grid
 /// f_k = (k₀ + k)·Δf (missing lines below f₀ are taken as zero). `skip` leading IRF samples are left out (the
 /// t = 0 impulse of accelerance), and `n_samples` samples are used (0: half the IRF).
-pub fn lsce(
-    data: &FrfSet,
-    max_order: usize,
-    min_order: usize,
-    skip: usize,
-    n_samples: usize,
-) -> Result<Diagram> {
+pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_samples: usize) -> Result<Diagram> {
     if max_order == 0 {
         return Err(Error::arg("max_order", "must be >= 1"));
     }
@@ -40,10 +34,7 @@ pub fn lsce(
     };
     let (nf, ni, no) = (g.n_freq(), data.n_ref, g.n_out);
     let dw = g.omega[1] - g.omega[0];
-    let uniform = g
-        .omega
-        .windows(2)
-        .all(|w| ((w[1] - w[0]) - dw).abs() <= 1e-6 * dw);
+    let uniform = g.omega.windows(2).all(|w| ((w[1] - w[0]) - dw).abs() <= 1e-6 * dw);
     let k0 = g.omega[0] / dw;
     if !uniform || (k0 - k0.round()).abs() > 1e-6 {
         return Err(Error::arg(
@@ -55,11 +46,7 @@ pub fn lsce(
     let lines = k0 + nf;
     let len = 2 * (lines - 1);
     let irf_half = len / 2;
-    let used = if n_samples == 0 {
-        irf_half
-    } else {
-        n_samples.min(len)
-    };
+    let used = if n_samples == 0 { irf_half } else { n_samples.min(len) };
     if used <= skip + max_order + 1 {
         return Err(Error::arg(
             "max_order",
@@ -92,8 +79,7 @@ pub fn lsce(
             spec[0].im = 0.0;
             spec[lines - 1].im = 0.0;
             let mut out = vec![0.0; len];
-            c2r.process(&mut spec, &mut out)
-                .expect("buffer lengths match the plan");
+            c2r.process(&mut spec, &mut out).expect("buffer lengths match the plan");
             out
         })
         .collect();
@@ -111,9 +97,7 @@ pub fn lsce(
             (0..no)
                 .map(|o| {
                     let (x, y) = (&irf[o * ni + i], &irf[o * ni + ip]);
-                    (skip..skip + rows_t)
-                        .map(|t| x[t + j] * y[t + jp])
-                        .sum::<f64>()
+                    (skip..skip + rows_t).map(|t| x[t + j] * y[t + jp]).sum::<f64>()
                 })
                 .sum()
         })

@@ -46,27 +46,17 @@ pub fn lsfd(
     if n_rows == 0 || data.len() != n_rows * nf {
         return Err(Error::arg(
             "frf",
-            format!(
-                "must have n_rows × n_freq values for {nf} lines, got {}",
-                data.len()
-            ),
+            format!("must have n_rows × n_freq values for {nf} lines, got {}", data.len()),
         ));
     }
     check::strictly_increasing("freq_hz", freq_hz)?;
     if freq_hz.first().is_some_and(|f| *f < 0.0) {
         return Err(Error::arg("freq_hz", "must be >= 0 Hz"));
     }
-    if let Some(i) = data
-        .iter()
-        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
-    {
+    if let Some(i) = data.iter().position(|v| !(v.re.is_finite() && v.im.is_finite())) {
         return Err(Error::arg(
             "frf",
-            format!(
-                "contains a non-finite value at row {}, line {}",
-                i / nf,
-                i % nf
-            ),
+            format!("contains a non-finite value at row {}, line {}", i / nf, i % nf),
         ));
     }
     if let Some(p) = poles
@@ -87,9 +77,7 @@ pub fn lsfd(
         }
         check::all_finite("weights", w)?;
     }
-    let lines: Vec<usize> = (0..nf)
-        .filter(|&k| !(residuals && freq_hz[k] == 0.0))
-        .collect();
+    let lines: Vec<usize> = (0..nf).filter(|&k| !(residuals && freq_hz[k] == 0.0)).collect();
     let nm = poles.len();
     let n_res = if residuals { 2 } else { 0 };
     // Complex basis columns per line: 1/(jω−λ), 1/(jω−λ*), then 1/(jω)², 1.
@@ -212,10 +200,7 @@ mod tests {
         let synth = |k: usize, indep: bool| {
             let jw = c64::new(0.0, 2.0 * std::f64::consts::PI * f[k]);
             (0..2)
-                .map(|r| {
-                    a[r] / (jw - poles[r])
-                        + if indep { b[r] } else { a[r].conj() } / (jw - poles[r].conj())
-                })
+                .map(|r| a[r] / (jw - poles[r]) + if indep { b[r] } else { a[r].conj() } / (jw - poles[r].conj()))
                 .sum::<c64>()
                 + c64::new(0.02, 0.0)
         };

@@ -100,10 +100,7 @@ fn powers(theta: f64, m: usize, re: &mut [f64], im: &mut [f64]) {
             let (s, c) = (d as f64 * theta).sin_cos();
             (c, s)
         } else {
-            (
-                re[d - 1] * cos - im[d - 1] * sin,
-                re[d - 1] * sin + im[d - 1] * cos,
-            )
+            (re[d - 1] * cos - im[d - 1] * sin, re[d - 1] * sin + im[d - 1] * cos)
         };
     }
 }
@@ -148,13 +145,7 @@ fn axpby(acc: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
     }
 }
 
-fn group_moments(
-    g: &Group,
-    ni: usize,
-    nb: usize,
-    n: usize,
-    map: ZMap,
-) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
+fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
     let (nf, no) = (g.n_freq(), g.n_out);
     let dm = nb.max(n);
     let chunk = (nf / (4 * rayon::current_num_threads()).max(1)).max(16);
@@ -186,13 +177,7 @@ fn group_moments(
                         let pos = (o * ni + i) * (n + 1);
                         axpby(&mut acc.s_pos[pos..pos + n + 1], a, &zr, -b, &zi);
                         let neg = (o * ni + i) * (nb + 1);
-                        axpby(
-                            &mut acc.s_neg[neg + 1..neg + nb + 1],
-                            a,
-                            &zr[1..],
-                            b,
-                            &zi[1..],
-                        );
+                        axpby(&mut acc.s_neg[neg + 1..neg + nb + 1], a, &zr[1..], b, &zi[1..]);
                     }
                     for i in 0..ni {
                         for i2 in 0..ni {
@@ -263,10 +248,7 @@ fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<ZMap> {
     if opts.min_order == 0 || opts.min_order > opts.max_order {
         return Err(Error::arg(
             "min_order",
-            format!(
-                "must be in 1..=max_order ({}), got {}",
-                opts.max_order, opts.min_order
-            ),
+            format!("must be in 1..=max_order ({}), got {}", opts.max_order, opts.min_order),
         ));
     }
     if data.groups.is_empty() {
@@ -304,9 +286,7 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
         .into_par_iter()
         .map(|o| {
             let m = nb_max + 1;
-            let rm: Vec<f64> = (0..m * m)
-                .map(|k| mom.r[o][(k / m).abs_diff(k % m)])
-                .collect();
+            let rm: Vec<f64> = (0..m * m).map(|k| mom.r[o][(k / m).abs_diff(k % m)]).collect();
             let l = SkipCholesky::new(&rm, m);
             let mut q = vec![0.0; m * dmax];
             for j in 0..m {
@@ -350,14 +330,7 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
                     w[(o, a)] = *v;
                 }
             }
-            matmul(
-                p.as_mut(),
-                Accum::Add,
-                w.transpose(),
-                w.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            matmul(p.as_mut(), Accum::Add, w.transpose(), w.as_ref(), 1.0, Par::Seq);
             rows_in += 1;
         }
         if n >= opts.min_order {
@@ -599,11 +572,7 @@ fn physical_roots(
             continue;
         };
         let w = lam.norm();
-        if !(lam.im > 0.0
-            && lam.re < 0.0
-            && w >= span.0 * (1.0 - 1e-12)
-            && w <= span.1 * (1.0 + 1e-12))
-        {
+        if !(lam.im > 0.0 && lam.re < 0.0 && w >= span.0 * (1.0 - 1e-12) && w <= span.1 * (1.0 + 1e-12)) {
             continue;
         }
         // A(z_r) = Σ_j α_j z_r^j.
@@ -697,8 +666,7 @@ mod tests {
     #[test]
     fn too_high_an_order_for_the_data_is_rejected() {
         let mut set = FrfSet::new(1).unwrap();
-        set.push(&[1.0, 2.0, 3.0], &[c64::new(1.0, 0.0); 3], 1, None)
-            .unwrap();
+        set.push(&[1.0, 2.0, 3.0], &[c64::new(1.0, 0.0); 3], 1, None).unwrap();
         let opts = PlscfOptions {
             max_order: 5,
             min_order: 1,
@@ -706,9 +674,6 @@ mod tests {
             extra_numerator: 0,
             mapping: Mapping::Bilinear,
         };
-        assert!(plscf(&set, &opts)
-            .unwrap_err()
-            .to_string()
-            .starts_with("max_order:"));
+        assert!(plscf(&set, &opts).unwrap_err().to_string().starts_with("max_order:"));
     }
 }

@@ -47,16 +47,13 @@ pub fn companion_roots(c: &[f64], n: usize, ni: usize) -> Result<Vec<c64>> {
 pub fn roots(c: &[f64], n: usize, ni: usize, previous: Option<&[c64]>) -> Result<Vec<c64>> {
     if let Some(prev) = previous.filter(|p| p.len() + ni == n * ni) {
         // The new roots start on a circle of the old roots' typical modulus, off the real axis and apart.
-        let scale = (prev.iter().map(|x| x.norm().max(1e-300).ln()).sum::<f64>()
-            / prev.len().max(1) as f64)
-            .exp();
+        let scale = (prev.iter().map(|x| x.norm().max(1e-300).ln()).sum::<f64>() / prev.len().max(1) as f64).exp();
         let fresh = |k: usize| {
             let phi = 0.7 + 2.0 * std::f64::consts::PI * k as f64 / ni as f64;
             c64::new(phi.cos(), phi.sin()) * scale
         };
         // P is real: its roots are real or conjugate pairs. Iterating one root of each pair halves the work.
-        let mut start = symmetric_start(prev)
-            .unwrap_or_else(|| prev.iter().map(|x| (*x, Kind::Free)).collect());
+        let mut start = symmetric_start(prev).unwrap_or_else(|| prev.iter().map(|x| (*x, Kind::Free)).collect());
         start.extend((0..ni / 2).map(|k| (fresh(k), Kind::Pair)));
         if ni % 2 == 1 {
             start.push((c64::new(-scale, 0.0), Kind::Free));
@@ -163,9 +160,7 @@ fn aberth(c: &[f64], n: usize, ni: usize, start: Vec<(c64, Kind)>) -> Option<Vec
     for sweep in 0..MAX_SWEEPS {
         // A root's Newton ratio depends on that root only, so taking them all before the updates is still the
         // Gauss–Seidel sweep, and lets Horner run on several roots at once.
-        let moving: Vec<usize> = (0..full)
-            .filter(|&i| !done[i] && kinds[i] != Kind::Mirror)
-            .collect();
+        let moving: Vec<usize> = (0..full).filter(|&i| !done[i] && kinds[i] != Kind::Mirror).collect();
         work.ratios(&moving, &xr, &xi, &mut ratios);
         let mut all = true;
         for &i in &moving {
@@ -203,12 +198,7 @@ fn aberth(c: &[f64], n: usize, ni: usize, start: Vec<(c64, Kind)>) -> Option<Vec
             last[i] = rel;
         }
         if all {
-            return Some(
-                xr.into_iter()
-                    .zip(xi)
-                    .map(|(a, b)| c64::new(a, b))
-                    .collect(),
-            );
+            return Some(xr.into_iter().zip(xi).map(|(a, b)| c64::new(a, b)).collect());
         }
     }
     None
@@ -268,16 +258,8 @@ impl Newton {
     /// root). Outside the unit circle Horner runs on Q(y) = yⁿ P(1/y) so that no power overflows:
     /// tr(P⁻¹P′) = n·n_ref/x − y² tr(Q⁻¹Q′).
     fn ratios(&mut self, idx: &[usize], xr: &[f64], xi: &[f64], out: &mut [c64]) {
-        let outer: Vec<usize> = idx
-            .iter()
-            .copied()
-            .filter(|&i| xr[i].hypot(xi[i]) > 1.0)
-            .collect();
-        let inner: Vec<usize> = idx
-            .iter()
-            .copied()
-            .filter(|&i| xr[i].hypot(xi[i]) <= 1.0)
-            .collect();
+        let outer: Vec<usize> = idx.iter().copied().filter(|&i| xr[i].hypot(xi[i]) > 1.0).collect();
+        let inner: Vec<usize> = idx.iter().copied().filter(|&i| xr[i].hypot(xi[i]) <= 1.0).collect();
         for (rev, set) in [(false, inner), (true, outer)] {
             for batch in set.chunks(LANES) {
                 self.batch(rev, batch, xr, xi, out);
@@ -309,10 +291,7 @@ impl Newton {
                         dr[l] * yi[l] + di[l] * yr[l] + pi[l],
                     );
                     (dr[l], di[l]) = (a, b);
-                    let (a, b) = (
-                        pr[l] * yr[l] - pi[l] * yi[l] + coef,
-                        pr[l] * yi[l] + pi[l] * yr[l],
-                    );
+                    let (a, b) = (pr[l] * yr[l] - pi[l] * yi[l] + coef, pr[l] * yi[l] + pi[l] * yr[l]);
                     (pr[l], pi[l]) = (a, b);
                 }
             }
@@ -327,11 +306,7 @@ impl Newton {
                 Some(t) => {
                     let x = c64::new(xr[i], xi[i]);
                     let y = c64::new(yr[l], yi[l]);
-                    let g = if rev {
-                        x.inv() * (n * ni) as f64 - t * y * y
-                    } else {
-                        t
-                    };
+                    let g = if rev { x.inv() * (n * ni) as f64 - t * y * y } else { t };
                     g.inv()
                 }
             };
@@ -381,9 +356,7 @@ mod tests {
         let mut s = seed;
         (0..n * 4)
             .map(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.4
             })
             .collect()
@@ -420,13 +393,10 @@ mod tests {
     /// x·∏(x − r) over the roots `r` (conjugates added for complex ones): monic coefficients C_0…C_{n−1}.
     fn scalar_from_roots(r: &[c64]) -> Vec<f64> {
         let mut p = vec![c64::new(1.0, 0.0)];
-        for x in r.iter().flat_map(|x| {
-            if x.im == 0.0 {
-                vec![*x]
-            } else {
-                vec![*x, x.conj()]
-            }
-        }) {
+        for x in r
+            .iter()
+            .flat_map(|x| if x.im == 0.0 { vec![*x] } else { vec![*x, x.conj()] })
+        {
             let mut q = vec![c64::new(0.0, 0.0); p.len() + 1];
             for (k, v) in p.iter().enumerate() {
                 q[k + 1] += v;
@@ -467,10 +437,7 @@ mod tests {
             let found = roots(&c, n, 1, previous).unwrap();
             assert_eq!(found.len(), n);
             for e in &expect {
-                let d = found
-                    .iter()
-                    .map(|x| (x - e).norm())
-                    .fold(f64::INFINITY, f64::min);
+                let d = found.iter().map(|x| (x - e).norm()).fold(f64::INFINITY, f64::min);
                 assert!(d < 1e-6 * e.norm(), "{previous:?}: root {e} missed by {d}");
             }
         }

@@ -91,9 +91,7 @@ impl ZMap {
     /// The pole λ [rad/s] of a root z; None where there is none (z = 0, or z = −1 for the bilinear map).
     pub fn pole(&self, z: c64) -> Option<c64> {
         match *self {
-            ZMap::Sampled { dt } => {
-                (z.norm() > 0.0).then(|| c64::new(z.norm().ln(), z.im.atan2(z.re)) / dt)
-            }
+            ZMap::Sampled { dt } => (z.norm() > 0.0).then(|| c64::new(z.norm().ln(), z.im.atan2(z.re)) / dt),
             ZMap::Bilinear { t } => {
                 let den = z + 1.0;
                 (den.norm() > 0.0).then(|| (z - 1.0) / den * (2.0 / t))
@@ -109,10 +107,7 @@ mod tests {
     #[test]
     fn a_pole_maps_to_a_root_and_back() {
         let lam = c64::new(-30.0, 2000.0);
-        for map in [
-            ZMap::Sampled { dt: 1e-4 },
-            ZMap::bilinear_for((600.0, 3000.0)),
-        ] {
+        for map in [ZMap::Sampled { dt: 1e-4 }, ZMap::bilinear_for((600.0, 3000.0))] {
             let z = match map {
                 ZMap::Sampled { dt } => (lam * dt).exp(),
                 ZMap::Bilinear { t } => (lam * (t / 2.0) + 1.0) / (-(lam * (t / 2.0)) + 1.0),
@@ -131,10 +126,6 @@ mod tests {
         }
         // The first quarter of the span lands at z = j.
         let quarter = 600.0 + 0.25 * 2400.0;
-        assert!(
-            (ZMap::bilinear_for((600.0, 3000.0)).angle(quarter) - std::f64::consts::FRAC_PI_2)
-                .abs()
-                < 1e-14
-        );
+        assert!((ZMap::bilinear_for((600.0, 3000.0)).angle(quarter) - std::f64::consts::FRAC_PI_2).abs() < 1e-14);
     }
 }

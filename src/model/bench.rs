@@ -61,7 +61,11 @@ impl Bench {
         s.add_shaft("shaft.sun", r + SUN, t + SUN, &params.sun_shaft);
         s.add_shaft("shaft.carrier", r + CARRIER, t + CARRIER, &params.carrier_shaft);
         let labels = s.dof_labels();
-        Ok(Bench { params, structure: s, labels })
+        Ok(Bench {
+            params,
+            structure: s,
+            labels,
+        })
     }
 
     pub fn params(&self) -> &BenchParams {
@@ -100,7 +104,10 @@ impl Bench {
     /// Index of the DOF called `label`.
     pub fn dof_index(&self, label: &str) -> Result<usize> {
         self.labels.iter().position(|l| l == label).ok_or_else(|| {
-            Error::arg("label", format!("unknown DOF {label:?}; labels look like \"T.ring.rot_z\" or \"R.planet2.x\""))
+            Error::arg(
+                "label",
+                format!("unknown DOF {label:?}; labels look like \"T.ring.rot_z\" or \"R.planet2.x\""),
+            )
         })
     }
 

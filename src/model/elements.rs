@@ -28,7 +28,14 @@ pub(crate) struct Spring {
 impl Spring {
     /// A spring from body `a` to ground along the carrier-frame axes, attached at the body reference point.
     pub fn to_ground(group: usize, a: usize, k: [f64; 6]) -> Self {
-        Spring { group, a, a_offset: Vector3::zeros(), b: None, frame: Matrix3::identity(), k }
+        Spring {
+            group,
+            a,
+            a_offset: Vector3::zeros(),
+            b: None,
+            frame: Matrix3::identity(),
+            k,
+        }
     }
 
     /// Rows of B: the 6 local deflections as linear forms on the (up to) 12 DOFs of the two bodies,
@@ -90,7 +97,12 @@ impl Spring {
             .map(|(row, &k)| EnergyForm {
                 group: self.group,
                 k,
-                terms: dofs.iter().zip(row).filter(|(_, &c)| c != 0.0).map(|(&g, &c)| (g, c)).collect(),
+                terms: dofs
+                    .iter()
+                    .zip(row)
+                    .filter(|(_, &c)| c != 0.0)
+                    .map(|(&g, &c)| (g, c))
+                    .collect(),
             })
             .collect()
     }

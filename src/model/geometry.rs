@@ -59,7 +59,10 @@ impl NominalContact {
         if flank > 0 {
             (self.pitch_offset_sun, self.pitch_offset_ring)
         } else {
-            (swap(self.contact_ratio_sun, self.pitch_offset_sun), swap(self.contact_ratio_ring, self.pitch_offset_ring))
+            (
+                swap(self.contact_ratio_sun, self.pitch_offset_sun),
+                swap(self.contact_ratio_ring, self.pitch_offset_ring),
+            )
         }
     }
 }

@@ -116,7 +116,13 @@ mod tests {
     use super::*;
 
     fn paper(input: InputMember) -> Kinematics {
-        Kinematics { input, z_sun: 16.0, z_planet: 24.0, z_ring: 65.0, n_planets: 3.0 }
+        Kinematics {
+            input,
+            z_sun: 16.0,
+            z_planet: 24.0,
+            z_ring: 65.0,
+            n_planets: 3.0,
+        }
     }
 
     #[test]

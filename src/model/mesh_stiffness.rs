@@ -61,18 +61,34 @@ impl MeshSchedule {
     /// A schedule for `waves`, wave `shape`, trapezoid width `width` (mesh cycles) and k_hi/k_lo = `ratio`.
     pub fn new(waves: &[MeshWave], shape: WaveShape, width: f64, ratio: f64) -> Result<Self> {
         if !(width.is_finite() && width > 0.0 && width < 1.0) {
-            return Err(Error::arg("ramp_width", format!("must be in (0, 1) mesh cycles, got {width}")));
+            return Err(Error::arg(
+                "ramp_width",
+                format!("must be in (0, 1) mesh cycles, got {width}"),
+            ));
         }
         if !(ratio.is_finite() && ratio >= 1.0) {
-            return Err(Error::arg("stiffness_ratio", format!("must be finite and >= 1, got {ratio}")));
+            return Err(Error::arg(
+                "stiffness_ratio",
+                format!("must be finite and >= 1, got {ratio}"),
+            ));
         }
-        let mut s =
-            MeshSchedule { shape, width, k_lo: vec![], k_step: vec![], duty: vec![], offset: vec![], h_min: vec![] };
+        let mut s = MeshSchedule {
+            shape,
+            width,
+            k_lo: vec![],
+            k_step: vec![],
+            duty: vec![],
+            offset: vec![],
+            h_min: vec![],
+        };
         for w in waves {
             check::positive("k_mean", w.k_mean)?;
             check::finite("offset", w.offset)?;
             if !(w.contact_ratio.is_finite() && w.contact_ratio >= 1.0) {
-                return Err(Error::arg("contact_ratio", format!("must be finite and >= 1, got {}", w.contact_ratio)));
+                return Err(Error::arg(
+                    "contact_ratio",
+                    format!("must be finite and >= 1, got {}", w.contact_ratio),
+                ));
             }
             let d = frac(w.contact_ratio);
             let k_lo = w.k_mean / (1.0 + d * (ratio - 1.0));
@@ -109,12 +125,16 @@ impl MeshSchedule {
 
     /// Per-mesh minimum of k_j over a cycle, N/m (the Woodbury base: k_j − k_min,j ≥ 0 always).
     pub fn k_min(&self) -> Vec<f64> {
-        (0..self.n_mesh()).map(|j| self.k_lo[j] + self.k_step[j] * self.h_min[j]).collect()
+        (0..self.n_mesh())
+            .map(|j| self.k_lo[j] + self.k_step[j] * self.h_min[j])
+            .collect()
     }
 
     /// Per-mesh cycle mean, N/m.
     pub fn k_mean(&self) -> Vec<f64> {
-        (0..self.n_mesh()).map(|j| self.k_lo[j] + self.k_step[j] * self.duty[j]).collect()
+        (0..self.n_mesh())
+            .map(|j| self.k_lo[j] + self.k_step[j] * self.duty[j])
+            .collect()
     }
 
     fn stiffness(&self, j: usize, h: f64) -> f64 {
@@ -186,9 +206,21 @@ mod tests {
 
     fn schedule(shape: WaveShape) -> MeshSchedule {
         let waves = [
-            MeshWave { k_mean: 4.04e8, contact_ratio: 1.55, offset: 0.801 },
-            MeshWave { k_mean: 5.84e8, contact_ratio: 1.952, offset: 0.3 },
-            MeshWave { k_mean: 3e8, contact_ratio: 2.0, offset: 0.1 },
+            MeshWave {
+                k_mean: 4.04e8,
+                contact_ratio: 1.55,
+                offset: 0.801,
+            },
+            MeshWave {
+                k_mean: 5.84e8,
+                contact_ratio: 1.952,
+                offset: 0.3,
+            },
+            MeshWave {
+                k_mean: 3e8,
+                contact_ratio: 2.0,
+                offset: 0.1,
+            },
         ];
         MeshSchedule::new(&waves, shape, 0.05, 1.75).unwrap()
     }

@@ -25,17 +25,26 @@ pub struct ModalOptions {
 
 impl Default for ModalOptions {
     fn default() -> Self {
-        ModalOptions { rigid_below_hz: 1.0, multiplicity_tol: 1e-7 }
+        ModalOptions {
+            rigid_below_hz: 1.0,
+            multiplicity_tol: 1e-7,
+        }
     }
 }
 
 impl ModalOptions {
     pub fn validate(&self) -> Result<()> {
         if !(self.rigid_below_hz.is_finite() && self.rigid_below_hz >= 0.0) {
-            return Err(Error::arg("rigid_below_hz", format!("must be finite and >= 0, got {}", self.rigid_below_hz)));
+            return Err(Error::arg(
+                "rigid_below_hz",
+                format!("must be finite and >= 0, got {}", self.rigid_below_hz),
+            ));
         }
         if !(self.multiplicity_tol.is_finite() && self.multiplicity_tol >= 0.0 && self.multiplicity_tol < 1.0) {
-            return Err(Error::arg("multiplicity_tol", format!("must be in [0, 1), got {}", self.multiplicity_tol)));
+            return Err(Error::arg(
+                "multiplicity_tol",
+                format!("must be in [0, 1), got {}", self.multiplicity_tol),
+            ));
         }
         Ok(())
     }
@@ -112,7 +121,10 @@ pub(crate) struct Energies<'a> {
 
 impl<'a> Energies<'a> {
     pub fn new(s: &'a Structure) -> Self {
-        Energies { s, forms: s.energy_forms() }
+        Energies {
+            s,
+            forms: s.energy_forms(),
+        }
     }
 
     /// Strain energy per element group, meshes at k̄.
@@ -173,14 +185,20 @@ pub(crate) fn eigenpairs(s: &Structure, energies: &Energies, planar: bool) -> Re
         let mut pairs: Vec<Eigenpair> = vec![];
         for comp in components(&k, &dofs) {
             let inv_sqrt: Vec<f64> = comp.iter().map(|&g| 1.0 / m[g].sqrt()).collect();
-            let a = DMatrix::from_fn(comp.len(), comp.len(), |i, j| k[(comp[i], comp[j])] * inv_sqrt[i] * inv_sqrt[j]);
+            let a = DMatrix::from_fn(comp.len(), comp.len(), |i, j| {
+                k[(comp[i], comp[j])] * inv_sqrt[i] * inv_sqrt[j]
+            });
             let eig = SymmetricEigen::new(a);
             pairs.extend((0..comp.len()).map(|c| {
                 let mut shape = DVector::zeros(s.n_dof());
                 for (i, &g) in comp.iter().enumerate() {
                     shape[g] = eig.eigenvectors[(i, c)] * inv_sqrt[i];
                 }
-                Eigenpair { freq_hz: energies.rayleigh_hz(&shape), shape, in_plane: family }
+                Eigenpair {
+                    freq_hz: energies.rayleigh_hz(&shape),
+                    shape,
+                    in_plane: family,
+                }
             }));
         }
         pairs.sort_by(|x, y| x.freq_hz.total_cmp(&y.freq_hz));
@@ -199,7 +217,11 @@ fn ordered(mut rigid: Vec<Eigenpair>) -> Vec<Eigenpair> {
 /// The rigid-body modes (below `below_hz`) of the full structure.
 pub(crate) fn rigid_modes(s: &Structure, below_hz: f64) -> Result<Vec<Eigenpair>> {
     Ok(ordered(
-        eigenpairs(s, &Energies::new(s), false)?.into_iter().flatten().filter(|p| p.freq_hz < below_hz).collect(),
+        eigenpairs(s, &Energies::new(s), false)?
+            .into_iter()
+            .flatten()
+            .filter(|p| p.freq_hz < below_hz)
+            .collect(),
     ))
 }
 
@@ -225,7 +247,12 @@ fn align(basis: &ClassBasis, shapes: &mut [DVector<f64>]) {
     let n = shapes.len();
     let w: Vec<f64> = basis.classes().iter().map(weight).collect();
     let g: DMatrix<f64> = DMatrix::from_fn(n, n, |i, j| {
-        coords[i].iter().zip(coords[j].iter()).zip(&w).map(|((a, b), w)| w * a * b).sum()
+        coords[i]
+            .iter()
+            .zip(coords[j].iter())
+            .zip(&w)
+            .map(|((a, b), w)| w * a * b)
+            .sum()
     });
     let eig = SymmetricEigen::new(g);
     let mut order: Vec<usize> = (0..n).collect();
@@ -236,7 +263,9 @@ fn align(basis: &ClassBasis, shapes: &mut [DVector<f64>]) {
             shapes
                 .iter()
                 .enumerate()
-                .fold(DVector::zeros(shapes[0].len()), |acc, (i, q)| acc + q * eig.eigenvectors[(i, c)])
+                .fold(DVector::zeros(shapes[0].len()), |acc, (i, q)| {
+                    acc + q * eig.eigenvectors[(i, c)]
+                })
         })
         .collect();
     shapes.clone_from_slice(&rotated);
@@ -312,8 +341,18 @@ pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Resul
                 let e = harmonic_shares(&basis, &shape);
                 let h = [Harmonic::Zero, Harmonic::One, Harmonic::Other]
                     [(0..3).max_by(|&a, &b| e[a].total_cmp(&e[b])).expect("three classes")];
-                let freq_hz = if rotated { energies.rayleigh_hz(&shape) } else { freq[run.start + i] };
-                elastic.push(Elastic { freq_hz, shape, in_plane: plane, kind: ModeKind::of(plane, h), key });
+                let freq_hz = if rotated {
+                    energies.rayleigh_hz(&shape)
+                } else {
+                    freq[run.start + i]
+                };
+                elastic.push(Elastic {
+                    freq_hz,
+                    shape,
+                    in_plane: plane,
+                    kind: ModeKind::of(plane, h),
+                    key,
+                });
             }
         }
     }

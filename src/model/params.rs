@@ -41,7 +41,11 @@ pub(crate) trait Choice {
 
 impl<T: Named> Choice for T {
     fn name(&self) -> &'static str {
-        T::NAMES.iter().find(|(_, v)| v == self).map(|(n, _)| *n).expect("every variant has a name")
+        T::NAMES
+            .iter()
+            .find(|(_, v)| v == self)
+            .map(|(n, _)| *n)
+            .expect("every variant has a name")
     }
     fn options(&self) -> Vec<&'static str> {
         T::NAMES.iter().map(|(n, _)| *n).collect()
@@ -81,8 +85,16 @@ impl Slot<'_> {
             (Slot::Int(v), ParamValue::Int(x)) => *v = *x,
             (Slot::Choice(c), ParamValue::Text(s)) => {
                 if !c.set_name(s) {
-                    let options = c.options().iter().map(|o| format!("{o:?}")).collect::<Vec<_>>().join(", ");
-                    return Err(Error::arg(name, format!("unknown value {s:?}; expected one of {options}")));
+                    let options = c
+                        .options()
+                        .iter()
+                        .map(|o| format!("{o:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    return Err(Error::arg(
+                        name,
+                        format!("unknown value {s:?}; expected one of {options}"),
+                    ));
                 }
             }
             (slot, value) => {
@@ -133,7 +145,12 @@ pub struct Body {
 impl Body {
     /// Mass and inertias with the diametral inertia of a thin disc, I_d = I_p/2 (MODEL_SPEC §3.2).
     pub fn disc(mass: f64, inertia: f64, bearing: [f64; 6]) -> Self {
-        Body { mass, inertia, inertia_diametral: inertia / 2.0, bearing }
+        Body {
+            mass,
+            inertia,
+            inertia_diametral: inertia / 2.0,
+            bearing,
+        }
     }
 
     /// Diagonal of the body mass matrix on (x, y, z, θx, θy, θz).
@@ -143,7 +160,12 @@ impl Body {
     }
 
     fn slots<'a>(&'a mut self, prefix: &str, out: &mut Vec<(String, Slot<'a>)>) {
-        let Body { mass, inertia, inertia_diametral, bearing } = self;
+        let Body {
+            mass,
+            inertia,
+            inertia_diametral,
+            bearing,
+        } = self;
         out.push((format!("{prefix}.mass"), Slot::Real(mass)));
         out.push((format!("{prefix}.inertia"), Slot::Real(inertia)));
         out.push((format!("{prefix}.inertia_diametral"), Slot::Real(inertia_diametral)));
@@ -243,15 +265,28 @@ impl StageParams {
     pub fn validate(&self, prefix: &str) -> Result<()> {
         let name = |n: &str| format!("{prefix}{n}");
         if !(1..=64).contains(&self.n_planets) {
-            return Err(Error::arg(name("n_planets"), format!("must be an integer in 1..=64, got {}", self.n_planets)));
+            return Err(Error::arg(
+                name("n_planets"),
+                format!("must be an integer in 1..=64, got {}", self.n_planets),
+            ));
         }
-        for (n, z) in [("z_sun", self.z_sun), ("z_planet", self.z_planet), ("z_ring", self.z_ring)] {
+        for (n, z) in [
+            ("z_sun", self.z_sun),
+            ("z_planet", self.z_planet),
+            ("z_ring", self.z_ring),
+        ] {
             if !(3..=10_000).contains(&z) {
-                return Err(Error::arg(name(n), format!("must be a tooth count in 3..=10000, got {z}")));
+                return Err(Error::arg(
+                    name(n),
+                    format!("must be a tooth count in 3..=10000, got {z}"),
+                ));
             }
         }
         if self.z_ring <= self.z_sun {
-            return Err(Error::arg(name("z_ring"), format!("must exceed z_sun ({}), got {}", self.z_sun, self.z_ring)));
+            return Err(Error::arg(
+                name("z_ring"),
+                format!("must exceed z_sun ({}), got {}", self.z_sun, self.z_ring),
+            ));
         }
         if (self.z_sun + self.z_ring) % self.n_planets != 0 {
             return Err(Error::arg(
@@ -270,15 +305,19 @@ impl StageParams {
         ] {
             check::positive(&name(n), r)?;
         }
-        for (n, a) in
-            [("pressure_angle_sun", self.pressure_angle_sun), ("pressure_angle_ring", self.pressure_angle_ring)]
-        {
+        for (n, a) in [
+            ("pressure_angle_sun", self.pressure_angle_sun),
+            ("pressure_angle_ring", self.pressure_angle_ring),
+        ] {
             if !(a.is_finite() && a > 0.0 && a < FRAC_PI_2) {
                 return Err(Error::arg(name(n), format!("must be in (0, π/2) rad, got {a}")));
             }
         }
         if self.flank != 1 && self.flank != -1 {
-            return Err(Error::arg(name("flank"), format!("must be +1 or -1, got {}", self.flank)));
+            return Err(Error::arg(
+                name("flank"),
+                format!("must be +1 or -1, got {}", self.flank),
+            ));
         }
         check::finite(&name("planet_clocking"), self.planet_clocking)?;
         check::positive(&name("k_mesh_sun"), self.k_mesh_sun)?;
@@ -292,7 +331,9 @@ impl StageParams {
     /// Angles ψ_n of the planet centres, rad.
     pub fn planet_angles(&self) -> Vec<f64> {
         let n = self.n_planets as usize;
-        (0..n).map(|i| 2.0 * std::f64::consts::PI * i as f64 / n as f64 + self.planet_clocking).collect()
+        (0..n)
+            .map(|i| 2.0 * std::f64::consts::PI * i as f64 / n as f64 + self.planet_clocking)
+            .collect()
     }
 }
 
@@ -310,8 +351,13 @@ pub struct StageWave {
 
 impl StageWave {
     fn slots<'a>(&'a mut self, prefix: &str, out: &mut Vec<(String, Slot<'a>)>) {
-        let StageWave { contact_ratio_sun, contact_ratio_ring, pitch_offset_sun, pitch_offset_ring, mesh_clocking } =
-            self;
+        let StageWave {
+            contact_ratio_sun,
+            contact_ratio_ring,
+            pitch_offset_sun,
+            pitch_offset_ring,
+            mesh_clocking,
+        } = self;
         out.push((format!("{prefix}contact_ratio_sun"), Slot::Real(contact_ratio_sun)));
         out.push((format!("{prefix}contact_ratio_ring"), Slot::Real(contact_ratio_ring)));
         out.push((format!("{prefix}pitch_offset_sun"), Slot::Real(pitch_offset_sun)));
@@ -320,15 +366,27 @@ impl StageWave {
     }
 
     fn validate(&self, prefix: &str) -> Result<()> {
-        for (n, e) in [("contact_ratio_sun", self.contact_ratio_sun), ("contact_ratio_ring", self.contact_ratio_ring)] {
+        for (n, e) in [
+            ("contact_ratio_sun", self.contact_ratio_sun),
+            ("contact_ratio_ring", self.contact_ratio_ring),
+        ] {
             // Below 1 the teeth lose contact once per mesh cycle: outside a linear mesh model.
             if !(e.is_finite() && (1.0..=10.0).contains(&e)) {
-                return Err(Error::arg(format!("{prefix}{n}"), format!("must be in [1, 10], got {e}")));
+                return Err(Error::arg(
+                    format!("{prefix}{n}"),
+                    format!("must be in [1, 10], got {e}"),
+                ));
             }
         }
-        for (n, x) in [("pitch_offset_sun", self.pitch_offset_sun), ("pitch_offset_ring", self.pitch_offset_ring)] {
+        for (n, x) in [
+            ("pitch_offset_sun", self.pitch_offset_sun),
+            ("pitch_offset_ring", self.pitch_offset_ring),
+        ] {
             if !(x.is_finite() && (0.0..1.0).contains(&x)) {
-                return Err(Error::arg(format!("{prefix}{n}"), format!("must be in [0, 1) mesh cycles, got {x}")));
+                return Err(Error::arg(
+                    format!("{prefix}{n}"),
+                    format!("must be in [0, 1) mesh cycles, got {x}"),
+                ));
             }
         }
         check::finite(&format!("{prefix}mesh_clocking"), self.mesh_clocking).map(|_| ())
@@ -348,11 +406,23 @@ pub struct ShaftParams {
 impl ShaftParams {
     /// (k_x, k_y, k_z, k_rot_x, k_rot_y, k_rot_z) of the two-point spring.
     pub fn stiffness(&self) -> [f64; 6] {
-        [self.k_flex, self.k_flex, self.k_axial, self.k_tilt, self.k_tilt, self.k_torsion]
+        [
+            self.k_flex,
+            self.k_flex,
+            self.k_axial,
+            self.k_tilt,
+            self.k_tilt,
+            self.k_torsion,
+        ]
     }
 
     fn slots<'a>(&'a mut self, prefix: &str, out: &mut Vec<(String, Slot<'a>)>) {
-        let ShaftParams { k_flex, k_axial, k_tilt, k_torsion } = self;
+        let ShaftParams {
+            k_flex,
+            k_axial,
+            k_tilt,
+            k_torsion,
+        } = self;
         out.push((format!("{prefix}.k_flex"), Slot::Real(k_flex)));
         out.push((format!("{prefix}.k_axial"), Slot::Real(k_axial)));
         out.push((format!("{prefix}.k_tilt"), Slot::Real(k_tilt)));
@@ -360,9 +430,12 @@ impl ShaftParams {
     }
 
     fn validate(&self, prefix: &str) -> Result<()> {
-        for (n, k) in
-            [("k_flex", self.k_flex), ("k_axial", self.k_axial), ("k_tilt", self.k_tilt), ("k_torsion", self.k_torsion)]
-        {
+        for (n, k) in [
+            ("k_flex", self.k_flex),
+            ("k_axial", self.k_axial),
+            ("k_tilt", self.k_tilt),
+            ("k_torsion", self.k_torsion),
+        ] {
             check::non_negative(&format!("{prefix}.{n}"), k)?;
         }
         Ok(())
@@ -390,8 +463,10 @@ pub enum WaveShape {
 }
 
 impl Named for WaveShape {
-    const NAMES: &'static [(&'static str, Self)] =
-        &[("rectangular", WaveShape::Rectangular), ("trapezoid", WaveShape::Trapezoid)];
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("rectangular", WaveShape::Rectangular),
+        ("trapezoid", WaveShape::Trapezoid),
+    ];
 }
 
 /// The back-to-back bench: reaction stage R (index 0), test stage T (index 1), shafts, load, waves, damping.
@@ -464,9 +539,11 @@ impl BenchParams {
         // The free reaction ring stays kinematically locked only if both stages have the same ratio
         // (MODEL_SPEC §6.1), and one nominal mesh phase serves both stages only with the same teeth.
         let (r, t) = (&self.stages[0], &self.stages[1]);
-        for (n, zr, zt) in
-            [("z_sun", r.z_sun, t.z_sun), ("z_planet", r.z_planet, t.z_planet), ("z_ring", r.z_ring, t.z_ring)]
-        {
+        for (n, zr, zt) in [
+            ("z_sun", r.z_sun, t.z_sun),
+            ("z_planet", r.z_planet, t.z_planet),
+            ("z_ring", r.z_ring, t.z_ring),
+        ] {
             if zr != zt {
                 return Err(Error::arg(
                     format!("T.{n}"),
@@ -478,7 +555,10 @@ impl BenchParams {
         self.carrier_shaft.validate("carrier_shaft")?;
         check::non_negative("load", self.load)?;
         if !(self.ramp_width.is_finite() && self.ramp_width > 0.0 && self.ramp_width < 1.0) {
-            return Err(Error::arg("ramp_width", format!("must be in (0, 1) mesh cycles, got {}", self.ramp_width)));
+            return Err(Error::arg(
+                "ramp_width",
+                format!("must be in (0, 1) mesh cycles, got {}", self.ramp_width),
+            ));
         }
         if !(self.stiffness_ratio.is_finite() && self.stiffness_ratio >= 1.0) {
             return Err(Error::arg(

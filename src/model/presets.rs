@@ -49,7 +49,10 @@ impl PaperGeometry {
         match name {
             "table3" => Ok(PaperGeometry::Table3),
             "iso" => Ok(PaperGeometry::Iso),
-            _ => Err(Error::arg("geometry", format!("unknown preset {name:?}; expected \"table3\" or \"iso\""))),
+            _ => Err(Error::arg(
+                "geometry",
+                format!("unknown preset {name:?}; expected \"table3\" or \"iso\""),
+            )),
         }
     }
 }
@@ -144,12 +147,25 @@ pub fn paper_bench(load: f64, extrapolate: bool, geometry: PaperGeometry) -> Res
     });
     // Equal ζ at f1 and f2: α = 2ζω₁ω₂/(ω₁+ω₂), β = 2ζ/(ω₁+ω₂).
     let zeta = table4(load, &TABLE4_ZETA);
-    let (w1, w2) = (2.0 * std::f64::consts::PI * RAYLEIGH_F1, 2.0 * std::f64::consts::PI * RAYLEIGH_F2);
+    let (w1, w2) = (
+        2.0 * std::f64::consts::PI * RAYLEIGH_F1,
+        2.0 * std::f64::consts::PI * RAYLEIGH_F2,
+    );
     Ok(BenchParams {
         stages,
         waves,
-        sun_shaft: ShaftParams { k_flex: 4.9e5, k_axial: 4.85e8, k_tilt: 0.0, k_torsion: 3.73e4 },
-        carrier_shaft: ShaftParams { k_flex: 1.1e7, k_axial: 1.25e9, k_tilt: 0.0, k_torsion: 8.38e5 },
+        sun_shaft: ShaftParams {
+            k_flex: 4.9e5,
+            k_axial: 4.85e8,
+            k_tilt: 0.0,
+            k_torsion: 3.73e4,
+        },
+        carrier_shaft: ShaftParams {
+            k_flex: 1.1e7,
+            k_axial: 1.25e9,
+            k_tilt: 0.0,
+            k_torsion: 8.38e5,
+        },
         load,
         input_member: InputMember::Sun,
         mesh_wave: WaveShape::Rectangular,
@@ -167,7 +183,10 @@ pub fn paper_single_stage(stage: &str, load: f64, extrapolate: bool) -> Result<S
     match stage {
         "R" => Ok(paper_stage(load, true, PaperGeometry::Table3)),
         "T" => Ok(paper_stage(load, false, PaperGeometry::Table3)),
-        _ => Err(Error::arg("stage", format!("unknown stage {stage:?}; expected \"R\" or \"T\""))),
+        _ => Err(Error::arg(
+            "stage",
+            format!("unknown stage {stage:?}; expected \"R\" or \"T\""),
+        )),
     }
 }
 
@@ -219,13 +238,24 @@ mod tests {
 
     #[test]
     fn paper_rayleigh_coefficients_are_the_spec_table() {
-        for (load, alpha, beta) in
-            [(200.0, 24.70, 1.844e-5), (400.0, 32.19, 2.403e-5), (600.0, 38.88, 2.903e-5), (800.0, 46.90, 3.502e-5)]
-        {
+        for (load, alpha, beta) in [
+            (200.0, 24.70, 1.844e-5),
+            (400.0, 32.19, 2.403e-5),
+            (600.0, 38.88, 2.903e-5),
+            (800.0, 46.90, 3.502e-5),
+        ] {
             let p = paper_bench(load, false, PaperGeometry::Table3).unwrap();
-            assert!((p.rayleigh_alpha - alpha).abs() < 5e-4 * alpha, "{load}: {}", p.rayleigh_alpha);
+            assert!(
+                (p.rayleigh_alpha - alpha).abs() < 5e-4 * alpha,
+                "{load}: {}",
+                p.rayleigh_alpha
+            );
             // The spec's table is rounded loosely (β = 2.40379e-5 printed 2.403e-5, α = 46.893 printed 46.90).
-            assert!((p.rayleigh_beta - beta).abs() < 5e-4 * beta, "{load}: {}", p.rayleigh_beta);
+            assert!(
+                (p.rayleigh_beta - beta).abs() < 5e-4 * beta,
+                "{load}: {}",
+                p.rayleigh_beta
+            );
         }
     }
 

@@ -52,7 +52,9 @@ impl Stage {
 
     /// DOF indices kept: all, or the in-plane ones (x, y, rot_z of each body) when `planar`.
     fn dofs(&self, planar: bool) -> Vec<usize> {
-        (0..self.structure.n_dof()).filter(|g| !planar || in_plane(g % 6)).collect()
+        (0..self.structure.n_dof())
+            .filter(|g| !planar || in_plane(g % 6))
+            .collect()
     }
 
     /// "<body>.<dof>" (body carrier, ring, sun, planet1..; dof x, y, z, rot_x, rot_y, rot_z; carrier frame).

@@ -27,7 +27,9 @@ pub(crate) fn deflection(s: &Structure, f: &DVector<f64>, rigid: &[Eigenpair]) -
             .iter()
             .map(|p| DVector::from_iterator(dofs.len(), dofs.iter().zip(&sqrt_m).map(|(&g, sm)| p.shape[g] * sm)))
             .collect();
-        let mut a = DMatrix::from_fn(dofs.len(), dofs.len(), |i, j| k[(dofs[i], dofs[j])] / (sqrt_m[i] * sqrt_m[j]));
+        let mut a = DMatrix::from_fn(dofs.len(), dofs.len(), |i, j| {
+            k[(dofs[i], dofs[j])] / (sqrt_m[i] * sqrt_m[j])
+        });
         // Any c > 0 gives the same q; a typical eigenvalue (mean of the diagonal) keeps the conditioning of the
         // elastic part.
         let c = a.trace() / dofs.len() as f64;

@@ -76,7 +76,11 @@ impl Structure {
             self.body_mass.push(p.planet.mass_diagonal());
         }
         let (carrier, ring, sun) = (first + CARRIER, first + RING, first + SUN);
-        for (name, body, index) in [("carrier", &p.carrier, carrier), ("ring", &p.ring, ring), ("sun", &p.sun, sun)] {
+        for (name, body, index) in [
+            ("carrier", &p.carrier, carrier),
+            ("ring", &p.ring, ring),
+            ("sun", &p.sun, sun),
+        ] {
             let g = self.group(format!("{prefix}bearing.{name}"));
             self.springs.push(Spring::to_ground(g, index, body.bearing));
         }
@@ -102,8 +106,24 @@ impl Structure {
             // the base-circle tangency points (planet side −r_bp e for the external mesh, +r_bp e for the internal
             // one); the factor σ orients v so that δ > 0 compresses the flank σ (mirroring maps α → −α).
             let meshes = [
-                ("sun", g_sun, sun, p.r_base_sun, -1.0, psi_n - sigma * p.pressure_angle_sun, p.k_mesh_sun),
-                ("ring", g_ring, ring, p.r_base_ring, 1.0, psi_n + sigma * p.pressure_angle_ring, p.k_mesh_ring),
+                (
+                    "sun",
+                    g_sun,
+                    sun,
+                    p.r_base_sun,
+                    -1.0,
+                    psi_n - sigma * p.pressure_angle_sun,
+                    p.k_mesh_sun,
+                ),
+                (
+                    "ring",
+                    g_ring,
+                    ring,
+                    p.r_base_ring,
+                    1.0,
+                    psi_n + sigma * p.pressure_angle_ring,
+                    p.k_mesh_ring,
+                ),
             ];
             for (name, group, gear, r_gear, side, angle, k) in meshes {
                 let (e, n) = (radial(angle), tangential(angle));
@@ -140,7 +160,10 @@ impl Structure {
 
     /// "<body>.<dof>", e.g. "T.ring.rot_z", "R.planet2.x".
     pub fn dof_labels(&self) -> Vec<String> {
-        self.body_names.iter().flat_map(|b| DOF_NAMES.iter().map(move |d| format!("{b}.{d}"))).collect()
+        self.body_names
+            .iter()
+            .flat_map(|b| DOF_NAMES.iter().map(move |d| format!("{b}.{d}")))
+            .collect()
     }
 
     /// Diagonal of M: (m, m, m, I_d, I_d, I_p) per body.

@@ -77,8 +77,16 @@ impl ClassBasis {
             for body in layout.first_body..layout.first_body + FIRST_PLANET {
                 for d in 0..6 {
                     rows.push(vec![(6 * body + d, 1.0)]);
-                    let harmonic = if d == 2 || d == 5 { Harmonic::Zero } else { Harmonic::One };
-                    classes.push(Class { in_plane: in_plane(d), harmonic, stage });
+                    let harmonic = if d == 2 || d == 5 {
+                        Harmonic::Zero
+                    } else {
+                        Harmonic::One
+                    };
+                    classes.push(Class {
+                        in_plane: in_plane(d),
+                        harmonic,
+                        stage,
+                    });
                 }
             }
             // Planet n's local components (radial, tangential, z, rot_radial, rot_tangential, rot_z) are the rows of
@@ -87,7 +95,10 @@ impl ClassBasis {
                 .psi
                 .iter()
                 .map(|p| {
-                    let (e, t) = (Vector3::new(p.cos(), p.sin(), 0.0), Vector3::new(-p.sin(), p.cos(), 0.0));
+                    let (e, t) = (
+                        Vector3::new(p.cos(), p.sin(), 0.0),
+                        Vector3::new(-p.sin(), p.cos(), 0.0),
+                    );
                     Matrix3::from_columns(&[e, t, Vector3::z()]).transpose()
                 })
                 .collect();
@@ -105,7 +116,11 @@ impl ClassBasis {
                         }
                     }
                     rows.push(r);
-                    classes.push(Class { in_plane: in_plane(j), harmonic, stage });
+                    classes.push(Class {
+                        in_plane: in_plane(j),
+                        harmonic,
+                        stage,
+                    });
                 }
             }
         }
@@ -118,7 +133,9 @@ impl ClassBasis {
     pub fn coordinates(&self, q: &DVector<f64>) -> DVector<f64> {
         DVector::from_iterator(
             self.rows.len(),
-            self.rows.iter().map(|r| r.iter().map(|&(g, c)| c * self.sqrt_m[g] * q[g]).sum()),
+            self.rows
+                .iter()
+                .map(|r| r.iter().map(|&(g, c)| c * self.sqrt_m[g] * q[g]).sum()),
         )
     }
 
@@ -134,7 +151,9 @@ mod tests {
     #[test]
     fn planet_harmonics_are_orthonormal_with_the_expected_counts() {
         for n in 1..=7 {
-            let psi: Vec<f64> = (0..n).map(|i| 0.3 + 2.0 * std::f64::consts::PI * i as f64 / n as f64).collect();
+            let psi: Vec<f64> = (0..n)
+                .map(|i| 0.3 + 2.0 * std::f64::consts::PI * i as f64 / n as f64)
+                .collect();
             let b = planet_harmonics(&psi);
             assert_eq!(b.len(), n);
             for (i, (_, u)) in b.iter().enumerate() {

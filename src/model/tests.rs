@@ -50,7 +50,11 @@ fn labels_follow_the_global_index_of_the_spec() {
     assert_eq!(b.dof_index("R.planet2.x").unwrap(), 6 * 4);
     assert_eq!(b.mesh_labels()[0], "R.sun-planet1");
     assert_eq!(b.mesh_labels()[11], "T.ring-planet3");
-    assert!(b.dof_index("T.ring.theta").unwrap_err().to_string().starts_with("label:"));
+    assert!(b
+        .dof_index("T.ring.theta")
+        .unwrap_err()
+        .to_string()
+        .starts_with("label:"));
 }
 
 #[test]
@@ -63,10 +67,22 @@ fn o4_static_load_sharing_at_200_nm() {
         assert!((f - t / (3.0 * rr)).abs() < 1e-6 * f, "{f}");
     }
     // The loop: the sun shaft carries T_L·r_s/r_r one way, the carrier tube T_L(1 + r_s/r_r) the other.
-    assert!((s.sun_shaft_torque - t * rs / rr).abs() < 1e-6 * 49.0, "{}", s.sun_shaft_torque);
-    assert!((s.carrier_shaft_torque + t * (1.0 + rs / rr)).abs() < 1e-6 * 249.0, "{}", s.carrier_shaft_torque);
+    assert!(
+        (s.sun_shaft_torque - t * rs / rr).abs() < 1e-6 * 49.0,
+        "{}",
+        s.sun_shaft_torque
+    );
+    assert!(
+        (s.carrier_shaft_torque + t * (1.0 + rs / rr)).abs() < 1e-6 * 249.0,
+        "{}",
+        s.carrier_shaft_torque
+    );
     assert!((s.test_ring_torque - t).abs() < 1e-6 * t);
-    assert!((s.reaction_ring_rotation - 1.014e-3).abs() < 1e-6, "{}", s.reaction_ring_rotation);
+    assert!(
+        (s.reaction_ring_rotation - 1.014e-3).abs() < 1e-6,
+        "{}",
+        s.reaction_ring_rotation
+    );
     // The static deflection carries no rigid-mode component.
     let m = b.mass_diagonal();
     let phi = s.rigid_modes.column(0);
@@ -94,8 +110,16 @@ fn o5_the_rigid_mode_spins_the_drive_line_with_the_planetary_ratio() {
 #[test]
 fn without_placeholders_k_has_exactly_the_drive_line_null_vector() {
     let zero = ParamValue::Real(0.0);
-    let names = ["R.sun.k_rot_z", "R.carrier.k_rot_z", "R.ring.k_rot_z", "T.sun.k_rot_z", "T.carrier.k_rot_z"];
-    let b = paper().with_params(&names.map(|n| (n.to_string(), zero.clone()))).unwrap();
+    let names = [
+        "R.sun.k_rot_z",
+        "R.carrier.k_rot_z",
+        "R.ring.k_rot_z",
+        "T.sun.k_rot_z",
+        "T.carrier.k_rot_z",
+    ];
+    let b = paper()
+        .with_params(&names.map(|n| (n.to_string(), zero.clone())))
+        .unwrap();
     // Kinematic spin: carrier 1 rad, sun 1 + r_r/r_s, planets −(r_r − r_p)/r_p about their axes, and the planet
     // centres carried along the carrier: u = r_c θ_c t_n.
     let p = &b.params().stages[0];
@@ -108,13 +132,22 @@ fn without_placeholders_k_has_exactly_the_drive_line_null_vector() {
         for (n, psi) in s.planet_angles().iter().enumerate() {
             set(&mut q, &format!("planet{}.x", n + 1), -s.r_carrier * psi.sin());
             set(&mut q, &format!("planet{}.y", n + 1), s.r_carrier * psi.cos());
-            set(&mut q, &format!("planet{}.rot_z", n + 1), -(p.r_base_ring - p.r_base_planet) / p.r_base_planet);
+            set(
+                &mut q,
+                &format!("planet{}.rot_z", n + 1),
+                -(p.r_base_ring - p.r_base_planet) / p.r_base_planet,
+            );
         }
     }
     let k = b.k_mean();
     assert!((&k * &q).norm() < 1e-12 * k.norm() * q.norm());
     // ... and only that one: the next eigenvalue of M^{-1/2} K M^{-1/2} is far above round-off.
-    let modes = b.modes(&ModalOptions { rigid_below_hz: 1.0, ..Default::default() }).unwrap();
+    let modes = b
+        .modes(&ModalOptions {
+            rigid_below_hz: 1.0,
+            ..Default::default()
+        })
+        .unwrap();
     assert_eq!(modes.rigid_freq_hz.len(), 1);
     assert!(modes.rigid_freq_hz[0] < 1e-3 && modes.freq_hz[0] > 50.0);
 }

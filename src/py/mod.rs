@@ -31,7 +31,9 @@ where
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!("internal error in gearoma (please report): {msg}")))
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in gearoma (please report): {msg}"
+            )))
         }
     }
 }

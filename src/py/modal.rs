@@ -2,13 +2,10 @@
 
 use super::detached;
 use crate::modal::{
-    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, Conjugate, Constraint, Diagram,
-    FrfSet, Mapping, PlscfOptions,
+    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, Conjugate, Constraint, Diagram, FrfSet, Mapping,
+    PlscfOptions,
 };
-use numpy::{
-    Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2,
-    PyReadonlyArray3,
-};
+use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 
 /// One group of outputs on a shared grid: (freq_hz (n,), frf (n_out, n_ref, n) complex, weights (n_out, n) or None).
@@ -61,21 +58,9 @@ fn diagram_out<'py>(py: Python<'py>, diagram: &Diagram) -> DiagramOut<'py> {
     let total: usize = diagram.orders.iter().map(|o| o.poles.len()).sum();
     let (no, ni) = (diagram.n_out, diagram.n_ref);
     let orders: Vec<i64> = diagram.orders.iter().map(|o| o.order as i64).collect();
-    let counts: Vec<i64> = diagram
-        .orders
-        .iter()
-        .map(|o| o.poles.len() as i64)
-        .collect();
-    let poles: Vec<Complex64> = diagram
-        .orders
-        .iter()
-        .flat_map(|o| o.poles.iter().copied())
-        .collect();
-    let shapes: Vec<Complex64> = diagram
-        .orders
-        .iter()
-        .flat_map(|o| o.shapes.iter().copied())
-        .collect();
+    let counts: Vec<i64> = diagram.orders.iter().map(|o| o.poles.len() as i64).collect();
+    let poles: Vec<Complex64> = diagram.orders.iter().flat_map(|o| o.poles.iter().copied()).collect();
+    let shapes: Vec<Complex64> = diagram.orders.iter().flat_map(|o| o.shapes.iter().copied()).collect();
     let part: Vec<Complex64> = diagram
         .orders
         .iter()
@@ -112,13 +97,7 @@ fn lsce<'py>(
 ) -> PyResult<DiagramOut<'py>> {
     let (n_ref, groups) = own_groups(vec![(freq_hz, frf, None)])?;
     let diagram = detached(py, move || {
-        core_lsce(
-            &build(n_ref, &groups, None)?,
-            max_order,
-            min_order,
-            skip,
-            n_samples,
-        )
+        core_lsce(&build(n_ref, &groups, None)?, max_order, min_order, skip, n_samples)
     })?;
     Ok(diagram_out(py, &diagram))
 }

@@ -23,7 +23,9 @@ fn overrides(items: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Vec<(String, Pa
         .into_iter()
         .map(|(name, v)| {
             let value = if v.is_instance_of::<PyBool>() {
-                return Err(PyTypeError::new_err(format!("{name}: expected a number or a string, got a bool")));
+                return Err(PyTypeError::new_err(format!(
+                    "{name}: expected a number or a string, got a bool"
+                )));
             } else if v.is_instance_of::<PyString>() {
                 ParamValue::Text(v.extract()?)
             } else if let Ok(i) = v.extract::<i64>() {
@@ -97,7 +99,9 @@ impl PyBench {
 
     /// A copy with the named parameters replaced.
     fn with_params(&self, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
-        Ok(PyBench { inner: self.inner.with_params(&self::overrides(overrides)?).map_err(to_pyerr)? })
+        Ok(PyBench {
+            inner: self.inner.with_params(&self::overrides(overrides)?).map_err(to_pyerr)?,
+        })
     }
 
     /// Every named parameter and its value.
@@ -159,7 +163,12 @@ impl PyBench {
     /// Eigen-analysis at mean mesh stiffness, as a dict of arrays.
     fn modes<'py>(&self, py: Python<'py>, rigid_below_hz: f64, multiplicity_tol: f64) -> PyResult<Bound<'py, PyDict>> {
         let bench = self.inner.clone();
-        let m = detached(py, move || bench.modes(&ModalOptions { rigid_below_hz, multiplicity_tol }))?;
+        let m = detached(py, move || {
+            bench.modes(&ModalOptions {
+                rigid_below_hz,
+                multiplicity_tol,
+            })
+        })?;
         modes_dict(py, m)
     }
 
@@ -248,17 +257,23 @@ impl PyStage {
     /// Lin & Parker (1999) Table 1 with `n_planets` planets.
     #[staticmethod]
     fn lin_parker_1999(n_planets: i64) -> PyResult<Self> {
-        Ok(PyStage { inner: Stage::lin_parker_1999(n_planets).map_err(to_pyerr)? })
+        Ok(PyStage {
+            inner: Stage::lin_parker_1999(n_planets).map_err(to_pyerr)?,
+        })
     }
 
     /// Stage "R" or "T" of the paper's bench at `load` N·m.
     #[staticmethod]
     fn paper(stage: &str, load: f64, extrapolate: bool) -> PyResult<Self> {
-        Ok(PyStage { inner: Stage::paper(stage, load, extrapolate).map_err(to_pyerr)? })
+        Ok(PyStage {
+            inner: Stage::paper(stage, load, extrapolate).map_err(to_pyerr)?,
+        })
     }
 
     fn with_params(&self, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
-        Ok(PyStage { inner: self.inner.with_params(&self::overrides(overrides)?).map_err(to_pyerr)? })
+        Ok(PyStage {
+            inner: self.inner.with_params(&self::overrides(overrides)?).map_err(to_pyerr)?,
+        })
     }
 
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
@@ -271,7 +286,10 @@ impl PyStage {
 
     /// (M, K̄) with the meshes at mean stiffness.
     fn matrices<'py>(&self, py: Python<'py>, planar: bool) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>) {
-        (matrix(py, &self.inner.mass(planar)), matrix(py, &self.inner.stiffness(planar)))
+        (
+            matrix(py, &self.inner.mass(planar)),
+            matrix(py, &self.inner.stiffness(planar)),
+        )
     }
 
     fn modes<'py>(
@@ -282,7 +300,15 @@ impl PyStage {
         multiplicity_tol: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let stage = self.inner.clone();
-        let m = detached(py, move || stage.modes(planar, &ModalOptions { rigid_below_hz, multiplicity_tol }))?;
+        let m = detached(py, move || {
+            stage.modes(
+                planar,
+                &ModalOptions {
+                    rigid_below_hz,
+                    multiplicity_tol,
+                },
+            )
+        })?;
         modes_dict(py, m)
     }
 }

@@ -42,7 +42,13 @@ impl ShaftAngle {
         let tacho = tacho.as_array().to_vec();
         let edge = edge.to_owned();
         let inner = detached(py, move || {
-            let opt = TachoOptions { ppr, levels, edge: Edge::parse(&edge)?, delay, smoothing };
+            let opt = TachoOptions {
+                ppr,
+                levels,
+                edge: Edge::parse(&edge)?,
+                delay,
+                smoothing,
+            };
             CoreAngle::from_tacho(&tacho, fs, opt)
         })?;
         Ok(ShaftAngle { inner: Arc::new(inner) })
@@ -59,7 +65,12 @@ impl ShaftAngle {
     /// From known pulse times, pulse k at angle k/ppr.
     #[staticmethod]
     #[pyo3(signature = (times, ppr, *, smoothing))]
-    fn from_pulse_times(py: Python<'_>, times: PyReadonlyArray1<'_, f64>, ppr: i64, smoothing: Option<f64>) -> PyResult<Self> {
+    fn from_pulse_times(
+        py: Python<'_>,
+        times: PyReadonlyArray1<'_, f64>,
+        ppr: i64,
+        smoothing: Option<f64>,
+    ) -> PyResult<Self> {
         let times = times.as_array().to_vec();
         let inner = detached(py, move || CoreAngle::from_pulse_times(&times, ppr, smoothing))?;
         Ok(ShaftAngle { inner: Arc::new(inner) })
@@ -114,7 +125,9 @@ impl ShaftAngle {
     /// (low level, high level, edges found, dropped times, inserted angle indices), or None.
     #[getter]
     fn report(&self) -> Option<Report> {
-        self.inner.report().map(|r| (r.levels.0, r.levels.1, r.n_edges, r.dropped.clone(), r.inserted.clone()))
+        self.inner
+            .report()
+            .map(|r| (r.levels.0, r.levels.1, r.n_edges, r.dropped.clone(), r.inserted.clone()))
     }
 }
 
@@ -140,12 +153,28 @@ fn resample_to_angle<'py>(
     Ok((theta.into_pyarray(py), y.into_pyarray(py)))
 }
 
-type Labels<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
-type MapOut<'py> = (Bound<'py, PyArray1<f64>>, Labels<'py>, Bound<'py, PyArray3<f64>>, usize, f64);
+type Labels<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+type MapOut<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Labels<'py>,
+    Bound<'py, PyArray3<f64>>,
+    usize,
+    f64,
+);
 type FunOut<'py> = (Labels<'py>, Bound<'py, PyArray3<Complex64>>, usize, f64);
 
 fn labels<'py>(py: Python<'py>, b: crate::signal::order::Blocks) -> Labels<'py> {
-    (b.time.into_pyarray(py), b.rpm.into_pyarray(py), b.rpm_min.into_pyarray(py), b.rpm_max.into_pyarray(py))
+    (
+        b.time.into_pyarray(py),
+        b.rpm.into_pyarray(py),
+        b.rpm_min.into_pyarray(py),
+        b.rpm_max.into_pyarray(py),
+    )
 }
 
 /// Order map: (orders, (time, rpm, rpm_min, rpm_max), values (channels, orders, blocks), spr, revs_per_block).
@@ -168,10 +197,22 @@ fn order_map<'py>(
     let a = angle.inner.clone();
     let amplitude = amplitude.to_owned();
     let m = detached(py, move || {
-        let opt = BlockOptions { spr: samples_per_rev, max_order: None, revs_per_block, overlap, speed_floor };
+        let opt = BlockOptions {
+            spr: samples_per_rev,
+            max_order: None,
+            revs_per_block,
+            overlap,
+            speed_floor,
+        };
         order_map_of(&a, x.view(), fs, max_order, opt, Amplitude::parse(&amplitude)?)
     })?;
-    Ok((m.orders.into_pyarray(py), labels(py, m.blocks), m.values.into_pyarray(py), m.spr, m.revs_per_block))
+    Ok((
+        m.orders.into_pyarray(py),
+        labels(py, m.blocks),
+        m.values.into_pyarray(py),
+        m.spr,
+        m.revs_per_block,
+    ))
 }
 
 /// Complex order functions (peak): ((time, rpm, rpm_min, rpm_max), values (channels, orders, blocks), spr,
@@ -203,12 +244,24 @@ fn order_function<'py>(
         let method = match method.as_str() {
             "cot" => Method::Cot,
             "tvdft" => Method::Tvdft { compensate },
-            "vold_kalman" => Method::VoldKalman { bandwidth: Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?, decimation },
+            "vold_kalman" => Method::VoldKalman {
+                bandwidth: Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?,
+                decimation,
+            },
             other => {
-                return Err(crate::Error::arg("method", format!("unknown method {other:?}; expected \"cot\", \"tvdft\" or \"vold_kalman\"")))
+                return Err(crate::Error::arg(
+                    "method",
+                    format!("unknown method {other:?}; expected \"cot\", \"tvdft\" or \"vold_kalman\""),
+                ))
             }
         };
-        let opt = BlockOptions { spr: samples_per_rev, max_order, revs_per_block, overlap, speed_floor };
+        let opt = BlockOptions {
+            spr: samples_per_rev,
+            max_order,
+            revs_per_block,
+            overlap,
+            speed_floor,
+        };
         order_functions(&a, x.view(), fs, &orders, opt, method)
     })?;
     Ok((labels(py, f.blocks), f.values.into_pyarray(py), f.spr, f.max_order))
@@ -243,7 +296,14 @@ fn vold_kalman<'py>(
         let s = SampleAngles::new(&a, fs, x.ncols())?;
         let top = s.speed.iter().copied().fold(0.0, f64::max);
         if let Some(&o) = orders.iter().find(|&&o| o * top > 0.5 * fs) {
-            return Err(crate::Error::arg("orders", format!("order {o} reaches {:.1} Hz at the top speed, above fs/2 = {} Hz", o * top, 0.5 * fs)));
+            return Err(crate::Error::arg(
+                "orders",
+                format!(
+                    "order {o} reaches {:.1} Hz at the top speed, above fs/2 = {} Hz",
+                    o * top,
+                    0.5 * fs
+                ),
+            ));
         }
         Ok(vk(&s, x.view(), fs, &orders, bw, decimation)?.at_samples(x.ncols()))
     })?;

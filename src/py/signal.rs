@@ -6,7 +6,11 @@ use crate::signal::window::Window;
 use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-type SpectrogramOut<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray3<f64>>);
+type SpectrogramOut<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray3<f64>>,
+);
 
 /// STFT spectrogram of each row of `x` (channels × samples). Returns (f [Hz], t [s], S (channels, f, t)).
 #[pyfunction]

@@ -48,7 +48,10 @@ impl ShaftAngle {
         let theta: Vec<f64> = pulses.index.iter().map(|&k| k as f64 / opt.ppr as f64).collect();
         let times: Vec<f64> = pulses.times.iter().map(|t| t - opt.delay).collect();
         let mut angle = Self::from_knots(&theta, &times, opt.smoothing)?;
-        angle.record = Some(Record { n_samples: tacho.len(), fs });
+        angle.record = Some(Record {
+            n_samples: tacho.len(),
+            fs,
+        });
         angle.report = Some(pulses.report);
         Ok(angle)
     }
@@ -57,7 +60,10 @@ impl ShaftAngle {
     pub fn from_pulse_times(times: &[f64], ppr: i64, smoothing: Option<f64>) -> Result<Self> {
         check_ppr(ppr)?;
         if times.len() < 3 {
-            return Err(Error::arg("times", format!("has {} pulse time(s); the angle model needs at least 3", times.len())));
+            return Err(Error::arg(
+                "times",
+                format!("has {} pulse time(s); the angle model needs at least 3", times.len()),
+            ));
         }
         check::strictly_increasing("times", times)?;
         let theta: Vec<f64> = (0..times.len()).map(|k| k as f64 / ppr as f64).collect();
@@ -69,7 +75,10 @@ impl ShaftAngle {
     /// the known slopes t′(θ) = 60/rpm, so the speed is exact at every given time.
     pub fn from_rpm(t: &[f64], rpm: &[f64]) -> Result<Self> {
         if t.len() != rpm.len() {
-            return Err(Error::arg("rpm", format!("has {} values for {} times", rpm.len(), t.len())));
+            return Err(Error::arg(
+                "rpm",
+                format!("has {} values for {} times", rpm.len(), t.len()),
+            ));
         }
         if t.len() < 3 {
             return Err(Error::arg("t", format!("needs at least 3 samples, got {}", t.len())));
@@ -77,13 +86,22 @@ impl ShaftAngle {
         check::strictly_increasing("t", t)?;
         check::all_finite("rpm", rpm)?;
         if let Some(i) = rpm.iter().position(|&r| r <= 0.0) {
-            return Err(Error::arg("rpm", format!("must be > 0 (the angle must advance), got {} at index {i}", rpm[i])));
+            return Err(Error::arg(
+                "rpm",
+                format!("must be > 0 (the angle must advance), got {} at index {i}", rpm[i]),
+            ));
         }
         let rev_s: Vec<f64> = rpm.iter().map(|r| r / 60.0).collect();
         let speed = CubicSpline::interpolate(t, &rev_s)?;
         let (min_speed, at) = speed.min_value();
         if min_speed <= 0.0 {
-            return Err(Error::arg("rpm", format!("its spline interpolant dips to {:.3e} rpm near t = {at} s; sample it more densely", 60.0 * min_speed)));
+            return Err(Error::arg(
+                "rpm",
+                format!(
+                    "its spline interpolant dips to {:.3e} rpm near t = {at} s; sample it more densely",
+                    60.0 * min_speed
+                ),
+            ));
         }
         let theta = speed.integral_at_knots();
         let slopes: Vec<f64> = rev_s.iter().map(|r| 1.0 / r).collect();
@@ -107,7 +125,13 @@ impl ShaftAngle {
             ));
         }
         let knot_t = spline.knot_values();
-        Ok(ShaftAngle { spline, knot_t, pulse_times: times.to_vec(), record: None, report: None })
+        Ok(ShaftAngle {
+            spline,
+            knot_t,
+            pulse_times: times.to_vec(),
+            record: None,
+            report: None,
+        })
     }
 
     /// Time span (first pulse, last pulse), s.
@@ -210,16 +234,25 @@ impl ShaftAngle {
     pub fn check_signal(&self, n: usize, fs: f64) -> Result<()> {
         if let Some(r) = self.record {
             if r.n_samples != n {
-                return Err(Error::arg("x", format!("has {n} samples but the tacho that made `angle` has {}", r.n_samples)));
+                return Err(Error::arg(
+                    "x",
+                    format!("has {n} samples but the tacho that made `angle` has {}", r.n_samples),
+                ));
             }
             if (r.fs - fs).abs() > 1e-9 * r.fs {
-                return Err(Error::arg("fs", format!("{fs} Hz differs from the tacho's sampling rate {} Hz", r.fs)));
+                return Err(Error::arg(
+                    "fs",
+                    format!("{fs} Hz differs from the tacho's sampling rate {} Hz", r.fs),
+                ));
             }
         }
         let (n0, n1) = self.samples_in_span(fs, n);
         if n1 < n0 + 2 {
             let (a, b) = self.span();
-            return Err(Error::arg("x", format!("its {n} samples at {fs} Hz do not overlap the angle span [{a}, {b}] s")));
+            return Err(Error::arg(
+                "x",
+                format!("its {n} samples at {fs} Hz do not overlap the angle span [{a}, {b}] s"),
+            ));
         }
         Ok(())
     }
@@ -229,14 +262,20 @@ impl ShaftAngle {
 fn within(name: &str, values: &[f64], (a, b): (f64, f64), unit: &str) -> Result<()> {
     check::all_finite(name, values)?;
     match values.iter().find(|&&v| v < a || v > b) {
-        Some(v) => Err(Error::arg(name, format!("{v} {unit} is outside the angle model's span [{a}, {b}] {unit} (it is never extrapolated)"))),
+        Some(v) => Err(Error::arg(
+            name,
+            format!("{v} {unit} is outside the angle model's span [{a}, {b}] {unit} (it is never extrapolated)"),
+        )),
         None => Ok(()),
     }
 }
 
 fn check_ppr(ppr: i64) -> Result<()> {
     if ppr <= 0 {
-        return Err(Error::arg("ppr", format!("pulses per revolution must be >= 1, got {ppr}")));
+        return Err(Error::arg(
+            "ppr",
+            format!("pulses per revolution must be >= 1, got {ppr}"),
+        ));
     }
     Ok(())
 }
@@ -260,12 +299,17 @@ mod tests {
         let (tt, _) = a.time_at(&[3.0], "theta").unwrap();
         assert!((tt[0] - (-5.0 + (25.0f64 + 3.0).sqrt())).abs() < 1e-6);
         assert!(a.angle_at(&[5.5], "t").unwrap_err().to_string().starts_with("t:"));
-        assert!(ShaftAngle::from_rpm(&t, &vec![-1.0; t.len()]).unwrap_err().to_string().starts_with("rpm:"));
+        assert!(ShaftAngle::from_rpm(&t, &vec![-1.0; t.len()])
+            .unwrap_err()
+            .to_string()
+            .starts_with("rpm:"));
     }
 
     #[test]
     fn ppr_must_be_positive() {
-        let e = ShaftAngle::from_pulse_times(&[0.0, 1.0, 2.0], 0, None).unwrap_err().to_string();
+        let e = ShaftAngle::from_pulse_times(&[0.0, 1.0, 2.0], 0, None)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("ppr:"), "{e}");
     }
 }

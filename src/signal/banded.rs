@@ -16,7 +16,11 @@ pub struct SymBand {
 impl SymBand {
     /// The zero matrix.
     pub fn zeros(n: usize, b: usize) -> Self {
-        SymBand { n, b, data: vec![0.0; n * (b + 1)] }
+        SymBand {
+            n,
+            b,
+            data: vec![0.0; n * (b + 1)],
+        }
     }
 
     /// Order of the matrix.
@@ -73,7 +77,9 @@ impl SymBand {
                 }
                 if i == j {
                     if !(s.is_finite() && s > 0.0) {
-                        return Err(Error::numerical(format!("{what}: the system is not positive definite (pivot {i} = {s:e})")));
+                        return Err(Error::numerical(format!(
+                            "{what}: the system is not positive definite (pivot {i} = {s:e})"
+                        )));
                     }
                     l[i * w + b] = s.sqrt();
                 } else {

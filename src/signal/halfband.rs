@@ -85,7 +85,11 @@ mod tests {
     fn gain(f: f64) -> f64 {
         // Response at frequency f (fraction of the input rate).
         let h = taps();
-        0.5 + 2.0 * h.iter().enumerate().map(|(i, v)| v * (2.0 * PI * f * (2 * i + 1) as f64).cos()).sum::<f64>()
+        0.5 + 2.0
+            * h.iter()
+                .enumerate()
+                .map(|(i, v)| v * (2.0 * PI * f * (2 * i + 1) as f64).cos())
+                .sum::<f64>()
     }
 
     #[test]

@@ -33,7 +33,10 @@ impl Amplitude {
             "peak" => Ok(Amplitude::Peak),
             "rms" => Ok(Amplitude::Rms),
             "power" => Ok(Amplitude::Power),
-            _ => Err(Error::arg("amplitude", format!("unknown amplitude {name:?}; expected \"peak\", \"rms\" or \"power\""))),
+            _ => Err(Error::arg(
+                "amplitude",
+                format!("unknown amplitude {name:?}; expected \"peak\", \"rms\" or \"power\""),
+            )),
         }
     }
 
@@ -76,13 +79,19 @@ impl Blocks {
         let spr = plan.spr() as f64;
         let nb = (revs_per_block * spr).round() as usize;
         if nb < 4 {
-            return Err(Error::arg("revs_per_block", format!("{revs_per_block} rev is under 4 samples at {spr} samples/rev")));
+            return Err(Error::arg(
+                "revs_per_block",
+                format!("{revs_per_block} rev is under 4 samples at {spr} samples/rev"),
+            ));
         }
         let n = plan.len();
         if n < nb {
             return Err(Error::arg(
                 "revs_per_block",
-                format!("a block of {revs_per_block} rev is longer than the usable angle span ({:.3} rev)", n as f64 / spr),
+                format!(
+                    "a block of {revs_per_block} rev is longer than the usable angle span ({:.3} rev)",
+                    n as f64 / spr
+                ),
             ));
         }
         let hop = ((nb as f64 * (1.0 - overlap)).round() as usize).max(1);
@@ -101,7 +110,16 @@ impl Blocks {
             rpm_min.push(60.0 * seg.iter().copied().fold(f64::INFINITY, f64::min));
             rpm_max.push(60.0 * seg.iter().copied().fold(0.0, f64::max));
         }
-        Ok(Blocks { nb, starts, theta_start, time, rpm, rpm_min, rpm_max, window })
+        Ok(Blocks {
+            nb,
+            starts,
+            theta_start,
+            time,
+            rpm,
+            rpm_min,
+            rpm_max,
+            window,
+        })
     }
 
     /// Number of blocks.
@@ -150,7 +168,11 @@ pub fn cot(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, orders: &[f64]
     // Windowed phasor of each order over one block, relative to the block start; scaled to the peak convention.
     let tables: Vec<Vec<Complex64>> = orders
         .iter()
-        .map(|&o| (0..nb).map(|n| turns(-frac(o * n as f64 / spr)) * (2.0 * blocks.window[n] / wsum)).collect())
+        .map(|&o| {
+            (0..nb)
+                .map(|n| turns(-frac(o * n as f64 / spr)) * (2.0 * blocks.window[n] / wsum))
+                .collect()
+        })
         .collect();
     let y = y.as_standard_layout();
     let flat = y.as_slice().expect("standard layout");
@@ -178,7 +200,13 @@ pub fn cot(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, orders: &[f64]
 
 /// Order spectrum of every block of every channel: magnitudes in `amplitude` at orders k/N_rev up to
 /// `max_order`; returns (orders, values of shape (channels, orders, blocks)).
-pub fn order_map(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, max_order: f64, amplitude: Amplitude) -> (Vec<f64>, Array3<f64>) {
+pub fn order_map(
+    plan: &AnglePlan,
+    y: ArrayView2<f64>,
+    blocks: &Blocks,
+    max_order: f64,
+    amplitude: Amplitude,
+) -> (Vec<f64>, Array3<f64>) {
     let (nc, nb) = (y.nrows(), blocks.nb);
     let revs = nb as f64 / plan.spr() as f64;
     let nk = ((max_order * revs).floor() as usize + 1).min(nb / 2 + 1);
@@ -196,8 +224,11 @@ pub fn order_map(plan: &AnglePlan, y: ArrayView2<f64>, blocks: &Blocks, max_orde
             let (c, b) = (row / nblk, row % nblk);
             let s = blocks.starts[b];
             let seg = &flat[c * ng + s..c * ng + s + nb];
-            inp.iter_mut().zip(seg.iter().zip(&blocks.window)).for_each(|(d, (v, w))| *d = v * w);
-            fft.process_with_scratch(inp, spec, scratch).expect("buffer lengths match the plan");
+            inp.iter_mut()
+                .zip(seg.iter().zip(&blocks.window))
+                .for_each(|(d, (v, w))| *d = v * w);
+            fft.process_with_scratch(inp, spec, scratch)
+                .expect("buffer lengths match the plan");
             for (k, d) in dst.iter_mut().enumerate() {
                 // One-sided peak: twice the line, except DC (and the Nyquist line of an even block).
                 let twin = k != 0 && !(nb % 2 == 0 && k == nb / 2);
@@ -228,7 +259,9 @@ mod tests {
         let plan = AnglePlan::new(&angle, fs, n, 64, None, 0.02).unwrap();
         let blocks = Blocks::new(&plan, &angle, 4.0, 0.5).unwrap();
         for &o in &[3.0, 3.125, 5.37] {
-            let x: Vec<f64> = (0..n).map(|i| 1.7 * (2.0 * PI * o * 20.0 * i as f64 / fs + 0.4).cos()).collect();
+            let x: Vec<f64> = (0..n)
+                .map(|i| 1.7 * (2.0 * PI * o * 20.0 * i as f64 / fs + 0.4).cos())
+                .collect();
             let xv = ArrayView2::from_shape((1, n), &x).unwrap();
             let y = plan.resample(xv).unwrap();
             let v = cot(&plan, y.view(), &blocks, &[o]);
@@ -249,7 +282,11 @@ mod tests {
         let blocks = Blocks::new(&plan, &angle, 4.0, 0.75).unwrap();
         let x: Vec<f64> = (0..n).map(|i| 2.0 * (2.0 * PI * 60.0 * i as f64 / fs).sin()).collect();
         let y = plan.resample(ArrayView2::from_shape((1, n), &x).unwrap()).unwrap();
-        for (amp, want) in [(Amplitude::Peak, 2.0), (Amplitude::Rms, 2.0f64.sqrt()), (Amplitude::Power, 2.0)] {
+        for (amp, want) in [
+            (Amplitude::Peak, 2.0),
+            (Amplitude::Rms, 2.0f64.sqrt()),
+            (Amplitude::Power, 2.0),
+        ] {
             let (orders, m) = order_map(&plan, y.view(), &blocks, 20.0, amp);
             let k = orders.iter().position(|&o| (o - 3.0).abs() < 1e-12).unwrap();
             for b in 0..blocks.len() {

@@ -64,7 +64,9 @@ impl SincTable {
                 })
                 .collect();
             // Pairs (h_i, h_{i+1} − h_i); the last pair (at u = ZEROS, where h = 0) has slope 0.
-            let table = (0..=n).flat_map(|i| [h[i], if i < n { h[i + 1] - h[i] } else { 0.0 }]).collect();
+            let table = (0..=n)
+                .flat_map(|i| [h[i], if i < n { h[i + 1] - h[i] } else { 0.0 }])
+                .collect();
             SincTable { table }
         })
     }
@@ -87,7 +89,11 @@ impl SincTable {
         let c = pos * scale;
         // Left half (n ≤ pos, positive argument) and right half, each without a branch on the sign.
         let mid = (pos.floor() as usize).clamp(n0.saturating_sub(1), n1);
-        let left = if mid >= n0 { self.half_dot(&x[n0..=mid], c - n0 as f64 * scale, -scale) } else { 0.0 };
+        let left = if mid >= n0 {
+            self.half_dot(&x[n0..=mid], c - n0 as f64 * scale, -scale)
+        } else {
+            0.0
+        };
         left + self.half_dot(&x[mid + 1..=n1], (mid + 1) as f64 * scale - c, scale)
     }
 
@@ -158,14 +164,24 @@ impl AnglePlan {
     /// Plan the grid of `spr` samples per revolution for a record of `n_samples` at `fs`, alias-free up to
     /// `max_order` (default: the limit [`max_order_limit`]). The grid covers the angle span where the kernel
     /// lies wholly inside the record.
-    pub fn new(angle: &ShaftAngle, fs: f64, n_samples: usize, spr: usize, max_order: Option<f64>, speed_floor: f64) -> Result<Self> {
+    pub fn new(
+        angle: &ShaftAngle,
+        fs: f64,
+        n_samples: usize,
+        spr: usize,
+        max_order: Option<f64>,
+        speed_floor: f64,
+    ) -> Result<Self> {
         check::positive("fs", fs)?;
         angle.check_signal(n_samples, fs)?;
         if spr < 4 {
             return Err(Error::arg("samples_per_rev", format!("must be >= 4, got {spr}")));
         }
         if !(speed_floor.is_finite() && speed_floor > 0.0 && speed_floor <= 1.0) {
-            return Err(Error::arg("speed_floor", format!("must be in (0, 1], got {speed_floor}")));
+            return Err(Error::arg(
+                "speed_floor",
+                format!("must be in (0, 1], got {speed_floor}"),
+            ));
         }
         let limit = max_order_limit(spr);
         let max_order = match max_order {
@@ -188,8 +204,10 @@ impl AnglePlan {
         let (jlo, jhi) = ((a * spr as f64).ceil() as i64, (b * spr as f64).floor() as i64);
         let theta: Vec<f64> = (jlo..=jhi).map(|j| j as f64 / spr as f64).collect();
         // In parallel chunks: each walks the spline segments in order.
-        let parts: Vec<(Vec<f64>, Vec<f64>)> =
-            theta.par_chunks(8192).map(|c| angle.time_at(c, "angle")).collect::<Result<_>>()?;
+        let parts: Vec<(Vec<f64>, Vec<f64>)> = theta
+            .par_chunks(8192)
+            .map(|c| angle.time_at(c, "angle"))
+            .collect::<Result<_>>()?;
         let (mut tau, mut dt) = (Vec::with_capacity(theta.len()), Vec::with_capacity(theta.len()));
         for (a, b) in parts {
             tau.extend(a);
@@ -198,11 +216,17 @@ impl AnglePlan {
         let speed: Vec<f64> = dt.iter().map(|d| 1.0 / d).collect();
         let top = speed.iter().copied().fold(0.0, f64::max);
         let order_rate = max_order / PASS;
-        let rate: Vec<f64> = speed.iter().map(|&r| (order_rate * r.max(speed_floor * top)).min(fs)).collect();
+        let rate: Vec<f64> = speed
+            .iter()
+            .map(|&r| (order_rate * r.max(speed_floor * top)).min(fs))
+            .collect();
         // Halve the record while its rate stays ≥ 1.5 × the highest kernel rate (and it keeps some length).
         let b_max = rate.iter().copied().fold(0.0, f64::max);
         let mut stages = 0u32;
-        while stages < 12 && fs / f64::from(1u32 << (stages + 1)) >= 1.5 * b_max && (n_samples >> (stages + 1)) > 4 * halfband::SUPPORT {
+        while stages < 12
+            && fs / f64::from(1u32 << (stages + 1)) >= 1.5 * b_max
+            && (n_samples >> (stages + 1)) > 4 * halfband::SUPPORT
+        {
             stages += 1;
         }
         // Keep the contiguous run of outputs whose kernel support lies on valid (decimated) samples.
@@ -213,7 +237,12 @@ impl AnglePlan {
         let last = (0..tau.len()).rev().find(|&j| fits(j));
         let (first, last) = match (first, last) {
             (Some(f), Some(l)) if l >= f => (f, l),
-            _ => return Err(Error::arg("x", "the record is too short around the angle span for the resampling kernel")),
+            _ => {
+                return Err(Error::arg(
+                    "x",
+                    "the record is too short around the angle span for the resampling kernel",
+                ))
+            }
         };
         Ok(AnglePlan {
             fs,
@@ -255,7 +284,9 @@ impl AnglePlan {
 
     /// Output angles, rev.
     pub fn theta(&self) -> Vec<f64> {
-        (0..self.len()).map(|j| (self.j0 + j as i64) as f64 / self.spr as f64).collect()
+        (0..self.len())
+            .map(|j| (self.j0 + j as i64) as f64 / self.spr as f64)
+            .collect()
     }
 
     /// Output times τⱼ, s.
@@ -297,14 +328,19 @@ impl AnglePlan {
     pub fn resample(&self, x: ArrayView2<f64>) -> Result<Array2<f64>> {
         let (nc, ns) = x.dim();
         if ns != self.n_samples {
-            return Err(Error::arg("x", format!("has {ns} samples per channel, the plan was made for {}", self.n_samples)));
+            return Err(Error::arg(
+                "x",
+                format!("has {ns} samples per channel, the plan was made for {}", self.n_samples),
+            ));
         }
         let x = x.as_standard_layout();
         let flat = x.as_slice().expect("standard layout");
         check::all_finite("x", flat)?;
         let n = self.len();
         let mut out = vec![0.0; nc * n];
-        out.par_chunks_mut(n).zip(flat.par_chunks(ns)).for_each(|(o, xi)| self.resample_into(xi, o));
+        out.par_chunks_mut(n)
+            .zip(flat.par_chunks(ns))
+            .for_each(|(o, xi)| self.resample_into(xi, o));
         Ok(Array2::from_shape_vec((nc, n), out).expect("shape matches buffer"))
     }
 }
@@ -351,7 +387,11 @@ mod tests {
         let plan = AnglePlan::new(&angle, fs, n, 64, None, 0.02).unwrap();
         let y = plan.resample(ArrayView2::from_shape((1, n), &x).unwrap()).unwrap();
         let th = plan.theta();
-        let err = th.iter().zip(y.row(0)).map(|(th, y)| (y - (2.0 * PI * 3.7 * th + 0.3).cos()).abs()).fold(0.0, f64::max);
+        let err = th
+            .iter()
+            .zip(y.row(0))
+            .map(|(th, y)| (y - (2.0 * PI * 3.7 * th + 0.3).cos()).abs())
+            .fold(0.0, f64::max);
         assert!(err < 2e-5, "{err}");
     }
 
@@ -359,7 +399,9 @@ mod tests {
     fn max_order_above_the_alias_free_limit_is_an_error() {
         let t: Vec<f64> = (0..=200).map(|i| i as f64 * 0.01).collect();
         let angle = ShaftAngle::from_rpm(&t, &vec![600.0; t.len()]).unwrap();
-        let e = AnglePlan::new(&angle, 1000.0, 2001, 64, Some(30.0), 0.02).unwrap_err().to_string();
+        let e = AnglePlan::new(&angle, 1000.0, 2001, 64, Some(30.0), 0.02)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("max_order:"), "{e}");
     }
 }

@@ -24,7 +24,10 @@ impl Scaling {
         match name {
             "spectrum" => Ok(Scaling::Spectrum),
             "density" => Ok(Scaling::Density),
-            _ => Err(Error::arg("scaling", format!("unknown scaling {name:?}; expected \"spectrum\" or \"density\""))),
+            _ => Err(Error::arg(
+                "scaling",
+                format!("unknown scaling {name:?}; expected \"spectrum\" or \"density\""),
+            )),
         }
     }
 }
@@ -44,7 +47,10 @@ impl Detrend {
             "none" => Ok(Detrend::None),
             "constant" => Ok(Detrend::Constant),
             "linear" => Ok(Detrend::Linear),
-            _ => Err(Error::arg("detrend", format!("unknown detrend {name:?}; expected \"constant\", \"linear\" or \"none\""))),
+            _ => Err(Error::arg(
+                "detrend",
+                format!("unknown detrend {name:?}; expected \"constant\", \"linear\" or \"none\""),
+            )),
         }
     }
 
@@ -67,7 +73,10 @@ impl Detrend {
                     sxx += u * u;
                 }
                 let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
-                frame.iter_mut().enumerate().for_each(|(i, v)| *v -= mean + slope * (i as f64 - c));
+                frame
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(i, v)| *v -= mean + slope * (i as f64 - c));
             }
         }
     }
@@ -86,19 +95,33 @@ pub struct SpectrogramPlan {
 
 impl std::fmt::Debug for SpectrogramPlan {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SpectrogramPlan").field("fs", &self.fs).field("nperseg", &self.nperseg).field("hop", &self.hop).finish()
+        f.debug_struct("SpectrogramPlan")
+            .field("fs", &self.fs)
+            .field("nperseg", &self.nperseg)
+            .field("hop", &self.hop)
+            .finish()
     }
 }
 
 impl SpectrogramPlan {
     /// Plan from explicit frame length and overlap in samples (scipy's `nperseg`, `noverlap`).
-    pub fn new(fs: f64, nperseg: usize, noverlap: usize, window: Window, scaling: Scaling, detrend: Detrend) -> Result<Self> {
+    pub fn new(
+        fs: f64,
+        nperseg: usize,
+        noverlap: usize,
+        window: Window,
+        scaling: Scaling,
+        detrend: Detrend,
+    ) -> Result<Self> {
         check::positive("fs", fs)?;
         if nperseg < 2 {
             return Err(Error::arg("nperseg", format!("must be >= 2, got {nperseg}")));
         }
         if noverlap >= nperseg {
-            return Err(Error::arg("noverlap", format!("must be < nperseg ({nperseg}), got {noverlap}")));
+            return Err(Error::arg(
+                "noverlap",
+                format!("must be < nperseg ({nperseg}), got {noverlap}"),
+            ));
         }
         let w = window.samples(nperseg);
         let scale = match scaling {
@@ -106,13 +129,28 @@ impl SpectrogramPlan {
             Scaling::Density => 1.0 / (fs * w.iter().map(|v| v * v).sum::<f64>()),
         };
         let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nperseg);
-        Ok(SpectrogramPlan { fs, nperseg, hop: nperseg - noverlap, window: w, detrend, scale, fft })
+        Ok(SpectrogramPlan {
+            fs,
+            nperseg,
+            hop: nperseg - noverlap,
+            window: w,
+            detrend,
+            scale,
+            fft,
+        })
     }
 
     /// Plan from a resolution in Hz per line and an overlap fraction in [0, 1):
     /// nperseg = round(fs / resolution) (half away from zero), noverlap = round(overlap · nperseg).
     /// The realised resolution is fs / nperseg.
-    pub fn from_resolution(fs: f64, resolution: f64, overlap: f64, window: Window, scaling: Scaling, detrend: Detrend) -> Result<Self> {
+    pub fn from_resolution(
+        fs: f64,
+        resolution: f64,
+        overlap: f64,
+        window: Window,
+        scaling: Scaling,
+        detrend: Detrend,
+    ) -> Result<Self> {
         check::positive("fs", fs)?;
         check::positive("resolution", resolution)?;
         if !(overlap.is_finite() && (0.0..1.0).contains(&overlap)) {
@@ -120,15 +158,27 @@ impl SpectrogramPlan {
         }
         let n = (fs / resolution).round();
         if n < 2.0 {
-            return Err(Error::arg("resolution", format!("{resolution} Hz/line is coarser than fs/2 = {} Hz: a frame needs >= 2 samples", fs / 2.0)));
+            return Err(Error::arg(
+                "resolution",
+                format!(
+                    "{resolution} Hz/line is coarser than fs/2 = {} Hz: a frame needs >= 2 samples",
+                    fs / 2.0
+                ),
+            ));
         }
         if n > (1u64 << 40) as f64 {
-            return Err(Error::arg("resolution", format!("{resolution} Hz/line needs an unreasonably long frame ({n} samples)")));
+            return Err(Error::arg(
+                "resolution",
+                format!("{resolution} Hz/line needs an unreasonably long frame ({n} samples)"),
+            ));
         }
         let nperseg = n as usize;
         let noverlap = (overlap * nperseg as f64).round() as usize;
         if noverlap >= nperseg {
-            return Err(Error::arg("overlap", format!("{overlap} leaves no hop for frames of {nperseg} samples")));
+            return Err(Error::arg(
+                "overlap",
+                format!("{overlap} leaves no hop for frames of {nperseg} samples"),
+            ));
         }
         Self::new(fs, nperseg, noverlap, window, scaling, detrend)
     }
@@ -159,12 +209,16 @@ impl SpectrogramPlan {
 
     /// Frequency of each line, Hz.
     pub fn frequencies(&self) -> Vec<f64> {
-        (0..self.n_freq()).map(|k| k as f64 * self.fs / self.nperseg as f64).collect()
+        (0..self.n_freq())
+            .map(|k| k as f64 * self.fs / self.nperseg as f64)
+            .collect()
     }
 
     /// Centre time of each frame of a record of `n` samples, s (time 0 at the first sample).
     pub fn times(&self, n: usize) -> Vec<f64> {
-        (0..self.n_frames(n)).map(|i| (i * self.hop) as f64 / self.fs + self.nperseg as f64 / 2.0 / self.fs).collect()
+        (0..self.n_frames(n))
+            .map(|i| (i * self.hop) as f64 / self.fs + self.nperseg as f64 / 2.0 / self.fs)
+            .collect()
     }
 
     fn check_length(&self, n: usize) -> Result<()> {
@@ -190,14 +244,22 @@ impl SpectrogramPlan {
         let nf = self.n_freq();
         let even = self.nperseg % 2 == 0;
         out.par_chunks_mut(nf).enumerate().for_each_init(
-            || (self.fft.make_input_vec(), self.fft.make_output_vec(), self.fft.make_scratch_vec()),
+            || {
+                (
+                    self.fft.make_input_vec(),
+                    self.fft.make_output_vec(),
+                    self.fft.make_scratch_vec(),
+                )
+            },
             |(inp, spec, scratch), (i, row)| {
                 let start = i * self.hop;
                 inp.copy_from_slice(&x[start..start + self.nperseg]);
                 self.detrend.apply(inp);
                 inp.iter_mut().zip(&self.window).for_each(|(v, w)| *v *= w);
                 // Lengths are fixed by the plan, so the transform cannot fail.
-                self.fft.process_with_scratch(inp, spec, scratch).expect("buffer lengths match the plan");
+                self.fft
+                    .process_with_scratch(inp, spec, scratch)
+                    .expect("buffer lengths match the plan");
                 for (k, (r, c)) in row.iter_mut().zip(spec.iter()).enumerate() {
                     // One-sided: double every line that has a negative-frequency twin.
                     let twin = k != 0 && !(even && k == nf - 1);
@@ -215,7 +277,9 @@ impl SpectrogramPlan {
         let (nt, nf) = (self.n_frames(x.len()), self.n_freq());
         let mut out = vec![0.0; nt * nf];
         self.frames_into(x, &mut out);
-        Ok(Array2::from_shape_vec((nt, nf), out).expect("shape matches buffer").reversed_axes())
+        Ok(Array2::from_shape_vec((nt, nf), out)
+            .expect("shape matches buffer")
+            .reversed_axes())
     }
 
     /// Spectrogram of every row of `x` (channels × samples): shape (n_channels, n_freq, n_frames).
@@ -236,8 +300,12 @@ impl SpectrogramPlan {
         check::all_finite("x", flat)?;
         let (nt, nf) = (self.n_frames(ns), self.n_freq());
         let mut out = vec![0.0; nc * nt * nf];
-        out.par_chunks_mut(nt * nf).zip(flat.par_chunks(ns)).for_each(|(o, xi)| self.frames_into(xi, o));
-        Ok(Array3::from_shape_vec((nc, nt, nf), out).expect("shape matches buffer").permuted_axes([0, 2, 1]))
+        out.par_chunks_mut(nt * nf)
+            .zip(flat.par_chunks(ns))
+            .for_each(|(o, xi)| self.frames_into(xi, o));
+        Ok(Array3::from_shape_vec((nc, nt, nf), out)
+            .expect("shape matches buffer")
+            .permuted_axes([0, 2, 1]))
     }
 }
 
@@ -254,7 +322,9 @@ mod tests {
     fn tone_on_a_bin_reads_half_its_squared_peak() {
         // 1 kHz fs, 100-sample frames: 50 Hz is bin 5. Spectrum scaling of Hann: A²/4 per side, doubled.
         let fs = 1000.0;
-        let x: Vec<f64> = (0..1000).map(|i| 3.0 * (2.0 * PI * 50.0 * i as f64 / fs).cos()).collect();
+        let x: Vec<f64> = (0..1000)
+            .map(|i| 3.0 * (2.0 * PI * 50.0 * i as f64 / fs).cos())
+            .collect();
         let s = plan(fs, 100, 50, Scaling::Spectrum).compute(&x).unwrap();
         assert_eq!(s.dim(), (51, 19));
         for t in 0..19 {
@@ -297,11 +367,24 @@ mod tests {
         assert!(p.compute(&x).unwrap_err().to_string().contains("index 7"));
         let w = Window::Hann;
         let (sc, dt) = (Scaling::Spectrum, Detrend::Constant);
-        assert!(SpectrogramPlan::from_resolution(0.0, 1.0, 0.5, w, sc, dt).unwrap_err().to_string().starts_with("fs:"));
-        assert!(SpectrogramPlan::from_resolution(100.0, -1.0, 0.5, w, sc, dt).unwrap_err().to_string().starts_with("resolution:"));
-        assert!(SpectrogramPlan::from_resolution(100.0, 1.0, 1.0, w, sc, dt).unwrap_err().to_string().starts_with("overlap:"));
+        assert!(SpectrogramPlan::from_resolution(0.0, 1.0, 0.5, w, sc, dt)
+            .unwrap_err()
+            .to_string()
+            .starts_with("fs:"));
+        assert!(SpectrogramPlan::from_resolution(100.0, -1.0, 0.5, w, sc, dt)
+            .unwrap_err()
+            .to_string()
+            .starts_with("resolution:"));
+        assert!(SpectrogramPlan::from_resolution(100.0, 1.0, 1.0, w, sc, dt)
+            .unwrap_err()
+            .to_string()
+            .starts_with("overlap:"));
         let x2 = ndarray::Array2::<f64>::zeros((1000, 3));
         let p2 = plan(100.0, 100, 50, Scaling::Spectrum);
-        assert!(p2.compute_many(x2.view()).unwrap_err().to_string().contains("last axis"));
+        assert!(p2
+            .compute_many(x2.view())
+            .unwrap_err()
+            .to_string()
+            .contains("last axis"));
     }
 }

@@ -55,14 +55,22 @@ impl CubicSpline {
     pub fn hermite(x: &[f64], y: &[f64], dy: &[f64]) -> Result<Self> {
         check_knots(x, y)?;
         if dy.len() != x.len() {
-            return Err(Error::arg("dy", format!("has {} slopes for {} knots", dy.len(), x.len())));
+            return Err(Error::arg(
+                "dy",
+                format!("has {} slopes for {} knots", dy.len(), x.len()),
+            ));
         }
         check::all_finite("dy", dy)?;
         let c = (0..x.len() - 1)
             .map(|i| {
                 let h = x[i + 1] - x[i];
                 let d = (y[i + 1] - y[i]) / h;
-                [y[i], dy[i], (3.0 * d - 2.0 * dy[i] - dy[i + 1]) / h, (dy[i] + dy[i + 1] - 2.0 * d) / (h * h)]
+                [
+                    y[i],
+                    dy[i],
+                    (3.0 * d - 2.0 * dy[i] - dy[i + 1]) / h,
+                    (dy[i] + dy[i + 1] - 2.0 * d) / (h * h),
+                ]
             })
             .collect();
         Ok(CubicSpline { x: x.to_vec(), c })
@@ -74,7 +82,12 @@ impl CubicSpline {
             .map(|i| {
                 let h = x[i + 1] - x[i];
                 let d = (y[i + 1] - y[i]) / h;
-                [y[i], d - h * (2.0 * m[i] + m[i + 1]) / 6.0, m[i] / 2.0, (m[i + 1] - m[i]) / (6.0 * h)]
+                [
+                    y[i],
+                    d - h * (2.0 * m[i] + m[i + 1]) / 6.0,
+                    m[i] / 2.0,
+                    (m[i + 1] - m[i]) / (6.0 * h),
+                ]
             })
             .collect();
         CubicSpline { x: x.to_vec(), c }
@@ -213,7 +226,11 @@ impl CubicSpline {
         let (ya, yb) = (knot_y[i], knot_y[i + 1]);
         // Newton from the chord, kept inside the bracket [lo, hi] (bisection if a step leaves it).
         let (mut lo, mut hi) = (a, b);
-        let mut v = if yb > ya { a + (target - ya) / (yb - ya) * (b - a) } else { a };
+        let mut v = if yb > ya {
+            a + (target - ya) / (yb - ya) * (b - a)
+        } else {
+            a
+        };
         for _ in 0..50 {
             let (y, d) = self.eval_in(i, v);
             let f = y - target;
@@ -260,7 +277,10 @@ fn check_knots(x: &[f64], y: &[f64]) -> Result<()> {
         return Err(Error::arg("y", format!("has {} values for {} knots", y.len(), x.len())));
     }
     if x.len() < 3 {
-        return Err(Error::arg("x", format!("a spline needs at least 3 knots, got {}", x.len())));
+        return Err(Error::arg(
+            "x",
+            format!("a spline needs at least 3 knots, got {}", x.len()),
+        ));
     }
     check::strictly_increasing("x", x)?;
     check::all_finite("y", y)
@@ -334,7 +354,12 @@ fn reinsch(x: &[f64], y: &[f64], lambda: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         for l in j..(j + 3).min(k) {
             let ql = q(l);
             // Row j + r of column j meets row j + r − (l − j) of column l.
-            let s: f64 = qj.iter().enumerate().filter(|&(r, _)| j + r >= l).map(|(r, v)| v * ql[j + r - l]).sum();
+            let s: f64 = qj
+                .iter()
+                .enumerate()
+                .filter(|&(r, _)| j + r >= l)
+                .map(|(r, v)| v * ql[j + r - l])
+                .sum();
             a.add(l, j, lambda * s);
         }
     }
@@ -408,7 +433,16 @@ mod tests {
         let resid = (rss(&y, &g) / n as f64).sqrt();
         assert!((resid - 0.01).abs() < 1e-4, "{resid}");
         let interp = CubicSpline::interpolate(&x, &y).unwrap();
-        let err = |s: &CubicSpline| x.iter().map(|&v| (s.eval(v).1 - 0.7 * (0.7 * v).cos()).powi(2)).sum::<f64>();
-        assert!(err(&smooth) < 0.01 * err(&interp), "{} vs {}", err(&smooth), err(&interp));
+        let err = |s: &CubicSpline| {
+            x.iter()
+                .map(|&v| (s.eval(v).1 - 0.7 * (0.7 * v).cos()).powi(2))
+                .sum::<f64>()
+        };
+        assert!(
+            err(&smooth) < 0.01 * err(&interp),
+            "{} vs {}",
+            err(&smooth),
+            err(&interp)
+        );
     }
 }

@@ -25,7 +25,10 @@ impl Edge {
         match name {
             "rising" => Ok(Edge::Rising),
             "falling" => Ok(Edge::Falling),
-            _ => Err(Error::arg("edge", format!("unknown edge {name:?}; expected \"rising\" or \"falling\""))),
+            _ => Err(Error::arg(
+                "edge",
+                format!("unknown edge {name:?}; expected \"rising\" or \"falling\""),
+            )),
         }
     }
 }
@@ -76,7 +79,11 @@ pub fn default_levels(tacho: &[f64]) -> Result<(f64, f64)> {
 /// Sub-sample edge times, s: one per armed low → high transition (or high → low for falling edges).
 pub fn detect_edges(tacho: &[f64], fs: f64, levels: (f64, f64), edge: Edge) -> Vec<f64> {
     let sign = if edge == Edge::Rising { 1.0 } else { -1.0 };
-    let (lo, hi) = if edge == Edge::Rising { levels } else { (-levels.1, -levels.0) };
+    let (lo, hi) = if edge == Edge::Rising {
+        levels
+    } else {
+        (-levels.1, -levels.0)
+    };
     let mid = 0.5 * (lo + hi);
     let mut edges = Vec::new();
     let mut armed_at: Option<usize> = None;
@@ -91,7 +98,11 @@ pub fn detect_edges(tacho: &[f64], fs: f64, levels: (f64, f64), edge: Edge) -> V
                     j -= 1;
                 }
                 let (x0, x1) = (sign * tacho[j], sign * tacho[j + 1]);
-                let frac = if x1 > x0 { ((mid - x0) / (x1 - x0)).clamp(0.0, 1.0) } else { 1.0 };
+                let frac = if x1 > x0 {
+                    ((mid - x0) / (x1 - x0)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
                 edges.push((j as f64 + frac) / fs);
                 armed_at = None;
             }
@@ -159,7 +170,11 @@ fn drop_glitches(times: &[f64]) -> (Vec<f64>, Vec<f64>) {
             let after = i + 1 < times.len();
             let cost = |a: f64, b: f64| ((b - a) / expect).ln().abs();
             let drop_prev = before.map(|b| cost(times[b], times[i]));
-            let drop_this = if after { Some(cost(times[prev], times[i + 1])) } else { None };
+            let drop_this = if after {
+                Some(cost(times[prev], times[i + 1]))
+            } else {
+                None
+            };
             let drop_i = match (drop_prev, drop_this) {
                 (Some(p), Some(t)) => t <= p,
                 (None, _) => true,
@@ -194,7 +209,11 @@ fn assign_indices(times: &[f64]) -> (Vec<i64>, Vec<i64>) {
     index.push(0);
     for (j, w) in times.windows(2).enumerate() {
         let ratio = (w[1] - w[0]) / m[j];
-        let step = if ratio >= GLITCH_RATIO { ratio.round().max(2.0) as i64 } else { 1 };
+        let step = if ratio >= GLITCH_RATIO {
+            ratio.round().max(2.0) as i64
+        } else {
+            1
+        };
         missing.extend(k + 1..k + step);
         k += step;
         index.push(k);
@@ -222,22 +241,53 @@ pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edg
     };
     let edges = detect_edges(tacho, fs, levels, edge);
     if edges.is_empty() {
-        let (mn, mx) = tacho.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let (mn, mx) = tacho
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
         return Err(Error::arg(
             "tacho",
-            format!("no pulse crosses the levels ({}, {}) (the signal spans [{mn}, {mx}])", levels.0, levels.1),
+            format!(
+                "no pulse crosses the levels ({}, {}) (the signal spans [{mn}, {mx}])",
+                levels.0, levels.1
+            ),
         ));
     }
     if edges.len() < 3 {
-        return Err(Error::arg("tacho", format!("has only {} pulse(s); the angle model needs at least 3", edges.len())));
+        return Err(Error::arg(
+            "tacho",
+            format!("has only {} pulse(s); the angle model needs at least 3", edges.len()),
+        ));
     }
     let n_edges = edges.len();
-    let (times, dropped) = if edges.len() > 3 { drop_glitches(&edges) } else { (edges, Vec::new()) };
+    let (times, dropped) = if edges.len() > 3 {
+        drop_glitches(&edges)
+    } else {
+        (edges, Vec::new())
+    };
     if times.len() < 3 {
-        return Err(Error::arg("tacho", format!("has only {} pulse(s) left after removing glitches; at least 3 are needed", times.len())));
+        return Err(Error::arg(
+            "tacho",
+            format!(
+                "has only {} pulse(s) left after removing glitches; at least 3 are needed",
+                times.len()
+            ),
+        ));
     }
-    let (index, inserted) = if times.len() > 3 { assign_indices(&times) } else { ((0..times.len() as i64).collect(), Vec::new()) };
-    Ok(Pulses { times, index, report: CleaningReport { levels, n_edges, dropped, inserted } })
+    let (index, inserted) = if times.len() > 3 {
+        assign_indices(&times)
+    } else {
+        ((0..times.len() as i64).collect(), Vec::new())
+    };
+    Ok(Pulses {
+        times,
+        index,
+        report: CleaningReport {
+            levels,
+            n_edges,
+            dropped,
+            inserted,
+        },
+    })
 }
 
 #[cfg(test)]
@@ -310,16 +360,24 @@ mod tests {
 
     #[test]
     fn too_few_pulses_and_flat_signals_are_errors() {
-        let e = pulses_from_tacho(&[0.0; 100], 1000.0, None, Edge::Rising).unwrap_err().to_string();
+        let e = pulses_from_tacho(&[0.0; 100], 1000.0, None, Edge::Rising)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("tacho:"), "{e}");
         let mut x = vec![0.0; 1000];
         x[100..120].iter_mut().for_each(|v| *v = 1.0);
         x[500..520].iter_mut().for_each(|v| *v = 1.0);
-        let e = pulses_from_tacho(&x, 1000.0, None, Edge::Rising).unwrap_err().to_string();
+        let e = pulses_from_tacho(&x, 1000.0, None, Edge::Rising)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("only 2 pulse"), "{e}");
-        let e = pulses_from_tacho(&x, 1000.0, Some((2.0, 3.0)), Edge::Rising).unwrap_err().to_string();
+        let e = pulses_from_tacho(&x, 1000.0, Some((2.0, 3.0)), Edge::Rising)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no pulse crosses"), "{e}");
-        let e = pulses_from_tacho(&x, 1000.0, Some((0.6, 0.4)), Edge::Rising).unwrap_err().to_string();
+        let e = pulses_from_tacho(&x, 1000.0, Some((0.6, 0.4)), Edge::Rising)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("levels:"), "{e}");
     }
 }

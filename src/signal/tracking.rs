@@ -29,7 +29,10 @@ pub enum Method {
     /// Time-variant DFT on the original samples; `compensate` solves all orders jointly per block.
     Tvdft { compensate: bool },
     /// Joint Vold–Kalman envelopes read at the block centres.
-    VoldKalman { bandwidth: Bandwidth, decimation: Option<usize> },
+    VoldKalman {
+        bandwidth: Bandwidth,
+        decimation: Option<usize>,
+    },
 }
 
 /// Order functions of several orders and channels on common blocks.
@@ -43,12 +46,21 @@ pub struct OrderFunctions {
 }
 
 fn plan_for(angle: &ShaftAngle, fs: f64, n: usize, top_order: f64, opt: &BlockOptions) -> Result<AnglePlan> {
-    let spr = opt.spr.unwrap_or_else(|| default_spr(opt.max_order.unwrap_or(top_order).max(top_order)));
+    let spr = opt
+        .spr
+        .unwrap_or_else(|| default_spr(opt.max_order.unwrap_or(top_order).max(top_order)));
     AnglePlan::new(angle, fs, n, spr, opt.max_order, opt.speed_floor)
 }
 
 /// Complex order functions of `orders` for every channel of `x` (channels × samples).
-pub fn order_functions(angle: &ShaftAngle, x: ArrayView2<f64>, fs: f64, orders: &[f64], opt: BlockOptions, method: Method) -> Result<OrderFunctions> {
+pub fn order_functions(
+    angle: &ShaftAngle,
+    x: ArrayView2<f64>,
+    fs: f64,
+    orders: &[f64],
+    opt: BlockOptions,
+    method: Method,
+) -> Result<OrderFunctions> {
     if orders.is_empty() {
         return Err(Error::arg("order", "no order given"));
     }
@@ -77,7 +89,12 @@ pub fn order_functions(angle: &ShaftAngle, x: ArrayView2<f64>, fs: f64, orders: 
             env.at_positions(&pos)
         }
     };
-    Ok(OrderFunctions { blocks, values, spr: plan.spr(), max_order: plan.max_order() })
+    Ok(OrderFunctions {
+        blocks,
+        values,
+        spr: plan.spr(),
+        max_order: plan.max_order(),
+    })
 }
 
 /// An rpm–order map: magnitudes at orders k/N_rev ≤ `map_order` for every block and channel.
@@ -92,18 +109,34 @@ pub struct OrderMap {
 }
 
 /// The order map of every channel of `x` up to `map_order`.
-pub fn order_map_of(angle: &ShaftAngle, x: ArrayView2<f64>, fs: f64, map_order: f64, opt: BlockOptions, amplitude: Amplitude) -> Result<OrderMap> {
+pub fn order_map_of(
+    angle: &ShaftAngle,
+    x: ArrayView2<f64>,
+    fs: f64,
+    map_order: f64,
+    opt: BlockOptions,
+    amplitude: Amplitude,
+) -> Result<OrderMap> {
     crate::error::check::positive("max_order", map_order)?;
     let (nc, ns) = x.dim();
     if nc == 0 {
         return Err(Error::arg("x", "has no channels"));
     }
-    let opt = BlockOptions { max_order: Some(opt.max_order.unwrap_or(map_order)), ..opt };
+    let opt = BlockOptions {
+        max_order: Some(opt.max_order.unwrap_or(map_order)),
+        ..opt
+    };
     let plan = plan_for(angle, fs, ns, map_order, &opt)?;
     check_orders("max_order", &[map_order], &plan, fs)?;
     let blocks = Blocks::new(&plan, angle, opt.revs_per_block, opt.overlap)?;
     let y = plan.resample(x)?;
     let (orders, values) = order_map(&plan, y.view(), &blocks, map_order, amplitude);
     let revs_per_block = blocks.nb as f64 / plan.spr() as f64;
-    Ok(OrderMap { orders, blocks, values, spr: plan.spr(), revs_per_block })
+    Ok(OrderMap {
+        orders,
+        blocks,
+        values,
+        spr: plan.spr(),
+        revs_per_block,
+    })
 }

@@ -48,19 +48,31 @@ impl SampleAngles {
 
     /// Sample range (relative to n0) with θ in [a, b).
     pub fn range(&self, a: f64, b: f64) -> (usize, usize) {
-        (self.theta.partition_point(|&t| t < a), self.theta.partition_point(|&t| t < b))
+        (
+            self.theta.partition_point(|&t| t < a),
+            self.theta.partition_point(|&t| t < b),
+        )
     }
 }
 
 /// TVDFT order functions (peak convention) of every channel of `x` (channels × samples): shape
 /// (channels, orders, blocks). `revs` is the block length in revolutions.
-pub fn tvdft(s: &SampleAngles, x: ArrayView2<f64>, blocks: &Blocks, revs: f64, orders: &[f64], compensate: bool) -> Result<Array3<Complex64>> {
+pub fn tvdft(
+    s: &SampleAngles,
+    x: ArrayView2<f64>,
+    blocks: &Blocks,
+    revs: f64,
+    orders: &[f64],
+    compensate: bool,
+) -> Result<Array3<Complex64>> {
     let (nc, ns) = x.dim();
     let x = x.as_standard_layout();
     let flat = x.as_slice().expect("standard layout");
     let m = s.theta.len();
-    let phasors: Vec<Vec<Complex64>> =
-        orders.iter().map(|&o| s.theta.par_iter().map(|&t| turns(-frac(o * t))).collect()).collect();
+    let phasors: Vec<Vec<Complex64>> = orders
+        .iter()
+        .map(|&o| s.theta.par_iter().map(|&t| turns(-frac(o * t))).collect())
+        .collect();
     // The Hann window of a block starting at angle a is 0.5 − 0.5·Re{E(θ)·e^{−i2πa/revs}} with E = e^{i2πθ/revs}.
     let e: Vec<Complex64> = s.theta.par_iter().map(|&t| turns(frac(t / revs))).collect();
     let (no, nblk) = (orders.len(), blocks.len());
@@ -73,7 +85,11 @@ pub fn tvdft(s: &SampleAngles, x: ArrayView2<f64>, blocks: &Blocks, revs: f64, o
             let q: Vec<f64> = (i0..i1).map(|i| (0.5 - 0.5 * (e[i] * rot).re) * s.speed[i]).collect();
             let qsum: f64 = q.iter().sum();
             let mut out = vec![Complex64::new(0.0, 0.0); nc * no];
-            let gram = if compensate { Some(gram_system(&q, qsum, &phasors, i0, i1)?) } else { None };
+            let gram = if compensate {
+                Some(gram_system(&q, qsum, &phasors, i0, i1)?)
+            } else {
+                None
+            };
             for c in 0..nc {
                 let xc = &flat[c * ns + s.n0..c * ns + s.n0 + m];
                 let p: Vec<Complex64> = (0..no)
@@ -116,7 +132,11 @@ fn gram_system(q: &[f64], qsum: f64, ph: &[Vec<Complex64>], i0: usize, i1: usize
     let g = |j: usize, l: usize, plus: bool| -> Complex64 {
         let mut acc = Complex64::new(0.0, 0.0);
         for (w, i) in q.iter().zip(i0..i1) {
-            let z = if plus { ph[j][i] * ph[l][i] } else { ph[j][i] * ph[l][i].conj() };
+            let z = if plus {
+                ph[j][i] * ph[l][i]
+            } else {
+                ph[j][i] * ph[l][i].conj()
+            };
             acc += z * *w;
         }
         acc / qsum
@@ -136,15 +156,21 @@ fn gram_system(q: &[f64], qsum: f64, ph: &[Vec<Complex64>], i0: usize, i1: usize
     }
     let lu = a.lu();
     if !lu.is_invertible() {
-        return Err(Error::numerical("compensate: the orders cannot be separated within one block (singular Gram matrix); use longer blocks"));
+        return Err(Error::numerical(
+            "compensate: the orders cannot be separated within one block (singular Gram matrix); use longer blocks",
+        ));
     }
     Ok(lu)
 }
 
 fn solve_gram(lu: &Lu, p: &[Complex64]) -> Result<Vec<Complex64>> {
     let rhs = DVector::from_iterator(2 * p.len(), p.iter().flat_map(|v| [v.re, v.im]));
-    let sol = lu.solve(&rhs).ok_or_else(|| Error::numerical("compensate: singular Gram matrix"))?;
-    Ok((0..p.len()).map(|k| Complex64::new(sol[2 * k], sol[2 * k + 1])).collect())
+    let sol = lu
+        .solve(&rhs)
+        .ok_or_else(|| Error::numerical("compensate: singular Gram matrix"))?;
+    Ok((0..p.len())
+        .map(|k| Complex64::new(sol[2 * k], sol[2 * k + 1]))
+        .collect())
 }
 
 #[cfg(test)]

@@ -37,9 +37,18 @@ impl Bandwidth {
             (Some(h), None) if h.is_finite() && h > 0.0 => Ok(Bandwidth::Hz(h)),
             (None, Some(o)) if o.is_finite() && o > 0.0 => Ok(Bandwidth::Orders(o)),
             (Some(h), None) => Err(Error::arg("bandwidth_hz", format!("must be finite and > 0, got {h}"))),
-            (None, Some(o)) => Err(Error::arg("bandwidth_orders", format!("must be finite and > 0, got {o}"))),
-            (Some(_), Some(_)) => Err(Error::arg("bandwidth_hz", "give either bandwidth_hz or bandwidth_orders, not both")),
-            (None, None) => Err(Error::arg("bandwidth_hz", "the Vold-Kalman filter needs a bandwidth: give bandwidth_hz or bandwidth_orders")),
+            (None, Some(o)) => Err(Error::arg(
+                "bandwidth_orders",
+                format!("must be finite and > 0, got {o}"),
+            )),
+            (Some(_), Some(_)) => Err(Error::arg(
+                "bandwidth_hz",
+                "give either bandwidth_hz or bandwidth_orders, not both",
+            )),
+            (None, None) => Err(Error::arg(
+                "bandwidth_hz",
+                "the Vold-Kalman filter needs a bandwidth: give bandwidth_hz or bandwidth_orders",
+            )),
         }
     }
 
@@ -97,7 +106,14 @@ impl Envelopes {
 }
 
 /// Joint VK envelopes of `orders` in every channel of `x` (channels × samples) at `fs`.
-pub fn vold_kalman(s: &SampleAngles, x: ArrayView2<f64>, fs: f64, orders: &[f64], bandwidth: Bandwidth, decimation: Option<usize>) -> Result<Envelopes> {
+pub fn vold_kalman(
+    s: &SampleAngles,
+    x: ArrayView2<f64>,
+    fs: f64,
+    orders: &[f64],
+    bandwidth: Bandwidth,
+    decimation: Option<usize>,
+) -> Result<Envelopes> {
     let (nc, ns) = x.dim();
     let len = s.theta.len();
     if len < 3 {
@@ -112,7 +128,10 @@ pub fn vold_kalman(s: &SampleAngles, x: ArrayView2<f64>, fs: f64, orders: &[f64]
             if b_max * d as f64 / fs > MAX_BD_OVER_FS {
                 return Err(Error::arg(
                     "decimation",
-                    format!("{d} samples per node is too coarse for a {b_max:.3} Hz bandwidth at {fs} Hz (need <= {})", (MAX_BD_OVER_FS * fs / b_max).floor()),
+                    format!(
+                        "{d} samples per node is too coarse for a {b_max:.3} Hz bandwidth at {fs} Hz (need <= {})",
+                        (MAX_BD_OVER_FS * fs / b_max).floor()
+                    ),
                 ));
             }
             d.min(((len - 1) / 2).max(1))
@@ -231,7 +250,12 @@ pub fn vold_kalman(s: &SampleAngles, x: ArrayView2<f64>, fs: f64, orders: &[f64]
             }
         }
     }
-    Ok(Envelopes { n0: s.n0, len, d, nodes })
+    Ok(Envelopes {
+        n0: s.n0,
+        len,
+        d,
+        nodes,
+    })
 }
 
 #[cfg(test)]
@@ -257,7 +281,15 @@ mod tests {
                 env * (2.0 * PI * 3.0 * th + 0.2).cos() + 0.5 * (2.0 * PI * 3.5 * th).cos()
             })
             .collect();
-        let e = vold_kalman(&s, ArrayView2::from_shape((1, n), &x).unwrap(), fs, &[3.0, 3.5], Bandwidth::Hz(1.0), None).unwrap();
+        let e = vold_kalman(
+            &s,
+            ArrayView2::from_shape((1, n), &x).unwrap(),
+            fs,
+            &[3.0, 3.5],
+            Bandwidth::Hz(1.0),
+            None,
+        )
+        .unwrap();
         let env = e.at_samples(n);
         for i in (2000..18000).step_by(500) {
             let want = 1.0 + 0.3 * (2.0 * PI * 0.2 * i as f64 / fs).sin();
@@ -274,9 +306,19 @@ mod tests {
         let (fs, n, r) = (2000.0, 40_000, 10.0);
         let s = constant(fs, n, r);
         let b = 2.0;
-        let x: Vec<f64> = (0..n).map(|i| (2.0 * PI * (5.0 * r + b) * i as f64 / fs).cos()).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| (2.0 * PI * (5.0 * r + b) * i as f64 / fs).cos())
+            .collect();
         for d in [Some(1), None] {
-            let e = vold_kalman(&s, ArrayView2::from_shape((1, n), &x).unwrap(), fs, &[5.0], Bandwidth::Hz(b), d).unwrap();
+            let e = vold_kalman(
+                &s,
+                ArrayView2::from_shape((1, n), &x).unwrap(),
+                fs,
+                &[5.0],
+                Bandwidth::Hz(b),
+                d,
+            )
+            .unwrap();
             let env = e.at_samples(n);
             let mean: f64 = (10_000..30_000).map(|i| env[[0, 0, i]].norm()).sum::<f64>() / 20_000.0;
             let db = 20.0 * mean.log10();

@@ -26,7 +26,10 @@ impl Window {
             "blackman" => Ok(Window::Blackman),
             "boxcar" | "rectangular" | "rect" | "ones" => Ok(Window::Boxcar),
             "flattop" => Ok(Window::Flattop),
-            _ => Err(Error::arg("window", format!("unknown window {name:?}; expected one of {}", WINDOW_NAMES.join(", ")))),
+            _ => Err(Error::arg(
+                "window",
+                format!("unknown window {name:?}; expected one of {}", WINDOW_NAMES.join(", ")),
+            )),
         }
     }
 
