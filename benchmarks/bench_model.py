@@ -16,7 +16,7 @@ def _numpy_modes(K, M):
 
 
 def _scipy_static(K, M, F):
-    """MODEL_SPEC §5.9 in SciPy: the rigid mode φ₀ (lowest eigenpair), then (K + c Mφ₀φ₀ᵀM) q = F − Mφ₀(φ₀ᵀF)."""
+    """docs/model.md §5.9 in SciPy: the rigid mode φ₀ (lowest eigenpair), then (K + c Mφ₀φ₀ᵀM) q = F − Mφ₀(φ₀ᵀF)."""
     _, vec = sl.eigh(K, M, subset_by_index=[0, 0])
     phi0 = vec[:, 0]
     m_phi = M @ phi0
@@ -26,7 +26,7 @@ def _scipy_static(K, M, F):
 
 
 def _numpy_mesh_average(params, phi, width):
-    """Step-centred average of the rectangular waves (MODEL_SPEC §6.3–6.5), all meshes at once by broadcasting:
+    """Step-centred average of the rectangular waves (docs/model.md §6.3–6.5), all meshes at once by broadcasting:
     k_lo·(1 + (r − 1)·(C(b) − C(a))/(b − a)) with C(x) = ⌊x⌋d + min(frac x, d)."""
     p, r = params, params["stiffness_ratio"]
     k_lo, duty, offset = [], [], []

@@ -1,4 +1,4 @@
-"""Print the bench's modes below 1.2 kHz at each paper load (MODEL_SPEC §9.1): frequency, symmetry class,
+"""Print the bench's modes below 1.2 kHz at each paper load (docs/model.md §9.1): frequency, symmetry class,
 multiplicity and the dominant strain-energy (element groups) and kinetic-energy (bodies) shares.
 
     python examples/bench_modes.py [--max-hz 1200] [--loads 200 400 600 800]

@@ -1,7 +1,7 @@
 """A synthetic run-up whose truth is analytic: speed, angle, tacho pulse times and every order's envelope.
 
 Importable by any test (``from synthetic_runup import make_runup``; pytest puts ``tests/`` on the path) and by
-the benchmarks. The default case follows ALGORITHMS.md §2: 25.6 kHz, 100 → 1000 rpm in 10 s with a small
+the benchmarks. The default case follows docs/algorithms.md §2: 25.6 kHz, 100 → 1000 rpm in 10 s with a small
 speed fluctuation, a 1/rev analogue tacho with finite edges and noise, orders 1, 2, 4.5 (fractional), 23
 (through an SDOF resonance at 200 Hz, ζ = 5 %), 46 and 160, a fixed-frequency resonance (noise through a
 1500 Hz, ζ = 1 % resonator) and white noise.

@@ -78,7 +78,7 @@ def test_energy_shares_sum_to_one_and_predict_frequency_sensitivity(bench, modes
 
 
 def test_spec_section9_trends_below_1100_hz(bench, modes):
-    # MODEL_SPEC §9.2: halving every mesh stiffness lowers the modes below 1.1 kHz by at most 2 %.
+    # docs/model.md §9.2: halving every mesh stiffness lowers the modes below 1.1 kHz by at most 2 %.
     p = bench.params()
     half = bench.with_params({f"{s}.k_mesh_{g}": p[f"{s}.k_mesh_{g}"] / 2 for s in "RT" for g in ("sun", "ring")})
     low = modes.freq_hz < 1100
@@ -145,7 +145,7 @@ def test_mesh_stiffness_rectangle_levels_phasing_and_mean(bench):
     k = bench.mesh_stiffness(phi)
     assert k.shape == (12, phi.size)
     np.testing.assert_allclose(k.mean(axis=1), bench.mean_mesh_stiffness(), rtol=2e-3)
-    # Independent rebuild of the wave of each mesh (MODEL_SPEC §6.3–6.4).
+    # Independent rebuild of the wave of each mesh (docs/model.md §6.3–6.4).
     r = p["stiffness_ratio"]
     for j, label in enumerate(bench.mesh_labels):
         s, rest = label.split(".")

@@ -1,4 +1,4 @@
-"""The model's validation oracles of MODEL_SPEC §8: O1 and O10 (Lin & Parker 1999), O3 (symmetry classes of the
+"""The model's validation oracles of docs/model.md §8: O1 and O10 (Lin & Parker 1999), O3 (symmetry classes of the
 72-DOF bench), O4 (static load sharing) and O5 (the drive-line rigid mode)."""
 
 from collections import Counter
@@ -8,7 +8,7 @@ import pytest
 
 import gearoma
 
-# Lin & Parker (1999) Table 2, Hz (as listed in MODEL_SPEC §8, O1). N = 5: the planet modes (×2) equal N = 4's.
+# Lin & Parker (1999) Table 2, Hz (as listed in docs/model.md §8, O1). N = 5: the planet modes (×2) equal N = 4's.
 LP_TABLE2 = {
     3: {
         "rotational": [0.0, 1475.7, 1930.3, 2658.3, 7462.8, 11775.3],
@@ -170,7 +170,7 @@ def test_o3_bench_class_structure(load, variant):
 
 
 def test_o3_anisotropic_planet_tilt_leaves_12_axial_and_12_tilting_pairs_per_stage_count():
-    # MODEL_SPEC §8: with k_φ ≠ k_ψ the accidental 4-fold planet clusters go; what remains coincident is only
+    # docs/model.md §8: with k_φ ≠ k_ψ the accidental 4-fold planet clusters go; what remains coincident is only
     # the stage copies, so counted per stage the structure is 12 simple (axial) + 12 double (tilting).
     bench = gearoma.Bench.paper(200.0, **{"R.planet.k_rot_x": 5e9, "T.planet.k_rot_x": 5e9})
     modes = bench.modes()
@@ -195,7 +195,7 @@ def test_o4_static_load_sharing_at_200_nm():
     t_l, rs, rr = 200.0, p["R.r_base_sun"], p["R.r_base_ring"]
     np.testing.assert_allclose(st.mesh_force, t_l / (3 * rr), rtol=1e-6)
     assert st.mesh_force[0] == pytest.approx(534.62, abs=0.01)
-    # MODEL_SPEC §5.8: sun shaft T_L·r_bs/r_br, carrier tube T_L(1 + r_bs/r_br) the other way round, test ring T_L.
+    # docs/model.md §5.8: sun shaft T_L·r_bs/r_br, carrier tube T_L(1 + r_bs/r_br) the other way round, test ring T_L.
     assert st.sun_shaft_torque == pytest.approx(t_l * rs / rr, rel=1e-6)
     assert st.carrier_shaft_torque == pytest.approx(-t_l * (1 + rs / rr), rel=1e-6)
     assert st.test_ring_torque == pytest.approx(t_l, rel=1e-6)

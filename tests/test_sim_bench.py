@@ -129,7 +129,7 @@ def in_band(x, fs, f_max=2_000.0):
 
 @pytest.mark.parametrize("sampling,order", [("centred", (1.8, 2.3)), ("point", (0.8, 1.6))])
 def test_convergence_order_of_the_stiffness_sampling_on_the_bench(bench, sampling, order):
-    # Relative RMS error below 2 kHz (MODEL_SPEC §7.2's metric) against a 4× finer step, at 20, 40 and 80 kHz:
+    # Relative RMS error below 2 kHz (docs/model.md §7.2's metric) against a 4× finer step, at 20, 40 and 80 kHz:
     # second order with the step-centred average of the rectangular waves, first order point-sampled.
     def run(fs):
         return gearoma.simulate_runup(

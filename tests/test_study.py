@@ -93,7 +93,7 @@ def test_tables_and_the_seed_comparison(study):
         assert f"{load:g} N·m model Hz" in text
     paper = study.paper_table()
     assert paper.count("mean |model − seed num|") == 4
-    # Seed oracle: Table 5's mean damping is what MODEL_SPEC §3.5 fits Rayleigh to.
+    # Seed oracle: Table 5's mean damping is what docs/model.md §3.5 fits Rayleigh to.
     assert [round(100 * _seed.mean_damping(L), 2) for L in _seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
 
 

@@ -88,5 +88,5 @@ def table5(load: float) -> np.ndarray:
 
 
 def mean_damping(load: float) -> float:
-    """Mean of the identified damping of Table 5 at `load`, as a ratio (MODEL_SPEC.md §3.5 fits Rayleigh to it)."""
+    """Mean of the identified damping of Table 5 at `load`, as a ratio (docs/model.md §3.5 fits Rayleigh to it)."""
     return float(np.mean(table5(load)[:, 3])) / 100.0

@@ -244,7 +244,7 @@ def write_report(study, out_dir) -> Path:
     rep.table(["load N·m", "order", "source", "level in the order map dB", "in OBMA (sensors)"], rows)
     rep.heading("Comparison with the seed's published Table 5")
     rep.paragraph(
-        "The model follows the seed's Tables 1–4 as read consistently in MODEL_SPEC.md. It does not reproduce the "
+        "The model follows the seed's Tables 1–4 as read consistently in docs/model.md. It does not reproduce the "
         "seed's Table 5: between 80 and 550 Hz this model has no in-plane mode at all (only ring axial modes, which "
         "a tangential sensor cannot see), while the seed lists 13 numerical modes; only the torsional loop mode "
         "corresponds in kind to the seed's first mode, and its load trend is opposite (it falls with the "

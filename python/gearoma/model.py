@@ -3,7 +3,7 @@
 Units are SI: m, kg, kg·m², N/m, N·m/rad, rad, N·m, Hz; mesh phases are in mesh cycles. DOF labels read
 ``"<stage>.<body>.<dof>"`` with stage ``R`` (reaction) or ``T`` (test), body ``carrier``, ``ring``, ``sun``,
 ``planet1``…, and dof ``x``, ``y``, ``z``, ``rot_x``, ``rot_y``, ``rot_z`` in the carrier-fixed frame (a single
-stage drops the stage prefix). The specification is ``MODEL_SPEC.md``.
+stage drops the stage prefix). The specification is ``docs/model.md``.
 """
 
 from __future__ import annotations
@@ -197,7 +197,7 @@ class Modes:
 
 @dataclass(frozen=True, repr=False)
 class StaticState:
-    """Static deflection under the arm torque with the drive-line rigid mode removed (MODEL_SPEC §5.9).
+    """Static deflection under the arm torque with the drive-line rigid mode removed (docs/model.md §5.9).
 
     Attributes
     ----------
@@ -256,12 +256,12 @@ class _Named:
         return type(self)(self._core.with_params(_overrides(overrides, kw)))
 
     def params(self) -> dict:
-        """Every named parameter and its value (SI units; see MODEL_SPEC §3 and the module docstring)."""
+        """Every named parameter and its value (SI units; see docs/model.md §3 and the module docstring)."""
         return dict(self._core.params())
 
 
 class Bench(_Named):
-    """The seed's two-stage back-to-back planetary bench: 12 rigid bodies × 6 DOF (MODEL_SPEC.md).
+    """The seed's two-stage back-to-back planetary bench: 12 rigid bodies × 6 DOF (docs/model.md).
 
     Build it with :meth:`Bench.paper`; change any named parameter with :meth:`with_params` (``params()`` lists
     the names). The model is immutable. ``Bench._core`` is the extension object the simulator uses.
@@ -274,7 +274,7 @@ class Bench(_Named):
 
     @classmethod
     def paper(cls, load: float = 200.0, *, extrapolate: bool = False, geometry: str = "table3", **overrides) -> Bench:
-        """The paper preset (Tables 1–4 as read by MODEL_SPEC §3) at arm torque `load`.
+        """The paper preset (Tables 1–4 as read by docs/model.md §3) at arm torque `load`.
 
         Parameters
         ----------
@@ -378,7 +378,7 @@ class Bench(_Named):
         return self._core.gear_mesh_order(choice(reference, "reference", _REFERENCES))
 
     def orders(self, reference: str = "input") -> dict:
-        """Characteristic orders (MODEL_SPEC §6.1) per revolution of `reference`, as magnitudes.
+        """Characteristic orders (docs/model.md §6.1) per revolution of `reference`, as magnitudes.
 
         Keys: ``sun``, ``carrier``, ``planet_pass`` (N f_c), ``planet_spin`` (relative to the carrier, f_m/Z_p),
         ``planet_absolute``, ``gmf``, ``5gmf`` and its fixed-frame sidebands ``5gmf-carrier``, ``5gmf+carrier``.
@@ -399,7 +399,7 @@ class Bench(_Named):
             Nominal mesh phase φ_m, mesh cycles (φ_m = ``kinematics()["mesh"]`` × input revolutions).
         width : float
             0 for point values; otherwise the exact mean over [φ − width/2, φ + width/2] (mesh cycles), the
-            step-centred average of MODEL_SPEC §6.5.
+            step-centred average of docs/model.md §6.5.
         """
         phi = real_array(phi, "phi", ndim=(1,))
         if not np.all(np.isfinite(phi)):

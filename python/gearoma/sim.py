@@ -380,7 +380,7 @@ def simulate_system(
     load : array_like, shape (n,)
         Constant external load F (N, N·m).
     k_mean, contact_ratio, offset : array_like, shape (m,)
-        Mesh j's wave, as the bench's (MODEL_SPEC §6.3–6.4): mean stiffness k̄_j (N/m), contact ratio ε_j ≥ 1 and
+        Mesh j's wave, as the bench's (docs/model.md §6.3–6.4): mean stiffness k̄_j (N/m), contact ratio ε_j ≥ 1 and
         phase offset o_j (mesh cycles); at mesh phase φ the mesh is at local phase φ + o_j, stiff (k_hi = r·k_lo)
         for the first frac(ε_j) of each cycle and k_lo = k̄_j/(1 + frac(ε_j)(r − 1)) otherwise.
     mesh_order : float
@@ -598,7 +598,7 @@ def simulate_many(
 def simulate_runup(bench, **kwargs) -> RunUp:
     """Newmark run-up of the bench with time-varying mesh stiffness: sensor signals and the tacho as recorded.
 
-    The run starts from the static deflection at rest (MODEL_SPEC §5.9) and integrates at ``fs`` with the mesh
+    The run starts from the static deflection at rest (docs/model.md §5.9) and integrates at ``fs`` with the mesh
     stiffness of the nominal mesh phase (step-centred average by default, second order); the outputs are
     low-pass filtered and decimated to ``fs_out``.
 
@@ -616,7 +616,7 @@ def simulate_runup(bench, **kwargs) -> RunUp:
     duration : float
         Run length, s (default 10, or the last time of `speed` samples).
     fs : float
-        Integration rate, Hz (default 40 kHz, MODEL_SPEC §7.2). Refused below 20 steps per mesh cycle at top speed
+        Integration rate, Hz (default 40 kHz, docs/model.md §7.2). Refused below 20 steps per mesh cycle at top speed
         (the error gives the minimum).
     fs_out : float
         Output rate, Hz (default fs/4); fs/fs_out must be a whole number. Outputs are flat to 0.4·fs_out.

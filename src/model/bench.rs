@@ -1,4 +1,4 @@
-//! The back-to-back bench (MODEL_SPEC §1–§5): 12 bodies × 6 DOFs, reaction stage R then test stage T, joined by
+//! The back-to-back bench (docs/model.md §1–§5): 12 bodies × 6 DOFs, reaction stage R then test stage T, joined by
 //! the sun shaft and the carrier tube; the arm torque T_L acts on the reaction ring.
 
 use super::kinematics::Kinematics;
@@ -19,7 +19,7 @@ pub struct Bench {
     labels: Vec<String>,
 }
 
-/// Static state under the arm torque with the drive-line rigid mode removed (MODEL_SPEC §5.9, O4).
+/// Static state under the arm torque with the drive-line rigid mode removed (docs/model.md §5.9, O4).
 #[derive(Debug, Clone)]
 pub struct StaticState {
     /// Static deflection q_s (m, rad), n_dof.
@@ -161,7 +161,7 @@ impl Bench {
         self.mass() * a + self.k_mean() * b
     }
 
-    /// F = T_L on θz of the reaction ring (MODEL_SPEC §5.8), N and N·m.
+    /// F = T_L on θz of the reaction ring (docs/model.md §5.8), N and N·m.
     pub fn load_vector(&self) -> DVector<f64> {
         let mut f = DVector::zeros(self.n_dof());
         f[6 * (self.structure.stages[0].first_body + RING) + 5] = self.params.load;
@@ -180,7 +180,7 @@ impl Bench {
         }
     }
 
-    /// The mesh waves with Parker–Lin phasing (MODEL_SPEC §6.4): mesh j at local phase φ_m − γ_j + ξ_P,j + c_S,
+    /// The mesh waves with Parker–Lin phasing (docs/model.md §6.4): mesh j at local phase φ_m − γ_j + ξ_P,j + c_S,
     /// γ_sn = Z_s(n−1)/N for the sun meshes and γ_rn = −Z_r(n−1)/N + γ_rs for the ring meshes.
     pub fn mesh_schedule(&self) -> MeshSchedule {
         let p = &self.params;

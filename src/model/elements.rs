@@ -1,4 +1,4 @@
-//! The two element types of the model (MODEL_SPEC §5.1–5.2): a generic two-point 6-DOF spring (bearings, planet
+//! The two element types of the model (docs/model.md §5.1–5.2): a generic two-point 6-DOF spring (bearings, planet
 //! bearings, shafts) and a rank-one mesh k·v·vᵀ. Each body has 6 DOFs (x, y, z, θx, θy, θz) starting at 6·body.
 
 use nalgebra::{DMatrix, Matrix3, Vector3};

@@ -1,5 +1,5 @@
 //! ISO nominal tooth geometry of a planetary stage (x = 0, h_a* = 1, standard centre distances): contact ratios
-//! and pitch-point offsets of the mesh waves (MODEL_SPEC §6.2, §6.4). The seed's tip diameters are unusable (I4),
+//! and pitch-point offsets of the mesh waves (docs/model.md §6.2, §6.4). The seed's tip diameters are unusable (I4),
 //! so the waves come from this geometry.
 
 use crate::error::{check, Error, Result};
@@ -73,7 +73,7 @@ mod tests {
 
     #[test]
     fn paper_teeth_give_the_spec_contact_ratios_and_offsets() {
-        // MODEL_SPEC §6.2 and §6.4: ε = 1.550 / 1.952; ξ_P = 0.801 / 0.152 (stage R), 0.749 / 0.801 (stage T).
+        // docs/model.md §6.2 and §6.4: ε = 1.550 / 1.952; ξ_P = 0.801 / 0.152 (stage R), 0.749 / 0.801 (stage T).
         let c = NominalContact::iso(4e-3, 20f64.to_radians(), 16, 24, 65).unwrap();
         assert!((c.contact_ratio_sun - 1.550).abs() < 5e-4, "{c:?}");
         assert!((c.contact_ratio_ring - 1.952).abs() < 5e-4, "{c:?}");

@@ -1,4 +1,4 @@
-//! Nominal kinematics and characteristic orders (MODEL_SPEC §6.1). Both rings are stationary in the mean (the
+//! Nominal kinematics and characteristic orders (docs/model.md §6.1). Both rings are stationary in the mean (the
 //! free reaction ring is locked because the stages are identical), so one planetary ratio serves the bench:
 //! ω_c/ω_s = Z_s/(Z_s + Z_r), and the mesh phase φ_m = Z_s(θ_s − θ_c)/2π = Z_r(θ_c − θ_r)/2π in mesh cycles.
 
@@ -88,7 +88,7 @@ impl Kinematics {
         self.mesh_cycles_per_input_rev() / self.reference_revs(reference)
     }
 
-    /// The characteristic orders of MODEL_SPEC §6.1 (magnitudes) referenced to `reference`.
+    /// The characteristic orders of docs/model.md §6.1 (magnitudes) referenced to `reference`.
     pub fn orders(&self, reference: Reference) -> Vec<(&'static str, f64)> {
         let r = self.reference_revs(reference);
         let c = self.revs_per_input_rev(Member::Carrier);
@@ -127,7 +127,7 @@ mod tests {
 
     #[test]
     fn orders_match_the_spec_table() {
-        // MODEL_SPEC §6.1: sun reference 12.840, 0.1975, 0.5926, 0.5350, 64.198, 64.000, 64.395; carrier reference 65.
+        // docs/model.md §6.1: sun reference 12.840, 0.1975, 0.5926, 0.5350, 64.198, 64.000, 64.395; carrier reference 65.
         let k = paper(InputMember::Sun);
         let o: std::collections::HashMap<_, _> = k.orders(Reference::Input).into_iter().collect();
         for (name, want) in [

@@ -1,4 +1,4 @@
-//! Time-varying mesh stiffness (MODEL_SPEC §6.3–6.5) as a function of the nominal mesh phase φ_m [mesh cycles],
+//! Time-varying mesh stiffness (docs/model.md §6.3–6.5) as a function of the nominal mesh phase φ_m [mesh cycles],
 //! independent of any time stepping.
 //!
 //! Mesh j sees the local phase x_j = φ_m + o_j with o_j = −γ_j + ξ_P,j + c_S, and its stiffness is
@@ -268,7 +268,7 @@ mod tests {
     #[test]
     fn rectangle_levels_duty_and_minimum() {
         let s = schedule(WaveShape::Rectangular);
-        // MODEL_SPEC §6.3 at 200 N·m: sun–planet k_lo = 2.86e8, k_hi = 5.00e8, duty 0.55.
+        // docs/model.md §6.3 at 200 N·m: sun–planet k_lo = 2.86e8, k_hi = 5.00e8, duty 0.55.
         let k_min = s.k_min();
         assert!((k_min[0] - 2.86e8).abs() < 0.01e8 && (k_min[0] * 1.75 - 5.00e8).abs() < 0.01e8);
         let mut k = vec![0.0; 3];

@@ -1,4 +1,4 @@
-//! The bench model (MODEL_SPEC.md): parameters and presets, assembly of M, K_fixed and the mesh vectors V with
+//! The bench model (docs/model.md): parameters and presets, assembly of M, K_fixed and the mesh vectors V with
 //! K(t) = K_fixed + V diag(k(t)) Vᵀ, time-varying mesh stiffness, kinematics and orders, eigen-analysis with
 //! symmetry classes, and the static state under load.
 //!

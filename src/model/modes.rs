@@ -1,4 +1,4 @@
-//! Eigen-analysis at mean mesh stiffness (MODEL_SPEC §5.9, §8): K̄φ = ω²Mφ, classified by symmetry.
+//! Eigen-analysis at mean mesh stiffness (docs/model.md §5.9, §8): K̄φ = ω²Mφ, classified by symmetry.
 //!
 //! Spur meshes at mid-face leave the in-plane DOFs (x, y, θz) and the out-of-plane DOFs (z, θx, θy) exactly
 //! uncoupled, so each family is solved on its own: M is diagonal, so the generalized problem is the symmetric
@@ -17,7 +17,7 @@ use std::f64::consts::PI;
 /// Options of the eigen-analysis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModalOptions {
-    /// Modes below this frequency are rigid-body modes, reported apart (MODEL_SPEC §5.9: 1 Hz).
+    /// Modes below this frequency are rigid-body modes, reported apart (docs/model.md §5.9: 1 Hz).
     pub rigid_below_hz: f64,
     /// Relative frequency gap below which neighbouring modes of one family form a multiplet.
     pub multiplicity_tol: f64,

@@ -143,7 +143,7 @@ pub struct Body {
 }
 
 impl Body {
-    /// Mass and inertias with the diametral inertia of a thin disc, I_d = I_p/2 (MODEL_SPEC §3.2).
+    /// Mass and inertias with the diametral inertia of a thin disc, I_d = I_p/2 (docs/model.md §3.2).
     pub fn disc(mass: f64, inertia: f64, bearing: [f64; 6]) -> Self {
         Body {
             mass,
@@ -187,7 +187,7 @@ impl Body {
 
 const BEARING_NAMES: [&str; 6] = ["k_x", "k_y", "k_z", "k_rot_x", "k_rot_y", "k_rot_z"];
 
-/// One spur planetary stage (MODEL_SPEC §3): carrier, ring, sun and `n_planets` equally spaced planets.
+/// One spur planetary stage (docs/model.md §3): carrier, ring, sun and `n_planets` equally spaced planets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageParams {
     pub n_planets: i64,
@@ -203,7 +203,7 @@ pub struct StageParams {
     /// Operating pressure angles of the sun–planet and ring–planet meshes, rad.
     pub pressure_angle_sun: f64,
     pub pressure_angle_ring: f64,
-    /// Loaded tooth flank, +1 or −1 (MODEL_SPEC §5.3): the mesh lines of action use ±α.
+    /// Loaded tooth flank, +1 or −1 (docs/model.md §5.3): the mesh lines of action use ±α.
     pub flank: i64,
     /// Angle of planet 1, rad; planet n sits at 2π(n−1)/N + planet_clocking.
     pub planet_clocking: f64,
@@ -261,7 +261,7 @@ impl StageParams {
         out
     }
 
-    /// Every check of MODEL_SPEC §3, each error naming `prefix` + the parameter.
+    /// Every check of docs/model.md §3, each error naming `prefix` + the parameter.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         let name = |n: &str| format!("{prefix}{n}");
         if !(1..=64).contains(&self.n_planets) {
@@ -337,7 +337,7 @@ impl StageParams {
     }
 }
 
-/// Time-varying mesh stiffness of one stage (MODEL_SPEC §6.2–6.4), all in mesh cycles except the contact ratios.
+/// Time-varying mesh stiffness of one stage (docs/model.md §6.2–6.4), all in mesh cycles except the contact ratios.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageWave {
     pub contact_ratio_sun: f64,
@@ -393,7 +393,7 @@ impl StageWave {
     }
 }
 
-/// A shaft coupling two bodies (MODEL_SPEC §3.4): translational (flexural x, y; axial z) and rotational
+/// A shaft coupling two bodies (docs/model.md §3.4): translational (flexural x, y; axial z) and rotational
 /// (tilt x, y; torsion z) stiffnesses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShaftParams {
@@ -442,7 +442,7 @@ impl ShaftParams {
     }
 }
 
-/// The shaft the motor drives (MODEL_SPEC §6.1, open question Q1).
+/// The shaft the motor drives (docs/model.md §6.1, open question Q1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputMember {
     Sun,
@@ -453,7 +453,7 @@ impl Named for InputMember {
     const NAMES: &'static [(&'static str, Self)] = &[("sun", InputMember::Sun), ("carrier", InputMember::Carrier)];
 }
 
-/// Shape of the mesh-stiffness wave over one mesh cycle (MODEL_SPEC §6.3, §6.5).
+/// Shape of the mesh-stiffness wave over one mesh cycle (docs/model.md §6.3, §6.5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WaveShape {
     /// k_hi for the double-contact fraction of the cycle, k_lo otherwise.
@@ -537,7 +537,7 @@ impl BenchParams {
             wave.validate(&format!("{name}."))?;
         }
         // The free reaction ring stays kinematically locked only if both stages have the same ratio
-        // (MODEL_SPEC §6.1), and one nominal mesh phase serves both stages only with the same teeth.
+        // (docs/model.md §6.1), and one nominal mesh phase serves both stages only with the same teeth.
         let (r, t) = (&self.stages[0], &self.stages[1]);
         for (n, zr, zt) in [
             ("z_sun", r.z_sun, t.z_sun),

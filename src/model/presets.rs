@@ -1,4 +1,4 @@
-//! Parameter presets: the seed's bench (Tables 1–4 as read by MODEL_SPEC §3) and Lin & Parker's 1999 example.
+//! Parameter presets: the seed's bench (Tables 1–4 as read by docs/model.md §3) and Lin & Parker's 1999 example.
 
 use super::geometry::NominalContact;
 use super::params::{BenchParams, Body, InputMember, ShaftParams, StageParams, StageWave, WaveShape};
@@ -34,7 +34,7 @@ fn table4(load: f64, values: &[f64; 4]) -> f64 {
     values[i] + (values[i + 1] - values[i]) * (load - x[i]) / (x[i + 1] - x[i])
 }
 
-/// Which base radii the paper preset uses (MODEL_SPEC §4, I2).
+/// Which base radii the paper preset uses (docs/model.md §4, I2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PaperGeometry {
     /// Table 3's base diameters as printed (30.70 / 46.05 / 124.70 mm), with a′ = 81.676 mm.
@@ -129,7 +129,7 @@ fn check_load(load: f64, extrapolate: bool) -> Result<()> {
     Ok(())
 }
 
-/// The seed's two-stage back-to-back bench at arm torque `load` [N·m] (MODEL_SPEC §3).
+/// The seed's two-stage back-to-back bench at arm torque `load` [N·m] (docs/model.md §3).
 pub fn paper_bench(load: f64, extrapolate: bool, geometry: PaperGeometry) -> Result<BenchParams> {
     check_load(load, extrapolate)?;
     let (zs, zp, zr) = TEETH;
@@ -190,7 +190,7 @@ pub fn paper_single_stage(stage: &str, load: f64, extrapolate: bool) -> Result<S
     }
 }
 
-/// Lin & Parker (1999) Table 1 with `n_planets` planets (MODEL_SPEC §8, O1).
+/// Lin & Parker (1999) Table 1 with `n_planets` planets (docs/model.md §8, O1).
 ///
 /// Published: masses 5.43/2.35/0.4/0.66 kg (carrier, ring, sun, planet), I/r² = 6.29/3.0/0.39/0.61 kg,
 /// radii 88.4/137.5/38.7/50.15 mm, k_mesh = 5e8, bearings 1e8 N/m, ring torsion k_ru = 1e9 N/m (scaled, i.e.

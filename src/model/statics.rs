@@ -1,4 +1,4 @@
-//! Static deflection under a load with the rigid-body modes removed (MODEL_SPEC §5.9).
+//! Static deflection under a load with the rigid-body modes removed (docs/model.md §5.9).
 //!
 //! The drive line is held only by 1e-3 N·m/rad placeholders, so K̄ alone has cond ≈ 1e14. Solve instead
 //! (K̄ + c Mφ₀φ₀ᵀM) q = F − Mφ₀(φ₀ᵀF) and project φ₀ out of q: the load component along a rigid mode is the

@@ -1,4 +1,4 @@
-//! Assembly (MODEL_SPEC §2, §5.4–5.5): rigid bodies of 6 DOFs, spring elements and rank-one meshes, and the
+//! Assembly (docs/model.md §2, §5.4–5.5): rigid bodies of 6 DOFs, spring elements and rank-one meshes, and the
 //! matrices M, K_fixed = K_b + K_sh, V and K̄ = K_fixed + V diag(k̄) Vᵀ.
 //!
 //! Body order per stage: carrier, ring, sun, planet1..planetN. Global DOF = 6·body + dof with dof order

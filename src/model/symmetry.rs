@@ -1,4 +1,4 @@
-//! Cyclic-symmetry coordinates of a structure of planetary stages (Lin & Parker 1999; MODEL_SPEC §8 O3).
+//! Cyclic-symmetry coordinates of a structure of planetary stages (Lin & Parker 1999; docs/model.md §8 O3).
 //!
 //! With N equally spaced, identical planets every mode belongs to a harmonic h of the planet index. In-plane:
 //! h = 0 is a rotational mode (central members only rotate), h = ±1 a translational pair (central members only

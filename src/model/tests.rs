@@ -1,4 +1,4 @@
-//! Checks of the interface the simulator relies on, and MODEL_SPEC §8 oracles O4/O5 on the Rust core (the Python
+//! Checks of the interface the simulator relies on, and docs/model.md §8 oracles O4/O5 on the Rust core (the Python
 //! suite checks O1, O3, O10 and the error paths through the bindings).
 
 use super::*;

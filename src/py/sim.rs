@@ -122,7 +122,7 @@ impl Options {
     }
 }
 
-/// The default start of a generic run (MODEL_SPEC §5.9): the static deflection under F at the cycle-mean
+/// The default start of a generic run (docs/model.md §5.9): the static deflection under F at the cycle-mean
 /// mesh stiffness.
 fn static_start(structure: &Structure, k_mean: &[f64]) -> Result<Vec<f64>> {
     let mut q = structure.load.as_slice().to_vec();

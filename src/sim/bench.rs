@@ -1,5 +1,5 @@
 //! The paper bench as the integrator sees it: its matrices with Rayleigh damping, its mesh schedule as the
-//! time-varying stiffness, the static start (MODEL_SPEC §5.9), and the virtual sensors of §7.4 chosen by name.
+//! time-varying stiffness, the static start (docs/model.md §5.9), and the virtual sensors of §7.4 chosen by name.
 //!
 //! Output names (SI units):
 //! - `"<S>.ring.tangential"`, `"<S>.ring.radial"` (S = R or T): fixed-frame acceleration of the ring at the
@@ -27,7 +27,7 @@ pub const DEFAULT_OUTPUTS: &[&str] = &["T.ring.tangential", "T.ring.radial", "T.
 
 /// The bench's matrices: M, K_fixed, V, C = αM + βK̄ in factored form, and the load with its component along
 /// the drive-line rigid modes `rigid` (mass-normalised columns) removed, F − Mφ₀(φ₀ᵀF), as in the static
-/// solution (MODEL_SPEC §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
+/// solution (docs/model.md §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
 /// that the placeholder torsion springs give the rigid mode would make the drive line creep for the whole run.
 pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
     let (alpha, beta) = bench.rayleigh();
@@ -45,7 +45,7 @@ pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
     Structure::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
 }
 
-/// Fixed-frame acceleration of a ring at a housing-fixed sensor angle φ_s (MODEL_SPEC §7.4).
+/// Fixed-frame acceleration of a ring at a housing-fixed sensor angle φ_s (docs/model.md §7.4).
 ///
 /// The ring's translation x (carrier frame) is X = R(θ_c) x in the housing, so
 /// Ẍ = R(θ_c)[ẍ + 2Ω J ẋ + Ω̇ J x − Ω² x] with J the quarter turn and Ω = θ̇_c; along the housing-fixed
@@ -257,7 +257,7 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
 }
 
 /// A run-up of `bench` along `profile`, recording the outputs `names`. It starts from the static deflection
-/// at rest (MODEL_SPEC §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier
+/// at rest (docs/model.md §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier
 /// (`settings.mesh_order` and `settings.frame_order` are set here).
 pub fn simulation(
     bench: &Bench,

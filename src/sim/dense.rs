@@ -6,6 +6,8 @@
 //! them, else for the baseline target. The variants differ only in the rounding of fused multiply-adds, so
 //! a run is bitwise reproducible on one machine and agrees to round-off across machines.
 
+#![allow(unsafe_code)] // the run-time CPU-feature dispatch below; nothing else in the crate is unsafe
+
 use nalgebra::DMatrix;
 
 /// Define `$name(args)` running `$body::<true>` (AVX2+FMA) or `$body::<false>` (baseline) on this CPU.

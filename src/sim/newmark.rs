@@ -1,5 +1,5 @@
 //! Newmark average acceleration (γ = ½, β = ¼) and HHT-α for M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F,
-//! with a fixed step (§7.1 of MODEL_SPEC).
+//! with a fixed step (docs/model.md §7.1).
 //!
 //! HHT-α (α ∈ [−⅓, 0], γ = ½ − α, β = (1 − α)²/4) weights the elastic and damping forces between the two
 //! ends of the step: M q̈ₙ₊₁ + (1+α) C q̇ₙ₊₁ − α C q̇ₙ + (1+α) Kₙ₊₁ qₙ₊₁ − α Kₙ qₙ = F. With α = 0 it is the

@@ -19,7 +19,7 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 /// Fewest integration steps per mesh cycle at top speed: below this the step cannot resolve the mesh
-/// frequency (MODEL_SPEC §7.2: 20 × GMF is already a coarse 10 % accuracy).
+/// frequency (docs/model.md §7.2: 20 × GMF is already a coarse 10 % accuracy).
 pub const MIN_STEPS_PER_MESH_CYCLE: f64 = 20.0;
 
 /// |q| beyond this many times the run's reference amplitude is a divergence.

@@ -1,5 +1,5 @@
 //! Solvers of the Newmark step's linear system (B + V diag(k) Vᵀ) x = r, where B is constant and only the
-//! m mesh stiffnesses k change from step to step (§7.1 of MODEL_SPEC). Three interchangeable methods:
+//! m mesh stiffnesses k change from step to step (docs/model.md §7.1). Three interchangeable methods:
 //!
 //! - **dense**: assemble and Cholesky-factor the whole matrix every step (the reference);
 //! - **woodbury** (default): factor A₀ = B + V diag(k₀) Vᵀ once at the lower bounds k₀, then each step

@@ -1,5 +1,5 @@
 //! Time-varying mesh stiffness as the integrator sees it: a bank of per-mesh waves k_j(φ) of the nominal mesh
-//! phase φ (mesh cycles), and the way each step samples them (§6.5 of MODEL_SPEC). The waves themselves are
+//! phase φ (mesh cycles), and the way each step samples them (docs/model.md §6.5). The waves themselves are
 //! the model's [`MeshSchedule`].
 //!
 //! A point-sampled rectangular wave makes Newmark first order (the switching instants are quantised to the

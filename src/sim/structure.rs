@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
-/// Rayleigh damping C = αM + βK̄ with K̄ = K₀ + V diag(k̄) Vᵀ at the mean mesh stiffness (MODEL_SPEC §5.10).
+/// Rayleigh damping C = αM + βK̄ with K̄ = K₀ + V diag(k̄) Vᵀ at the mean mesh stiffness (docs/model.md §5.10).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rayleigh {
     /// 1/s

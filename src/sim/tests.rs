@@ -1,5 +1,5 @@
 //! Whole-run tests on generic systems with known truth: solver agreement (O7), convergence order of the
-//! stiffness sampling (MODEL_SPEC §6.5), and chunked advancing.
+//! stiffness sampling (docs/model.md §6.5), and chunked advancing.
 
 use crate::model::{MeshSchedule, MeshWave, WaveShape};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
