@@ -5,6 +5,7 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from ._validate import integer as _integer
 from .analysis import Analysis, analyze
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
@@ -31,9 +32,7 @@ def set_num_threads(n: int) -> None:
 
     With ``n > 0`` every call into the core runs on a dedicated pool, which costs a thread hand-off (tens of µs)
     per call: keep it for long calls and benchmarks of 1 vs 2 cores, not for many tiny calls in a loop."""
-    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-        raise ValueError(f"n: expected an integer >= 0, got {n!r}")
-    _core.set_num_threads(n)
+    _core.set_num_threads(_integer(n, "n", minimum=0))
 
 
 def get_num_threads() -> int:

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import math
+from typing import Callable, TypeVar
+
 import numpy as np
+
+T = TypeVar("T")
 
 
 def numeric_array(x, name: str, *, ndim: tuple[int, ...] = (1,), complex_ok: bool = False) -> np.ndarray:
@@ -44,3 +49,59 @@ def choice(x, name: str, allowed) -> str:
     if x not in allowed:
         raise ValueError(f"{name}: unknown value {x!r}; expected one of {', '.join(map(repr, allowed))}")
     return x
+
+
+# The core takes counts as i64 or usize: a Python int past i64 would raise OverflowError at the seam, without the
+# argument's name. Every count is checked against this bound here first.
+_INT_MAX = 2**63 - 1
+
+
+def integer(x, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """`x` as a Python int within [minimum, maximum] (and within a 64-bit signed integer), or a TypeError (not an
+    integer; bools are refused) or ValueError naming it. NumPy integers are accepted."""
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(x).__name__}")
+    v = int(x)
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name}: must be >= {minimum}, got {v}")
+    if maximum is not None and v > maximum:
+        raise ValueError(f"{name}: must be <= {maximum}, got {v}")
+    if not -_INT_MAX - 1 <= v <= _INT_MAX:
+        raise ValueError(f"{name}: {v} does not fit a 64-bit integer")
+    return v
+
+
+def flag(x, name: str) -> bool:
+    """`x` as a bool (Python or NumPy), or a TypeError naming it: 0/1 and other truthy values are refused."""
+    if not isinstance(x, (bool, np.bool_)):
+        raise TypeError(f"{name}: expected a bool, got {type(x).__name__}")
+    return bool(x)
+
+
+def positive(x, name: str, *, allow_zero: bool = False) -> float:
+    """`x` as a finite float > 0 (>= 0 with `allow_zero`), or a TypeError/ValueError naming it."""
+    v = real_scalar(x, name)
+    if not (math.isfinite(v) and (v >= 0 if allow_zero else v > 0)):
+        raise ValueError(f"{name}: must be finite and {'>=' if allow_zero else '>'} 0, got {v}")
+    return v
+
+
+def pair(x, name: str, *, increasing: bool = False) -> tuple[float, float]:
+    """`x` as a pair of finite floats (low < high with `increasing`), or a TypeError/ValueError naming it."""
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name}: expected a pair of numbers, got {type(x).__name__}")
+    try:
+        a, b = x
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a pair of numbers, got {x!r}") from None
+    lo, hi = real_scalar(a, name), real_scalar(b, name)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ValueError(f"{name}: must be finite, got {x!r}")
+    if increasing and not lo < hi:
+        raise ValueError(f"{name}: expected (low, high) with low < high, got {x!r}")
+    return lo, hi
+
+
+def optional(check: Callable[..., T], x, name: str, **options) -> T | None:
+    """None if `x` is None, else ``check(x, name, **options)``."""
+    return None if x is None else check(x, name, **options)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validate import choice, numeric_array, real_array, real_scalar
+from ._validate import choice, integer, numeric_array, real_array, real_scalar
 
 __all__ = ["Lsfd", "ModalResult", "Stabilization", "lsce", "lsfd", "mac", "obma", "plscf"]
 
@@ -23,14 +23,6 @@ LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vecto
 
 def _complex_array(x, name: str, ndim: tuple[int, ...]) -> np.ndarray:
     return numeric_array(x, name, ndim=ndim, complex_ok=True)
-
-
-def _int(x, name: str, minimum: int) -> int:
-    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
-        raise TypeError(f"{name}: expected an integer, got {type(x).__name__}")
-    if x < minimum:
-        raise ValueError(f"{name}: must be >= {minimum}, got {x}")
-    return int(x)
 
 
 def _band(band):
@@ -299,7 +291,7 @@ class Stabilization:
         for name, v in (("tol_freq", tol_freq), ("tol_damping", tol_damping), ("tol_mac", tol_mac)):
             if not (real_scalar(v, name) > 0):
                 raise ValueError(f"{name}: must be > 0, got {v}")
-        levels = _int(levels, "levels", 1)
+        levels = integer(levels, "levels", minimum=1)
         out = []
         for k in range(len(self.orders)):
             p = self._poles[k]
@@ -565,8 +557,8 @@ def plscf(
         Per-order poles (rad/s), shapes and participation factors; `.select()` gives the modes.
     """
     f, h = _frf3(freq_hz, frf)
-    max_order = _int(max_order, "max_order", 1)
-    min_order = _int(min_order, "min_order", 1)
+    max_order = integer(max_order, "max_order", minimum=1)
+    min_order = integer(min_order, "min_order", minimum=1)
     choice(constraint, "constraint", ("a0", "an"))
     w = None
     if weights is not None:
@@ -602,10 +594,10 @@ def lsce(freq_hz, frf, *, max_order: int, min_order: int = 1, skip: int = 1, n_s
     raw = _core.lsce(
         f,
         h,
-        max_order=_int(max_order, "max_order", 1),
-        min_order=_int(min_order, "min_order", 1),
-        skip=_int(skip, "skip", 0),
-        n_samples=_int(n_samples, "n_samples", 0),
+        max_order=integer(max_order, "max_order", minimum=1),
+        min_order=integer(min_order, "min_order", minimum=1),
+        skip=integer(skip, "skip", minimum=0),
+        n_samples=integer(n_samples, "n_samples", minimum=0),
     )
     return _diagram(raw, "lsce", [(f, h)])
 
@@ -725,8 +717,8 @@ def obma(
     # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
     raw = _core.plscf(
         fit_groups,
-        max_order=_int(max_order, "max_order", 1),
-        min_order=_int(min_order, "min_order", 1),
+        max_order=integer(max_order, "max_order", minimum=1),
+        min_order=integer(min_order, "min_order", minimum=1),
         constraint=choice(constraint, "constraint", ("a0", "an")),
         extra_numerator=0 if compensate else 2,
         mapping="sampled",

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from ._validate import choice, real_array, real_scalar
+from ._validate import choice, flag, integer, real_array, real_scalar
 
 __all__ = ["Bench", "Modes", "Stage", "StaticState"]
 
@@ -39,12 +39,6 @@ def _overrides(overrides: dict | None, kw: dict) -> list[tuple[str, object]]:
             raise TypeError(f"{name}: expected a number or a string, got {type(value).__name__}")
         out.append((name, value))
     return out
-
-
-def _flag(x, name: str) -> bool:
-    if not isinstance(x, (bool, np.bool_)):
-        raise TypeError(f"{name}: expected a bool, got {type(x).__name__}")
-    return bool(x)
 
 
 def _modal_options(rigid_below_hz, multiplicity_tol) -> tuple[float, float]:
@@ -137,8 +131,7 @@ class Modes:
         strain-energy shares per element group and kinetic-energy shares per body (averaged over the multiplet,
         which makes them independent of the basis chosen inside a degenerate multiplet).
         """
-        if isinstance(shares, bool) or not isinstance(shares, int) or shares < 1:
-            raise ValueError(f"shares: expected an integer >= 1, got {shares!r}")
+        shares = integer(shares, "shares", minimum=1)
 
         def top(values: np.ndarray, names: tuple) -> str:
             order = np.argsort(values)[::-1][:shares]
@@ -298,7 +291,7 @@ class Bench(_Named):
             out of its domain (the message starts with the parameter's name).
         """
         load = real_scalar(load, "load")
-        extrapolate = _flag(extrapolate, "extrapolate")
+        extrapolate = flag(extrapolate, "extrapolate")
         if not isinstance(geometry, str):
             raise TypeError(f"geometry: expected a string, got {type(geometry).__name__}")
         return cls(_core.Bench.paper(load, extrapolate, geometry, _overrides(None, overrides)))
@@ -431,16 +424,14 @@ class Stage(_Named):
     @classmethod
     def lin_parker_1999(cls, n_planets: int = 4) -> Stage:
         """Lin & Parker (1999) Table 1 with `n_planets` planets (their Table 2 is the oracle of the planar modes)."""
-        if isinstance(n_planets, bool) or not isinstance(n_planets, (int, np.integer)):
-            raise TypeError(f"n_planets: expected an integer, got {type(n_planets).__name__}")
-        return cls(_core.Stage.lin_parker_1999(int(n_planets)))
+        return cls(_core.Stage.lin_parker_1999(integer(n_planets, "n_planets")))
 
     @classmethod
     def paper(cls, stage: str = "T", load: float = 200.0, *, extrapolate: bool = False, **overrides) -> Stage:
         """Stage ``"R"`` (free ring, Table 4 masses) or ``"T"`` (ring fixed) of the paper's bench at `load` N·m."""
         if not isinstance(stage, str):
             raise TypeError(f"stage: expected a string, got {type(stage).__name__}")
-        core = _core.Stage.paper(stage, real_scalar(load, "load"), _flag(extrapolate, "extrapolate"))
+        core = _core.Stage.paper(stage, real_scalar(load, "load"), flag(extrapolate, "extrapolate"))
         return cls(core, **overrides)
 
     def __repr__(self) -> str:
@@ -449,13 +440,13 @@ class Stage(_Named):
 
     def dof_labels(self, planar: bool = False) -> tuple:
         """DOF labels (``"ring.rot_z"``…); with `planar`, only x, y, rot_z of each body (Lin–Parker form)."""
-        return tuple(self._core.dof_labels(_flag(planar, "planar")))
+        return tuple(self._core.dof_labels(flag(planar, "planar")))
 
     def matrices(self, planar: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(M, K̄) in physical coordinates (m, rad; planet x, y in the carrier frame), meshes at mean stiffness."""
-        return self._core.matrices(_flag(planar, "planar"))
+        return self._core.matrices(flag(planar, "planar"))
 
     def modes(self, planar: bool = False, *, rigid_below_hz: float = 1.0, multiplicity_tol: float = 1e-7) -> Modes:
         """Natural modes; `planar` restricts to the in-plane DOFs (the Lin–Parker model)."""
         opts = _modal_options(rigid_below_hz, multiplicity_tol)
-        return Modes._from_core(self._core.modes(_flag(planar, "planar"), *opts))
+        return Modes._from_core(self._core.modes(flag(planar, "planar"), *opts))

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import _core
-from ._validate import choice, real_array, real_scalar
+from ._validate import choice, integer, real_array, real_scalar
 
 __all__ = [
     "CleaningReport",
@@ -69,14 +69,6 @@ class CleaningReport:
             f"dropped {len(self.dropped_times)} glitch(es): {drop}; "
             f"inserted {len(self.inserted_indices)} missing: {ins}"
         )
-
-
-def _positive_int(x, name: str, *, minimum: int = 1) -> int:
-    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
-        raise TypeError(f"{name}: expected an integer, got {type(x).__name__}")
-    if x < minimum:
-        raise ValueError(f"{name}: must be >= {minimum}, got {x}")
-    return int(x)
 
 
 def _optional_scalar(x, name: str) -> float | None:
@@ -149,7 +141,7 @@ class ShaftAngle:
         """
         arr = real_array(tacho, "tacho")
         fs = real_scalar(fs, "fs")
-        ppr = _positive_int(ppr, "ppr")
+        ppr = integer(ppr, "ppr", minimum=1)
         if levels is not None:
             try:
                 lo, hi = levels
@@ -180,7 +172,7 @@ class ShaftAngle:
     @classmethod
     def from_pulse_times(cls, times, ppr: int = 1, *, smoothing: float | None = None) -> ShaftAngle:
         """Shaft angle from clean pulse times [s] (an encoder): pulse k at angle k/ppr rev, no cleaning."""
-        ppr = _positive_int(ppr, "ppr")
+        ppr = integer(ppr, "ppr", minimum=1)
         core = _core.ShaftAngle.from_pulse_times(
             real_array(times, "times"), ppr, smoothing=_optional_scalar(smoothing, "smoothing")
         )
@@ -272,7 +264,7 @@ def _channels(channels, n: int) -> tuple[str, ...]:
 
 
 def _spr(samples_per_rev):
-    return None if samples_per_rev is None else _positive_int(samples_per_rev, "samples_per_rev", minimum=4)
+    return None if samples_per_rev is None else integer(samples_per_rev, "samples_per_rev", minimum=4)
 
 
 def resample_to_angle(
@@ -313,7 +305,7 @@ def resample_to_angle(
         x2,
         real_scalar(fs, "fs"),
         _angle(angle),
-        samples_per_rev=_positive_int(samples_per_rev, "samples_per_rev", minimum=4),
+        samples_per_rev=integer(samples_per_rev, "samples_per_rev", minimum=4),
         max_order=_optional_scalar(max_order, "max_order"),
         speed_floor=real_scalar(speed_floor, "speed_floor"),
     )
@@ -632,7 +624,7 @@ def order_function(
         compensate=bool(others),
         bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
         bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
-        decimation=None if decimation is None else _positive_int(decimation, "decimation"),
+        decimation=None if decimation is None else integer(decimation, "decimation", minimum=1),
         speed_floor=real_scalar(speed_floor, "speed_floor"),
     )
     v = values[:, 0, :]
@@ -645,7 +637,7 @@ def order_function(
                 raise ValueError(f"reference: unknown channel {reference!r}; have {names} or 'tacho'")
             idx = names.index(reference)
         else:
-            idx = _positive_int(reference, "reference", minimum=0)
+            idx = integer(reference, "reference", minimum=0)
             if idx >= len(names):
                 raise ValueError(f"reference: channel {idx} does not exist ({len(names)} channels)")
         r = v[idx]
@@ -705,6 +697,6 @@ def vold_kalman(
         ords,
         bandwidth_hz=_optional_scalar(bandwidth_hz, "bandwidth_hz"),
         bandwidth_orders=_optional_scalar(bandwidth_orders, "bandwidth_orders"),
-        decimation=None if decimation is None else _positive_int(decimation, "decimation"),
+        decimation=None if decimation is None else integer(decimation, "decimation", minimum=1),
     )
     return env[0] if arr.ndim == 1 else env

@@ -17,7 +17,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
-from ._validate import choice, real_array, real_scalar
+from ._validate import choice, integer, real_array, real_scalar
 from .model import Bench
 from .recording import Recording
 
@@ -170,10 +170,7 @@ def _speed(rpm, speed, duration, fs_out: float):
 
 
 def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> tuple:
-    if isinstance(ppr, bool) or not isinstance(ppr, (int, np.integer)):
-        raise TypeError(f"tacho_ppr: expected an integer, got {type(ppr).__name__}")
-    if ppr < 1:
-        raise ValueError(f"tacho_ppr: must be >= 1, got {ppr}")
+    ppr = integer(ppr, "tacho_ppr", minimum=1)
     rise = 2.0 / fs_out if rise_time is None else real_scalar(rise_time, "tacho_rise_time")
     if len(levels) != 2:
         raise ValueError(f"tacho_levels: expected (low, high) volts, got {levels!r}")
