@@ -74,12 +74,25 @@ def test_uff58_round_trip_is_exact(tmp_path):
     np.testing.assert_allclose(back.sensitivity, r.sensitivity, equal_nan=True)
 
 
+# pyuff writes 58b by reopening the file by name and leaves its last handle to the garbage collector: the oracle
+# below calls it, so this one test ignores the ResourceWarning (gearoma's own writer owns its handle).
+@pytest.mark.filterwarnings("ignore:unclosed file:ResourceWarning")
+def test_our_58b_writer_writes_the_bytes_pyuffs_writer_writes(tmp_path):
+    import pyuff
+
+    r = make_recording()
+    sets = [io.uff._uff58_time_set(r, i) for i in range(r.n_channels)]
+    pyuff.UFF(str(tmp_path / "pyuff.uff")).write_sets([dict(s) for s in sets], mode="add")
+    write_58(tmp_path / "ours.uff", sets)
+    assert (tmp_path / "ours.uff").read_bytes() == (tmp_path / "pyuff.uff").read_bytes()
+
+
 def test_uff58_from_another_writer_uses_the_abscissa_increment(tmp_path):
     import pyuff
 
     r = make_recording(fs=3000.0)
-    ds = io._uff58_time_set(r, 0)
-    ds.update(id3="", id4="", id5="")  # a file without gearoma's markers
+    ds = io.uff._uff58_time_set(r, 0)
+    ds.update(id3="", id4="", id5="", binary=0)  # an ASCII file without gearoma's markers
     pyuff.UFF(str(tmp_path / "plain.uff")).write_sets([ds], mode="add")
     back = io.read_uff(tmp_path / "plain.uff")
     assert back.fs == pytest.approx(3000.0, rel=1e-5)  # 6 printed digits of 1/fs
@@ -161,15 +174,19 @@ def test_uff_without_dataset_58(tmp_path):
         io.read_uff(tmp_path / "units.uff")
 
 
-def test_channels_of_different_lengths_or_rates(tmp_path):
-    import pyuff
+def write_58(path, sets):
+    with open(path, "wb") as fh:
+        for ds in sets:
+            io.uff._write_uff58(fh, ds)
 
+
+def test_channels_of_different_lengths_or_rates(tmp_path):
     a, b = make_recording(n=100), make_recording(n=120)
-    pyuff.UFF(str(tmp_path / "len.uff")).write_sets([io._uff58_time_set(a, 0), io._uff58_time_set(b, 1)], mode="add")
+    write_58(tmp_path / "len.uff", [io.uff._uff58_time_set(a, 0), io.uff._uff58_time_set(b, 1)])
     with pytest.raises(ValueError, match="len.uff: channels have different lengths"):
         io.read_uff(tmp_path / "len.uff")
     c = make_recording(n=100, fs=5000.0)
-    pyuff.UFF(str(tmp_path / "fs.uff")).write_sets([io._uff58_time_set(a, 0), io._uff58_time_set(c, 1)], mode="add")
+    write_58(tmp_path / "fs.uff", [io.uff._uff58_time_set(a, 0), io.uff._uff58_time_set(c, 1)])
     with pytest.raises(ValueError, match="fs.uff: channels have different sample rates"):
         io.read_uff(tmp_path / "fs.uff")
 
@@ -188,12 +205,10 @@ def test_unknown_tacho_and_non_numeric_csv(tmp_path):
 
 
 def test_failed_write_leaves_nothing_behind(tmp_path, monkeypatch):
-    import pyuff
-
     def boom(*a, **k):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(pyuff.UFF, "write_sets", boom)
+    monkeypatch.setattr(io.uff, "_write_uff58", boom)
     with pytest.raises(RuntimeError, match="disk full"):
         io.write_uff(make_recording(n=10), tmp_path / "x.uff")
     assert list(tmp_path.iterdir()) == []

@@ -1,37 +1,21 @@
-"""Reading and writing recordings and results: UFF 58/55/164 (pyuff), TDMS (npTDMS), CSV and NPZ.
+"""Universal files (pyuff, the ``io`` extra): recordings and FRFs as dataset 58, identified modes as 55 and 164.
 
-UFF and TDMS need the optional extra ``pip install gearoma[io]``. Readers return a complete object or raise;
-writers write to a temporary file beside the target and rename it, so a failure never leaves a partial file.
+Dataset 58 is written here in binary double precision (58b) through our own file handle; pyuff reads it and writes
+the mode sets.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 import math
-import os
 import re
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
+import sys
 from pathlib import Path
-from typing import Any
+from typing import BinaryIO
 
 import numpy as np
 
-from .recording import FrequencyResponse, Recording
-
-__all__ = [
-    "read_csv",
-    "read_npz",
-    "read_tdms",
-    "read_uff",
-    "write_csv",
-    "write_modes_uff",
-    "write_npz",
-    "write_tdms",
-    "write_uff",
-]
+from ..recording import FrequencyResponse, Recording
+from ._files import atomic, existing, pick_tacho, require, same_rate_and_length
 
 # UFF 58 ordinate specific data types (universal file format, record 8) for the units we write.
 _UFF_DATA_TYPE = {
@@ -52,59 +36,9 @@ _FS_RE = re.compile(r"fs=([0-9.eE+-]+)")
 _SENS_RE = re.compile(r"sensitivity=([0-9.eE+-]+|nan)")
 
 
-def _require(module: str, func: str):
-    try:
-        return __import__(module)
-    except ImportError:
-        raise ImportError(f"{func} needs the optional package {module!r}: pip install 'gearoma[io]'") from None
-
-
-def _existing(path) -> Path:
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"{p}: no such file")
-    return p
-
-
-@contextmanager
-def _atomic(path) -> Iterator[Path]:
-    """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, target)
-    finally:
-        if tmp_path.exists():
-            tmp_path.unlink()
-
-
-def _same_rate_and_length(path: Path, names, rates, lengths) -> None:
-    for name, fs, n in zip(names, rates, lengths):
-        if not math.isclose(fs, rates[0], rel_tol=1e-9):
-            raise ValueError(
-                f"{path}: channels have different sample rates: {names[0]!r} {rates[0]:g} Hz, {name!r} {fs:g} Hz"
-            )
-        if n != lengths[0]:
-            raise ValueError(
-                f"{path}: channels have different lengths: {names[0]!r} {lengths[0]} samples, {name!r} {n} samples"
-            )
-
-
-def _pick_tacho(path: Path, names, tacho: str | None, marked: str | None) -> str | None:
-    if tacho is None:
-        return marked
-    if tacho not in names:
-        raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(names)}")
-    return tacho
-
-
 # --- UFF ------------------------------------------------------------------------------------------------------------
 def _uff_sets(path: Path) -> list[dict]:
-    pyuff = _require("pyuff", "read_uff")
+    pyuff = require("pyuff", "read_uff")
     try:
         uff = pyuff.UFF(str(path))
         types = list(uff.get_set_types())
@@ -131,8 +65,8 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
     Channel names come from ID line 1 (else ``"<entity>:<node>:<dir>"``); units from the ordinate unit label;
     fs [Hz] from the abscissa increment (or, for files written by gearoma, from the exact value stored in ID line 3).
     """
-    _require("pyuff", "read_uff")
-    p = _existing(path)
+    require("pyuff", "read_uff")
+    p = existing(path)
     sets = _uff_sets(p)
     if not sets:
         raise ValueError(f"{p}: contains no dataset 58 (function at a node)")
@@ -171,7 +105,7 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
             raise ValueError(f"{p}: time response {name!r} holds complex data")
         lengths.append(y.size)
         data.append(y.astype(float))
-    _same_rate_and_length(p, names, rates, lengths)
+    same_rate_and_length(p, names, rates, lengths)
     t0 = float(sets[0].get("abscissa_min", 0.0))
     return Recording(
         np.vstack(data),
@@ -179,7 +113,7 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
         tuple(names),
         tuple(units),
         np.array(sens),
-        tacho_channel=_pick_tacho(p, names, tacho, marked),
+        tacho_channel=pick_tacho(p, names, tacho, marked),
         start_time=t0,
         metadata={"source": str(p)},
     )
@@ -188,15 +122,13 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
 def _frf_from_uff(p: Path, sets: list[dict]) -> FrequencyResponse:
     outs, refs = [], []
     cells: dict[tuple[str, str], np.ndarray] = {}
-    freq = None
+    freq = np.asarray(sets[0]["x"], dtype=float)
     for s in sets:
         ours = str(s.get("id2", "")).strip() == "gearoma FRF"
         out = str(s["id3"]).strip() if ours else f"{s.get('rsp_node')}:{s.get('rsp_dir')}"
         ref = str(s["id4"]).strip() if ours else f"{s.get('ref_node')}:{s.get('ref_dir')}"
         f = np.asarray(s["x"], dtype=float)
-        if freq is None:
-            freq = f
-        elif f.shape != freq.shape or not np.allclose(f, freq, rtol=1e-9, atol=0):
+        if f.shape != freq.shape or not np.allclose(f, freq, rtol=1e-9, atol=0):
             raise ValueError(f"{p}: FRF {out}/{ref} is on a different frequency grid")
         if out not in outs:
             outs.append(out)
@@ -228,7 +160,7 @@ def _uff58_set(
     """One dataset-58 dict in double precision with every field pyuff's writer requires.
 
     `abscissa` is (specific data type, axis label, unit label): (17, "Time", "s") or (18, "Frequency", "Hz")."""
-    none = {
+    none: dict[str, int | str] = {
         f"{axis}_{k}": v
         for axis in ("orddenom", "z_axis")
         for k, v in (("spec_data_type", 0), ("len_unit_exp", 0), ("force_unit_exp", 0), ("temp_unit_exp", 0))
@@ -302,7 +234,7 @@ def _uff58_time_set(rec: Recording, i: int) -> dict:
 
 
 def _uff58_frf_sets(fr: FrequencyResponse) -> list[dict]:
-    sets = []
+    sets: list[dict] = []
     for o, out in enumerate(fr.outputs):
         for r, ref in enumerate(fr.references):
             sets.append(
@@ -331,17 +263,51 @@ def write_uff(obj: Recording | FrequencyResponse, path) -> Path:
     the tacho marker in ID line 5, so :func:`read_uff` restores them; other readers see standard 58 records. For FRFs,
     output and reference names go in ID lines 3 and 4.
     """
-    pyuff = _require("pyuff", "write_uff")
     if isinstance(obj, FrequencyResponse):
         sets = _uff58_frf_sets(obj)
     elif isinstance(obj, Recording):
         sets = [_uff58_time_set(obj, i) for i in range(obj.n_channels)]
     else:
         raise TypeError(f"obj: expected a Recording or a FrequencyResponse, got {type(obj).__name__}")
-    with _atomic(path) as tmp:
-        # Append to the (empty) temporary file: pyuff's "overwrite" mode truncates the header of a binary 58 set.
-        pyuff.UFF(str(tmp)).write_sets(sets, mode="add")
+    with atomic(path) as tmp, open(tmp, "wb") as fh:
+        for ds in sets:
+            _write_uff58(fh, ds)
     return Path(path)
+
+
+def _write_uff58(fh: BinaryIO, ds: dict) -> None:
+    """One binary dataset 58 (58b, double precision, this machine's byte order) from a :func:`_uff58_set` dict.
+
+    The header records are those of pyuff's writer; the ordinates follow record 11 as raw float64 (x and y
+    interleaved for an uneven abscissa, real and imaginary parts interleaved for complex data). pyuff writes 58b by
+    reopening the file by name and leaves its last handle to the garbage collector, so we write it ourselves."""
+    x, y = np.asarray(ds["x"], dtype=float), np.asarray(ds["data"])
+    even = bool(ds["abscissa_spacing"])
+    parts = [y.real, y.imag] if np.iscomplexobj(y) else [y]
+    if not even:
+        parts.insert(0, x)
+    payload = np.column_stack(parts).astype("=f8").tobytes()  # C order: the parts interleaved per point
+    byte_order = 1 if sys.byteorder == "little" else 2
+    dx = x[1] - x[0] if x.size > 1 else 0.0
+    axes = [
+        f"{ds[f'{a}_spec_data_type']:10d}{ds[f'{a}_len_unit_exp']:5d}{ds[f'{a}_force_unit_exp']:5d}"
+        f"{ds[f'{a}_temp_unit_exp']:5d} {ds[f'{a}_axis_lab']:<20s} {ds[f'{a}_axis_units_lab']:<20s}"
+        for a in ("abscissa", "ordinate", "orddenom", "z_axis")
+    ]
+    lines = [
+        f"{-1:6d}",
+        f"{58:6d}b{byte_order:6d}{2:6d}{11:12d}{len(payload):12d}{0:6d}{0:6d}{0:12d}{0:12d}",
+        *(f"{ds[f'id{k}']:<80s}" for k in range(1, 6)),
+        f"{ds['func_type']:5d}{ds['func_id']:10d}{ds['ver_num']:5d}{ds['load_case_id']:10d} "
+        f"{ds['rsp_ent_name']:>10s}{ds['rsp_node']:10d}{ds['rsp_dir']:4d} "
+        f"{ds['ref_ent_name']:>10s}{ds['ref_node']:10d}{ds['ref_dir']:4d}",
+        f"{ds['ord_data_type']:10d}{x.size:10d}{int(even):10d}"
+        f"{even * x[0]:13.5e}{even * dx:13.5e}{ds['z_axis_value']:13.5e}",
+        *axes,
+    ]
+    fh.write(("\n".join(lines) + "\n").encode("utf-8"))
+    fh.write(payload)
+    fh.write(f"{-1:6d}\n".encode())
 
 
 def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
@@ -360,7 +326,7 @@ def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
     The pole λ = −ζω + jω√(1−ζ²) [rad/s] goes in the eigenvalue field (6 significant digits, the format's limit);
     the exact frequency and damping also go in ID line 4. Returns the path.
     """
-    pyuff = _require("pyuff", "write_modes_uff")
+    pyuff = require("pyuff", "write_modes_uff")
     f = np.atleast_1d(np.asarray(modal_result.freq_hz, dtype=float))
     z = np.atleast_1d(np.asarray(modal_result.damping, dtype=float))
     if f.shape != z.shape:
@@ -416,211 +382,6 @@ def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
                 "r3": r[2],
             }
         )
-    with _atomic(path) as tmp:
+    with atomic(path) as tmp:
         pyuff.UFF(str(tmp)).write_sets(sets, mode="add")
     return Path(path)
-
-
-# --- TDMS -----------------------------------------------------------------------------------------------------------
-def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Recording:
-    """Read one group of an NI TDMS file as a :class:`Recording`.
-
-    Parameters
-    ----------
-    path : str or Path
-    group : str, optional
-        Group name; may be omitted when the file has a single group.
-    tacho : str, optional
-        Name of the tachometer channel (default: the channel whose ``gearoma_tacho`` property is true, if any).
-
-    fs [Hz] is 1/``wf_increment``; units from ``unit_string``; sensitivities from ``gearoma_sensitivity`` if present.
-    """
-    nptdms = _require("nptdms", "read_tdms")
-    p = _existing(path)
-    try:
-        f = nptdms.TdmsFile.read(str(p))
-    except Exception as exc:
-        raise ValueError(f"{p}: not a readable TDMS file ({exc})") from None
-    groups = [g.name for g in f.groups()]
-    if group is None:
-        if len(groups) != 1:
-            raise ValueError(f"group: {p} has {len(groups)} groups {groups}; name one")
-        group = groups[0]
-    if group not in groups:
-        raise ValueError(f"group: no group {group!r} in {p}; groups: {groups}")
-    chans = f[group].channels()
-    if not chans:
-        raise ValueError(f"{p}: group {group!r} has no channels")
-    names, units, rates, lengths, sens, data = [], [], [], [], [], []
-    marked = None
-    for c in chans:
-        props = c.properties
-        if "wf_increment" not in props:
-            raise ValueError(f"{p}: channel {c.name!r} has no wf_increment (not a waveform channel)")
-        names.append(c.name)
-        units.append(str(props.get("unit_string", "")))
-        rates.append(1.0 / float(props["wf_increment"]))
-        sens.append(float(props.get("gearoma_sensitivity", math.nan)))
-        if bool(props.get("gearoma_tacho", False)):
-            marked = c.name
-        y = np.asarray(c[:], dtype=float)
-        lengths.append(y.size)
-        data.append(y)
-    _same_rate_and_length(p, names, rates, lengths)
-    t0 = float(chans[0].properties.get("wf_start_offset", 0.0))
-    return Recording(
-        np.vstack(data),
-        rates[0],
-        tuple(names),
-        tuple(units),
-        np.array(sens),
-        tacho_channel=_pick_tacho(p, names, tacho, marked),
-        start_time=t0,
-        metadata={"source": str(p), "group": group},
-    )
-
-
-def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
-    """Write `recording` as one TDMS group of waveform channels (float64); returns the path."""
-    nptdms = _require("nptdms", "write_tdms")
-    with _atomic(path) as tmp:
-        with nptdms.TdmsWriter(str(tmp)) as w:
-            objs = []
-            for i, name in enumerate(recording.names):
-                props: dict[str, Any] = {
-                    "wf_increment": 1.0 / recording.fs,
-                    "wf_start_offset": recording.start_time,
-                    "wf_samples": recording.n_samples,
-                    "unit_string": recording.units[i],
-                    "gearoma_sensitivity": float(recording.sensitivity[i]),
-                    "gearoma_tacho": name == recording.tacho_channel,
-                }
-                objs.append(nptdms.ChannelObject(group, name, recording.data[i], properties=props))
-            w.write_segment(objs)
-    return Path(path)
-
-
-# --- CSV ------------------------------------------------------------------------------------------------------------
-_HEADER_RE = re.compile(r"^\s*(.*?)\s*(?:\[(.*)\])?\s*$")
-_TIME_NAMES = {"t", "time", "time_s"}
-
-
-def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimiter: str = ",") -> Recording:
-    """Read a CSV file whose header names the channels, optionally with units: ``ring_acc [m/s^2]``.
-
-    A first column named ``t``/``time`` (s) is used for the sample rate when `fs` is not given (it must be uniform)
-    and is not a channel. Every other cell must be numeric.
-
-    Parameters
-    ----------
-    path : str or Path
-    fs : float, optional
-        Sampling rate, Hz; required when there is no time column.
-    tacho : str, optional
-        Name of the tachometer column.
-    delimiter : str
-        Field separator.
-    """
-    p = _existing(path)
-    with open(p, newline="") as fh:
-        rows = list(csv.reader(fh, delimiter=delimiter))
-    if len(rows) < 2:
-        raise ValueError(f"{p}: needs a header row and at least one data row")
-    header = [_HEADER_RE.match(h).groups() for h in rows[0]]
-    names = [n for n, _ in header]
-    units = [u or "" for _, u in header]
-    values = np.empty((len(rows) - 1, len(names)))
-    for r, row in enumerate(rows[1:], start=2):
-        if len(row) != len(names):
-            raise ValueError(f"{p}: line {r} has {len(row)} fields, the header has {len(names)}")
-        for c, cell in enumerate(row):
-            try:
-                values[r - 2, c] = float(cell)
-            except ValueError:
-                raise ValueError(f"{p}: column {names[c]!r} is not numeric (line {r}: {cell!r})") from None
-    time_col = names[0].strip().lower() in _TIME_NAMES
-    if time_col:
-        t = values[:, 0]
-        dt = np.diff(t)
-        if dt.size == 0 or np.any(dt <= 0) or np.ptp(dt) > 1e-6 * np.mean(dt):
-            raise ValueError(f"{p}: the time column is not uniformly increasing")
-        fs_file = 1.0 / np.mean(dt)
-        if fs is not None and not math.isclose(fs, fs_file, rel_tol=1e-6):
-            raise ValueError(f"fs: {fs} Hz given but the time column of {p} says {fs_file:.6g} Hz")
-        fs = fs if fs is not None else fs_file
-        t0 = float(t[0])
-        names, units, values = names[1:], units[1:], values[:, 1:]
-    else:
-        if fs is None:
-            raise ValueError(f"fs: {p} has no time column; pass fs= (Hz)")
-        t0 = 0.0
-    return Recording(
-        values.T.copy(),
-        fs,
-        tuple(names),
-        tuple(units),
-        tacho_channel=_pick_tacho(p, names, tacho, None),
-        start_time=t0,
-        metadata={"source": str(p)},
-    )
-
-
-def write_csv(recording: Recording, path) -> Path:
-    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel."""
-    with _atomic(path) as tmp:
-        with open(tmp, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["time [s]"] + [f"{n} [{u}]" for n, u in zip(recording.names, recording.units)])
-            for row in np.column_stack([recording.t, recording.data.T]):
-                w.writerow([repr(float(v)) for v in row])
-    return Path(path)
-
-
-# --- NPZ ------------------------------------------------------------------------------------------------------------
-def write_npz(recording: Recording, path) -> Path:
-    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path."""
-    with _atomic(path) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(
-                fh,
-                data=recording.data,
-                fs=recording.fs,
-                names=np.array(recording.names),
-                units=np.array(recording.units),
-                sensitivity=recording.sensitivity,
-                tacho_channel=np.array(recording.tacho_channel or ""),
-                start_time=recording.start_time,
-                metadata=np.array(json.dumps(recording.metadata, default=str)),
-            )
-    return Path(path)
-
-
-def read_npz(path) -> Recording:
-    """Read a recording written by :func:`write_npz` (or any ``.npz`` with ``data`` (n_channels, n) and ``fs``;
-    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional)."""
-    p = _existing(path)
-    try:
-        z = np.load(p, allow_pickle=False)
-    except Exception as exc:
-        raise ValueError(f"{p}: not a readable .npz file ({exc})") from None
-    with z:
-        for key in ("data", "fs"):
-            if key not in z.files:
-                raise ValueError(f"{p}: has no {key!r} array (has {z.files})")
-        data = np.atleast_2d(z["data"])
-        n = data.shape[0]
-        names = tuple(str(s) for s in z["names"]) if "names" in z.files else tuple(f"ch{i}" for i in range(n))
-        units = tuple(str(s) for s in z["units"]) if "units" in z.files else ("",) * n
-        tacho = str(z["tacho_channel"]) if "tacho_channel" in z.files else ""
-        meta = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
-        meta.setdefault("source", str(p))
-        return Recording(
-            data,
-            float(z["fs"]),
-            names,
-            units,
-            z["sensitivity"] if "sensitivity" in z.files else None,
-            tacho_channel=tacho or None,
-            start_time=float(z["start_time"]) if "start_time" in z.files else 0.0,
-            metadata=meta,
-        )

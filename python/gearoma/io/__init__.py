@@ -1,0 +1,20 @@
+"""Reading and writing recordings and results: UFF 58/55/164 (pyuff), TDMS (npTDMS), CSV and NPZ.
+
+UFF and TDMS need the optional extra ``pip install gearoma[io]``. Readers return a complete object or raise;
+writers write to a temporary file beside the target and rename it, so a failure never leaves a partial file.
+"""
+
+from .tabular import read_csv, read_npz, read_tdms, write_csv, write_npz, write_tdms
+from .uff import read_uff, write_modes_uff, write_uff
+
+__all__ = [
+    "read_csv",
+    "read_npz",
+    "read_tdms",
+    "read_uff",
+    "write_csv",
+    "write_modes_uff",
+    "write_npz",
+    "write_tdms",
+    "write_uff",
+]

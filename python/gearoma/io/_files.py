@@ -1,0 +1,61 @@
+"""What every reader and writer of :mod:`gearoma.io` shares: optional imports, existing inputs, atomic outputs and
+the checks of a multichannel record."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+
+def require(module: str, func: str):
+    try:
+        return __import__(module)
+    except ImportError:
+        raise ImportError(f"{func} needs the optional package {module!r}: pip install 'gearoma[io]'") from None
+
+
+def existing(path) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"{p}: no such file")
+    return p
+
+
+@contextmanager
+def atomic(path) -> Iterator[Path]:
+    """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, target)
+    finally:
+        if tmp_path.exists():
+            tmp_path.unlink()
+
+
+def same_rate_and_length(path: Path, names, rates, lengths) -> None:
+    for name, fs, n in zip(names, rates, lengths):
+        if not math.isclose(fs, rates[0], rel_tol=1e-9):
+            raise ValueError(
+                f"{path}: channels have different sample rates: {names[0]!r} {rates[0]:g} Hz, {name!r} {fs:g} Hz"
+            )
+        if n != lengths[0]:
+            raise ValueError(
+                f"{path}: channels have different lengths: {names[0]!r} {lengths[0]} samples, {name!r} {n} samples"
+            )
+
+
+def pick_tacho(path: Path, names, tacho: str | None, marked: str | None) -> str | None:
+    if tacho is None:
+        return marked
+    if tacho not in names:
+        raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(names)}")
+    return tacho
