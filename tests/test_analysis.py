@@ -47,6 +47,48 @@ def test_bad_input_names_the_argument(recording):
         gearoma.analyze(recording, max_order=1e4)
 
 
+def test_the_model_s_candidate_orders_put_the_modes_in_the_carrier_frame(recording):
+    """With the bench's mesh harmonics as candidates (what paper_study passes), analyze picks the orders from the
+    order map itself and fits the carrier-frame frequency l·f_m, where the model's modes are: the reaction-ring
+    pair within 0.3 % and 10 % (the housing-frame fit above is off by the sideband shift)."""
+    bench = gearoma.Bench.paper(200.0)
+    cands = gearoma.study.mesh_candidates(bench, top_rpm=1000.0, min_hz=100.0)
+    assert {c.harmonic for c in cands} == set(range(1, 7)) and len(cands) == 18
+    a = gearoma.analyze(recording, candidates=cands, frame="carrier", band=(100.0, 1100.0))
+    labels = [p.label for p in a.orders]
+    assert "51.556 (4×GMF+c)" in labels and "64.000 (5×GMF−c)" in labels, labels
+    assert all(p.source == "mesh harmonic" for p in a.orders)
+    assert len(a.shape_rows) == a.modes.shapes.shape[0]
+    j = int(np.argmin(np.abs(a.modes.freq_hz - 717.8)))
+    assert abs(a.modes.freq_hz[j] / 717.8 - 1) < 0.003
+    assert abs(a.modes.damping[j] / 0.0443 - 1) < 0.10
+    # The study's chain, given those settings back, repeats itself bit for bit.
+    b = gearoma.analyze(recording, a.settings)
+    np.testing.assert_array_equal(a.modes.freq_hz, b.modes.freq_hz)
+
+
+@pytest.mark.parametrize(
+    "options,exc,name",
+    [
+        (dict(frame="rotating"), ValueError, "frame"),
+        (dict(frame="carrier"), ValueError, "frame"),  # needs candidates: their excitation order
+        (dict(method="fft"), ValueError, "method"),
+        (dict(ppr=0), ValueError, "ppr"),
+        (dict(overlap=1.0), ValueError, "overlap"),
+        (dict(band=(500.0, 100.0)), ValueError, "band"),
+        (dict(orders=[-1.0]), ValueError, "orders"),
+        (dict(orders=[1e4]), ValueError, "orders"),  # beyond the order map
+        (dict(channels="T.ring.tangential"), TypeError, "channels"),
+        (dict(candidates=[51.5]), TypeError, "candidates"),
+        (dict(max_model_order=2**63), ValueError, "max_model_order"),
+        (dict(bogus=1), TypeError, "bogus"),
+    ],
+)
+def test_bad_settings_name_the_setting(recording, options, exc, name):
+    with pytest.raises(exc, match=rf"^{name}:"):
+        gearoma.analyze(recording, **options)
+
+
 def run_cli(*args):
     return subprocess.run([sys.executable, "-m", "gearoma", "analyze", *args], capture_output=True, text=True)
 

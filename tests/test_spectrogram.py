@@ -123,3 +123,31 @@ def test_version_comes_from_the_crate():
 
     cargo = (Path(__file__).parents[1] / "Cargo.toml").read_text()
     assert gearoma.__version__ == re.search(r'^version = "([^"]+)"', cargo, re.M).group(1)
+
+
+def test_the_spectrogram_object_unpacks_as_the_tuple_and_plots_the_channel_it_is_asked():
+    fs = 2000.0
+    t = np.arange(8000) / fs
+    x = np.vstack([np.sin(2 * np.pi * 100 * t), 0.1 * np.sin(2 * np.pi * 300 * t)])
+    spec = gearoma.Spectrogram.compute(x, fs, channels=("a", "b"), unit="m/s^2", resolution=10.0)
+    f, tt, s = spec
+    rf, rt, rs = gearoma.spectrogram(x, fs, resolution=10.0)
+    np.testing.assert_array_equal(f, rf)
+    np.testing.assert_array_equal(tt, rt)
+    np.testing.assert_array_equal(s, rs)
+    assert len(spec) == 3 and spec[2] is spec.values
+    np.testing.assert_array_equal(spec.channel("b"), rs[1])
+    ax = spec.plot(channel="b", max_hz=500.0)
+    mesh = ax.collections[0]
+    band = f <= 500.0
+    assert np.asarray(mesh.get_array()).size == band.sum() * tt.size  # only the lines up to max_hz
+    # The colour scale tops at the strongest line of channel b (300 Hz, amplitude 0.1: power 0.005 (m/s²)²).
+    assert mesh.norm.vmax == pytest.approx(10 * np.log10(rs[1][band].max()))
+    assert abs(f[np.argmax(rs[1].max(axis=1))] - 300.0) <= 5.0
+    assert "b" in ax.get_title() and "(m/s^2)²" in ax.figure.axes[-1].get_ylabel()
+    with pytest.raises(ValueError, match="^channel: no channel named 'c'"):
+        spec.channel("c")
+    with pytest.raises(ValueError, match="^channel:"):
+        spec.channel(2)
+    with pytest.raises(TypeError, match="^channel:"):
+        spec.channel(True)

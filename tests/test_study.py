@@ -1,5 +1,6 @@
 """The paper study end to end: the closed loop simulate → tacho → order tracking → OBMA → model, the report, the CLI."""
 
+import dataclasses
 import math
 import subprocess
 import sys
@@ -8,16 +9,18 @@ import numpy as np
 import pytest
 
 import gearoma
-from gearoma import _seed
-from gearoma.prediction import OrderResponseModel
-from gearoma.study import StudyConfig, paper_study
+from gearoma.study import OrderResponseModel, StudyConfig, paper_study, seed
+
+slow = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def study():
-    return paper_study(progress=False)  # the defaults of `make demo`: four loads, 10 s run-ups at 40 kHz
+def study(study_loads):
+    # The defaults of `make demo` (10 s run-ups at 40 kHz); four loads, or two with GEAROMA_FAST.
+    return paper_study(study_loads, progress=False)
 
 
+@slow
 def test_closed_loop_identifies_every_required_mode_at_every_load(study):
     cfg = study.config
     for r in study.results:
@@ -35,6 +38,7 @@ def test_closed_loop_identifies_every_required_mode_at_every_load(study):
             assert m.mac > 0.9, (r.load, m)
 
 
+@slow
 def test_closed_loop_with_sensor_noise():
     """0.05 m/s² of white noise on every accelerometer (the reaction-ring order functions peak near 0.1 m/s²)."""
     s = paper_study(loads=(400.0,), noise=0.05, seed=1, progress=False)
@@ -42,6 +46,7 @@ def test_closed_loop_with_sensor_noise():
         assert m.identified and abs(m.freq_error) <= 0.01 and abs(m.damping_error) <= 0.10, m
 
 
+@slow
 def test_required_modes_follow_the_model_physics(study):
     """The reaction-ring translational pair (its frequency falls with the Table 4 ring mass) is crossed by the
     4th/5th mesh harmonics, seen by the reaction-ring sensor and clear of neighbours at every load; out-of-plane
@@ -58,12 +63,14 @@ def test_required_modes_follow_the_model_physics(study):
                 assert not m.required and m.share < 1e-6
 
 
+@slow
 def test_identified_damping_rises_with_load_as_the_rayleigh_fit(study):
     ring = [min(r.required, key=lambda m: m.model_freq_hz) for r in study.results]
     z = [m.identified_damping for m in ring]
     assert all(b > a for a, b in zip(z, z[1:]))
 
 
+@slow
 def test_prediction_matches_the_simulated_order_functions():
     """First-order parametric theory vs the full chain (Newmark, tacho, COT) at a small stiffness modulation,
     where second-order terms vanish. The order function is phase-referenced to the tacho and the prediction to
@@ -87,16 +94,54 @@ def test_prediction_matches_the_simulated_order_functions():
     assert checked >= 4
 
 
+@slow
+def test_analyze_on_the_run_as_a_recording_gives_the_study_bit_for_bit(study):
+    """paper_study and analyze share one chain: each run-up as a recording (run.to_recording()), analysed with the
+    study's settings for its bench, gives the study's orders, OBMA inputs and identified modes bit for bit."""
+    for r in study.results:
+        a = gearoma.analyze(r.runup.to_recording(), study.config.analysis_for(r.bench))
+        assert a.settings == r.analysis.settings and a.settings.candidates
+        assert a.orders == r.orders and len(a.obma_inputs) == len(r.obma_inputs) >= 2
+        for mine, theirs in zip(a.obma_inputs, r.obma_inputs):
+            assert mine.channels == theirs.channels
+            np.testing.assert_array_equal(mine.freq_hz, theirs.freq_hz)
+            np.testing.assert_array_equal(mine.values, theirs.values)
+        assert len(a.modes) == len(r.identified) > 0
+        for name in ("freq_hz", "damping", "shapes", "participation"):
+            np.testing.assert_array_equal(getattr(a.modes, name), getattr(r.identified, name))
+
+
+def test_moved_settings_and_modules_keep_working_with_a_deprecation_warning():
+    cfg = StudyConfig(method="tvdft", tacho_ppr=2, extra_orders=(64.4,), band=(200.0, 900.0))
+    a = cfg.analysis
+    assert (a.method, a.ppr, a.orders, a.band) == ("tvdft", 2, (64.4,), (200.0, 900.0)) and cfg.tacho_ppr == 2
+    assert a.frame == "carrier"  # the study's defaults stay for what was not given
+    with pytest.warns(DeprecationWarning, match=r"StudyConfig\.analysis\.band"):
+        assert cfg.band == (200.0, 900.0)
+    with pytest.warns(DeprecationWarning, match=r"StudyConfig\.analysis\.orders"):
+        assert cfg.extra_orders == (64.4,)
+    assert dataclasses.replace(cfg, noise=0.1).analysis == a
+    with pytest.warns(DeprecationWarning, match=r"gearoma\.study\.OrderResponseModel"):
+        from gearoma.prediction import OrderResponseModel as Old
+    assert Old is OrderResponseModel
+    with pytest.raises(TypeError, match="^bogus: not a setting"):
+        StudyConfig(bogus=1)
+    with pytest.raises(TypeError, match="^analysis:"):
+        StudyConfig(analysis={"method": "cot"})
+
+
+@slow
 def test_tables_and_the_seed_comparison(study):
     text = study.table()
     for load in study.loads:
         assert f"{load:g} N·m model Hz" in text
     paper = study.paper_table()
-    assert paper.count("mean |model − seed num|") == 4
+    assert paper.count("mean |model − seed num|") == len(study.loads)
     # Seed oracle: Table 5's mean damping is what docs/model.md §3.5 fits Rayleigh to.
-    assert [round(100 * _seed.mean_damping(L), 2) for L in _seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
+    assert [round(100 * seed.mean_damping(L), 2) for L in seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
 
 
+@slow
 def test_table_to_csv_round_trip(study, tmp_path):
     import csv
 
@@ -114,6 +159,7 @@ def test_table_to_csv_round_trip(study, tmp_path):
             assert math.isnan(float(row["identified_hz"]))
 
 
+@slow
 def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
     md = study.report(tmp_path)
     text = md.read_text()
@@ -122,7 +168,7 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
     names = {f.stem for f in figures}
     for stem in ("fig05_speed", "fig06_mesh_stiffness", "fig09_spectrograms", "fig11_order_maps", "fig14_load_trends"):
         assert stem in names
-    assert sum(n.startswith("stabilization_") for n in names) == 4
+    assert sum(n.startswith("stabilization_") for n in names) == len(study.loads)
     assert all(f.stat().st_size > 10_000 for f in figures)
     for f in figures:
         assert f"figures/{f.name}" in text and f"figures/{f.name}" in html
@@ -138,10 +184,13 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
         (dict(frame="rotating"), "frame"),
         (dict(method="fft"), "method"),
         (dict(duration=0.0), "duration"),
+        (dict(max_model_order=1), "max_model_order"),
+        (dict(tacho_ppr=2**63), "ppr"),
+        (dict(max_harmonic=True), "max_harmonic"),
     ],
 )
 def test_bad_settings_name_the_setting(options, name):
-    with pytest.raises(ValueError, match=rf"^{name}:"):
+    with pytest.raises((TypeError, ValueError), match=rf"^{name}:"):
         StudyConfig(**options).validate()
 
 
@@ -155,6 +204,7 @@ def test_cli_help_and_bad_arguments():
     assert bad.returncode == 2 and "--duration" in bad.stderr
 
 
+@slow
 def test_cli_paper_writes_the_report(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "gearoma", "paper", "--out", str(tmp_path), "--loads", "200", "--no-progress"],

@@ -5,8 +5,9 @@ package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/freq
 """
 
 from . import _core
+from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
-from .analysis import Analysis, analyze
+from .analysis import Analysis, AnalysisSettings, analyze
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
 from .order import (
@@ -42,6 +43,7 @@ def get_num_threads() -> int:
 
 __all__ = [
     "Analysis",
+    "AnalysisSettings",
     "Bench",
     "CleaningReport",
     "FrequencyResponse",
@@ -52,6 +54,7 @@ __all__ = [
     "Recording",
     "RunUp",
     "ShaftAngle",
+    "Spectrogram",
     "Stabilization",
     "Stage",
     "StaticState",

@@ -1,37 +1,190 @@
-"""The study's chain on any recording, measured or simulated: tacho → angle → spectrogram, order map, order
-functions → OBMA. This is what ``python -m gearoma analyze FILE`` runs; without a model, the orders come from the
-user or from the order map's strongest lines, and the modes are identified in the housing frame."""
+"""The analysis chain on any recording, measured or simulated: tacho → shaft angle → spectrogram and order map →
+the orders to analyse → their order functions → OBMA with automatic selection.
+
+``python -m gearoma analyze FILE`` runs it on a measurement; :func:`gearoma.paper_study` runs the same function on
+each simulated run-up (``run.to_recording()``), with candidate orders that its model predicts
+(:func:`gearoma.study.mesh_candidates`) and OBMA in the carrier frame. Without candidates, the orders come from the
+user or from the order map's strongest lines, and the modes are identified in the housing frame.
+"""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from ._spectrogram import Spectrogram
+from ._validate import choice, integer, optional, pair, positive, real_scalar
 from .modal import ModalResult, Stabilization, obma
-from .order import OrderFunction, OrderMap, ShaftAngle, order_function, order_map
+from .order import METHODS, OrderFunction, OrderMap, ShaftAngle, order_function, order_map
 from .recording import Recording
-from .spectral import spectrogram
 
-__all__ = ["Analysis", "AnalysisSettings", "analyze"]
+__all__ = ["AnalysedOrder", "Analysis", "AnalysisSettings", "FrameOrderFunction", "OrderCandidate", "analyze"]
+
+#: The display spectrogram of the chain: Hamming frames of 2 Hz/line, half overlapping (the seed's Fig. 9/10).
+SPECTROGRAM: dict[str, Any] = {"resolution": 2.0, "window": "hamming", "overlap": 0.5}
+FRAMES = ("fixed", "carrier")
+_MAX_MAP_ORDER = 200.0  # default ceiling of the order map, orders
+_SAME_ORDER = 0.01  # a user order this close to a candidate is that candidate, orders
+
+
+@dataclass(frozen=True)
+class OrderCandidate:
+    """An order that the machine's kinematics says may carry the response, e.g. a gear-mesh harmonic.
+
+    ``order`` is in cycles per tacho-shaft revolution (what a housing sensor sees); ``harmonic`` l groups a family
+    (mesh-cycle harmonic l and its sidebands), ``sideband`` s is 0 (l·gmf) or ±1 (l·gmf ± carrier) and
+    ``excitation`` is the order of the exciting harmonic in the frame where the modes live (l·gmf in the carrier
+    frame), used by ``frame="carrier"``."""
+
+    order: float
+    harmonic: int
+    sideband: int
+    excitation: float
+
+
+@dataclass(frozen=True)
+class AnalysedOrder:
+    """An order the chain analysed: its value, where it comes from and how strongly it shows in the order map."""
+
+    order: float
+    harmonic: int | None  # mesh-cycle harmonic l (None for an order that is no candidate)
+    sideband: int | None  # s: 0 ring rotation, ±1 ring translation seen at l·f_m ± f_c
+    level_db: float  # peak of the order cut over rpm and channels, dB re the strongest candidate (or analysed order)
+    source: str  # "mesh harmonic" (a candidate), "user" or "strongest line"
+    excitation: float = math.nan  # order of the excitation in the modes' frame (default: `order`)
+
+    def __post_init__(self) -> None:
+        if math.isnan(self.excitation):
+            object.__setattr__(self, "excitation", float(self.order))
+
+    @property
+    def label(self) -> str:
+        if self.harmonic is None or self.sideband is None:
+            return f"{self.order:.3f}"
+        s = {0: "", 1: "+c", -1: "−c"}[self.sideband]
+        return f"{self.order:.3f} ({self.harmonic}×GMF{s})"
+
+
+@dataclass(frozen=True, eq=False)
+class FrameOrderFunction:
+    """An order function on the frequency axis of the frame where its excitation lives (what OBMA fits).
+
+    A mesh harmonic l seen through a carrier sideband s (order l·gmf + s·c) is excited at the carrier-frame
+    frequency l·f_m, where the model's modes are; its housing-frame frequency is (l·gmf + s·c)·rpm/60."""
+
+    order: float
+    freq_hz: np.ndarray
+    values: np.ndarray
+    rpm: np.ndarray
+    channels: tuple[str, ...]
+
+
+def _floats(x, name: str) -> tuple[float, ...]:
+    if isinstance(x, (str, bytes)) or not isinstance(x, (Sequence, np.ndarray)):
+        raise TypeError(f"{name}: expected a sequence of numbers, got {type(x).__name__}")
+    return tuple(real_scalar(v, name) for v in x)
 
 
 @dataclass(frozen=True)
 class AnalysisSettings:
-    """Settings of :func:`analyze` (see there)."""
+    """Every setting of :func:`analyze` (SI units, orders in cycles per tacho-shaft revolution).
 
-    channels: tuple[str, ...]
-    orders: tuple[float, ...]
+    Attributes
+    ----------
+    channels : tuple of str, optional
+        Response channels (default: every channel but the tacho).
+    orders : tuple of float, optional
+        Orders to analyse. Without ``candidates``: exactly these (default: the ``n_orders`` strongest lines of the
+        order map, at least 2/``revs_per_block`` apart). With candidates: analysed besides the picked ones.
+    candidates : tuple of OrderCandidate
+        Orders the kinematics predicts (:func:`gearoma.study.mesh_candidates`): each is analysed when its order cut
+        in the order map peaks within ``order_level_db`` of the strongest candidate and within ``family_level_db``
+        of the strongest member of its harmonic family.
+    ppr : int
+        Tacho pulses per revolution.
+    n_orders : int
+        Number of strongest lines analysed without orders or candidates.
+    map_revs : float
+        Blocks of the order map, revolutions.
+    max_order : float, optional
+        Highest order of the map (default: the alias-free 0.4·fs at the top speed, at most 200).
+    order_level_db, family_level_db : float
+        Candidate picking thresholds, dB.
+    method : str
+        Order functions: ``"cot"``, ``"tvdft"`` or ``"vold_kalman"`` (the last two estimate a harmonic family
+        jointly; orders without a family are estimated jointly with each other).
+    revs_per_block, overlap : float
+        Order-function blocks in revolutions and their overlap fraction. With COT, orders closer than the blocks'
+        Hann main lobe (2/``revs_per_block``) cannot be told apart: only the strongest of them enters OBMA.
+    bandwidth_orders : float
+        Vold–Kalman bandwidth, orders.
+    channel_level_db : float, optional
+        A channel enters OBMA for an order only within this many dB of that order's strongest channel (None: all).
+    frame : str
+        ``"fixed"``: OBMA on the housing-frame frequency order·rpm/60; ``"carrier"``: on the frequency of each
+        candidate's excitation (needs candidates).
+    band : (float, float), optional
+        OBMA band, Hz (default: the span of the order functions).
+    max_model_order : int
+        Highest pLSCF model order.
+    """
+
+    channels: tuple[str, ...] | None = None
+    orders: tuple[float, ...] | None = None
+    candidates: tuple[OrderCandidate, ...] = ()
     ppr: int = 1
     n_orders: int = 3
     map_revs: float = 16.0
+    max_order: float | None = None
+    order_level_db: float = 30.0
+    family_level_db: float = 10.0
+    method: str = "cot"
     revs_per_block: float = 1.0
     overlap: float = 0.75
+    bandwidth_orders: float = 0.05
+    channel_level_db: float | None = 20.0
+    frame: str = "fixed"
     band: tuple[float, float] | None = None
     max_model_order: int = 32
-    max_order: float | None = None
+
+    def __post_init__(self) -> None:
+        """Normalise (sequences to tuples) and check every setting: TypeError/ValueError naming it."""
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        if self.channels is not None:
+            if isinstance(self.channels, str) or not all(isinstance(c, str) for c in self.channels):
+                raise TypeError(f"channels: expected a sequence of channel names, got {self.channels!r}")
+            if not self.channels:
+                raise ValueError("channels: at least one channel is needed")
+            put("channels", tuple(self.channels))
+        if self.orders is not None:
+            put("orders", tuple(positive(o, "orders") for o in _floats(self.orders, "orders")))
+        if not all(isinstance(c, OrderCandidate) for c in self.candidates):
+            raise TypeError("candidates: expected OrderCandidate objects")
+        put("candidates", tuple(self.candidates))
+        put("ppr", integer(self.ppr, "ppr", minimum=1))
+        put("n_orders", integer(self.n_orders, "n_orders", minimum=1))
+        put("max_model_order", integer(self.max_model_order, "max_model_order", minimum=2))
+        for name in ("map_revs", "revs_per_block", "bandwidth_orders"):
+            put(name, positive(getattr(self, name), name))
+        for name in ("order_level_db", "family_level_db"):
+            put(name, positive(getattr(self, name), name, allow_zero=True))
+        put("channel_level_db", optional(positive, self.channel_level_db, "channel_level_db", allow_zero=True))
+        put("max_order", optional(positive, self.max_order, "max_order"))
+        overlap = real_scalar(self.overlap, "overlap")
+        if not 0 <= overlap < 1:
+            raise ValueError(f"overlap: must be in [0, 1), got {overlap}")
+        put("overlap", overlap)
+        choice(self.method, "method", METHODS)
+        choice(self.frame, "frame", FRAMES)
+        band = optional(pair, self.band, "band", increasing=True)
+        if band is not None and band[0] < 0:
+            raise ValueError(f"band: expected (low, high) Hz with 0 <= low < high, got {self.band}")
+        put("band", band)
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,15 +192,22 @@ class Analysis:
     """Everything :func:`analyze` computed on one recording."""
 
     recording: Recording
-    settings: AnalysisSettings
+    settings: AnalysisSettings  # as used: channels and max_order resolved
     angle: ShaftAngle
-    spectrogram: tuple[np.ndarray, np.ndarray, np.ndarray]  # (f Hz, t s, S (n_channels, n_f, n_t) unit²)
+    spectrogram: Spectrogram  # unpacks as (f Hz, t s, S (n_channels, n_f, n_t) unit²)
     order_map: OrderMap
-    orders: tuple[float, ...]
-    order_functions: tuple[OrderFunction, ...]
+    orders: tuple[AnalysedOrder, ...]
+    order_functions: tuple[OrderFunction, ...]  # one per analysed order, every channel
+    obma_inputs: tuple[FrameOrderFunction, ...]  # what OBMA fitted: on the frame's axis, channels that see the order
     stabilization: Stabilization
     modes: ModalResult
     notes: tuple[str, ...] = field(default=())
+
+    @property
+    def shape_rows(self) -> list[tuple[AnalysedOrder, str]]:
+        """The (analysed order, channel) of each row of ``modes.shapes``."""
+        by_order = {p.order: p for p in self.orders}
+        return [(by_order[fo.order], c) for fo in self.obma_inputs for c in fo.channels]
 
     def summary(self) -> str:
         """The analysed orders and the identified modes, as printable text."""
@@ -55,7 +215,7 @@ class Analysis:
             f"{self.recording!r}",
             f"tacho: {self.angle}",
             f"cleaning: {self.angle.report}",
-            "orders: " + ", ".join(f"{o:.3f}" for o in self.orders),
+            "orders: " + ", ".join(p.label for p in self.orders),
             self.modes.table(),
         ]
         return "\n".join(lines + list(self.notes))
@@ -63,9 +223,7 @@ class Analysis:
     def report(self, out_dir) -> Path:
         """Write ``report.md``/``report.html`` with the spectrogram, order map, order functions, stabilization
         diagram and the modes (also as ``modes.csv``) into `out_dir`; returns the Markdown path."""
-        import matplotlib.pyplot as plt
-
-        from . import __version__
+        from . import __version__, _figures
         from ._report import Report
 
         out = Path(out_dir)
@@ -77,36 +235,25 @@ class Analysis:
         rep.paragraph("Also in modes.csv.")
         rep.heading("Tacho")
         rep.code(f"{self.angle}\n{self.angle.report}")
-        f, t, s = self.spectrogram
-        unit = self.recording.units[self.recording.index(self.settings.channels[0])]
-        fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
-        db = 10 * np.log10(s[0] + 1e-300)
-        mesh = ax.pcolormesh(t, f, db, shading="auto", vmin=db.max() - 70, vmax=db.max(), rasterized=True)
-        ax.set(
-            xlabel="time [s]", ylabel="frequency [Hz]", title=f"STFT of {self.settings.channels[0]}, Hamming, 2 Hz/line"
-        )
-        fig.colorbar(mesh, ax=ax, label=f"dB re 1 {unit}²")
-        rep.figure(fig, "spectrogram", "Spectrogram of the first analysed channel.")
-        ax = self.order_map.plot(channel=0)
-        ax.figure.set_size_inches(9, 4)
-        rep.figure(ax.figure, "order_map", "rpm–order map of the first analysed channel.")
-        fig, (a, p) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
-        for of in self.order_functions:
-            a.semilogy(of.rpm, np.abs(of.values[0]), lw=1, label=f"order {of.order:.3f}")
-            p.plot(of.rpm, np.degrees(np.angle(of.values[0])), lw=1)
-        a.set(ylabel=f"{self.order_functions[0].amplitude} amplitude [{unit}]")
-        p.set(xlabel="speed [rpm]", ylabel="phase re the tacho zero [°]")
-        a.legend(fontsize=8)
-        rep.figure(fig, "order_functions", "Order functions of the first analysed channel.")
-        ax = self.stabilization.plot()
-        ax.figure.set_size_inches(9, 4.5)
-        rep.figure(ax.figure, "stabilization", "Stabilization diagram.")
+        first = self.settings.channels[0] if self.settings.channels else ""
+        unit = self.recording.units[self.recording.index(first)]
+        _figures.add_analysis_figures(rep, self, channel=0, unit=unit)
         rep.heading("Settings")
         rep.code("\n".join(f"{k} = {v}" for k, v in asdict(self.settings).items()))
         return rep.write()
 
 
-def _strongest_orders(om: OrderMap, n: int, spacing: float) -> list[float]:
+def _level(om: OrderMap, order: float) -> float:
+    # Three lines: narrower than the carrier-sideband spacing (0.1975) on a 16-revolution map.
+    return float(np.nanmax(om.order_cut(order, width=3.0 / om.revs_per_block)))
+
+
+def _db(level: float, ref: float) -> float:
+    with np.errstate(divide="ignore"):
+        return float(20 * np.log10(level / ref))
+
+
+def _strongest_lines(om: OrderMap, n: int, spacing: float) -> list[float]:
     """The `n` strongest lines of the order map (max over channels of the mean over rpm), at least `spacing` apart."""
     level = np.nanmean(np.abs(om.values), axis=2).max(axis=0)
     level[om.orders < spacing] = 0.0  # the DC line and its neighbours carry no order
@@ -119,74 +266,144 @@ def _strongest_orders(om: OrderMap, n: int, spacing: float) -> list[float]:
     return sorted(picked)
 
 
-def analyze(
-    recording: Recording,
-    *,
-    channels: Sequence[str] | None = None,
-    orders: Sequence[float] | None = None,
-    ppr: int = 1,
-    n_orders: int = 3,
-    map_revs: float = 16.0,
-    revs_per_block: float = 1.0,
-    overlap: float = 0.75,
-    band: tuple[float, float] | None = None,
-    max_model_order: int = 32,
-    max_order: float | None = None,
-) -> Analysis:
-    """Order-based modal analysis of a recording: tacho → shaft angle, spectrogram, order map, order functions,
-    OBMA with automatic selection.
+def _pick_orders(om: OrderMap, s: AnalysisSettings, notes: list[str]) -> list[AnalysedOrder]:
+    """The candidates that carry the response in the order map, else the strongest lines; plus the user's orders."""
+    top = float(om.orders[-1])
+    cands = [c for c in s.candidates if c.order <= top]
+    picked: list[AnalysedOrder] = []
+    ref = math.nan
+    if cands:
+        levels = [_level(om, c.order) for c in cands]
+        ref = max(levels)
+        family_best: dict[int, float] = {}
+        for c, lv in zip(cands, levels):
+            family_best[c.harmonic] = max(family_best.get(c.harmonic, 0.0), lv)
+        picked = [
+            AnalysedOrder(c.order, c.harmonic, c.sideband, _db(lv, ref), "mesh harmonic", c.excitation)
+            for c, lv in zip(cands, levels)
+            if lv >= ref * 10 ** (-s.order_level_db / 20)
+            and lv >= family_best[c.harmonic] * 10 ** (-s.family_level_db / 20)
+        ]
+    own: list[tuple[float, str]] = [(o, "user") for o in s.orders or ()]
+    if not cands and s.orders is None:
+        own = [(o, "strongest line") for o in _strongest_lines(om, s.n_orders, 2.0 / s.revs_per_block)]
+        notes.append("orders picked from the order map's strongest lines")
+    if not (own or picked):
+        raise ValueError("orders: none to analyse")
+    for o, _ in own:
+        if not o <= top:
+            raise ValueError(f"orders: {o} is outside the analysed order range (0, {top:.1f}]")
+    own_levels = [_level(om, o) for o, _ in own]
+    if not cands:
+        ref = max(own_levels)
+    for (o, source), lv in zip(own, own_levels):
+        near = min(cands, key=lambda c: abs(c.order - o), default=None)
+        picked = [p for p in picked if abs(p.order - o) > _SAME_ORDER]
+        if near is not None and abs(near.order - o) < _SAME_ORDER:
+            picked.append(AnalysedOrder(o, near.harmonic, near.sideband, _db(lv, ref), source, near.excitation))
+        else:
+            picked.append(AnalysedOrder(o, None, None, _db(lv, ref), source))
+    return sorted(picked, key=lambda p: p.order)
+
+
+def _order_functions(x, fs, angle, picked: list[AnalysedOrder], s: AnalysisSettings) -> list[OrderFunction]:
+    """The order function of every picked order, all channels. With "tvdft"/"vold_kalman" the other members of a
+    harmonic family are estimated jointly (carrier sidebands are 0.1975 orders apart), and orders without a family
+    jointly with each other."""
+    out = []
+    loose = [p.order for p in picked if p.harmonic is None]
+    for p in picked:
+        kw: dict = dict(method=s.method, revs_per_block=s.revs_per_block, overlap=s.overlap, channels=s.channels)
+        if s.method != "cot":
+            if p.harmonic is not None:
+                kw["compensate"] = [
+                    c.order for c in s.candidates if c.harmonic == p.harmonic and c.sideband != p.sideband
+                ]
+            else:
+                kw["compensate"] = [o for o in loose if o != p.order]
+        if s.method == "vold_kalman":
+            kw["bandwidth_orders"] = s.bandwidth_orders
+        out.append(order_function(x, fs, angle, p.order, **kw))
+    return out
+
+
+def _obma_inputs(
+    picked: list[AnalysedOrder], ofs: list[OrderFunction], s: AnalysisSettings, notes: list[str]
+) -> list[FrameOrderFunction]:
+    """The analysed orders that enter OBMA, each on its frame's frequency axis with only the channels within
+    `channel_level_db` of that order's strongest channel (a channel that does not see an order adds only noise).
+
+    COT blocks of N revolutions cannot tell apart orders closer than their Hann main lobe (2/N orders): of such a
+    group only the strongest enters the fit (the others would be copies of it, leaked). TVDFT and Vold–Kalman
+    estimate them jointly, so they stay."""
+    resolution = 2.0 / s.revs_per_block if s.method == "cot" else 0.0
+    chosen: list[tuple[AnalysedOrder, OrderFunction]] = []
+    for p, of in sorted(zip(picked, ofs), key=lambda po: -po[0].level_db):
+        if all(abs(p.order - q.order) >= resolution for q, _ in chosen):
+            chosen.append((p, of))
+        else:
+            notes.append(f"order {p.label}: within the COT main lobe of a stronger order, not fitted")
+    out = []
+    for p, of in sorted(chosen, key=lambda po: po[0].order):
+        keep = np.ones(len(of.channels), bool)
+        if s.channel_level_db is not None:
+            peak = np.nanmax(np.abs(of.values), axis=1)
+            keep = peak >= peak.max() * 10 ** (-s.channel_level_db / 20)
+        excitation = p.excitation if s.frame == "carrier" else p.order
+        channels = tuple(c for c, k in zip(of.channels, keep) if k)
+        out.append(FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm, channels))
+    return out
+
+
+def analyze(recording: Recording, settings: AnalysisSettings | None = None, **options) -> Analysis:
+    """Order-based modal analysis of a recording: tacho → shaft angle, spectrogram, order map, the orders to analyse,
+    their order functions, OBMA with automatic selection.
 
     Parameters
     ----------
     recording : Recording
         With a tacho channel (``recording.tacho_channel``).
-    channels : sequence of str, optional
-        Response channels to analyse (default: every channel but the tacho).
-    orders : sequence of float, optional
-        Orders to analyse (cycles per tacho-shaft revolution); default the `n_orders` strongest lines of a
-        `map_revs`-revolution order map, at least 2/`revs_per_block` orders apart.
-    ppr : int
-        Tacho pulses per revolution.
-    revs_per_block, overlap : float
-        Order-function blocks (COT) in revolutions, and their overlap fraction.
-    band : (float, float), optional
-        OBMA band, Hz (default: the span of the order functions).
-    max_model_order : int
-        Highest pLSCF model order.
-    max_order : float, optional
-        Highest order of the map (default: the alias-free limit 0.4·fs at top speed, at most 200).
+    settings : AnalysisSettings, optional
+        Every setting (defaults: :class:`AnalysisSettings`).
+    **options
+        Any field of :class:`AnalysisSettings`, overriding `settings`: e.g. ``channels``, ``orders``, ``ppr``,
+        ``revs_per_block``, ``band`` (Hz), ``max_model_order``, ``max_order``, ``method``, ``candidates``.
 
     Returns
     -------
     Analysis
+        With ``settings`` as used (channels and max_order resolved): ``analyze(recording, result.settings)``
+        repeats the analysis bit for bit.
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording: expected a Recording, got {type(recording).__name__}")
-    chans = tuple(recording.response_channels if channels is None else channels)
+    if settings is not None and not isinstance(settings, AnalysisSettings):
+        raise TypeError(f"settings: expected AnalysisSettings, got {type(settings).__name__}")
+    known = {f.name for f in fields(AnalysisSettings)}
+    for name in options:
+        if name not in known:
+            raise TypeError(f"{name}: not a setting of analyze; settings: {', '.join(sorted(known))}")
+    s = replace(settings or AnalysisSettings(), **options)
+    if s.frame == "carrier" and not s.candidates:
+        raise ValueError("frame: 'carrier' needs candidates (their excitation order in the carrier frame)")
+    chans = tuple(recording.response_channels if s.channels is None else s.channels)
     if not chans:
         raise ValueError("channels: no response channel to analyse")
     x = np.vstack([recording.channel(c) for c in chans])
     fs = recording.fs
-    angle = ShaftAngle.from_tacho(recording.tacho, fs, ppr=ppr)
-    spec = spectrogram(x, fs, resolution=2.0, window="hamming", overlap=0.5)
+    angle = ShaftAngle.from_tacho(recording.tacho, fs, ppr=s.ppr)
+    units = {recording.units[recording.index(c)] for c in chans}
+    spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **SPECTROGRAM)
     top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
-    limit = min(0.4 * fs * 60 / top_rpm, 200.0)
-    max_order = limit if max_order is None else float(max_order)
-    if not (0 < max_order <= limit):
+    limit = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
+    max_order = limit if s.max_order is None else s.max_order
+    if not max_order <= limit:
         raise ValueError(f"max_order: must be in (0, {limit:.1f}] (0.4·fs at the top speed of {top_rpm:.0f} rpm)")
-    om = order_map(x, fs, angle, max_order=max_order, revs_per_block=map_revs, channels=chans)
-    notes = []
-    if orders is None:
-        orders = _strongest_orders(om, n_orders, 2.0 / revs_per_block)
-        notes.append("orders picked from the order map's strongest lines")
-    orders = tuple(float(o) for o in orders)
-    if not orders:
-        raise ValueError("orders: none to analyse")
-    ofs = tuple(
-        order_function(x, fs, angle, o, revs_per_block=revs_per_block, overlap=overlap, channels=chans) for o in orders
-    )
-    stab, modes = obma(list(ofs), max_order=max_model_order, band=band, compensate=False, tol_mac=0.1)
-    settings = AnalysisSettings(
-        chans, orders, ppr, n_orders, map_revs, revs_per_block, overlap, band, max_model_order, max_order
-    )
-    return Analysis(recording, settings, angle, spec, om, orders, ofs, stab, modes, tuple(notes))
+    s = replace(s, channels=chans, max_order=max_order)
+    om = order_map(x, fs, angle, max_order=max_order, revs_per_block=s.map_revs, channels=chans)
+    notes: list[str] = []
+    picked = _pick_orders(om, s, notes)
+    ofs = _order_functions(x, fs, angle, picked, s)
+    inputs = _obma_inputs(picked, ofs, s, notes)
+    stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+    return Analysis(recording, s, angle, spec, om, tuple(picked), tuple(ofs), tuple(inputs), stab, modes, tuple(notes))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .spectral import spectrogram
+from ._spectrogram import Spectrogram
 
 
 def synthetic_runup(duration: float = 10.0, fs: float = 10_000.0, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -39,14 +39,11 @@ def spectrogram_demo(out_dir: Path) -> Path:
 
     fs = 10_000.0
     _, x = synthetic_runup(fs=fs)
-    f, t, s = spectrogram(x, fs, resolution=2.0, window="hamming", overlap=0.75)
+    spec = Spectrogram.compute(x, fs, channels=("accelerometer",), unit="m/s²", resolution=2.0, overlap=0.75)
     out_dir.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
-    band = f <= 1000.0
-    db = 10 * np.log10(s[band] + 1e-12)
-    mesh = ax.pcolormesh(t, f[band], db, shading="auto", vmin=db.max() - 60, vmax=db.max())
-    ax.set(xlabel="time [s]", ylabel="frequency [Hz]", title="Synthetic 0→1000 rpm run-up: STFT (Hamming, 2 Hz/line)")
-    fig.colorbar(mesh, ax=ax, label="power [dB re 1 (m/s²)²]")
+    spec.plot(ax, max_hz=1000.0, dynamic_range_db=60.0)
+    ax.set_title("Synthetic 0→1000 rpm run-up: STFT (Hamming, 2 Hz/line)")
     png = out_dir / "spectrogram.png"
     fig.savefig(png, dpi=120)
     plt.close(fig)

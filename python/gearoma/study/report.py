@@ -2,31 +2,14 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
-from . import _seed
-from ._report import Report
-
-_DB_RANGE = 70.0  # dynamic range of the colour maps, dB
-
-
-def _plt():
-    import matplotlib.pyplot as plt  # headless sessions fall back to Agg by themselves
-
-    return plt
-
-
-def _grid(plt, n: int, **kw):
-    cols = 2 if n > 1 else 1
-    rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, squeeze=False, constrained_layout=True, **kw)
-    for ax in axes.flat[n:]:
-        ax.set_visible(False)
-    return fig, axes.flat
+from .. import _figures
+from .._report import Report
+from . import seed
 
 
 def _fig_speed(study, plt):
@@ -60,7 +43,7 @@ def _fig_mesh_stiffness(study, plt):
 
 
 def _fig_acceleration(study, plt, sensor: str):
-    fig, axes = _grid(plt, len(study.results), figsize=(10, 2.6 * math.ceil(len(study.results) / 2) + 0.6), sharex=True)
+    fig, axes = _figures.grid(len(study.results), width=10.0, row_height=2.6, sharex=True)
     for ax, res in zip(axes, study.results):
         ax.plot(res.runup.t, res.runup.channels[sensor], lw=0.3)
         ax.set(title=f"{res.load:g} N·m", xlabel="time [s]", ylabel="acceleration [m/s²]")
@@ -68,66 +51,26 @@ def _fig_acceleration(study, plt, sensor: str):
     return fig
 
 
-def _fig_spectrograms(study, plt, sensor_index: int, sensor: str):
-    fig, axes = _grid(plt, len(study.results), figsize=(11, 3.2 * math.ceil(len(study.results) / 2) + 0.6))
+def _fig_spectrograms(study, sensor_index: int, sensor: str):
+    fig, axes = _figures.grid(len(study.results))
     for ax, res in zip(axes, study.results):
-        f, t, s = res.spectrogram
-        band = f <= 1500
-        db = 10 * np.log10(s[sensor_index][band] + 1e-300)
-        top = db.max()
-        mesh = ax.pcolormesh(t, f[band], db, shading="auto", vmin=top - _DB_RANGE, vmax=top, rasterized=True)
-        ax.set(title=f"{res.load:g} N·m", xlabel="time [s]", ylabel="frequency [Hz]")
-        fig.colorbar(mesh, ax=ax, label="dB re 1 (m/s²)²")
+        _figures.spectrogram(ax, res.analysis, channel=sensor_index, max_hz=1500.0, title=f"{res.load:g} N·m")
     fig.suptitle(f"STFT of {sensor}, Hamming, 2 Hz/line (seed Fig. 9/10)")
     return fig
 
 
-def _fig_order_maps(study, plt, sensor_index: int, sensor: str):
-    fig, axes = _grid(plt, len(study.results), figsize=(11, 3.2 * math.ceil(len(study.results) / 2) + 0.6))
+def _fig_order_maps(study, sensor_index: int, sensor: str):
+    fig, axes = _figures.grid(len(study.results))
     for ax, res in zip(axes, study.results):
-        res.order_map.plot(ax=ax, channel=sensor_index, dynamic_range_db=_DB_RANGE)
-        for p in res.orders:
-            ax.axvline(p.order, color="w", lw=0.4, alpha=0.6)
-        ax.set(
-            title=f"{res.load:g} N·m (white: analysed orders)",
-            xlabel="order [input-shaft revolutions⁻¹]",
-            ylabel="input speed [rpm]",
-        )
+        _figures.order_map(ax, res.analysis, channel=sensor_index, title=f"{res.load:g} N·m (white: analysed orders)")
     fig.suptitle(f"rpm–order maps of {sensor} (seed Fig. 11)")
-    return fig
-
-
-def _fig_order_functions(res, plt, sensor_index: int, sensor: str):
-    fig, (a, p) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
-    for ao, of in zip(res.orders, res.order_functions):
-        v = of.values[sensor_index]
-        a.semilogy(of.rpm, np.abs(v), lw=1, label=ao.label)
-        p.plot(of.rpm, np.degrees(np.unwrap(np.angle(v))), lw=1)
-    a.set(
-        ylabel=f"{res.order_functions[0].amplitude} amplitude [m/s²]",
-        title=f"Order functions of {sensor}, {res.load:g} N·m (seed Fig. 12/13)",
-    )
-    a.legend(fontsize=7, ncol=3)
-    p.set(xlabel="input speed [rpm]", ylabel="phase (unwrapped) [°]")
-    for ax in (a, p):
-        ax.grid(alpha=0.3)
-    return fig
-
-
-def _fig_stabilization(res, plt):
-    ax = res.stabilization.plot()
-    fig = ax.figure
-    fig.set_size_inches(9, 4.5)
-    for m in res.matches:
-        ax.axvline(m.model_freq_hz, color="k", lw=0.6, ls=":")
-    ax.set_title(f"Stabilization diagram, {res.load:g} N·m (dotted: model modes)")
     return fig
 
 
 def plot_load_trends(study, axes=None):
     """Frequency, frequency error and damping of the identified modes vs load (the seed's Fig. 14) on three axes
     (created if not given); returns them."""
-    plt = _plt()
+    plt = _figures.plt()
     if axes is None:
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
     else:
@@ -157,8 +100,8 @@ def plot_load_trends(study, axes=None):
         axes[1].plot(loads, 100 * (ident - model) / model, "o-", color=line.get_color())
         axes[2].plot(loads, zm, "--", color=line.get_color())
         axes[2].plot(loads, zi, "o-", color=line.get_color())
-    seed_loads = np.array(_seed.LOADS)
-    seed_z = [np.mean(_seed.table5(L)[:, 3]) for L in seed_loads]
+    seed_loads = np.array(seed.LOADS)
+    seed_z = [np.mean(seed.table5(L)[:, 3]) for L in seed_loads]
     axes[2].plot(seed_loads, seed_z, "k^-", label="seed Table 5 mean (exp.)")
     axes[0].set(xlabel="load [N·m]", ylabel="natural frequency [Hz]", title="(a) frequency: identified (o), model (--)")
     axes[1].set(xlabel="load [N·m]", ylabel="identified − model [%]", title="(b) frequency error")
@@ -172,22 +115,28 @@ def plot_load_trends(study, axes=None):
     return axes
 
 
+def _band(band) -> str:
+    return "on the order functions' span" if band is None else f"in {band[0]:g}–{band[1]:g} Hz"
+
+
 def write_report(study, out_dir) -> Path:
     """Write the study's report (see :meth:`gearoma.study.Study.report`)."""
-    from . import __version__
+    from .. import __version__
 
-    plt = _plt()
+    plt = _figures.plt()
     out = Path(out_dir)
     rep = Report(out, "gearoma paper study: order-based modal analysis of the back-to-back planetary bench")
     cfg = study.config
+    a = cfg.analysis
     main_sensor = cfg.sensors[0]
     rep.paragraph(
         f"gearoma {__version__}. Loads {', '.join(f'{v:g}' for v in study.loads)} N·m; "
         f"{cfg.duration:g} s linear run-up "
         f"{cfg.rpm[0]:g} → {cfg.rpm[1]:g} rpm of the input (sun) shaft, Newmark at {cfg.fs:g} Hz, outputs at "
         f"{cfg.fs_out:g} Hz; shaft angle from the simulated {cfg.tacho_ppr}-pulse/rev tacho; order functions by "
-        f"{cfg.method} on {cfg.revs_per_block:g}-revolution blocks; OBMA (pLSCF) up to model order "
-        f"{cfg.max_model_order} in {cfg.band[0]:g}–{cfg.band[1]:g} Hz with automatic selection."
+        f"{a.method} on {a.revs_per_block:g}-revolution blocks; OBMA (pLSCF) up to model order "
+        f"{a.max_model_order} {_band(a.band)} with automatic selection. The same chain as for a measurement "
+        "(gearoma.analyze on run.to_recording()), given the orders the model predicts."
     )
     rep.heading("Summary")
     req = [(r.load, m) for r in study.results for m in r.required]
@@ -215,7 +164,7 @@ def write_report(study, out_dir) -> Path:
     rep.paragraph(
         "crossed: an analysed mesh harmonic l's carrier-frame frequency l·f_m sweeps through the mode in the analysed "
         "speed range. share: in the model's first-order prediction of the order functions "
-        "(gearoma.prediction.OrderResponseModel), the mode's |contribution| over Σ|contributions| at its own "
+        "(gearoma.study.OrderResponseModel), the mode's |contribution| over Σ|contributions| at its own "
         f"frequency, best over analysed orders and sensors (visible from {cfg.visibility_share:g}); level: that "
         f"contribution re the strongest one (visible above −{cfg.visibility_level_db:g} dB). overlapped by: modes "
         f"with a share ≥ {cfg.overlap_share:g} at any analysed output closer than the sum of the two half-power "
@@ -223,7 +172,7 @@ def write_report(study, out_dir) -> Path:
         f"η sweep = (df/dt)/(2ζf)² at the crossing (quasi-stationary up to {cfg.max_sweep_rate:g}). MAC: identified "
         "shape vs the predicted residues at the same outputs, per order over its sensors (each order has its own "
         "unknown excitation, so shapes are defined up to a factor per order), weighted by the predicted residues. "
-        f"OBMA runs on the {cfg.frame}-frame "
+        f"OBMA runs on the {a.frame}-frame "
         "frequency of each order function: a mesh harmonic seen through a carrier sideband l·GMF ± c is excited at "
         "l·f_m in the carrier frame, where the model's modes are (the housing-frame frequency is off by ±f_c)."
     )
@@ -232,7 +181,7 @@ def write_report(study, out_dir) -> Path:
     rep.paragraph("The same per load and mode, with full precision: modes.csv.")
     rep.heading("Analysed orders")
     rep.paragraph(
-        f"Orders closer than the {cfg.revs_per_block:g}-revolution blocks' main lobe to a stronger one "
+        f"Orders closer than the {a.revs_per_block:g}-revolution blocks' main lobe to a stronger one "
         "stay out of OBMA (they would be leaked copies of it)."
     )
     rows = []
@@ -266,18 +215,28 @@ def write_report(study, out_dir) -> Path:
         rep.figure(
             _fig_acceleration(study, plt, sensor), f"fig07_acceleration_{i}", f"{sensor} acceleration vs time per load."
         )
-    rep.figure(_fig_spectrograms(study, plt, 0, main_sensor), "fig09_spectrograms", f"Spectrograms of {main_sensor}.")
-    rep.figure(_fig_order_maps(study, plt, 0, main_sensor), "fig11_order_maps", f"Order maps of {main_sensor}.")
+    rep.figure(_fig_spectrograms(study, 0, main_sensor), "fig09_spectrograms", f"Spectrograms of {main_sensor}.")
+    rep.figure(_fig_order_maps(study, 0, main_sensor), "fig11_order_maps", f"Order maps of {main_sensor}.")
     for res in study.results:
         tag = f"{res.load:g}".replace(".", "_")
-        rep.figure(
-            _fig_order_functions(res, plt, 0, main_sensor),
-            f"fig12_order_functions_{tag}",
-            f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m.",
+        fig = _figures.order_functions(
+            res.analysis,
+            channel=0,
+            unit="m/s²",
+            title=f"Order functions of {main_sensor}, {res.load:g} N·m (seed Fig. 12/13)",
         )
-        rep.figure(_fig_stabilization(res, plt), f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
+        rep.figure(
+            fig, f"fig12_order_functions_{tag}", f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m."
+        )
+        fig = _figures.stabilization(
+            res.analysis,
+            model_hz=[m.model_freq_hz for m in res.matches],
+            title=f"Stabilization diagram, {res.load:g} N·m (dotted: model modes)",
+        )
+        rep.figure(fig, f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
     rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Frequency, error and damping vs load.")
     rep.heading("Run parameters")
-    rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items()))
+    rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items() if k != "analysis"))
+    rep.code("\n".join(f"analysis.{k} = {v}" for k, v in asdict(a).items()))
     rep.code("\n".join(f"{k} = {v:.2f}" for k, v in study.timings.items()))
     return rep.write()

@@ -1,0 +1,146 @@
+"""The settings of a paper study: the simulation, the analysis (an :class:`~gearoma.AnalysisSettings`), the orders
+the model predicts, and how identified modes are matched with the model's."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import MISSING, dataclass, field, fields, replace
+from typing import Any
+
+from .._validate import integer, positive
+from ..analysis import AnalysisSettings
+from ..model import Bench
+from . import seed as _seed
+from .orders import mesh_candidates
+
+__all__ = ["STUDY_ANALYSIS", "StudyConfig"]
+
+#: The study's analysis: the shared defaults, OBMA in the carrier frame on 100–1100 Hz.
+STUDY_ANALYSIS = AnalysisSettings(frame="carrier", band=(100.0, 1100.0))
+
+# Names a StudyConfig took before the analysis settings moved into `StudyConfig.analysis`.
+_RENAMED = {"tacho_ppr": "ppr", "extra_orders": "orders"}
+_ANALYSIS_FIELDS = frozenset(f.name for f in fields(AnalysisSettings))
+
+
+class _Moved:
+    """Read access to a setting that moved into ``StudyConfig.analysis`` (deprecated)."""
+
+    def __init__(self, old: str, new: str):
+        self.old, self.new = old, new
+
+    def __get__(self, obj, owner=None) -> Any:
+        if obj is None:
+            return self
+        warnings.warn(
+            f"StudyConfig.{self.old} is deprecated; use StudyConfig.analysis.{self.new}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(obj.analysis, self.new)
+
+
+@dataclass(frozen=True, init=False)
+class StudyConfig:
+    """Every setting of a paper study (SI units). See :func:`~gearoma.paper_study` for their meaning.
+
+    ``StudyConfig(**settings)`` takes its own fields and, flat, any field of :class:`~gearoma.AnalysisSettings`
+    (``method``, ``band``, ``revs_per_block``, ...; also ``tacho_ppr`` for ``ppr`` and ``extra_orders`` for
+    ``orders``), which go into :attr:`analysis` (default :data:`STUDY_ANALYSIS`). The simulated tacho has
+    ``analysis.ppr`` pulses per revolution."""
+
+    # The simulation.
+    loads: tuple[float, ...] = _seed.LOADS
+    duration: float = 10.0
+    fs: float = 40_000.0
+    fs_out: float = 10_000.0
+    rpm: tuple[float, float] = (0.0, 1000.0)
+    sensors: tuple[str, ...] = ("T.ring.tangential", "R.ring.tangential")
+    noise: float = 0.0
+    seed: int = 0
+    bench_overrides: dict = field(default_factory=dict)
+    # The analysis of each run-up, and the orders the model predicts (mesh harmonics l <= max_harmonic).
+    analysis: AnalysisSettings = STUDY_ANALYSIS
+    max_harmonic: int = 6
+    # Which model modes the closed loop requires, and the tolerances.
+    visibility_share: float = 0.5
+    visibility_level_db: float = 40.0
+    overlap_share: float = 0.25
+    max_sweep_rate: float = 0.1
+    freq_tol: float = 0.01
+    damping_tol: float = 0.10
+    match_tol: float = 0.03
+
+    def __init__(self, **settings: Any) -> None:
+        routed = {}
+        for name in list(settings):
+            new = _RENAMED.get(name, name)
+            if new in _ANALYSIS_FIELDS and name not in _OWN_FIELDS:
+                routed[new] = settings.pop(name)
+        for f in fields(self):
+            if f.name in settings:
+                value = settings.pop(f.name)
+            elif f.default_factory is not MISSING:
+                value = f.default_factory()
+            else:
+                value = f.default
+            object.__setattr__(self, f.name, value)
+        if settings:
+            raise TypeError(f"{', '.join(sorted(settings))}: not a setting of the paper study")
+        if not isinstance(self.analysis, AnalysisSettings):
+            raise TypeError(f"analysis: expected AnalysisSettings, got {type(self.analysis).__name__}")
+        if routed:
+            object.__setattr__(self, "analysis", replace(self.analysis, **routed))
+        self.validate()
+
+    @property
+    def tacho_ppr(self) -> int:
+        """Pulses per revolution of the simulated tacho (= ``analysis.ppr``)."""
+        return self.analysis.ppr
+
+    method = _Moved("method", "method")
+    revs_per_block = _Moved("revs_per_block", "revs_per_block")
+    overlap = _Moved("overlap", "overlap")
+    frame = _Moved("frame", "frame")
+    band = _Moved("band", "band")
+    max_model_order = _Moved("max_model_order", "max_model_order")
+    map_revs = _Moved("map_revs", "map_revs")
+    order_level_db = _Moved("order_level_db", "order_level_db")
+    family_level_db = _Moved("family_level_db", "family_level_db")
+    channel_level_db = _Moved("channel_level_db", "channel_level_db")
+    extra_orders = _Moved("extra_orders", "orders")
+
+    def validate(self) -> None:
+        """ValueError naming the first bad setting (the analysis settings check themselves)."""
+        if not self.loads:
+            raise ValueError("loads: at least one load is needed")
+        for load in self.loads:
+            if not (math.isfinite(load) and load > 0):
+                raise ValueError(f"loads: each load must be finite and > 0 N·m, got {load}")
+        for name in ("duration", "fs", "fs_out", "freq_tol", "damping_tol", "match_tol", "max_sweep_rate"):
+            positive(getattr(self, name), name)
+        positive(self.noise, "noise", allow_zero=True)
+        if self.rpm[1] <= self.rpm[0] or self.rpm[0] < 0:
+            raise ValueError(f"rpm: expected a run-up (start, end) with 0 <= start < end, got {self.rpm}")
+        integer(self.max_harmonic, "max_harmonic", minimum=1)
+        integer(self.seed, "seed", minimum=0)
+        if not self.sensors:
+            raise ValueError("sensors: at least one sensor is needed")
+
+    def analysis_for(self, bench: Bench) -> AnalysisSettings:
+        """The settings :func:`~gearoma.analyze` gets for a run-up of `bench`: :attr:`analysis` with the model's
+        candidate orders (mesh harmonics l <= ``max_harmonic`` and their carrier sidebands whose excitation
+        reaches the band) and an order map up to ``max_harmonic``·gmf + 5 (if alias-free at the top speed)."""
+        a = self.analysis
+        candidates = a.candidates or mesh_candidates(
+            bench, max_harmonic=self.max_harmonic, top_rpm=self.rpm[1], min_hz=a.band[0] if a.band else 0.0
+        )
+        max_order = a.max_order
+        if max_order is None:
+            model_top = self.max_harmonic * bench.gear_mesh_order() + 5.0
+            max_order = model_top if model_top < 0.4 * self.fs_out * 60 / self.rpm[1] else None
+        return replace(a, candidates=candidates, max_order=max_order)
+
+
+_OWN_FIELDS = frozenset(f.name for f in fields(StudyConfig))

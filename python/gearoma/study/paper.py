@@ -1,0 +1,269 @@
+"""The seed paper's study end to end: run-ups at several loads → analysis → comparison with the model.
+
+``paper_study()`` is what ``python -m gearoma paper`` and ``make demo`` run. Per load it simulates the 0 → 1000 rpm
+run-up of the bench (all loads in parallel), turns it into a recording (``run.to_recording()``) and analyses that
+with :func:`gearoma.analyze`, the chain a measurement goes through, given the orders the model predicts
+(:meth:`StudyConfig.analysis_for`): shaft angle from the simulated tacho, spectrogram and rpm–order map, the orders
+that carry the response, their order functions, OBMA with automatic selection. It then compares the identified modes
+with the model's own (eigen-analysis at mean stiffness, Rayleigh damping).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from ..analysis import AnalysedOrder, Analysis, FrameOrderFunction, analyze
+from ..model import Bench, Modes
+from ..sim import RunUp, simulate_many
+from . import seed, tables
+from .config import StudyConfig
+from .matching import ModeMatch, match_modes
+
+__all__ = ["LoadStudy", "Study", "paper_study"]
+
+
+@dataclass(frozen=True, eq=False)
+class LoadStudy:
+    """Everything computed at one load: the bench, its model modes, the simulated run-up, its analysis and the
+    comparison of the identified modes with the model's (the analysis' results are also properties here)."""
+
+    load: float
+    bench: Bench
+    modes: Modes  # the model's modes at mean stiffness
+    runup: RunUp
+    analysis: Analysis
+    matches: tuple[ModeMatch, ...]
+
+    @property
+    def angle(self):
+        """The shaft angle from the simulated tacho (:class:`~gearoma.ShaftAngle`)."""
+        return self.analysis.angle
+
+    @property
+    def spectrogram(self):
+        """:class:`~gearoma.Spectrogram` of the sensors; unpacks as (f Hz, t s, S (n_sensors, n_f, n_t) (m/s²)²)."""
+        return self.analysis.spectrogram
+
+    @property
+    def order_map(self):
+        return self.analysis.order_map
+
+    @property
+    def orders(self) -> tuple[AnalysedOrder, ...]:
+        return self.analysis.orders
+
+    @property
+    def order_functions(self):
+        return self.analysis.order_functions
+
+    @property
+    def obma_inputs(self) -> tuple[FrameOrderFunction, ...]:
+        """What OBMA fitted: one :class:`~gearoma.analysis.FrameOrderFunction` per order that entered the fit."""
+        return self.analysis.obma_inputs
+
+    @property
+    def stabilization(self):
+        return self.analysis.stabilization
+
+    @property
+    def identified(self):
+        """The identified modes (:class:`~gearoma.ModalResult`)."""
+        return self.analysis.modes
+
+    @property
+    def required(self) -> tuple[ModeMatch, ...]:
+        """Modes the closed loop must identify (see :func:`paper_study`)."""
+        return tuple(m for m in self.matches if m.required)
+
+    @property
+    def rpm_from_tacho(self) -> tuple[np.ndarray, np.ndarray]:
+        """(t s, rpm) on the tacho's span, from the spline angle model."""
+        t0, t1 = self.angle.span
+        t = np.linspace(t0, t1, 500)
+        return t, self.angle.rpm(t)
+
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    """The result of :func:`paper_study`: per-load results, the settings and wall times."""
+
+    config: StudyConfig
+    results: tuple[LoadStudy, ...]
+    timings: dict = field(default_factory=dict)
+
+    STATUS_HEADER = tables.STATUS_HEADER
+    CSV_HEADER = tables.CSV_HEADER
+
+    @property
+    def loads(self) -> tuple[float, ...]:
+        return tuple(r.load for r in self.results)
+
+    def table_header(self) -> list[str]:
+        return tables.table_header(self)
+
+    def table_rows(self) -> list[list[str]]:
+        """Rows of :meth:`table` (see :func:`gearoma.study.tables.table_rows`)."""
+        return tables.table_rows(self)
+
+    def table(self) -> str:
+        """The seed's Table 5 layout for our data, as printable text (see :func:`gearoma.study.tables.table`)."""
+        return tables.table(self)
+
+    def status_rows(self) -> list[list[str]]:
+        """Per load and model mode (columns :attr:`STATUS_HEADER`): whether the closed loop requires it and why
+        not, the crossing orders, the predicted share, level and sweep rate, overlapping neighbours, the result."""
+        return tables.status_rows(self)
+
+    def paper_table(self) -> str:
+        """The seed's published Table 5 beside our model (see :func:`gearoma.study.tables.paper_table`)."""
+        return tables.paper_table(self)
+
+    def to_csv(self, path) -> Path:
+        """Write one row per load and model mode (columns :attr:`CSV_HEADER`; frequencies Hz, damping and errors
+        as ratios, NaN where a mode is not identified) to `path`; returns the path."""
+        return tables.write_csv(self, path)
+
+    def plot(self, axes=None):
+        """Frequency, frequency error and damping of the identified modes vs load, with the model's values and the
+        seed's Table 5 mean damping (the seed's Fig. 14); returns the three axes."""
+        from .report import plot_load_trends
+
+        return plot_load_trends(self, axes)
+
+    def report(self, out_dir) -> Path:
+        """Write ``report.md`` and ``report.html`` with the figures (PNG) and tables, and the table as
+        ``modes.csv`` (:meth:`to_csv`), into `out_dir`; returns the Markdown path."""
+        from .report import write_report
+
+        return write_report(self, out_dir)
+
+    def summary(self) -> str:
+        """A few lines per load: the required modes and their result, the other identified modes."""
+        cfg = self.config
+        lines = [
+            repr(self),
+            f"(tolerances {100 * cfg.freq_tol:g} % in frequency, {100 * cfg.damping_tol:g} % in damping; "
+            f"wall time {self.timings.get('total_s', math.nan):.1f} s)",
+        ]
+        for r in self.results:
+            lines.append(f"{r.load:g} N·m: analysed orders {', '.join(p.label for p in r.orders)}")
+            for m in r.matches:
+                if not (m.required or m.identified):
+                    continue
+                res = (
+                    (
+                        f"{m.identified_freq_hz:8.1f} Hz ({100 * m.freq_error:+.2f} %), "
+                        f"ζ {100 * m.identified_damping:5.2f} % "
+                        f"({100 * m.damping_error:+.1f} % re {100 * m.model_damping:.2f} %)"
+                    )
+                    if m.identified
+                    else "not found"
+                )
+                lines.append(f"   model {m.model_freq_hz:7.1f} Hz {m.kind:>16s}: {res}  [{m.status}]")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        req = sum(len(r.required) for r in self.results)
+        ok = sum(1 for r in self.results for m in r.required if m.status == "identified")
+        return f"Study(loads {list(self.loads)} N·m, {ok}/{req} required modes identified)"
+
+
+def paper_study(
+    loads: Sequence[float] = seed.LOADS,
+    *,
+    duration: float = 10.0,
+    fs: float = 40_000.0,
+    orders: Sequence[float] | None = None,
+    progress: bool = True,
+    **options,
+) -> Study:
+    """The seed's workflow at each load: simulate, analyse the run-up as a recording, compare with the model.
+
+    Parameters
+    ----------
+    loads : sequence of float
+        Arm torques on the reaction ring, N·m (the seed's 200, 400, 600, 800 by default).
+    duration : float
+        Length of the linear 0 → 1000 rpm run-up, s.
+    fs : float
+        Integration rate of the Newmark run-up, Hz (outputs are decimated to ``fs_out`` = 10 kHz).
+    orders : sequence of float, optional
+        Orders to analyse in addition to those found in the order map (e.g. the seed's 64.4).
+    progress : bool
+        Progress bars (simulation and per-load analysis).
+    **options
+        Any field of :class:`StudyConfig`, e.g. ``sensors`` (default the test and reaction rings' tangential
+        accelerometers), ``noise`` (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``analysis`` (an
+        :class:`~gearoma.AnalysisSettings`, default :data:`~gearoma.study.config.STUDY_ANALYSIS`), or any field of
+        the analysis settings, e.g. ``tacho_ppr`` (its ``ppr``), ``method``/``revs_per_block``/``overlap`` (order
+        functions: COT on 1-revolution blocks, 75 % overlap), ``frame`` ("carrier": OBMA on the frequency of the
+        excitation l·f_m, where the model's modes live; "fixed": on the housing-frame frequency), ``band``
+        (100–1100 Hz), ``max_model_order`` (32).
+
+    Orders: the mesh harmonics l·gmf (l ≤ ``max_harmonic``) and their carrier sidebands l·gmf ± c are candidates
+    (:func:`~gearoma.study.mesh_candidates`); one is analysed when its order cut in a ``map_revs``-revolution
+    order map peaks within ``order_level_db`` (30 dB) of the strongest candidate and within ``family_level_db``
+    (10 dB) of its family's strongest member.
+
+    Which model modes the closed loop must identify (``ModeMatch.required``), decided from the model's own
+    first-order prediction of the order functions (:class:`gearoma.study.OrderResponseModel`), for some
+    analysed order and sensor:
+
+    - **crossed**: the order's excitation frequency l·f_m sweeps through the mode in the analysed speed range;
+    - **visible**: the mode's multiplet carries at least ``visibility_share`` (0.5) of Σ|modal contributions| of
+      the response at its own frequency, within ``visibility_level_db`` (40 dB) of the strongest one;
+    - **not overlapped**: no other mode with a share ≥ ``overlap_share`` (0.25) at any analysed order and sensor
+      (the fit is joint over all of them) lies within the sum of the two half-power half-widths
+      (|f_k − f_j| < ζ_k f_k + ζ_j f_j): such modes bias each other's poles beyond the tolerances;
+    - **swept slowly**: η = (df/dt)/(2ζf)² ≤ ``max_sweep_rate`` (0.1) at the crossing, i.e. quasi-stationary.
+
+    A required mode is identified when an identified mode lies within ``match_tol`` (3 %) of it; the closed-loop
+    tolerances are ``freq_tol`` (1 %) and ``damping_tol`` (10 %) against the model's Rayleigh damping.
+
+    Returns
+    -------
+    Study
+    """
+    if orders is not None:
+        options["orders"] = orders
+    cfg = StudyConfig(loads=tuple(float(v) for v in loads), duration=float(duration), fs=float(fs), **options)
+    timings = {}
+    t0 = time.perf_counter()
+    benches = [Bench.paper(load, **cfg.bench_overrides) for load in cfg.loads]
+    runs = simulate_many(
+        benches,
+        rpm=cfg.rpm,
+        duration=cfg.duration,
+        fs=cfg.fs,
+        fs_out=cfg.fs_out,
+        outputs=list(cfg.sensors),
+        tacho_ppr=cfg.tacho_ppr,
+        noise=cfg.noise if cfg.noise > 0 else None,
+        seed=cfg.seed,
+        progress=progress,
+    )
+    timings["simulation_s"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    results = []
+    with tqdm(total=len(benches), desc="analysis", disable=not progress, leave=False) as bar:
+        for bench, run in zip(benches, runs):
+            results.append(_load_study(bench, run, cfg))
+            bar.update(1)
+    timings["analysis_s"] = time.perf_counter() - t1
+    timings["total_s"] = time.perf_counter() - t0
+    return Study(cfg, tuple(results), timings)
+
+
+def _load_study(bench: Bench, run: RunUp, cfg: StudyConfig) -> LoadStudy:
+    """One load: the run-up analysed as a recording with the model's candidate orders, then matched with the model."""
+    analysis = analyze(run.to_recording(), cfg.analysis_for(bench))
+    modes = bench.modes()
+    matches = match_modes(bench, modes, run, analysis, cfg)
+    return LoadStudy(float(run.metadata["load"]), bench, modes, run, analysis, matches)
