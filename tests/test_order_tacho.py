@@ -7,30 +7,25 @@ from synthetic_runup import Component, make_runup
 import gearoma
 
 
-@pytest.fixture(scope="module")
-def run():
-    return make_runup()
-
-
-def test_edges_and_speed_match_the_truth(run):
-    angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
-    assert angle.report.n_edges == run.edge_times.size
+def test_edges_and_speed_match_the_truth(synthetic_run):
+    angle = gearoma.ShaftAngle.from_tacho(synthetic_run.tacho, synthetic_run.fs)
+    assert angle.report.n_edges == synthetic_run.edge_times.size
     # Sub-sample edges: a few µs against a 39 µs sample interval, with 0.5 % tacho noise and ~1-sample edges.
-    np.testing.assert_allclose(angle.pulse_times, run.edge_times, atol=3e-6, rtol=0)
+    np.testing.assert_allclose(angle.pulse_times, synthetic_run.edge_times, atol=3e-6, rtol=0)
     t = np.linspace(1.0, angle.span[1], 4000)
-    rel = np.abs(angle.rpm(t) / run.rpm(t) - 1)
+    rel = np.abs(angle.rpm(t) / synthetic_run.rpm(t) - 1)
     assert np.median(rel) < 1e-4
     # The angle is pinned at the pulses: no drift over the 91 revolutions. (Below 2 s, at 100-280 rpm, one
     # knot per revolution leaves up to 4e-4 rev of spline error: the speed changes by half within two revs.)
     late = t > 2.0
-    assert np.max(np.abs(angle.angle(t[late]) - run.theta(t[late]))) < 1e-4
+    assert np.max(np.abs(angle.angle(t[late]) - synthetic_run.theta(t[late]))) < 1e-4
     assert angle.span == (angle.pulse_times[0], angle.pulse_times[-1])
-    assert angle.revolutions == (0.0, float(run.edge_times.size - 1))
-    assert angle.n_samples == run.x.size and angle.fs == run.fs
+    assert angle.revolutions == (0.0, float(synthetic_run.edge_times.size - 1))
+    assert angle.n_samples == synthetic_run.x.size and angle.fs == synthetic_run.fs
 
 
-def test_time_at_inverts_angle(run):
-    angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
+def test_time_at_inverts_angle(synthetic_run):
+    angle = gearoma.ShaftAngle.from_tacho(synthetic_run.tacho, synthetic_run.fs)
     t = np.linspace(*angle.span, 777)
     np.testing.assert_allclose(angle.time_at(angle.angle(t)), t, rtol=0, atol=1e-10)
     assert np.ndim(angle.rpm(2.0)) == 0 and np.ndim(angle.angle(2.0)) == 0 and np.ndim(angle.time_at(3.5)) == 0
@@ -69,12 +64,12 @@ def test_falling_edges_mark_the_end_of_each_pulse():
     np.testing.assert_allclose(at - np.round(at - 0.25), 0.25, atol=1e-4)
 
 
-def test_tacho_delay_shifts_order_phase_by_2_pi_o_f_delay(run):
+def test_tacho_delay_shifts_order_phase_by_2_pi_o_f_delay(synthetic_run):
     delay = 2e-4
-    a0 = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs)
-    a1 = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs, delay=delay)
-    f0 = gearoma.order_function(run.x, run.fs, a0, 23.0)
-    f1 = gearoma.order_function(run.x, run.fs, a1, 23.0)
+    a0 = gearoma.ShaftAngle.from_tacho(synthetic_run.tacho, synthetic_run.fs)
+    a1 = gearoma.ShaftAngle.from_tacho(synthetic_run.tacho, synthetic_run.fs, delay=delay)
+    f0 = gearoma.order_function(synthetic_run.x, synthetic_run.fs, a0, 23.0)
+    f1 = gearoma.order_function(synthetic_run.x, synthetic_run.fs, a1, 23.0)
     # Pulses recorded `delay` late are moved earlier, so the angle reads r·delay more at any time and the
     # order's phase drops by 2π·o·(rpm/60)·delay.
     n = min(f0.rpm.size, f1.rpm.size)
@@ -83,18 +78,18 @@ def test_tacho_delay_shifts_order_phase_by_2_pi_o_f_delay(run):
     np.testing.assert_allclose(dphi[5:-5], expected[5:-5], atol=np.radians(0.5))
 
 
-def test_smoothing_spline_reduces_the_speed_error_of_jittery_pulses(run):
+def test_smoothing_spline_reduces_the_speed_error_of_jittery_pulses(synthetic_run):
     # A 16-pulse encoder with 20 µs rms timing jitter: interpolating the pulses turns jitter into speed noise.
     ppr, jitter = 16, 20e-6
     ang = np.arange(90 * ppr) / ppr
-    times = np.interp(ang, run.theta(run.t), run.t)
-    times -= (run.theta(times) - ang) / (run.rpm(times) / 60)
+    times = np.interp(ang, synthetic_run.theta(synthetic_run.t), synthetic_run.t)
+    times -= (synthetic_run.theta(times) - ang) / (synthetic_run.rpm(times) / 60)
     times += jitter * np.random.default_rng(5).standard_normal(times.size)
     raw = gearoma.ShaftAngle.from_pulse_times(times, ppr)
     smooth = gearoma.ShaftAngle.from_pulse_times(times, ppr, smoothing=jitter)
     np.testing.assert_allclose(np.std(smooth.time_at(smooth.pulse_angles) - times), jitter, rtol=0.01)
     t = np.linspace(1.0, 9.5, 2000)
-    err = lambda a: np.median(np.abs(a.rpm(t) / run.rpm(t) - 1))  # noqa: E731
+    err = lambda a: np.median(np.abs(a.rpm(t) / synthetic_run.rpm(t) - 1))  # noqa: E731
     assert err(smooth) < 0.25 * err(raw)
 
 
