@@ -18,6 +18,7 @@ def recording():
     return run.to_recording()
 
 
+@pytest.mark.slow
 def test_analysis_finds_the_reaction_ring_mode(recording):
     """Orders 4·GMF + c and 5·GMF − c, housing frame: the reaction-ring translational pair of the model (717.8 Hz,
     Rayleigh ζ 4.43 %) within the carrier-sideband frame shift (≈ 0.4 %) plus 0.5 %, damping within 10 %."""
@@ -30,6 +31,7 @@ def test_analysis_finds_the_reaction_ring_mode(recording):
     assert a.angle.report.n_edges == 84
 
 
+@pytest.mark.slow
 def test_obma_from_uff58_equals_obma_in_memory(recording, tmp_path):
     back = io.read_uff(io.write_uff(recording, tmp_path / "run.uff"))
     a, b = gearoma.analyze(recording), gearoma.analyze(back)
@@ -47,6 +49,7 @@ def test_bad_input_names_the_argument(recording):
         gearoma.analyze(recording, max_order=1e4)
 
 
+@pytest.mark.slow
 def test_the_model_s_candidate_orders_put_the_modes_in_the_carrier_frame(recording):
     """With the bench's mesh harmonics as candidates (what paper_study passes), analyze picks the orders from the
     order map itself and fits the carrier-frame frequency l·f_m, where the model's modes are: the reaction-ring
@@ -93,6 +96,7 @@ def run_cli(*args):
     return subprocess.run([sys.executable, "-m", "gearoma", "analyze", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_cli_analyze_uff_writes_a_report(recording, tmp_path):
     path = io.write_uff(recording, tmp_path / "run.uff")
     proc = run_cli(

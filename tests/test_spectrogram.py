@@ -144,7 +144,7 @@ def test_the_spectrogram_object_unpacks_as_the_tuple_and_plots_the_channel_it_is
     # The colour scale tops at the strongest line of channel b (300 Hz, amplitude 0.1: power 0.005 (m/s²)²).
     assert mesh.norm.vmax == pytest.approx(10 * np.log10(rs[1][band].max()))
     assert abs(f[np.argmax(rs[1].max(axis=1))] - 300.0) <= 5.0
-    assert "b" in ax.get_title() and "(m/s^2)²" in ax.figure.axes[-1].get_ylabel()
+    assert "b" in ax.get_title() and "(m/s²)²" in ax.figure.axes[-1].get_ylabel()
     with pytest.raises(ValueError, match="^channel: no channel named 'c'"):
         spec.channel("c")
     with pytest.raises(ValueError, match="^channel:"):

@@ -11,6 +11,11 @@ import numpy as np
 DB_RANGE = 70.0  # dynamic range of the colour maps, dB
 
 
+def unit_label(unit: str) -> str:
+    """A unit as a figure shows it: the canonical ``m/s^2`` reads m/s²."""
+    return unit.replace("^2", "²")
+
+
 def plt():
     import matplotlib.pyplot as pyplot  # headless sessions fall back to Agg by themselves
 
@@ -56,7 +61,7 @@ def order_functions(analysis, *, channel: int = 0, unit: str = "", title: str | 
         p.plot(of.rpm, np.degrees(np.unwrap(np.angle(v))), lw=1)
     name = analysis.order_functions[0].channels[channel]
     a.set(
-        ylabel=f"{analysis.order_functions[0].amplitude} amplitude [{unit}]",
+        ylabel=f"{analysis.order_functions[0].amplitude} amplitude [{unit_label(unit)}]",
         title=title or f"Order functions of {name}",
     )
     a.legend(fontsize=7, ncol=3)

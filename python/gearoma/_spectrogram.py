@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._figures import unit_label
 from ._validate import integer
 from .spectral import spectrogram
 
@@ -87,7 +88,7 @@ class Spectrogram:
         mesh = ax.pcolormesh(
             self.t, self.freq_hz[band], db, shading="auto", vmin=top - dynamic_range_db, vmax=top, rasterized=True
         )
-        unit = f"({self.unit.replace('^2', '²')})²" if self.unit else "unit²"  # m/s^2 reads m/s²
+        unit = f"({unit_label(self.unit)})²" if self.unit else "unit²"
         ax.figure.colorbar(mesh, ax=ax, label=f"dB re 1 {unit}" + ("/Hz" if self.scaling == "density" else ""))
         ax.set(xlabel="time [s]", ylabel="frequency [Hz]")
         ax.set_title(f"spectrogram, {self.channels[i]}" if i < len(self.channels) else "spectrogram")
