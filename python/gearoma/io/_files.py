@@ -9,6 +9,11 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..recording import Recording
 
 
 def require(module: str, func: str):
@@ -59,3 +64,31 @@ def pick_tacho(path: Path, names, tacho: str | None, marked: str | None) -> str 
     if tacho not in names:
         raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(names)}")
     return tacho
+
+
+def channels_recording(
+    path: Path,
+    names: list[str],
+    units: list[str],
+    rates: list[float],
+    data: list[np.ndarray],
+    sensitivity: list[float],
+    *,
+    tacho: str | None,
+    marked: str | None,
+    start_time: float,
+    metadata: dict[str, Any],
+) -> Recording:
+    """The channels read from `path` as one :class:`Recording`, after checking that they share their rate and
+    length; the tacho is the user's choice (`tacho`) or the channel the file marks (`marked`)."""
+    same_rate_and_length(path, names, rates, [y.size for y in data])
+    return Recording(
+        np.vstack(data),
+        rates[0],
+        tuple(names),
+        tuple(units),
+        np.array(sensitivity),
+        tacho_channel=pick_tacho(path, names, tacho, marked),
+        start_time=start_time,
+        metadata=metadata,
+    )

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..recording import Recording
-from ._files import atomic, existing, pick_tacho, require, same_rate_and_length
+from ._files import atomic, channels_recording, existing, pick_tacho, require
 
 
 # --- TDMS -----------------------------------------------------------------------------------------------------------
@@ -45,7 +45,7 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
     chans = f[group].channels()
     if not chans:
         raise ValueError(f"{p}: group {group!r} has no channels")
-    names, units, rates, lengths, sens, data = [], [], [], [], [], []
+    names, units, rates, sens, data = [], [], [], [], []
     marked = None
     for c in chans:
         props = c.properties
@@ -58,17 +58,17 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
         if bool(props.get("gearoma_tacho", False)):
             marked = c.name
         y = np.asarray(c[:], dtype=float)
-        lengths.append(y.size)
         data.append(y)
-    same_rate_and_length(p, names, rates, lengths)
     t0 = float(chans[0].properties.get("wf_start_offset", 0.0))
-    return Recording(
-        np.vstack(data),
-        rates[0],
-        tuple(names),
-        tuple(units),
-        np.array(sens),
-        tacho_channel=pick_tacho(p, names, tacho, marked),
+    return channels_recording(
+        p,
+        names,
+        units,
+        rates,
+        data,
+        sens,
+        tacho=tacho,
+        marked=marked,
         start_time=t0,
         metadata={"source": str(p), "group": group},
     )

@@ -15,7 +15,7 @@ from typing import BinaryIO
 import numpy as np
 
 from ..recording import FrequencyResponse, Recording
-from ._files import atomic, existing, pick_tacho, require, same_rate_and_length
+from ._files import atomic, channels_recording, existing, require
 
 # UFF 58 ordinate specific data types (universal file format, record 8) for the units we write.
 _UFF_DATA_TYPE = {
@@ -77,7 +77,7 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
         raise ValueError(
             f"{p}: dataset 58 function types {sorted(kinds)}; expected only time responses (1) or only FRFs (4)"
         )
-    names, units, rates, lengths, sens, data = [], [], [], [], [], []
+    names, units, rates, sens, data = [], [], [], [], []
     marked = None
     for s in sets:
         name = str(s.get("id1", "")).strip()
@@ -103,19 +103,10 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
         y = np.asarray(s["data"])
         if np.iscomplexobj(y):
             raise ValueError(f"{p}: time response {name!r} holds complex data")
-        lengths.append(y.size)
         data.append(y.astype(float))
-    same_rate_and_length(p, names, rates, lengths)
     t0 = float(sets[0].get("abscissa_min", 0.0))
-    return Recording(
-        np.vstack(data),
-        rates[0],
-        tuple(names),
-        tuple(units),
-        np.array(sens),
-        tacho_channel=pick_tacho(p, names, tacho, marked),
-        start_time=t0,
-        metadata={"source": str(p)},
+    return channels_recording(
+        p, names, units, rates, data, sens, tacho=tacho, marked=marked, start_time=t0, metadata={"source": str(p)}
     )
 
 
