@@ -1,6 +1,7 @@
 """Reading and writing recordings and results: UFF 58/55/164 (pyuff), TDMS (npTDMS), CSV and NPZ.
 
-UFF and TDMS need the optional extra ``pip install gearoma[io]``. Readers return a complete object or raise;
+Reading UFF, writing modes as UFF and TDMS either way need the optional extra ``pip install gearoma[io]``
+(:func:`write_uff` writes dataset 58 itself). Readers return a complete object or raise;
 writers write to a temporary file beside the target and rename it, so a failure never leaves a partial file.
 """
 

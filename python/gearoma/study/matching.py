@@ -12,6 +12,7 @@ from ..analysis import AnalysedOrder, Analysis
 from ..modal import ModalResult, mac
 from ..model import Bench, Modes
 from ..sim import RunUp
+from .config import StudyConfig
 from .prediction import OrderResponseModel
 
 __all__ = ["ModeMatch", "match_modes"]
@@ -90,7 +91,7 @@ def _predict(bench: Bench, modes: Modes, analysis: Analysis) -> _Prediction:
     return _Prediction(model, model.damping(), heads, levels, strongest, seen)
 
 
-def _requirement(k: int, pr: _Prediction, modes: Modes, run: RunUp, analysis: Analysis, cfg) -> ModeMatch:
+def _requirement(k: int, pr: _Prediction, modes: Modes, run: RunUp, analysis: Analysis, cfg: StudyConfig) -> ModeMatch:
     """Model multiplet `k` and whether the closed loop requires it: its best (analysed order, sensor), where best
     is required first, then the largest share."""
     gmf = pr.model.bench.gear_mesh_order()
@@ -138,7 +139,7 @@ def _requirement(k: int, pr: _Prediction, modes: Modes, run: RunUp, analysis: An
     )
 
 
-def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg) -> tuple[ModeMatch, ...]:
+def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg: StudyConfig) -> tuple[ModeMatch, ...]:
     """Every model multiplet of `modes` in the analysis band, whether the closed loop requires it, and the identified
     mode within ``cfg.match_tol`` of it (each identified mode matches one model mode at most). `run` gives the
     true speed (sweep rates), `cfg` the criteria (:class:`~gearoma.study.StudyConfig`; see

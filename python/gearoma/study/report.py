@@ -238,5 +238,12 @@ def write_report(study, out_dir) -> Path:
     rep.heading("Run parameters")
     rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items() if k != "analysis"))
     rep.code("\n".join(f"analysis.{k} = {v}" for k, v in asdict(a).items()))
+    used = study.results[0].analysis.settings
+    rep.paragraph(
+        f"At each load the analysis also gets the model's {len(used.candidates)} candidate orders (mesh harmonics "
+        f"l ≤ {cfg.max_harmonic} and their carrier sidebands whose excitation reaches the band) and an order map up "
+        f"to order {used.max_order:.2f} (StudyConfig.analysis_for(bench); each LoadStudy.analysis.settings holds "
+        "the settings as used)."
+    )
     rep.code("\n".join(f"{k} = {v:.2f}" for k, v in study.timings.items()))
     return rep.write()
