@@ -9,10 +9,13 @@ PIP    := $(PY) -m pip --disable-pip-version-check -q
 export OPENBLAS_NUM_THREADS := 1
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
-# One build of the dependency tree: `cargo test`, `cargo clippy` and maturin use the same profile, the same
-# features and the same interpreter, so each artifact is compiled once and shared (see DEVELOPING.md).
-export PYO3_PYTHON := $(abspath $(VENV))/bin/python
+# One build of the dependency tree: `cargo test` and `cargo clippy` run with maturin's profile, features and PyO3
+# environment (the variables maturin sets for `maturin develop`), so no crate is compiled twice (docs/build.md).
 CARGO_FLAGS := --release --features python
+CARGO_ENV = PYO3_PYTHON=$(abspath $(PY)) PYTHON_SYS_EXECUTABLE=$(abspath $(PY)) PYO3_BUILD_EXTENSION_MODULE=1 \
+	PYO3_CONFIG_FILE=$(firstword $(wildcard $(CURDIR)/target/maturin/pyo3-config-*.txt)) \
+	PYO3_ENVIRONMENT_SIGNATURE=$(shell $(PY) -c 'import platform, sys; v = sys.version_info; \
+	print(f"{sys.implementation.name}-{v[0]}.{v[1]}-{platform.architecture()[0]}")')
 PY_SOURCES := python tests benchmarks examples notebooks
 
 .PHONY: demo test test-rust test-python lint fmt bench wheel develop develop-test clean
@@ -33,8 +36,8 @@ develop-test: $(VENV)/.created
 demo: develop
 	$(PY) -m gearoma paper --out results/paper
 
-test-rust: $(VENV)/.created
-	cargo test $(CARGO_FLAGS) --lib
+test-rust: develop-test
+	$(CARGO_ENV) cargo test $(CARGO_FLAGS) --lib
 
 test-python: develop-test
 	GEAROMA_FAST=1 $(PY) -m pytest -q tests $(if $(wildcard notebooks/*.ipynb),--nbmake notebooks)
@@ -44,7 +47,7 @@ test: lint test-rust test-python
 # Format check, clippy with warnings as errors, ruff, mypy on the package, and the stubs against the extension.
 lint: develop-test
 	cargo fmt --check
-	cargo clippy $(CARGO_FLAGS) --all-targets -- -D warnings
+	$(CARGO_ENV) cargo clippy $(CARGO_FLAGS) --all-targets -- -D warnings
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
 	$(VENV)/bin/mypy
@@ -60,7 +63,7 @@ bench: $(VENV)/.created
 	$(PY) benchmarks/run.py --out benchmarks/RESULTS.md
 
 wheel: $(VENV)/.created
-	$(VENV)/bin/maturin build --release --out target/wheels
+	$(VENV)/bin/maturin build --profile dist --out target/wheels
 
 clean:
 	rm -rf target $(VENV) results python/gearoma/*.so
