@@ -1,13 +1,13 @@
 //! The back-to-back bench (docs/model.md §1–§5): 12 bodies × 6 DOFs, reaction stage R then test stage T, joined by
 //! the sun shaft and the carrier tube; the arm torque T_L acts on the reaction ring.
 
+use super::assembly::{Assembly, CARRIER, RING, SUN};
 use super::kinematics::Kinematics;
 use super::mesh_stiffness::{MeshSchedule, MeshWave};
 use super::modes::{self, ModalOptions, Modes};
 use super::params::{self, BenchParams, ParamValue, STAGE_NAMES};
 use super::presets::{paper_bench, PaperGeometry};
 use super::statics;
-use super::structure::{Structure, CARRIER, RING, SUN};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 #[derive(Debug, Clone)]
 pub struct Bench {
     params: BenchParams,
-    structure: Structure,
+    assembly: Assembly,
     labels: Vec<String>,
 }
 
@@ -53,7 +53,7 @@ impl Bench {
     /// Validate `params` and assemble.
     pub fn new(params: BenchParams) -> Result<Self> {
         params.validate()?;
-        let mut s = Structure::new();
+        let mut s = Assembly::new();
         for (stage, name) in params.stages.iter().zip(STAGE_NAMES) {
             s.add_stage(&format!("{name}."), stage);
         }
@@ -63,7 +63,7 @@ impl Bench {
         let labels = s.dof_labels();
         Ok(Bench {
             params,
-            structure: s,
+            assembly: s,
             labels,
         })
     }
@@ -92,7 +92,7 @@ impl Bench {
     }
 
     pub fn n_dof(&self) -> usize {
-        self.structure.n_dof()
+        self.assembly.n_dof()
     }
 
     /// "<stage>.<body>.<dof>": stage R or T; body carrier, ring, sun, planet1..; dof x, y, z, rot_x, rot_y, rot_z
@@ -112,17 +112,17 @@ impl Bench {
     }
 
     pub fn n_mesh(&self) -> usize {
-        self.structure.meshes.len()
+        self.assembly.meshes.len()
     }
 
     /// "<stage>.sun-planet<n>" and "<stage>.ring-planet<n>", in the order of the columns of V.
     pub fn mesh_labels(&self) -> &[String] {
-        &self.structure.mesh_names
+        &self.assembly.mesh_names
     }
 
     /// Diagonal of M.
     pub fn mass_diagonal(&self) -> DVector<f64> {
-        self.structure.mass_diagonal()
+        self.assembly.mass_diagonal()
     }
 
     /// M (n_dof × n_dof, diagonal), kg and kg·m².
@@ -132,22 +132,22 @@ impl Bench {
 
     /// K_fixed = K_b + K_sh: bearings, planet bearings and shafts.
     pub fn k_fixed(&self) -> DMatrix<f64> {
-        self.structure.k_fixed()
+        self.assembly.k_fixed()
     }
 
     /// V (n_dof × n_mesh), so that K(t) = K_fixed + V diag(k(t)) Vᵀ.
     pub fn mesh_vectors(&self) -> DMatrix<f64> {
-        self.structure.mesh_vectors()
+        self.assembly.mesh_vectors()
     }
 
     /// k̄ per mesh, N/m.
     pub fn mean_mesh_stiffness(&self) -> DVector<f64> {
-        self.structure.mean_mesh_stiffness()
+        self.assembly.mean_mesh_stiffness()
     }
 
     /// K̄ = K_fixed + V diag(k̄) Vᵀ.
     pub fn k_mean(&self) -> DMatrix<f64> {
-        self.structure.k_mean()
+        self.assembly.k_mean()
     }
 
     /// (α [1/s], β [s]) of C = αM + βK̄.
@@ -164,7 +164,7 @@ impl Bench {
     /// F = T_L on θz of the reaction ring (docs/model.md §5.8), N and N·m.
     pub fn load_vector(&self) -> DVector<f64> {
         let mut f = DVector::zeros(self.n_dof());
-        f[6 * (self.structure.stages[0].first_body + RING) + 5] = self.params.load;
+        f[6 * (self.assembly.stages[0].first_body + RING) + 5] = self.params.load;
         f
     }
 
@@ -206,14 +206,14 @@ impl Bench {
 
     /// Eigen-analysis at mean mesh stiffness.
     pub fn modes(&self, opts: &ModalOptions) -> Result<Modes> {
-        modes::analyse(&self.structure, false, opts)
+        modes::analyse(&self.assembly, false, opts)
     }
 
     /// Static state under F with the rigid modes removed.
     pub fn static_solution(&self) -> Result<StaticState> {
-        let rigid = modes::rigid_modes(&self.structure, ModalOptions::default().rigid_below_hz)?;
-        let q = statics::deflection(&self.structure, &self.load_vector(), &rigid)?;
-        let s = &self.structure;
+        let rigid = modes::rigid_modes(&self.assembly, ModalOptions::default().rigid_below_hz)?;
+        let q = statics::deflection(&self.assembly, &self.load_vector(), &rigid)?;
+        let s = &self.assembly;
         let mesh_force = s.meshes.iter().map(|m| m.k_mean * m.deflection(q.as_slice())).collect();
         let (r, t) = (s.stages[0].first_body, s.stages[1].first_body);
         let rot = |body: usize| q[6 * body + 5];

@@ -3,9 +3,10 @@
 //! symmetry classes, and the static state under load.
 //!
 //! Layout: `params` (named parameters, checks), `presets` (paper, Lin–Parker), `geometry` (ISO nominal contact),
-//! `elements` and `structure` (assembly), `symmetry` and `modes` (eigen-analysis), `statics`, `kinematics`,
+//! `elements` and `assembly`, `symmetry` and `modes` (eigen-analysis), `statics`, `kinematics`,
 //! `mesh_stiffness`, and the two models `bench` and `stage`.
 
+mod assembly;
 mod bench;
 mod elements;
 mod geometry;
@@ -16,12 +17,12 @@ mod params;
 mod presets;
 mod stage;
 mod statics;
-mod structure;
 mod symmetry;
 
 #[cfg(test)]
 mod tests;
 
+pub use assembly::DOF_NAMES;
 pub use bench::{Bench, StaticState};
 pub use geometry::NominalContact;
 pub use kinematics::{Kinematics, Member, Reference};
@@ -32,4 +33,3 @@ pub use params::{
 };
 pub use presets::PaperGeometry;
 pub use stage::Stage;
-pub use structure::DOF_NAMES;

@@ -7,8 +7,8 @@
 //! tilt modes. Modes within a relative tolerance form a multiplet; inside a multiplet the basis is rotated so each
 //! vector belongs to one symmetry class and one stage where it can.
 
+use super::assembly::{in_plane, Assembly};
 use super::elements::EnergyForm;
-use super::structure::{in_plane, Structure};
 use super::symmetry::{Class, ClassBasis, Harmonic};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
@@ -113,14 +113,14 @@ pub(crate) struct Eigenpair {
     pub in_plane: bool,
 }
 
-/// Strain and kinetic energies of shapes, from the element forms of a structure.
+/// Strain and kinetic energies of shapes, from the element forms of an assembly.
 pub(crate) struct Energies<'a> {
-    s: &'a Structure,
+    s: &'a Assembly,
     forms: Vec<EnergyForm>,
 }
 
 impl<'a> Energies<'a> {
-    pub fn new(s: &'a Structure) -> Self {
+    pub fn new(s: &'a Assembly) -> Self {
         Energies {
             s,
             forms: s.energy_forms(),
@@ -172,7 +172,7 @@ fn components(k: &DMatrix<f64>, dofs: &[usize]) -> Vec<Vec<usize>> {
 }
 
 /// Every eigenpair of K̄ (in-plane family, then out-of-plane unless `planar`), each family ascending.
-pub(crate) fn eigenpairs(s: &Structure, energies: &Energies, planar: bool) -> Result<Vec<Vec<Eigenpair>>> {
+pub(crate) fn eigenpairs(s: &Assembly, energies: &Energies, planar: bool) -> Result<Vec<Vec<Eigenpair>>> {
     let k = s.k_mean();
     if k.iter().any(|x| !x.is_finite()) {
         return Err(Error::numerical("the stiffness matrix has non-finite entries"));
@@ -214,8 +214,8 @@ fn ordered(mut rigid: Vec<Eigenpair>) -> Vec<Eigenpair> {
     rigid
 }
 
-/// The rigid-body modes (below `below_hz`) of the full structure.
-pub(crate) fn rigid_modes(s: &Structure, below_hz: f64) -> Result<Vec<Eigenpair>> {
+/// The rigid-body modes (below `below_hz`) of the full assembly.
+pub(crate) fn rigid_modes(s: &Assembly, below_hz: f64) -> Result<Vec<Eigenpair>> {
     Ok(ordered(
         eigenpairs(s, &Energies::new(s), false)?
             .into_iter()
@@ -307,7 +307,7 @@ fn shares(cols: &[DVector<f64>], f: impl Fn(&[f64]) -> Vec<f64>, n_rows: usize) 
 }
 
 /// Modes of `s` (in-plane only when `planar`; shapes then have 3 DOFs per body).
-pub(crate) fn analyse(s: &Structure, planar: bool, opts: &ModalOptions) -> Result<Modes> {
+pub(crate) fn analyse(s: &Assembly, planar: bool, opts: &ModalOptions) -> Result<Modes> {
     opts.validate()?;
     let basis = ClassBasis::new(s);
     let energies = Energies::new(s);

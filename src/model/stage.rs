@@ -1,9 +1,9 @@
 //! A single planetary stage (6 DOFs per body, or its planar Lin–Parker reduction with x, y, θz per body).
 
+use super::assembly::{in_plane, Assembly};
 use super::modes::{self, ModalOptions, Modes};
 use super::params::{self, ParamValue, StageParams};
 use super::presets;
-use super::structure::{in_plane, Structure};
 use crate::error::Result;
 use nalgebra::DMatrix;
 
@@ -11,15 +11,15 @@ use nalgebra::DMatrix;
 #[derive(Debug, Clone)]
 pub struct Stage {
     params: StageParams,
-    structure: Structure,
+    assembly: Assembly,
 }
 
 impl Stage {
     pub fn new(params: StageParams) -> Result<Self> {
         params.validate("")?;
-        let mut structure = Structure::new();
-        structure.add_stage("", &params);
-        Ok(Stage { params, structure })
+        let mut assembly = Assembly::new();
+        assembly.add_stage("", &params);
+        Ok(Stage { params, assembly })
     }
 
     /// Lin & Parker (1999) Table 1 with `n_planets` planets.
@@ -52,14 +52,14 @@ impl Stage {
 
     /// DOF indices kept: all, or the in-plane ones (x, y, rot_z of each body) when `planar`.
     fn dofs(&self, planar: bool) -> Vec<usize> {
-        (0..self.structure.n_dof())
+        (0..self.assembly.n_dof())
             .filter(|g| !planar || in_plane(g % 6))
             .collect()
     }
 
     /// "<body>.<dof>" (body carrier, ring, sun, planet1..; dof x, y, z, rot_x, rot_y, rot_z; carrier frame).
     pub fn dof_labels(&self, planar: bool) -> Vec<String> {
-        let all = self.structure.dof_labels();
+        let all = self.assembly.dof_labels();
         self.dofs(planar).into_iter().map(|g| all[g].clone()).collect()
     }
 
@@ -70,16 +70,16 @@ impl Stage {
 
     /// M (diagonal), kg and kg·m².
     pub fn mass(&self, planar: bool) -> DMatrix<f64> {
-        self.restrict(&DMatrix::from_diagonal(&self.structure.mass_diagonal()), planar)
+        self.restrict(&DMatrix::from_diagonal(&self.assembly.mass_diagonal()), planar)
     }
 
     /// K̄ with the meshes at their mean stiffness.
     pub fn stiffness(&self, planar: bool) -> DMatrix<f64> {
-        self.restrict(&self.structure.k_mean(), planar)
+        self.restrict(&self.assembly.k_mean(), planar)
     }
 
     /// Eigen-analysis (in-plane only when `planar`).
     pub fn modes(&self, planar: bool, opts: &ModalOptions) -> Result<Modes> {
-        modes::analyse(&self.structure, planar, opts)
+        modes::analyse(&self.assembly, planar, opts)
     }
 }

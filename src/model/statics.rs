@@ -4,13 +4,13 @@
 //! (K̄ + c Mφ₀φ₀ᵀM) q = F − Mφ₀(φ₀ᵀF) and project φ₀ out of q: the load component along a rigid mode is the
 //! part the drive takes, and what remains is the elastic deflection. Each DOF family is solved on its own.
 
+use super::assembly::{in_plane, Assembly};
 use super::modes::Eigenpair;
-use super::structure::{in_plane, Structure};
 use crate::error::{Error, Result};
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 /// q with K̄q = F − Σ Mφ_r(φ_rᵀF) and φ_rᵀMq = 0 for each mass-normalised rigid mode φ_r.
-pub(crate) fn deflection(s: &Structure, f: &DVector<f64>, rigid: &[Eigenpair]) -> Result<DVector<f64>> {
+pub(crate) fn deflection(s: &Assembly, f: &DVector<f64>, rigid: &[Eigenpair]) -> Result<DVector<f64>> {
     let k = s.k_mean();
     let m = s.mass_diagonal();
     let mut q = DVector::zeros(s.n_dof());

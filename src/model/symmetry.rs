@@ -6,7 +6,7 @@
 //! [`ClassBasis`] is an orthogonal change of the mass-weighted coordinates √M q into coordinates that each belong
 //! to one (plane, harmonic, stage) class, so the kinetic energy of a mode splits exactly into class shares.
 
-use super::structure::{in_plane, Structure, FIRST_PLANET};
+use super::assembly::{in_plane, Assembly, FIRST_PLANET};
 use nalgebra::{DVector, Matrix3, Vector3};
 
 /// Harmonic class of a coordinate.
@@ -69,7 +69,7 @@ fn planet_harmonics(psi: &[f64]) -> Vec<(Harmonic, DVector<f64>)> {
 }
 
 impl ClassBasis {
-    pub fn new(s: &Structure) -> Self {
+    pub fn new(s: &Assembly) -> Self {
         let n = s.n_dof();
         let mut rows: Vec<Vec<(usize, f64)>> = Vec::with_capacity(n);
         let mut classes = Vec::with_capacity(n);

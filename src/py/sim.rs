@@ -14,7 +14,7 @@ use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Record, Settings, Simulation};
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::Sampling;
-use crate::sim::structure::{Rayleigh, Structure};
+use crate::sim::system::{LinearSystem, Rayleigh};
 use crate::sim::tacho::Tacho;
 use nalgebra::{DMatrix, DVector};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
@@ -105,7 +105,7 @@ impl Options {
         }
     }
 
-    /// The integration settings (the mesh and frame orders are the structure's, set by the caller).
+    /// The integration settings (the mesh and frame orders are the system's, set by the caller).
     fn settings(&self, mesh_order: f64) -> Result<Settings> {
         let (ppr, duty, phase, rise, low, high) = self.tacho;
         Ok(Settings {
@@ -124,9 +124,9 @@ impl Options {
 
 /// The default start of a generic run (docs/model.md §5.9): the static deflection under F at the cycle-mean
 /// mesh stiffness.
-fn static_start(structure: &Structure, k_mean: &[f64]) -> Result<Vec<f64>> {
-    let mut q = structure.load.as_slice().to_vec();
-    let f = Factor::new(structure.stiffness_at(k_mean)).ok_or_else(|| {
+fn static_start(system: &LinearSystem, k_mean: &[f64]) -> Result<Vec<f64>> {
+    let mut q = system.load.as_slice().to_vec();
+    let f = Factor::new(system.stiffness_at(k_mean)).ok_or_else(|| {
         Error::arg(
             "q0",
             "the mean stiffness is not positive definite, so there is no static start: give q0",
@@ -251,9 +251,9 @@ impl PySimulation {
                 })
                 .collect();
             let waves = Arc::new(MeshSchedule::new(&waves, shape, ramp_width, stiffness_ratio)?);
-            let structure = match (damping, rayleigh) {
-                (Some(c), None) => Structure::new(mass?, c?, k?, v?, DVector::from_vec(load))?,
-                (None, Some((alpha, beta))) => Structure::with_rayleigh(
+            let system = match (damping, rayleigh) {
+                (Some(c), None) => LinearSystem::new(mass?, c?, k?, v?, DVector::from_vec(load))?,
+                (None, Some((alpha, beta))) => LinearSystem::with_rayleigh(
                     mass?,
                     k?,
                     v?,
@@ -271,7 +271,7 @@ impl PySimulation {
                     ))
                 }
             };
-            let n = structure.n_dof();
+            let n = system.n_dof();
             let mut channels = Vec::with_capacity(outputs.len());
             for (name, unit, quantity, row) in outputs {
                 if row.len() != n {
@@ -290,8 +290,8 @@ impl PySimulation {
                 ));
             }
             if mesh_forces {
-                for j in 0..structure.n_mesh() {
-                    let terms = sparse(structure.mesh_vectors.column(j).as_slice());
+                for j in 0..system.n_mesh() {
+                    let terms = sparse(system.mesh_vectors.column(j).as_slice());
                     channels.push(Channel::new(
                         format!("mesh_force[{j}]"),
                         "N",
@@ -302,10 +302,10 @@ impl PySimulation {
             let (set, profile) = (opts.settings(mesh_order)?, opts.profile()?);
             let q0 = match q0 {
                 Some(q) => q,
-                None => static_start(&structure, &waves.k_mean())?,
+                None => static_start(&system, &waves.k_mean())?,
             };
             let v0 = v0.unwrap_or_else(|| vec![0.0; n]);
-            Simulation::new(&structure, waves, profile, set, channels, &q0, &v0, None, None)
+            Simulation::new(&system, waves, profile, set, channels, &q0, &v0, None, None)
         })?;
         Ok(PySimulation { runs: Some(vec![run]) })
     }

@@ -18,7 +18,7 @@ use crate::model::{Bench, Member};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Probe, Source, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Settings, Simulation};
-use crate::sim::structure::{Rayleigh, Structure};
+use crate::sim::system::{LinearSystem, Rayleigh};
 use nalgebra::DMatrix;
 use std::sync::Arc;
 
@@ -29,7 +29,7 @@ pub const DEFAULT_OUTPUTS: &[&str] = &["T.ring.tangential", "T.ring.radial", "T.
 /// the drive-line rigid modes `rigid` (mass-normalised columns) removed, F − Mφ₀(φ₀ᵀF), as in the static
 /// solution (docs/model.md §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
 /// that the placeholder torsion springs give the rigid mode would make the drive line creep for the whole run.
-pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
+pub fn linear_system(bench: &Bench, rigid: &DMatrix<f64>) -> Result<LinearSystem> {
     let (alpha, beta) = bench.rayleigh();
     let rayleigh = Rayleigh {
         alpha,
@@ -42,7 +42,7 @@ pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
         let share = phi.dot(&load);
         load -= &mass * phi * share;
     }
-    Structure::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
+    LinearSystem::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
 }
 
 /// Fixed-frame acceleration of a ring at a housing-fixed sensor angle φ_s (docs/model.md §7.4).
@@ -271,13 +271,13 @@ pub fn simulation(
     settings.frame_order = kinematics.revs_per_input_rev(Member::Carrier);
     let channels = channels(bench, names, sensor_angle)?;
     let statics = bench.static_solution()?;
-    let structure = structure(bench, &statics.rigid_modes)?;
+    let system = linear_system(bench, &statics.rigid_modes)?;
     let q_static = statics.q.as_slice().to_vec();
     let v0 = vec![0.0; bench.n_dof()];
     let waves = Arc::new(bench.mesh_schedule());
     let labels = bench.dof_labels().to_vec();
     Simulation::new(
-        &structure,
+        &system,
         waves,
         profile,
         settings,

@@ -1,6 +1,6 @@
 //! Time integration of the bench: Newmark run-up with time-varying mesh stiffness, virtual sensors, tacho.
 //!
-//! The pieces, each with one job: [`structure`] (the matrices), [`profile`] (speed → exact shaft angle),
+//! The pieces, each with one job: [`system`] (the matrices), [`profile`] (speed → exact shaft angle),
 //! [`stiffness`] (mesh waves and how a step samples them), [`newmark`] (the integrator), [`solver`] (dense /
 //! Woodbury / cached step solves), [`operator`] and [`dense`] (the per-step products),
 //! [`probe`] (virtual sensors), [`decimate`] (anti-alias FIR to the output rate), [`tacho`] (the analogue
@@ -17,7 +17,7 @@ pub mod profile;
 pub mod run;
 pub mod solver;
 pub mod stiffness;
-pub mod structure;
+pub mod system;
 pub mod tacho;
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::sim::dense::Factor;
 use crate::sim::operator::Operator;
 use crate::sim::solver::{SolverKind, StepSolver};
-use crate::sim::structure::Structure;
+use crate::sim::system::LinearSystem;
 use nalgebra::DVector;
 
 /// Newmark parameters.
@@ -127,7 +127,7 @@ impl Newmark {
     /// divergence bound on |q|∞.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        s: &Structure,
+        s: &LinearSystem,
         scheme: Scheme,
         kind: SolverKind,
         k_min: &[f64],
@@ -307,8 +307,8 @@ mod tests {
     use crate::sim::solver::tests::Lcg;
     use nalgebra::DMatrix;
 
-    fn sdof(omega: f64, zeta: f64) -> Structure {
-        Structure::new(
+    fn sdof(omega: f64, zeta: f64) -> LinearSystem {
+        LinearSystem::new(
             DMatrix::from_element(1, 1, 1.0),
             DMatrix::from_element(1, 1, 2.0 * zeta * omega),
             DMatrix::from_element(1, 1, omega * omega),
@@ -379,7 +379,7 @@ mod tests {
         let k = &r * r.transpose() * 1e6 + DMatrix::identity(n, n) * 1e5;
         let mass = DMatrix::from_diagonal(&DVector::from_fn(n, |i, _| 0.5 + (i % 7) as f64));
         let v = DMatrix::from_fn(n, 12, |_, _| g.uniform() - 0.5);
-        let s = Structure::new(mass.clone(), DMatrix::zeros(n, n), k, v, DVector::zeros(n)).unwrap();
+        let s = LinearSystem::new(mass.clone(), DMatrix::zeros(n, n), k, v, DVector::zeros(n)).unwrap();
         let kmesh = vec![3e5; 12];
         let kfull = s.stiffness_at(&kmesh);
         let q0: Vec<f64> = (0..n).map(|_| g.uniform() - 0.5).collect();

@@ -13,7 +13,7 @@ use crate::sim::probe::{check_unique, Channel, Frame, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::{MeshStiffness, Sampling};
-use crate::sim::structure::Structure;
+use crate::sim::system::LinearSystem;
 use crate::sim::tacho::{Pulses, Tacho};
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -93,7 +93,7 @@ impl Simulation {
     /// lowest mesh stiffness); `labels` name the DOF in errors.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        structure: &Structure,
+        system: &LinearSystem,
         waves: Arc<dyn MeshStiffness>,
         profile: SpeedProfile,
         settings: Settings,
@@ -128,12 +128,12 @@ impl Simulation {
                 ),
             ));
         }
-        if waves.n_mesh() != structure.n_mesh() {
+        if waves.n_mesh() != system.n_mesh() {
             return Err(Error::arg(
                 "mesh_vectors",
                 format!(
                     "{} mesh vectors but {} mesh stiffness waves",
-                    structure.n_mesh(),
+                    system.n_mesh(),
                     waves.n_mesh()
                 ),
             ));
@@ -178,14 +178,14 @@ impl Simulation {
                 waves.k_average(a, b, &mut k);
             }
         }
-        let q_static = q_static.unwrap_or_else(|| static_deflection(structure, &k_min));
+        let q_static = q_static.unwrap_or_else(|| static_deflection(system, &k_min));
         let scale = max_abs(&q_static).max(max_abs(q0)).max(max_abs(v0) * s.duration);
         let limit = if scale > 0.0 && scale.is_finite() {
             DIVERGENCE_FACTOR * scale
         } else {
             f64::INFINITY
         };
-        let newmark = Newmark::new(structure, scheme, s.solver, &k_min, q0, v0, &k, &q_static, limit)?;
+        let newmark = Newmark::new(system, scheme, s.solver, &k_min, q0, v0, &k, &q_static, limit)?;
         let tacho = s.tacho.signal(&profile, s.fs_out, n_out)?;
         let pulses = s.tacho.pulses(&profile, s.duration);
         let outputs = channels.iter().map(|_| plan.channel(n_out)).collect();
@@ -336,9 +336,9 @@ fn sample(waves: &dyn MeshStiffness, profile: &SpeedProfile, s: &Settings, dt: f
 
 /// The static deflection at the lowest mesh stiffness, (K₀ + V diag(k_min) Vᵀ)⁻¹ F, or zeros if that
 /// matrix is not positive definite (a structure with free rigid-body modes needs its own static solution).
-pub fn static_deflection(structure: &Structure, k_min: &[f64]) -> Vec<f64> {
-    let mut x = structure.load.as_slice().to_vec();
-    match Factor::new(structure.stiffness_at(k_min)) {
+pub fn static_deflection(system: &LinearSystem, k_min: &[f64]) -> Vec<f64> {
+    let mut x = system.load.as_slice().to_vec();
+    match Factor::new(system.stiffness_at(k_min)) {
         Some(f) => {
             f.solve_in_place(&mut x);
             if x.iter().all(|v| v.is_finite()) {

@@ -8,7 +8,7 @@ use crate::sim::run::{Record, Settings, Simulation};
 use crate::sim::solver::tests::Lcg;
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::Sampling;
-use crate::sim::structure::{Rayleigh, Structure};
+use crate::sim::system::{LinearSystem, Rayleigh};
 use crate::sim::tacho::Tacho;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
@@ -16,7 +16,7 @@ use std::sync::Arc;
 /// A random SPD structure: n DOF, m meshes with the bench's rectangular (or trapezoidal) waves, Rayleigh
 /// damping, a static load; starts from the static deflection at mean stiffness.
 struct Generic {
-    structure: Structure,
+    system: LinearSystem,
     waves: Arc<MeshSchedule>,
     q0: Vec<f64>,
 }
@@ -85,7 +85,7 @@ fn generic(n: usize, m: usize, shape: WaveShape, seed: u64, sc: &Scales) -> Gene
     let k_bar = &k0 + &v * DMatrix::from_diagonal(&DVector::from_column_slice(&k_mean)) * v.transpose();
     let load = DVector::from_fn(n, |i, _| if i % 9 == 0 { 200.0 } else { 0.0 });
     let q0 = k_bar.clone().cholesky().unwrap().solve(&load);
-    let structure = Structure::with_rayleigh(
+    let system = LinearSystem::with_rayleigh(
         mass,
         k0,
         v,
@@ -98,7 +98,7 @@ fn generic(n: usize, m: usize, shape: WaveShape, seed: u64, sc: &Scales) -> Gene
     )
     .unwrap();
     Generic {
-        structure,
+        system,
         waves: Arc::new(waves),
         q0: q0.as_slice().to_vec(),
     }
@@ -118,7 +118,7 @@ fn settings(fs: f64, fs_out: f64, duration: f64, solver: SolverKind, sampling: S
     }
 }
 
-fn channels(s: &Structure) -> Vec<Channel> {
+fn channels(s: &LinearSystem) -> Vec<Channel> {
     let n = s.n_dof();
     let mut out = Vec::new();
     for (i, dof) in [0, n / 3, n - 1].into_iter().enumerate() {
@@ -150,9 +150,9 @@ fn channels(s: &Structure) -> Vec<Channel> {
 
 /// A run of `g` from its static start at rest, recording `channels`.
 fn start(g: &Generic, profile: &SpeedProfile, set: Settings, channels: Vec<Channel>) -> crate::Result<Simulation> {
-    let rest = vec![0.0; g.structure.n_dof()];
+    let rest = vec![0.0; g.system.n_dof()];
     Simulation::new(
-        &g.structure,
+        &g.system,
         g.waves.clone(),
         profile.clone(),
         set,
@@ -165,10 +165,7 @@ fn start(g: &Generic, profile: &SpeedProfile, set: Settings, channels: Vec<Chann
 }
 
 fn run(g: &Generic, profile: &SpeedProfile, set: Settings) -> Record {
-    start(g, profile, set, channels(&g.structure))
-        .unwrap()
-        .finish()
-        .unwrap()
+    start(g, profile, set, channels(&g.system)).unwrap().finish().unwrap()
 }
 
 /// max over channels of max|a − b| / max|b|.
@@ -266,7 +263,7 @@ fn chunked_advance_equals_one_pass() {
     let profile = SpeedProfile::linear(0.0, 1000.0, 0.05).unwrap();
     let set = settings(40_000.0, 10_000.0, 0.05, SolverKind::Woodbury, Sampling::Centred);
     let one = run(&g, &profile, set.clone());
-    let mut sim = start(&g, &profile, set, channels(&g.structure)).unwrap();
+    let mut sim = start(&g, &profile, set, channels(&g.system)).unwrap();
     while !sim.is_done() {
         sim.advance(333).unwrap();
     }
@@ -299,9 +296,9 @@ fn cached_solver_needs_point_sampled_rectangles() {
 #[test]
 fn rayleigh_damping_in_factored_form_equals_the_matrix() {
     let g = generic(72, 12, WaveShape::Rectangular, 5, &BENCH);
-    let s = &g.structure;
+    let s = &g.system;
     let matrix = Generic {
-        structure: Structure::new(
+        system: LinearSystem::new(
             s.mass.clone(),
             s.damping.clone(),
             s.stiffness.clone(),

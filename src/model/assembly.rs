@@ -16,7 +16,7 @@ pub fn in_plane(d: usize) -> bool {
     matches!(d, 0 | 1 | 5)
 }
 
-/// Where one stage's bodies sit in the structure.
+/// Where one stage's bodies sit in the assembly.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct StageLayout {
     /// First body (the carrier); ring, sun and planets follow.
@@ -32,7 +32,7 @@ pub(crate) const FIRST_PLANET: usize = 3;
 
 /// An assembled lumped model: bodies, springs, meshes and the names of their groups.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Structure {
+pub(crate) struct Assembly {
     pub body_names: Vec<String>,
     pub body_mass: Vec<[f64; 6]>,
     pub springs: Vec<Spring>,
@@ -43,9 +43,9 @@ pub(crate) struct Structure {
     pub stages: Vec<StageLayout>,
 }
 
-impl Structure {
+impl Assembly {
     pub fn new() -> Self {
-        Structure {
+        Assembly {
             body_names: vec![],
             body_mass: vec![],
             springs: vec![],

@@ -1,4 +1,4 @@
-//! The linear structure the integrator advances: M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F.
+//! The linear system the integrator advances: M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F.
 
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
@@ -14,10 +14,10 @@ pub struct Rayleigh {
     pub k_mean: Vec<f64>,
 }
 
-/// The linear structure M q̈ + C q̇ + (K₀ + V diag(k) Vᵀ) q = F (SI units: kg, N·s/m, N/m, N, or their
+/// The linear system M q̈ + C q̇ + (K₀ + V diag(k) Vᵀ) q = F (SI units: kg, N·s/m, N/m, N, or their
 /// rotational counterparts per DOF).
 #[derive(Debug, Clone)]
-pub struct Structure {
+pub struct LinearSystem {
     pub mass: DMatrix<f64>,
     pub damping: DMatrix<f64>,
     /// The factors of C when it is Rayleigh damping (a step then applies C through K₀, M and V).
@@ -30,7 +30,7 @@ pub struct Structure {
     pub load: DVector<f64>,
 }
 
-impl Structure {
+impl LinearSystem {
     /// Check shapes, finiteness and symmetry; the names in errors are the Python argument names.
     pub fn new(
         mass: DMatrix<f64>,
@@ -73,7 +73,7 @@ impl Structure {
         if load.iter().any(|v| !v.is_finite()) {
             return Err(Error::arg("load", "contains non-finite values"));
         }
-        Ok(Structure {
+        Ok(LinearSystem {
             mass,
             damping,
             rayleigh: None,
@@ -83,7 +83,7 @@ impl Structure {
         })
     }
 
-    /// A structure with Rayleigh damping C = αM + β(K₀ + V diag(k̄) Vᵀ) (α in 1/s, β in s, k̄ in N/m).
+    /// A system with Rayleigh damping C = αM + β(K₀ + V diag(k̄) Vᵀ) (α in 1/s, β in s, k̄ in N/m).
     pub fn with_rayleigh(
         mass: DMatrix<f64>,
         stiffness: DMatrix<f64>,
@@ -117,7 +117,7 @@ impl Structure {
         let k_bar = &stiffness
             + &mesh_vectors * DMatrix::from_diagonal(&DVector::from_column_slice(k_mean)) * mesh_vectors.transpose();
         let damping = &mass * alpha + k_bar * beta;
-        let mut s = Structure::new(mass, damping, stiffness, mesh_vectors, load)?;
+        let mut s = LinearSystem::new(mass, damping, stiffness, mesh_vectors, load)?;
         s.rayleigh = Some(rayleigh);
         Ok(s)
     }
