@@ -50,7 +50,8 @@ impl SkipCholesky {
         self.n
     }
 
-    /// Number of retained (independent) columns among the first `m`.
+    /// Number of retained (independent) columns among the first `m` (for the tests).
+    #[cfg(test)]
     pub fn rank(&self, m: usize) -> usize {
         self.kept[..m].iter().filter(|k| **k).count()
     }
@@ -81,7 +82,9 @@ impl SkipCholesky {
         }
     }
 
-    /// Solve A X = B for the leading m×m block; `b` is row-major m × ncols, overwritten with X.
+    /// Solve A X = B for the leading m×m block; `b` is row-major m × ncols, overwritten with X (for the tests;
+    /// pLSCF applies the two halves separately).
+    #[cfg(test)]
     pub fn solve(&self, b: &mut [f64], m: usize, ncols: usize) {
         for c in 0..ncols {
             self.forward(&mut b[c..], m, ncols);

@@ -2,13 +2,13 @@
 //! and LSFD for residues and mode shapes. Poles are λ in rad/s with Re λ < 0 for stable modes; frequency
 //! |λ|/2π in Hz, damping ratio −Re λ/|λ|.
 
-pub mod data;
-pub mod linalg;
-pub mod lsce;
-pub mod lsfd;
-pub mod plscf;
-pub mod roots;
-pub mod zmap;
+mod data;
+mod linalg;
+mod lsce;
+mod lsfd;
+mod plscf;
+mod roots;
+mod zmap;
 
 pub use data::FrfSet;
 pub use lsce::lsce;

@@ -2,13 +2,10 @@
 //! functions and the Vold–Kalman filter. Inputs are copied before the GIL is released.
 
 use super::detached;
-use crate::signal::angle::{ShaftAngle as CoreAngle, TachoOptions};
-use crate::signal::order::Amplitude;
-use crate::signal::resample::AnglePlan;
-use crate::signal::tacho::Edge;
-use crate::signal::tracking::{order_functions, order_map_of, BlockOptions, Method};
-use crate::signal::tvdft::SampleAngles;
-use crate::signal::vold_kalman::{vold_kalman as vk, Bandwidth};
+use crate::signal::{
+    order_functions, order_map_of, vold_kalman as vk, Amplitude, AnglePlan, Bandwidth, BlockOptions, Edge, Method,
+    SampleAngles, ShaftAngle as CoreAngle, TachoOptions,
+};
 use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -168,7 +165,7 @@ type MapOut<'py> = (
 );
 type FunOut<'py> = (Labels<'py>, Bound<'py, PyArray3<Complex64>>, usize, f64);
 
-fn labels<'py>(py: Python<'py>, b: crate::signal::order::Blocks) -> Labels<'py> {
+fn labels<'py>(py: Python<'py>, b: crate::signal::Blocks) -> Labels<'py> {
     (
         b.time.into_pyarray(py),
         b.rpm.into_pyarray(py),

@@ -1,8 +1,7 @@
 //! Bindings of `crate::signal`.
 
 use super::detached;
-use crate::signal::spectrogram::{Detrend, Scaling, SpectrogramPlan};
-use crate::signal::window::Window;
+use crate::signal::{Detrend, Scaling, SpectrogramPlan, Window};
 use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 

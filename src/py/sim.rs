@@ -7,15 +7,10 @@ use super::{detached, to_pyerr};
 use crate::error::{Error, Result};
 use crate::model::Bench;
 use crate::model::{MeshSchedule, MeshWave, WaveShape};
-use crate::sim::bench;
-use crate::sim::dense::Factor;
-use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
-use crate::sim::profile::SpeedProfile;
-use crate::sim::run::{Record, Settings, Simulation};
-use crate::sim::solver::SolverKind;
-use crate::sim::stiffness::Sampling;
-use crate::sim::system::{LinearSystem, Rayleigh};
-use crate::sim::tacho::Tacho;
+use crate::sim::{
+    bench_simulation, sparse, Channel, Factor, Linear, LinearSystem, MeshForce, Rayleigh, Record, Sampling, Settings,
+    Simulation, SolverKind, Source, SpeedProfile, Tacho,
+};
 use nalgebra::{DMatrix, DVector};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyRuntimeError;
@@ -311,7 +306,7 @@ impl PySimulation {
     }
 
     /// Run-ups of several benches (one run each, in parallel), recording the outputs `outputs` (names as in
-    /// `crate::sim::bench`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
+    /// `crate::sim::bench_channels`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
     #[staticmethod]
     #[pyo3(signature = (benches, *, outputs, sensor_angle, run))]
     fn bench(
@@ -332,7 +327,7 @@ impl PySimulation {
             // Each set-up solves the statics and factors the step matrix: in parallel too.
             benches
                 .par_iter()
-                .map(|b| bench::simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle))
+                .map(|b| bench_simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle))
                 .collect::<Result<Vec<_>>>()
         })?;
         Ok(PySimulation { runs: Some(runs) })

@@ -23,11 +23,6 @@ impl SymBand {
         }
     }
 
-    /// Order of the matrix.
-    pub fn n(&self) -> usize {
-        self.n
-    }
-
     #[inline]
     fn idx(&self, i: usize, j: usize) -> usize {
         debug_assert!(j <= i && i - j <= self.b);

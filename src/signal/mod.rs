@@ -1,16 +1,35 @@
 //! Signal processing on measured or simulated records: spectral windows and the STFT spectrogram; order
 //! tracking (tacho → shaft angle, angle-domain resampling, order maps, order functions, Vold–Kalman).
+//!
+//! Layout: `window` and `spectrogram` (spectral analysis); `tacho` (edges, cleaning), `spline` and `banded`
+//! (smoothing splines on banded systems) and `angle` (the shaft-angle model t(θ)); `halfband` (decimation by
+//! two) and `resample` (angle-domain resampling); `order`
+//! (blocks, COT order maps), `phasor`, `tvdft` and `vold_kalman` (order estimators), and `tracking` (the order
+//! map and order functions as the bindings call them).
 
-pub mod angle;
-pub mod banded;
-pub mod halfband;
-pub mod order;
-pub mod phasor;
-pub mod resample;
-pub mod spectrogram;
-pub mod spline;
-pub mod tacho;
-pub mod tracking;
-pub mod tvdft;
-pub mod vold_kalman;
-pub mod window;
+mod angle;
+mod banded;
+mod halfband;
+mod order;
+mod phasor;
+mod resample;
+mod spectrogram;
+mod spline;
+mod tacho;
+mod tracking;
+mod tvdft;
+mod vold_kalman;
+mod window;
+
+pub use angle::{ShaftAngle, TachoOptions};
+pub use order::{Amplitude, Blocks};
+pub use resample::AnglePlan;
+pub use spectrogram::{Detrend, Scaling, SpectrogramPlan};
+pub use tacho::{CleaningReport, Edge};
+pub use tracking::{order_functions, order_map_of, BlockOptions, Method, OrderFunctions, OrderMap};
+pub use tvdft::SampleAngles;
+pub use vold_kalman::{vold_kalman, Bandwidth, Envelopes};
+pub use window::{Window, WINDOW_NAMES};
+
+/// The Kaiser window's Bessel function, for the simulation's decimator.
+pub(crate) use resample::bessel_i0;

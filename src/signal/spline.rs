@@ -133,7 +133,8 @@ impl CubicSpline {
         (c0 + s * (c1 + s * (c2 + s * c3)), c1 + s * (2.0 * c2 + s * 3.0 * c3))
     }
 
-    /// y(v) and y′(v); `v` must lie in the domain (checked by the caller).
+    /// y(v) and y′(v); `v` must lie in the domain (for the tests; the callers keep a segment hint).
+    #[cfg(test)]
     pub fn eval(&self, v: f64) -> (f64, f64) {
         self.eval_in(self.segment(v, 0), v)
     }

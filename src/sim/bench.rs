@@ -29,7 +29,7 @@ pub const DEFAULT_OUTPUTS: &[&str] = &["T.ring.tangential", "T.ring.radial", "T.
 /// the drive-line rigid modes `rigid` (mass-normalised columns) removed, F − Mφ₀(φ₀ᵀF), as in the static
 /// solution (docs/model.md §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
 /// that the placeholder torsion springs give the rigid mode would make the drive line creep for the whole run.
-pub fn linear_system(bench: &Bench, rigid: &DMatrix<f64>) -> Result<LinearSystem> {
+pub fn bench_system(bench: &Bench, rigid: &DMatrix<f64>) -> Result<LinearSystem> {
     let (alpha, beta) = bench.rayleigh();
     let rayleigh = Rayleigh {
         alpha,
@@ -114,7 +114,7 @@ fn unknown(name: &str) -> Error {
 }
 
 /// The channels for the output `names`; `sensor_angle` (rad) places ring sensors named without `@<deg>`.
-pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Vec<Channel>> {
+pub fn bench_channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Vec<Channel>> {
     let dof = |label: String| {
         bench
             .dof_index(&label)
@@ -259,7 +259,7 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
 /// A run-up of `bench` along `profile`, recording the outputs `names`. It starts from the static deflection
 /// at rest (docs/model.md §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier
 /// (`settings.mesh_order` and `settings.frame_order` are set here).
-pub fn simulation(
+pub fn bench_simulation(
     bench: &Bench,
     profile: SpeedProfile,
     mut settings: Settings,
@@ -269,9 +269,9 @@ pub fn simulation(
     let kinematics = bench.kinematics();
     settings.mesh_order = kinematics.mesh_cycles_per_input_rev();
     settings.frame_order = kinematics.revs_per_input_rev(Member::Carrier);
-    let channels = channels(bench, names, sensor_angle)?;
+    let channels = bench_channels(bench, names, sensor_angle)?;
     let statics = bench.static_solution()?;
-    let system = linear_system(bench, &statics.rigid_modes)?;
+    let system = bench_system(bench, &statics.rigid_modes)?;
     let q_static = statics.q.as_slice().to_vec();
     let v0 = vec![0.0; bench.n_dof()];
     let waves = Arc::new(bench.mesh_schedule());

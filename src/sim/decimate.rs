@@ -7,7 +7,7 @@
 //! Only the filter window is kept per channel, so memory is O(output samples).
 
 use crate::error::{Error, Result};
-use crate::signal::resample::bessel_i0;
+use crate::signal::bessel_i0;
 use crate::sim::dense::dot;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -57,11 +57,6 @@ impl DecimationPlan {
     /// Integration samples needed after the last output sample, D.
     pub fn lookahead(&self) -> usize {
         (self.taps.len() - 1) / 2
-    }
-
-    /// The FIR taps (unit DC gain).
-    pub fn taps(&self) -> &[f64] {
-        &self.taps
     }
 
     /// A streaming decimator for one channel producing `n_out` output samples.

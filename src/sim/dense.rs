@@ -119,11 +119,6 @@ impl Inverse {
         b.iter_mut().for_each(|v| *v = 0.0);
         matvec_add(&self.a, &self.scratch, b);
     }
-
-    /// A⁻¹ as a column-major slice.
-    pub fn as_slice(&self) -> &[f64] {
-        &self.a
-    }
 }
 
 kernel!(fn solve(f: &Factor, b: &mut [f64]) => solve_body);

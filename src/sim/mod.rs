@@ -1,24 +1,36 @@
 //! Time integration of the bench: Newmark run-up with time-varying mesh stiffness, virtual sensors, tacho.
 //!
-//! The pieces, each with one job: [`system`] (the matrices), [`profile`] (speed → exact shaft angle),
-//! [`stiffness`] (mesh waves and how a step samples them), [`newmark`] (the integrator), [`solver`] (dense /
-//! Woodbury / cached step solves), [`operator`] and [`dense`] (the per-step products),
-//! [`probe`] (virtual sensors), [`decimate`] (anti-alias FIR to the output rate), [`tacho`] (the analogue
-//! pulse train), [`run`] (one run, advanced in chunks) and [`bench`] (the paper bench's matrices, static start
-//! and sensors).
+//! The pieces, each with one job: `system` (the matrices), `profile` (speed → exact shaft angle),
+//! `stiffness` (mesh waves and how a step samples them), `newmark` (the integrator), `solver` (dense /
+//! Woodbury / cached step solves), `operator` and `dense` (the per-step products), `probe` (virtual sensors),
+//! `decimate` (anti-alias FIR to the output rate), `tacho` (the analogue pulse train), `run` (one run,
+//! advanced in chunks) and `bench` (the paper bench's matrices, static start and sensors).
 
-pub mod bench;
-pub mod decimate;
-pub mod dense;
-pub mod newmark;
-pub mod operator;
-pub mod probe;
-pub mod profile;
-pub mod run;
-pub mod solver;
-pub mod stiffness;
-pub mod system;
-pub mod tacho;
+mod bench;
+mod decimate;
+mod dense;
+mod newmark;
+mod operator;
+mod probe;
+mod profile;
+mod run;
+mod solver;
+mod stiffness;
+mod system;
+mod tacho;
 
 #[cfg(test)]
 mod tests;
+
+pub use bench::{bench_channels, bench_simulation, bench_system, DEFAULT_OUTPUTS};
+pub use probe::{sparse, Channel, Frame, Linear, MeshForce, Probe, Source, StepView};
+pub use profile::SpeedProfile;
+pub use run::{static_deflection, Record, Settings, Simulation, MIN_STEPS_PER_MESH_CYCLE};
+pub use solver::SolverKind;
+pub use stiffness::{MeshStiffness, Sampling};
+pub use system::{LinearSystem, Rayleigh};
+pub use tacho::{Pulses, Tacho};
+
+/// The Cholesky factor of a stiffness matrix, for the bindings' static start.
+#[cfg(feature = "python")]
+pub(crate) use dense::Factor;

@@ -207,11 +207,6 @@ impl Newmark {
         })
     }
 
-    /// The scheme in use.
-    pub fn scheme(&self) -> Scheme {
-        self.scheme
-    }
-
     /// Number of factors the solver holds (diagnostics).
     pub fn n_factors(&self) -> usize {
         self.solver.n_factors()

@@ -11,13 +11,10 @@ const SPARSE_BELOW: f64 = 0.25;
 /// y += A x and y = Aᵀ x for a fixed matrix.
 #[derive(Debug, Clone)]
 pub enum Operator {
-    Dense {
-        rows: usize,
-        a: Vec<f64>,
-    },
+    /// Column-major entries.
+    Dense(Vec<f64>),
     /// Compressed columns: column j holds (index[k], value[k]) for k in start[j]..start[j + 1].
     Sparse {
-        rows: usize,
         start: Vec<usize>,
         index: Vec<usize>,
         value: Vec<f64>,
@@ -30,10 +27,7 @@ impl Operator {
         let nnz = a.iter().filter(|v| **v != 0.0).count();
         let (rows, cols) = a.shape();
         if (nnz as f64) > SPARSE_BELOW * (rows * cols) as f64 {
-            return Operator::Dense {
-                rows,
-                a: a.as_slice().to_vec(),
-            };
+            return Operator::Dense(a.as_slice().to_vec());
         }
         let (mut start, mut index, mut value) = (vec![0], Vec::with_capacity(nnz), Vec::with_capacity(nnz));
         for col in a.column_iter() {
@@ -43,15 +37,11 @@ impl Operator {
             }
             start.push(index.len());
         }
-        Operator::Sparse {
-            rows,
-            start,
-            index,
-            value,
-        }
+        Operator::Sparse { start, index, value }
     }
 
-    /// True for the sparse form.
+    /// True for the sparse form (for the tests).
+    #[cfg(test)]
     pub fn is_sparse(&self) -> bool {
         matches!(self, Operator::Sparse { .. })
     }
@@ -59,7 +49,7 @@ impl Operator {
     /// y += A x.
     pub fn apply_add(&self, x: &[f64], y: &mut [f64]) {
         match self {
-            Operator::Dense { a, .. } => matvec_add(a, x, y),
+            Operator::Dense(a) => matvec_add(a, x, y),
             Operator::Sparse {
                 start, index, value, ..
             } => {
@@ -77,7 +67,7 @@ impl Operator {
     /// y = Aᵀ x.
     pub fn apply_t(&self, x: &[f64], y: &mut [f64]) {
         match self {
-            Operator::Dense { a, .. } => matvec_t(a, x, y),
+            Operator::Dense(a) => matvec_t(a, x, y),
             Operator::Sparse {
                 start, index, value, ..
             } => {
@@ -85,13 +75,6 @@ impl Operator {
                     *yj = (start[j]..start[j + 1]).map(|k| value[k] * x[index[k]]).sum();
                 }
             }
-        }
-    }
-
-    /// Number of rows.
-    pub fn rows(&self) -> usize {
-        match self {
-            Operator::Dense { rows, .. } | Operator::Sparse { rows, .. } => *rows,
         }
     }
 }
