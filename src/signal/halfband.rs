@@ -3,9 +3,8 @@
 //! what aliases lands in [0.4, 0.5]·fs_out. The angle resampler uses it when its kernel rate is far below the
 //! record's rate, so that each output needs 32–48 taps instead of 32·fs/B.
 
-use crate::signal::resample::bessel_i0;
+use crate::signal::kaiser::WindowedSinc;
 use rayon::prelude::*;
-use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 /// Odd offsets 1, 3, …, 2·HALF_TAPS − 1 carry the non-zero taps (the even ones vanish in a halfband).
@@ -15,17 +14,15 @@ const BETA: f64 = 10.06;
 /// Input samples a stage needs on each side of an output.
 pub const SUPPORT: usize = 2 * HALF_TAPS - 1;
 
-/// The taps at offsets 1, 3, 5, …: h(k) = sin(πk/2)/(πk) · kaiser(k/(SUPPORT + 1)); the centre tap is ½.
+/// The taps at offsets 1, 3, 5, …: h(k) = sin(πk/2)/(πk) · kaiser(k/(SUPPORT + 1)), the windowed sinc of
+/// cut-off ¼ (cycles per sample); the centre tap is ½.
 fn taps() -> &'static [f64; HALF_TAPS] {
     static TAPS: OnceLock<[f64; HALF_TAPS]> = OnceLock::new();
     TAPS.get_or_init(|| {
-        let m = (SUPPORT + 1) as f64;
-        let norm = bessel_i0(BETA);
+        let kernel = WindowedSinc::new(0.25, (SUPPORT + 1) as f64, BETA);
         let mut h = [0.0; HALF_TAPS];
         for (i, v) in h.iter_mut().enumerate() {
-            let k = (2 * i + 1) as f64;
-            let r = k / m;
-            *v = (PI * k / 2.0).sin() / (PI * k) * bessel_i0(BETA * (1.0 - r * r).sqrt()) / norm;
+            *v = kernel.at((2 * i + 1) as f64);
         }
         // Unit DC gain exactly: ½ + 2 Σ h = 1.
         let s: f64 = h.iter().sum();
@@ -81,6 +78,7 @@ pub fn margin(stages: u32) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn gain(f: f64) -> f64 {
         // Response at frequency f (fraction of the input rate).

@@ -2,14 +2,15 @@
 //! tracking (tacho → shaft angle, angle-domain resampling, order maps, order functions, Vold–Kalman).
 //!
 //! Layout: `window` and `spectrogram` (spectral analysis); `tacho` (edges, cleaning), `spline` and `banded`
-//! (smoothing splines on banded systems) and `angle` (the shaft-angle model t(θ)); `halfband` (decimation by
-//! two) and `resample` (angle-domain resampling); `order`
+//! (smoothing splines on banded systems) and `angle` (the shaft-angle model t(θ)); `kaiser` (Bessel I₀ and the
+//! Kaiser-windowed sinc), `halfband` (decimation by two) and `resample` (angle-domain resampling); `order`
 //! (blocks, COT order maps), `phasor`, `tvdft` and `vold_kalman` (order estimators), and `tracking` (the order
 //! map and order functions as the bindings call them).
 
 mod angle;
 mod banded;
 mod halfband;
+mod kaiser;
 mod order;
 mod phasor;
 mod resample;
@@ -31,5 +32,5 @@ pub use tvdft::SampleAngles;
 pub use vold_kalman::{vold_kalman, Bandwidth, Envelopes};
 pub use window::{Window, WINDOW_NAMES};
 
-/// The Kaiser window's Bessel function, for the simulation's decimator.
-pub(crate) use resample::bessel_i0;
+/// The Kaiser-windowed low-pass design, for the simulation's decimator.
+pub(crate) use kaiser::lowpass;

@@ -14,9 +14,9 @@
 use crate::error::{check, Error, Result};
 use crate::signal::angle::ShaftAngle;
 use crate::signal::halfband;
+use crate::signal::kaiser::WindowedSinc;
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
-use std::f64::consts::PI;
 use std::sync::OnceLock;
 
 /// Zero crossings of the kernel on each side (32 taps at the time-domain rate).
@@ -36,33 +36,14 @@ struct SincTable {
     table: Vec<f64>,
 }
 
-/// The modified Bessel function I₀ of the Kaiser window (power series; converges fast for β ≤ 20).
-pub(crate) fn bessel_i0(x: f64) -> f64 {
-    let (mut sum, mut term, q) = (1.0, 1.0, x * x / 4.0);
-    for k in 1..200 {
-        term *= q / (k * k) as f64;
-        sum += term;
-        if term < 1e-17 * sum {
-            break;
-        }
-    }
-    sum
-}
-
 impl SincTable {
     fn get() -> &'static SincTable {
         static TABLE: OnceLock<SincTable> = OnceLock::new();
         TABLE.get_or_init(|| {
             let n = ZEROS * PER_ZERO;
-            let norm = bessel_i0(BETA);
-            let h: Vec<f64> = (0..=n)
-                .map(|i| {
-                    let u = i as f64 / PER_ZERO as f64;
-                    let sinc = if i == 0 { 1.0 } else { (PI * u).sin() / (PI * u) };
-                    let r = u / ZEROS as f64;
-                    sinc * bessel_i0(BETA * (1.0 - r * r).max(0.0).sqrt()) / norm
-                })
-                .collect();
+            // sinc(u) = sin(πu)/(πu) is the windowed sinc of cut-off ½ (cycles per unit of u).
+            let kernel = WindowedSinc::new(0.5, ZEROS as f64, BETA);
+            let h: Vec<f64> = (0..=n).map(|i| kernel.at(i as f64 / PER_ZERO as f64)).collect();
             // Pairs (h_i, h_{i+1} − h_i); the last pair (at u = ZEROS, where h = 0) has slope 0.
             let table = (0..=n)
                 .flat_map(|i| [h[i], if i < n { h[i + 1] - h[i] } else { 0.0 }])
@@ -348,6 +329,7 @@ impl AnglePlan {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn tone_gain(f_over_rate: f64) -> f64 {
         // Continuous frequency response of the kernel at rate 1: H(f) = Σ_k h(k/8)·cos(2πf k/8)/8.

@@ -7,9 +7,8 @@
 //! Only the filter window is kept per channel, so memory is O(output samples).
 
 use crate::error::{Error, Result};
-use crate::signal::bessel_i0;
+use crate::signal::lowpass;
 use crate::sim::dense::dot;
-use std::f64::consts::PI;
 use std::sync::Arc;
 
 /// Stop-band attenuation of the anti-alias filter, dB.
@@ -79,28 +78,9 @@ fn design(factor: usize) -> Vec<f64> {
         return vec![1.0];
     }
     let r = factor as f64;
-    let cutoff = 0.5 / r; // cycles per integration sample
-    let transition = 0.2 / r; // from 0.4·fs_out to 0.6·fs_out
-    let beta = 0.1102 * (ATTENUATION_DB - 8.7);
-    let order = ((ATTENUATION_DB - 7.95) / (2.285 * 2.0 * PI * transition)).ceil() as usize;
-    let half = order.div_ceil(2);
-    let len = 2 * half + 1;
-    let i0b = bessel_i0(beta);
-    let mut taps: Vec<f64> = (0..len)
-        .map(|i| {
-            let x = i as f64 - half as f64;
-            let sinc = if x == 0.0 {
-                2.0 * cutoff
-            } else {
-                (2.0 * PI * cutoff * x).sin() / (PI * x)
-            };
-            let u = x / half as f64;
-            sinc * bessel_i0(beta * (1.0 - u * u).max(0.0).sqrt()) / i0b
-        })
-        .collect();
-    let sum: f64 = taps.iter().sum();
-    taps.iter_mut().for_each(|t| *t /= sum);
-    taps
+    // Cut-off at the output Nyquist frequency, transition from 0.4·fs_out to 0.6·fs_out (cycles per
+    // integration sample).
+    lowpass(0.5 / r, 0.2 / r, ATTENUATION_DB)
 }
 
 /// One channel's filter window and its output samples.
@@ -156,6 +136,7 @@ impl Decimator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     /// Amplitude and phase of the response to a tone, read at the output times.
     fn tone_response(plan: &DecimationPlan, f: f64, fs: f64) -> (f64, f64) {
