@@ -4,13 +4,14 @@
 //! `stiffness` (mesh waves and how a step samples them), `newmark` (the integrator), `solver` (dense /
 //! Woodbury / cached step solves), `operator` and `dense` (the per-step products), `probe` (virtual sensors),
 //! `decimate` (anti-alias FIR to the output rate), `tacho` (the analogue pulse train), `run` (one run,
-//! advanced in chunks) and `bench` (the paper bench's matrices, static start and sensors).
+//! advanced in chunks), `bench` (the paper bench's matrices and static start) and `outputs` (its sensors by name).
 
 mod bench;
 mod decimate;
 mod dense;
 mod newmark;
 mod operator;
+mod outputs;
 mod probe;
 mod profile;
 mod run;
@@ -22,7 +23,8 @@ mod tacho;
 #[cfg(test)]
 mod tests;
 
-pub use bench::{bench_channels, bench_simulation, bench_system, DEFAULT_OUTPUTS};
+pub use bench::{bench_simulation, bench_system, DEFAULT_OUTPUTS};
+pub use outputs::bench_channels;
 pub use probe::{sparse, Channel, Frame, Linear, MeshForce, Probe, Source, StepView};
 pub use profile::SpeedProfile;
 pub use run::{static_deflection, Record, Settings, Simulation, MIN_STEPS_PER_MESH_CYCLE};
