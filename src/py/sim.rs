@@ -7,15 +7,10 @@ use super::{detached, to_pyerr};
 use crate::error::{Error, Result};
 use crate::model::Bench;
 use crate::model::{MeshSchedule, MeshWave, WaveShape};
-use crate::sim::bench;
-use crate::sim::dense::Factor;
-use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
-use crate::sim::profile::SpeedProfile;
-use crate::sim::run::{Record, Settings, Simulation};
-use crate::sim::solver::SolverKind;
-use crate::sim::stiffness::Sampling;
-use crate::sim::structure::{Rayleigh, Structure};
-use crate::sim::tacho::Tacho;
+use crate::sim::{
+    bench_simulation, sparse, Channel, Factor, Linear, LinearSystem, MeshForce, Rayleigh, Record, Sampling, Settings,
+    Simulation, SolverKind, Source, SpeedProfile, Tacho,
+};
 use nalgebra::{DMatrix, DVector};
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyRuntimeError;
@@ -105,7 +100,7 @@ impl Options {
         }
     }
 
-    /// The integration settings (the mesh and frame orders are the structure's, set by the caller).
+    /// The integration settings (the mesh and frame orders are the system's, set by the caller).
     fn settings(&self, mesh_order: f64) -> Result<Settings> {
         let (ppr, duty, phase, rise, low, high) = self.tacho;
         Ok(Settings {
@@ -124,9 +119,9 @@ impl Options {
 
 /// The default start of a generic run (docs/model.md §5.9): the static deflection under F at the cycle-mean
 /// mesh stiffness.
-fn static_start(structure: &Structure, k_mean: &[f64]) -> Result<Vec<f64>> {
-    let mut q = structure.load.as_slice().to_vec();
-    let f = Factor::new(structure.stiffness_at(k_mean)).ok_or_else(|| {
+fn static_start(system: &LinearSystem, k_mean: &[f64]) -> Result<Vec<f64>> {
+    let mut q = system.load.as_slice().to_vec();
+    let f = Factor::new(system.stiffness_at(k_mean)).ok_or_else(|| {
         Error::arg(
             "q0",
             "the mean stiffness is not positive definite, so there is no static start: give q0",
@@ -251,9 +246,9 @@ impl PySimulation {
                 })
                 .collect();
             let waves = Arc::new(MeshSchedule::new(&waves, shape, ramp_width, stiffness_ratio)?);
-            let structure = match (damping, rayleigh) {
-                (Some(c), None) => Structure::new(mass?, c?, k?, v?, DVector::from_vec(load))?,
-                (None, Some((alpha, beta))) => Structure::with_rayleigh(
+            let system = match (damping, rayleigh) {
+                (Some(c), None) => LinearSystem::new(mass?, c?, k?, v?, DVector::from_vec(load))?,
+                (None, Some((alpha, beta))) => LinearSystem::with_rayleigh(
                     mass?,
                     k?,
                     v?,
@@ -271,7 +266,7 @@ impl PySimulation {
                     ))
                 }
             };
-            let n = structure.n_dof();
+            let n = system.n_dof();
             let mut channels = Vec::with_capacity(outputs.len());
             for (name, unit, quantity, row) in outputs {
                 if row.len() != n {
@@ -290,8 +285,8 @@ impl PySimulation {
                 ));
             }
             if mesh_forces {
-                for j in 0..structure.n_mesh() {
-                    let terms = sparse(structure.mesh_vectors.column(j).as_slice());
+                for j in 0..system.n_mesh() {
+                    let terms = sparse(system.mesh_vectors.column(j).as_slice());
                     channels.push(Channel::new(
                         format!("mesh_force[{j}]"),
                         "N",
@@ -302,16 +297,16 @@ impl PySimulation {
             let (set, profile) = (opts.settings(mesh_order)?, opts.profile()?);
             let q0 = match q0 {
                 Some(q) => q,
-                None => static_start(&structure, &waves.k_mean())?,
+                None => static_start(&system, &waves.k_mean())?,
             };
             let v0 = v0.unwrap_or_else(|| vec![0.0; n]);
-            Simulation::new(&structure, waves, profile, set, channels, &q0, &v0, None, None)
+            Simulation::new(&system, waves, profile, set, channels, &q0, &v0, None, None)
         })?;
         Ok(PySimulation { runs: Some(vec![run]) })
     }
 
     /// Run-ups of several benches (one run each, in parallel), recording the outputs `outputs` (names as in
-    /// `crate::sim::bench`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
+    /// `crate::sim::bench_channels`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
     #[staticmethod]
     #[pyo3(signature = (benches, *, outputs, sensor_angle, run))]
     fn bench(
@@ -332,7 +327,7 @@ impl PySimulation {
             // Each set-up solves the statics and factors the step matrix: in parallel too.
             benches
                 .par_iter()
-                .map(|b| bench::simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle))
+                .map(|b| bench_simulation(b, profile.clone(), set.clone(), &outputs, sensor_angle))
                 .collect::<Result<Vec<_>>>()
         })?;
         Ok(PySimulation { runs: Some(runs) })
