@@ -6,6 +6,8 @@
 pub mod error;
 pub mod modal;
 pub mod model;
+pub mod named;
+pub mod options;
 pub mod parallel;
 pub mod signal;
 pub mod sim;

@@ -2,9 +2,14 @@
 
 A Rust core (model, Newmark run-up simulation, order tracking, poly-reference LSCF) behind a thin Python
 package. SI units everywhere (Hz, s, N·m, N/m, kg, kg·m², rad); the time/frequency axis is the last axis.
+
+A bad argument raises ``ValueError`` or ``TypeError`` with a message that starts with the argument's name; a
+numerical failure on valid input (a run that diverged, a singular system) raises :class:`NumericalError`, a
+subclass of ``ValueError``.
 """
 
 from . import _core
+from ._core import NumericalError
 from .analysis import Analysis, analyze
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
@@ -48,6 +53,7 @@ __all__ = [
     "FrequencyResponse",
     "ModalResult",
     "Modes",
+    "NumericalError",
     "OrderFunction",
     "OrderMap",
     "Recording",

@@ -1,15 +1,34 @@
-"""Type stubs of the Rust extension module `gearoma._core` (hand-written; checked by mypy.stubtest)."""
+"""Type stubs of the Rust extension module `gearoma._core` (hand-written; checked by mypy.stubtest).
 
-from typing import Any, TypeAlias, TypedDict, final
+Results cross the boundary as frozen records (read-only attributes), never as dicts or positional tuples."""
+
+from collections.abc import Mapping
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "OPTIONS",
     "Bench",
+    "Blocks",
+    "CleaningReport",
+    "Diagram",
+    "FrfGroup",
+    "LinearOutput",
+    "Modes",
+    "NumericalError",
+    "OrderFunctions",
+    "OrderMap",
+    "Residues",
+    "RunRecord",
+    "RunSpec",
     "ShaftAngle",
     "Simulation",
+    "Spectrogram",
     "Stage",
+    "StaticSolution",
+    "Tacho",
     "__version__",
     "get_num_threads",
     "lsce",
@@ -23,10 +42,36 @@ __all__ = [
     "vold_kalman",
 ]
 
+_F64 = npt.NDArray[np.float64]
+_C128 = npt.NDArray[np.complex128]
+_I64 = npt.NDArray[np.int64]
+
 __version__: str
+#: Every string option by its keyword ("solver", "window", "method", ...) and the names it takes, in the core's
+#: order; read-only.
+OPTIONS: Mapping[str, tuple[str, ...]]
+
+class NumericalError(ValueError):
+    """A numerical stage failed on valid input: a run that diverged, a singular system, no convergence."""
+
+def set_num_threads(n: int) -> None: ...
+def get_num_threads() -> int: ...
+
+# --- signal (src/py/signal.rs) ---
+
+@final
+class Spectrogram:
+    """Line frequencies f [Hz], frame centre times t [s], power s (channels, f, t)."""
+
+    @property
+    def f(self) -> _F64: ...
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def s(self) -> _F64: ...
 
 def spectrogram(
-    x: npt.NDArray[np.float64],
+    x: _F64,
     fs: float,
     *,
     resolution: float,
@@ -34,22 +79,70 @@ def spectrogram(
     overlap: float,
     scaling: str,
     detrend: str,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-def set_num_threads(n: int) -> None: ...
-def get_num_threads() -> int: ...
+) -> Spectrogram: ...
 
-class _RunOptions(TypedDict):
-    """What every run of a batch shares (see gearoma.simulate_runup)."""
+# --- simulation (src/py/sim.rs) ---
 
-    rpm: tuple[float, float] | None
-    speed: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None
-    duration: float
-    fs: float
-    fs_out: float
-    solver: str
-    stiffness_sampling: str
-    hht_alpha: float
-    tacho: tuple[int, float, float, float, float, float]
+@final
+class Tacho:
+    """The tacho of a run: stripes per revolution, stripe fraction of a pitch, first rising edge (fraction of a
+    pitch), edge duration [s], low and high levels [V]."""
+
+    def __new__(cls, *, ppr: int, duty: float, phase: float, rise_time: float, low: float, high: float) -> Tacho: ...
+
+@final
+class RunSpec:
+    """What every run of a batch shares: the speed (ramp `rpm` or samples `speed` = (t [s], rpm)) and the
+    integration settings (see gearoma.simulate_runup)."""
+
+    def __new__(
+        cls,
+        *,
+        rpm: tuple[float, float] | None,
+        speed: tuple[_F64, _F64] | None,
+        duration: float,
+        fs: float,
+        fs_out: float,
+        solver: str,
+        stiffness_sampling: str,
+        hht_alpha: float,
+        tacho: Tacho,
+    ) -> RunSpec: ...
+
+@final
+class LinearOutput:
+    """A linear output row·z of a generic system, z the displacement, velocity or acceleration (`quantity`)."""
+
+    def __new__(cls, name: str, quantity: str, row: _F64, unit: str | None = None) -> LinearOutput: ...
+
+@final
+class RunRecord:
+    """One finished run at the output rate fs [Hz]; `channels` are in the order of `names`."""
+
+    @property
+    def fs(self) -> float: ...
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def rpm(self) -> _F64: ...
+    @property
+    def angle(self) -> _F64: ...
+    @property
+    def tacho(self) -> _F64: ...
+    @property
+    def pulse_times(self) -> _F64: ...
+    @property
+    def pulse_angles(self) -> _F64: ...
+    @property
+    def names(self) -> list[str]: ...
+    @property
+    def units(self) -> list[str]: ...
+    @property
+    def channels(self) -> list[_F64]: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def factors(self) -> int: ...
 
 @final
 class Simulation:
@@ -57,48 +150,75 @@ class Simulation:
 
     @staticmethod
     def linear(
-        mass: npt.NDArray[np.float64],
-        damping: npt.NDArray[np.float64] | None,
-        rayleigh: tuple[float, float] | None,
-        stiffness: npt.NDArray[np.float64],
-        mesh_vectors: npt.NDArray[np.float64],
-        load: npt.NDArray[np.float64],
-        k_mean: npt.NDArray[np.float64],
-        contact_ratio: npt.NDArray[np.float64],
-        offset: npt.NDArray[np.float64],
+        mass: _F64,
+        damping: _F64 | tuple[float, float],
+        stiffness: _F64,
+        mesh_vectors: _F64,
+        load: _F64,
+        k_mean: _F64,
+        contact_ratio: _F64,
+        offset: _F64,
         *,
         stiffness_ratio: float,
         mesh_wave: str,
         ramp_width: float,
         mesh_order: float,
-        outputs: list[tuple[str, str, str, npt.NDArray[np.float64]]],
+        outputs: list[LinearOutput],
         mesh_forces: bool,
-        q0: npt.NDArray[np.float64] | None,
-        v0: npt.NDArray[np.float64] | None,
-        run: _RunOptions,
+        q0: _F64 | None,
+        v0: _F64 | None,
+        run: RunSpec,
     ) -> Simulation: ...
     @staticmethod
-    def bench(benches: list[Bench], *, outputs: list[str], sensor_angle: float, run: _RunOptions) -> Simulation: ...
+    def bench(benches: list[Bench], *, outputs: list[str], sensor_angle: float, run: RunSpec) -> Simulation: ...
     @property
     def total_steps(self) -> int: ...
     @property
     def steps_done(self) -> int: ...
     def advance(self, n_steps: int) -> int: ...
-    def finish(self) -> list[dict[str, Any]]: ...
+    def finish(self) -> list[RunRecord]: ...
 
-# modal: pLSCF / LSCE diagrams return (dt [s], orders, pole count per order, poles [rad/s], shapes (n_out, n_poles),
-# participation (n_ref, n_poles)).
-_Diagram: TypeAlias = tuple[
-    float,
-    npt.NDArray[np.int64],
-    npt.NDArray[np.int64],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-]
+# --- modal (src/py/modal.rs) ---
+
+@final
+class FrfGroup:
+    """Outputs on one frequency grid: freq_hz (n,), frf (n_out, n_ref, n) complex, weights (n_out, n) or None."""
+
+    def __new__(cls, freq_hz: _F64, frf: _C128, weights: _F64 | None = None) -> FrfGroup: ...
+
+@final
+class Diagram:
+    """A stabilization diagram: dt [s] of the z-map, model orders, pole counts per order, and per pole (concatenated
+    by order) λ [rad/s], its shape (n_out, n_poles) and participation (n_ref, n_poles)."""
+
+    @property
+    def dt(self) -> float: ...
+    @property
+    def orders(self) -> _I64: ...
+    @property
+    def counts(self) -> _I64: ...
+    @property
+    def poles(self) -> _C128: ...
+    @property
+    def shapes(self) -> _C128: ...
+    @property
+    def participation(self) -> _C128: ...
+
+@final
+class Residues:
+    """LSFD residues of λ (a) and λ* (b), (n_rows, n_modes), and the lower and upper residuals (n_rows,)."""
+
+    @property
+    def a(self) -> _C128: ...
+    @property
+    def b(self) -> _C128: ...
+    @property
+    def lower(self) -> _C128: ...
+    @property
+    def upper(self) -> _C128: ...
 
 def plscf(
-    groups: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.complex128], npt.NDArray[np.float64] | None]],
+    groups: list[FrfGroup],
     *,
     max_order: int,
     min_order: int,
@@ -106,32 +226,81 @@ def plscf(
     extra_numerator: int,
     mapping: str,
     band: tuple[float, float] | None,
-) -> _Diagram: ...
+) -> Diagram: ...
 def lsce(
-    freq_hz: npt.NDArray[np.float64],
-    frf: npt.NDArray[np.complex128],
+    freq_hz: _F64,
+    frf: _C128,
     *,
     max_order: int,
     min_order: int,
     skip: int,
     n_samples: int,
-) -> _Diagram: ...
+) -> Diagram: ...
 def lsfd(
-    freq_hz: npt.NDArray[np.float64],
-    data: npt.NDArray[np.complex128],
-    poles: npt.NDArray[np.complex128],
+    freq_hz: _F64,
+    data: _C128,
+    poles: _C128,
     *,
     conjugate: str,
     residuals: bool,
-    weights: npt.NDArray[np.float64] | None,
-) -> tuple[
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-    npt.NDArray[np.complex128],
-]: ...
+    weights: _F64 | None,
+) -> Residues: ...
+
+# --- model (src/py/model.rs) ---
 
 _Value = int | float | str
+
+@final
+class Modes:
+    """Natural modes at mean mesh stiffness (see gearoma.Modes)."""
+
+    @property
+    def dof_labels(self) -> list[str]: ...
+    @property
+    def freq_hz(self) -> _F64: ...
+    @property
+    def shapes(self) -> _F64: ...
+    @property
+    def kind(self) -> list[str]: ...
+    @property
+    def in_plane(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def multiplicity(self) -> _I64: ...
+    @property
+    def multiplet(self) -> _I64: ...
+    @property
+    def strain_energy(self) -> _F64: ...
+    @property
+    def strain_energy_names(self) -> list[str]: ...
+    @property
+    def kinetic_energy(self) -> _F64: ...
+    @property
+    def kinetic_energy_names(self) -> list[str]: ...
+    @property
+    def rigid_freq_hz(self) -> _F64: ...
+    @property
+    def rigid_shapes(self) -> _F64: ...
+
+@final
+class StaticSolution:
+    """The bench's static state under the arm torque (see gearoma.StaticState)."""
+
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def mesh_force(self) -> _F64: ...
+    @property
+    def sun_shaft_torque(self) -> float: ...
+    @property
+    def carrier_shaft_torque(self) -> float: ...
+    @property
+    def test_ring_torque(self) -> float: ...
+    @property
+    def reaction_ring_rotation(self) -> float: ...
+    @property
+    def rigid_freq_hz(self) -> _F64: ...
+    @property
+    def rigid_modes(self) -> _F64: ...
 
 @final
 class Bench:
@@ -146,21 +315,21 @@ class Bench:
     @property
     def mesh_labels(self) -> list[str]: ...
     def dof_index(self, label: str) -> int: ...
-    def mass(self) -> npt.NDArray[np.float64]: ...
-    def k_fixed(self) -> npt.NDArray[np.float64]: ...
-    def k_mean(self) -> npt.NDArray[np.float64]: ...
-    def damping(self) -> npt.NDArray[np.float64]: ...
-    def mesh_vectors(self) -> npt.NDArray[np.float64]: ...
-    def mean_mesh_stiffness(self) -> npt.NDArray[np.float64]: ...
-    def load_vector(self) -> npt.NDArray[np.float64]: ...
+    def mass(self) -> _F64: ...
+    def k_fixed(self) -> _F64: ...
+    def k_mean(self) -> _F64: ...
+    def damping(self) -> _F64: ...
+    def mesh_vectors(self) -> _F64: ...
+    def mean_mesh_stiffness(self) -> _F64: ...
+    def load_vector(self) -> _F64: ...
     def rayleigh(self) -> tuple[float, float]: ...
-    def modes(self, rigid_below_hz: float, multiplicity_tol: float) -> dict[str, Any]: ...
-    def static_solution(self) -> dict[str, Any]: ...
+    def modes(self, rigid_below_hz: float, multiplicity_tol: float) -> Modes: ...
+    def static_solution(self) -> StaticSolution: ...
     def gear_mesh_order(self, reference: str) -> float: ...
     def orders(self, reference: str) -> list[tuple[str, float]]: ...
     def kinematics(self) -> list[tuple[str, float]]: ...
-    def mesh_stiffness(self, phi: npt.NDArray[np.float64], width: float) -> npt.NDArray[np.float64]: ...
-    def mesh_stiffness_min(self) -> npt.NDArray[np.float64]: ...
+    def mesh_stiffness(self, phi: _F64, width: float) -> _F64: ...
+    def mesh_stiffness_min(self) -> _F64: ...
 
 @final
 class Stage:
@@ -171,10 +340,24 @@ class Stage:
     def with_params(self, overrides: list[tuple[str, _Value]]) -> Stage: ...
     def params(self) -> list[tuple[str, _Value]]: ...
     def dof_labels(self, planar: bool) -> list[str]: ...
-    def matrices(self, planar: bool) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def modes(self, planar: bool, rigid_below_hz: float, multiplicity_tol: float) -> dict[str, Any]: ...
+    def matrices(self, planar: bool) -> tuple[_F64, _F64]: ...
+    def modes(self, planar: bool, rigid_below_hz: float, multiplicity_tol: float) -> Modes: ...
 
 # --- order tracking (src/py/order.rs) ---
+
+@final
+class CleaningReport:
+    """What the tacho cleaning did: Schmitt-trigger levels (low, high), edges found, times [s] of the edges dropped
+    as glitches, angle indices of the pulses inserted as missing."""
+
+    @property
+    def levels(self) -> tuple[float, float]: ...
+    @property
+    def n_edges(self) -> int: ...
+    @property
+    def dropped(self) -> _F64: ...
+    @property
+    def inserted(self) -> _I64: ...
 
 @final
 class ShaftAngle:
@@ -182,7 +365,7 @@ class ShaftAngle:
 
     @staticmethod
     def from_tacho(
-        tacho: npt.NDArray[np.float64],
+        tacho: _F64,
         fs: float,
         *,
         ppr: int,
@@ -192,37 +375,78 @@ class ShaftAngle:
         smoothing: float | None,
     ) -> ShaftAngle: ...
     @staticmethod
-    def from_rpm(t: npt.NDArray[np.float64], rpm: npt.NDArray[np.float64]) -> ShaftAngle: ...
+    def from_rpm(t: _F64, rpm: _F64) -> ShaftAngle: ...
     @staticmethod
-    def from_pulse_times(times: npt.NDArray[np.float64], ppr: int, *, smoothing: float | None) -> ShaftAngle: ...
-    def angle(self, t: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def time_at(self, theta: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def from_pulse_times(times: _F64, ppr: int, *, smoothing: float | None) -> ShaftAngle: ...
+    def angle(self, t: _F64) -> tuple[_F64, _F64]: ...
+    def time_at(self, theta: _F64) -> tuple[_F64, _F64]: ...
     @property
     def span(self) -> tuple[float, float]: ...
     @property
     def revolutions(self) -> tuple[float, float]: ...
     @property
-    def pulse_times(self) -> npt.NDArray[np.float64]: ...
+    def pulse_times(self) -> _F64: ...
     @property
-    def pulse_angles(self) -> npt.NDArray[np.float64]: ...
+    def pulse_angles(self) -> _F64: ...
     @property
-    def record(self) -> tuple[int, float] | None: ...
+    def n_samples(self) -> int | None: ...
     @property
-    def report(self) -> tuple[float, float, int, list[float], list[int]] | None: ...
+    def fs(self) -> float | None: ...
+    @property
+    def report(self) -> CleaningReport | None: ...
 
-_Labels = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]
+@final
+class Blocks:
+    """Block centre times [s] and the window-weighted mean, min and max rpm of each block."""
+
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def rpm(self) -> _F64: ...
+    @property
+    def rpm_min(self) -> _F64: ...
+    @property
+    def rpm_max(self) -> _F64: ...
+
+@final
+class OrderMap:
+    """An rpm–order map: orders, blocks, values (channels, orders, blocks) and the grid used."""
+
+    @property
+    def orders(self) -> _F64: ...
+    @property
+    def blocks(self) -> Blocks: ...
+    @property
+    def values(self) -> _F64: ...
+    @property
+    def samples_per_rev(self) -> int: ...
+    @property
+    def revs_per_block(self) -> float: ...
+
+@final
+class OrderFunctions:
+    """Complex order functions: blocks, values (channels, orders, blocks) in the peak convention, and the grid."""
+
+    @property
+    def blocks(self) -> Blocks: ...
+    @property
+    def values(self) -> _C128: ...
+    @property
+    def samples_per_rev(self) -> int: ...
+    @property
+    def max_order(self) -> float: ...
 
 def resample_to_angle(
-    x: npt.NDArray[np.float64],
+    x: _F64,
     fs: float,
     angle: ShaftAngle,
     *,
     samples_per_rev: int,
     max_order: float | None,
     speed_floor: float,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+) -> tuple[_F64, _F64]: ...
 def order_map(
-    x: npt.NDArray[np.float64],
+    x: _F64,
     fs: float,
     angle: ShaftAngle,
     *,
@@ -232,9 +456,9 @@ def order_map(
     overlap: float,
     amplitude: str,
     speed_floor: float,
-) -> tuple[npt.NDArray[np.float64], _Labels, npt.NDArray[np.float64], int, float]: ...
+) -> OrderMap: ...
 def order_function(
-    x: npt.NDArray[np.float64],
+    x: _F64,
     fs: float,
     angle: ShaftAngle,
     orders: list[float],
@@ -249,9 +473,9 @@ def order_function(
     bandwidth_orders: float | None,
     decimation: int | None,
     speed_floor: float,
-) -> tuple[_Labels, npt.NDArray[np.complex128], int, float]: ...
+) -> OrderFunctions: ...
 def vold_kalman(
-    x: npt.NDArray[np.float64],
+    x: _F64,
     fs: float,
     angle: ShaftAngle,
     orders: list[float],
@@ -259,4 +483,4 @@ def vold_kalman(
     bandwidth_hz: float | None,
     bandwidth_orders: float | None,
     decimation: int | None,
-) -> npt.NDArray[np.complex128]: ...
+) -> _C128: ...

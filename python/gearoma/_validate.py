@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _core
+
 
 def numeric_array(x, name: str, *, ndim: tuple[int, ...] = (1,), complex_ok: bool = False) -> np.ndarray:
     """`x` as a C-contiguous float64 (complex128 with `complex_ok`) array of one of the allowed dimensions, or a
@@ -37,8 +39,11 @@ def real_scalar(x, name: str) -> float:
     return float(x)
 
 
-def choice(x, name: str, allowed) -> str:
-    """`x` as one of the strings in `allowed`, or an error naming it."""
+def choice(x, name: str, option: str | None = None) -> str:
+    """`x` as one of the names of the string option `option` (default: `name`), or an error naming `name`.
+
+    The names are the core's (``_core.OPTIONS``, one list per option keyword), and so is the message."""
+    allowed = _core.OPTIONS[name if option is None else option]
     if not isinstance(x, str):
         raise TypeError(f"{name}: expected a string, got {type(x).__name__}")
     if x not in allowed:

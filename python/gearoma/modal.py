@@ -142,12 +142,12 @@ def lsfd(freq_hz, frf, poles, *, residuals: bool = True, conjugate: str = "real"
     """
     f, h = _frf3(freq_hz, frf)
     p = _complex_array(poles, "poles", (1,))
-    choice(conjugate, "conjugate", ("real", "independent"))
+    choice(conjugate, "conjugate")
     w = None if weights is None else real_array(weights, "weights")
     no, ni, nf = h.shape
-    a, b, lo, up = _core.lsfd(f, h.reshape(no * ni, nf), p, conjugate=conjugate, residuals=bool(residuals), weights=w)
+    r = _core.lsfd(f, h.reshape(no * ni, nf), p, conjugate=conjugate, residuals=bool(residuals), weights=w)
     nm = p.size
-    return Lsfd(p, a.reshape(no, ni, nm), b.reshape(no, ni, nm), lo.reshape(no, ni), up.reshape(no, ni))
+    return Lsfd(p, r.a.reshape(no, ni, nm), r.b.reshape(no, ni, nm), r.lower.reshape(no, ni), r.upper.reshape(no, ni))
 
 
 @dataclass(frozen=True)
@@ -296,9 +296,9 @@ class Stabilization:
         tol_freq, tol_damping: relative changes (0.01 = 1 %); tol_mac: 1 − MAC of the shapes (participation
         vectors for LSCE). Returns a list with one array of letters per order.
         """
-        for name, v in (("tol_freq", tol_freq), ("tol_damping", tol_damping), ("tol_mac", tol_mac)):
-            if not (real_scalar(v, name) > 0):
-                raise ValueError(f"{name}: must be > 0, got {v}")
+        for name, tol in (("tol_freq", tol_freq), ("tol_damping", tol_damping), ("tol_mac", tol_mac)):
+            if not (real_scalar(tol, name) > 0):
+                raise ValueError(f"{name}: must be > 0, got {tol}")
         levels = _int(levels, "levels", 1)
         out = []
         for k in range(len(self.orders)):
@@ -377,7 +377,7 @@ class Stabilization:
     def _one_per_order(self, rows):
         k, lam = self._members(rows)
         fm = np.median(np.abs(lam))
-        best = {}
+        best: dict[int, tuple[int, int]] = {}
         for kk, r, lm in zip(k, rows, lam):
             if kk not in best or abs(abs(lm) - fm) < abs(abs(self._poles[best[kk][0]][best[kk][1]]) - fm):
                 best[kk] = r
@@ -447,16 +447,16 @@ class Stabilization:
             size.append(len(c))
             reps.append(c[int(np.argmin(np.abs(f - np.median(f))))])
         order = np.argsort(fr)
-        fr, zr, sf, sz, size = (np.asarray(x)[order] for x in (fr, zr, sf, sz, size))
+        freq, zeta, spread_f, spread_z, sizes = (np.asarray(x)[order] for x in (fr, zr, sf, sz, size))
         reps = [reps[i] for i in order]
         ni = self._participation[0].shape[0] if self._participation else 0
         part = np.array([self._participation[k][:, i] for k, i in reps]).T if reps else np.zeros((ni, 0), complex)
-        wn = 2 * np.pi * fr
-        poles = -zr * wn + 1j * wn * np.sqrt(np.clip(1 - zr**2, 0, None))
+        wn = 2 * np.pi * freq
+        poles = -zeta * wn + 1j * wn * np.sqrt(np.clip(1 - zeta**2, 0, None))
         shapes = self._lsfd_shapes(poles) if len(reps) else np.zeros((0, 0), complex)
         if shapes is None:
             shapes = np.array([self._vectors(k)[:, i] for k, i in reps]).T
-        return ModalResult(fr, zr, sf, sz, size.astype(int), shapes, part)
+        return ModalResult(freq, zeta, spread_f, spread_z, sizes.astype(int), shapes, part)
 
     def _lsfd_shapes(self, poles):
         if not self._data:
@@ -501,8 +501,11 @@ class Stabilization:
             "s": ("s", "tab:green", "stable"),
         }
         for letter, (mk, col, name) in style.items():
-            xs = np.concatenate([np.abs(p[lab == letter]) / (2 * np.pi) for p, lab in zip(self._poles, labels)] or [[]])
-            ys = np.concatenate([np.full(np.sum(lab == letter), n) for n, lab in zip(self.orders, labels)] or [[]])
+            empty = [np.empty(0)]
+            xs = np.concatenate(
+                [np.abs(p[lab == letter]) / (2 * np.pi) for p, lab in zip(self._poles, labels)] or empty
+            )
+            ys = np.concatenate([np.full(np.sum(lab == letter), n) for n, lab in zip(self.orders, labels)] or empty)
             ax.plot(xs, ys, mk, ms=4, mfc="none" if letter != "s" else col, color=col, ls="none", label=name)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("model order")
@@ -515,17 +518,16 @@ class Stabilization:
         return ax
 
 
-def _diagram(raw, method: str, data=(), conjugate: str = "real") -> Stabilization:
-    dt, orders, counts, poles, shapes, part = raw
-    idx = np.concatenate([[0], np.cumsum(counts)]).astype(int)
-    sl = [slice(idx[i], idx[i + 1]) for i in range(len(orders))]
+def _diagram(raw: _core.Diagram, method: str, data=(), conjugate: str = "real") -> Stabilization:
+    idx = np.concatenate([[0], np.cumsum(raw.counts)]).astype(int)
+    sl = [slice(idx[i], idx[i + 1]) for i in range(len(raw.orders))]
     return Stabilization(
-        np.asarray(orders, int),
-        float(dt),
+        np.asarray(raw.orders, int),
+        raw.dt,
         method,
-        tuple(poles[s] for s in sl),
-        tuple(shapes[:, s] for s in sl),
-        tuple(part[:, s] for s in sl),
+        tuple(raw.poles[s] for s in sl),
+        tuple(raw.shapes[:, s] for s in sl),
+        tuple(raw.participation[:, s] for s in sl),
         tuple(data),
         conjugate,
     )
@@ -567,7 +569,7 @@ def plscf(
     f, h = _frf3(freq_hz, frf)
     max_order = _int(max_order, "max_order", 1)
     min_order = _int(min_order, "min_order", 1)
-    choice(constraint, "constraint", ("a0", "an"))
+    choice(constraint, "constraint")
     w = None
     if weights is not None:
         w = real_array(weights, "weights", ndim=(1, 2))
@@ -576,7 +578,7 @@ def plscf(
         w = np.ascontiguousarray(np.broadcast_to(w, (h.shape[0], f.size)))
     band = _band(band)
     raw = _core.plscf(
-        [(f, h, w)],
+        [_core.FrfGroup(f, h, w)],
         max_order=max_order,
         min_order=min_order,
         constraint=constraint,
@@ -718,16 +720,16 @@ def obma(
         lsfd_data.append((f, comp[:, None, :]))
         if compensate:
             w = np.broadcast_to(np.minimum(1.0, (f / cap) ** 2), v.shape).copy()
-            fit_groups.append((f, np.ascontiguousarray(comp[:, None, :]), w))
+            fit_groups.append(_core.FrfGroup(f, np.ascontiguousarray(comp[:, None, :]), w))
         else:
-            fit_groups.append((f, np.ascontiguousarray(v[:, None, :]), None))
+            fit_groups.append(_core.FrfGroup(f, np.ascontiguousarray(v[:, None, :])))
     # The sampled map z = e^{jωΔt}: order functions have independent λ and λ* residues, so the bilinear map's
     # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
     raw = _core.plscf(
         fit_groups,
         max_order=_int(max_order, "max_order", 1),
         min_order=_int(min_order, "min_order", 1),
-        constraint=choice(constraint, "constraint", ("a0", "an")),
+        constraint=choice(constraint, "constraint"),
         extra_numerator=0 if compensate else 2,
         mapping="sampled",
         band=None,

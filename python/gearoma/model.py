@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import Generic, TypeVar
 
 import numpy as np
 
@@ -19,13 +20,12 @@ from ._validate import choice, real_array, real_scalar
 __all__ = ["Bench", "Modes", "Stage", "StaticState"]
 
 KINDS = ("rotational", "translational", "planet", "axial", "tilting")
-_REFERENCES = ("input", "sun", "carrier")
 
 
-def _overrides(overrides: dict | None, kw: dict) -> list[tuple[str, object]]:
+def _overrides(overrides: dict | None, kw: dict) -> list[tuple[str, int | float | str]]:
     """Named parameter values as (name, int | float | str) pairs; Rust checks names and ranges."""
     merged = {**(overrides or {}), **kw}
-    out = []
+    out: list[tuple[str, int | float | str]] = []
     for name, value in merged.items():
         if not isinstance(name, str):
             raise TypeError(f"parameter names must be strings, got {name!r}")
@@ -96,21 +96,21 @@ class Modes:
     dof_labels: tuple
 
     @classmethod
-    def _from_core(cls, d: dict) -> Modes:
+    def _from_core(cls, m: _core.Modes) -> Modes:
         return cls(
-            freq_hz=d["freq_hz"],
-            shapes=d["shapes"],
-            kind=np.array(d["kind"], dtype=object),
-            in_plane=d["in_plane"],
-            multiplicity=d["multiplicity"].astype(np.int64),
-            multiplet=d["multiplet"].astype(np.int64),
-            strain_energy=d["strain_energy"],
-            strain_energy_names=tuple(d["strain_energy_names"]),
-            kinetic_energy=d["kinetic_energy"],
-            kinetic_energy_names=tuple(d["kinetic_energy_names"]),
-            rigid_freq_hz=d["rigid_freq_hz"],
-            rigid_shapes=d["rigid_shapes"],
-            dof_labels=tuple(d["dof_labels"]),
+            freq_hz=m.freq_hz,
+            shapes=m.shapes,
+            kind=np.array(m.kind, dtype=object),
+            in_plane=m.in_plane,
+            multiplicity=m.multiplicity,
+            multiplet=m.multiplet,
+            strain_energy=m.strain_energy,
+            strain_energy_names=tuple(m.strain_energy_names),
+            kinetic_energy=m.kinetic_energy,
+            kinetic_energy_names=tuple(m.kinetic_energy_names),
+            rigid_freq_hz=m.rigid_freq_hz,
+            rigid_shapes=m.rigid_shapes,
+            dof_labels=tuple(m.dof_labels),
         )
 
     def __len__(self) -> int:
@@ -168,7 +168,9 @@ class Modes:
         if ax is None:
             _, ax = plt.subplots(figsize=(8, 3))
         rows = {k: i for i, k in enumerate(KINDS)}
-        last = {}  # per row: (frequency, offset) of the last label, to stagger labels of close multiplets
+        last: dict[
+            str, tuple[float, int]
+        ] = {}  # per row: (frequency, offset) of the last label, to stagger labels of close multiplets
         for g in self.multiplets(max_hz):
             f = self.freq_hz[g].mean()
             for k in dict.fromkeys(self.kind[g]):
@@ -246,12 +248,17 @@ class StaticState:
         return ax
 
 
-class _Named:
+_Core = TypeVar("_Core", _core.Bench, _core.Stage)
+_Model = TypeVar("_Model", bound="_Named")
+
+
+class _Named(Generic[_Core]):
     """Named parameters of a model held in ``self._core`` (a ``_core.Bench`` or ``_core.Stage``)."""
 
-    _core: _core.Bench | _core.Stage
+    def __init__(self, core: _Core):
+        self._core: _Core = core
 
-    def with_params(self, overrides: dict | None = None, /, **kw):
+    def with_params(self: _Model, overrides: dict | None = None, /, **kw) -> _Model:
         """A copy with named parameters replaced (a dict, keywords, or both); all are checked together."""
         return type(self)(self._core.with_params(_overrides(overrides, kw)))
 
@@ -260,7 +267,7 @@ class _Named:
         return dict(self._core.params())
 
 
-class Bench(_Named):
+class Bench(_Named[_core.Bench]):
     """The seed's two-stage back-to-back planetary bench: 12 rigid bodies × 6 DOF (docs/model.md).
 
     Build it with :meth:`Bench.paper`; change any named parameter with :meth:`with_params` (``params()`` lists
@@ -270,7 +277,7 @@ class Bench(_Named):
     def __init__(self, core: _core.Bench):
         if not isinstance(core, _core.Bench):
             raise TypeError("Bench: build it with Bench.paper(...)")
-        self._core = core
+        super().__init__(core)
 
     @classmethod
     def paper(cls, load: float = 200.0, *, extrapolate: bool = False, geometry: str = "table3", **overrides) -> Bench:
@@ -299,8 +306,7 @@ class Bench(_Named):
         """
         load = real_scalar(load, "load")
         extrapolate = _flag(extrapolate, "extrapolate")
-        if not isinstance(geometry, str):
-            raise TypeError(f"geometry: expected a string, got {type(geometry).__name__}")
+        geometry = choice(geometry, "geometry")
         return cls(_core.Bench.paper(load, extrapolate, geometry, _overrides(None, overrides)))
 
     def __repr__(self) -> str:
@@ -358,8 +364,19 @@ class Bench(_Named):
 
     def static(self) -> StaticState:
         """Static state under the arm torque (mesh forces, shaft torques, ring reaction; rigid mode removed)."""
-        d = self._core.static_solution()
-        return StaticState(**d, dof_labels=self.dof_labels, mesh_labels=self.mesh_labels)
+        s = self._core.static_solution()
+        return StaticState(
+            q=s.q,
+            mesh_force=s.mesh_force,
+            sun_shaft_torque=s.sun_shaft_torque,
+            carrier_shaft_torque=s.carrier_shaft_torque,
+            test_ring_torque=s.test_ring_torque,
+            reaction_ring_rotation=s.reaction_ring_rotation,
+            rigid_freq_hz=s.rigid_freq_hz,
+            rigid_modes=s.rigid_modes,
+            dof_labels=self.dof_labels,
+            mesh_labels=self.mesh_labels,
+        )
 
     def modes(self, *, rigid_below_hz: float = 1.0, multiplicity_tol: float = 1e-7) -> Modes:
         """Natural modes at mean mesh stiffness (generalized symmetric eigenproblem, classified by symmetry).
@@ -375,7 +392,7 @@ class Bench(_Named):
 
     def gear_mesh_order(self, reference: str = "input") -> float:
         """Mesh cycles per revolution of the `reference` shaft (``"input"``, ``"sun"`` or ``"carrier"``)."""
-        return self._core.gear_mesh_order(choice(reference, "reference", _REFERENCES))
+        return self._core.gear_mesh_order(choice(reference, "reference"))
 
     def orders(self, reference: str = "input") -> dict:
         """Characteristic orders (docs/model.md §6.1) per revolution of `reference`, as magnitudes.
@@ -383,7 +400,7 @@ class Bench(_Named):
         Keys: ``sun``, ``carrier``, ``planet_pass`` (N f_c), ``planet_spin`` (relative to the carrier, f_m/Z_p),
         ``planet_absolute``, ``gmf``, ``5gmf`` and its fixed-frame sidebands ``5gmf-carrier``, ``5gmf+carrier``.
         """
-        return dict(self._core.orders(choice(reference, "reference", _REFERENCES)))
+        return dict(self._core.orders(choice(reference, "reference")))
 
     def kinematics(self) -> dict:
         """Signed revolutions of ``sun``, ``carrier``, ``ring``, ``planet`` per input revolution, and ``mesh``:
@@ -401,20 +418,14 @@ class Bench(_Named):
             0 for point values; otherwise the exact mean over [φ − width/2, φ + width/2] (mesh cycles), the
             step-centred average of docs/model.md §6.5.
         """
-        phi = real_array(phi, "phi", ndim=(1,))
-        if not np.all(np.isfinite(phi)):
-            raise ValueError("phi: contains a non-finite value")
-        width = real_scalar(width, "width")
-        if not (np.isfinite(width) and width >= 0):
-            raise ValueError(f"width: must be finite and >= 0 mesh cycles, got {width}")
-        return self._core.mesh_stiffness(phi, width)
+        return self._core.mesh_stiffness(real_array(phi, "phi", ndim=(1,)), real_scalar(width, "width"))
 
     def mesh_stiffness_min(self) -> np.ndarray:
         """Per-mesh minimum of k_j over a mesh cycle, N/m (the Woodbury base of the integrator)."""
         return self._core.mesh_stiffness_min()
 
 
-class Stage(_Named):
+class Stage(_Named[_core.Stage]):
     """One spur planetary stage: carrier, ring, sun and N equally spaced planets, 6 DOF per body.
 
     ``Stage(**params)`` starts from the paper's test stage T at 200 N·m (``Stage.paper("T")``) and replaces the
@@ -426,7 +437,7 @@ class Stage(_Named):
         core = _core_stage if _core_stage is not None else _core.Stage.paper("T", 200.0, False)
         if not isinstance(core, _core.Stage):
             raise TypeError("Stage: pass parameters by name")
-        self._core = core.with_params(_overrides(None, params)) if params else core
+        super().__init__(core.with_params(_overrides(None, params)) if params else core)
 
     @classmethod
     def lin_parker_1999(cls, n_planets: int = 4) -> Stage:
@@ -438,9 +449,7 @@ class Stage(_Named):
     @classmethod
     def paper(cls, stage: str = "T", load: float = 200.0, *, extrapolate: bool = False, **overrides) -> Stage:
         """Stage ``"R"`` (free ring, Table 4 masses) or ``"T"`` (ring fixed) of the paper's bench at `load` N·m."""
-        if not isinstance(stage, str):
-            raise TypeError(f"stage: expected a string, got {type(stage).__name__}")
-        core = _core.Stage.paper(stage, real_scalar(load, "load"), _flag(extrapolate, "extrapolate"))
+        core = _core.Stage.paper(choice(stage, "stage"), real_scalar(load, "load"), _flag(extrapolate, "extrapolate"))
         return cls(core, **overrides)
 
     def __repr__(self) -> str:

@@ -33,8 +33,9 @@ __all__ = [
     "vold_kalman",
 ]
 
-AMPLITUDES = ("peak", "rms", "power")
-METHODS = ("cot", "tvdft", "vold_kalman")
+#: The amplitude conventions (``amplitude=``) and order-function methods (``method=``), as the core names them.
+AMPLITUDES: tuple[str, ...] = _core.OPTIONS["amplitude"]
+METHODS: tuple[str, ...] = _core.OPTIONS["method"]
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,7 @@ class ShaftAngle:
             except (TypeError, ValueError):
                 raise TypeError(f"levels: expected (low, high), got {levels!r}") from None
             levels = (real_scalar(lo, "levels"), real_scalar(hi, "levels"))
-        edge = choice(edge, "edge", ("rising", "falling"))
+        edge = choice(edge, "edge")
         core = _core.ShaftAngle.from_tacho(
             arr,
             fs,
@@ -226,14 +227,12 @@ class ShaftAngle:
     @property
     def fs(self) -> float | None:
         """Sampling rate of the tacho record, Hz (None unless built from a tacho)."""
-        rec = self._core.record
-        return None if rec is None else rec[1]
+        return self._core.fs
 
     @property
     def n_samples(self) -> int | None:
         """Length of the tacho record (None unless built from a tacho); signals analysed with it must match."""
-        rec = self._core.record
-        return None if rec is None else rec[0]
+        return self._core.n_samples
 
     @property
     def report(self) -> CleaningReport | None:
@@ -241,10 +240,8 @@ class ShaftAngle:
         rep = self._core.report
         if rep is None:
             return None
-        lo, hi, n_edges, dropped, inserted = rep
-        inserted = np.asarray(inserted, dtype=np.int64)
-        times = self.time_at(inserted / self.ppr) if inserted.size else np.empty(0)
-        return CleaningReport((lo, hi), n_edges, np.asarray(dropped, dtype=float), inserted, np.atleast_1d(times))
+        times = self.time_at(rep.inserted / self.ppr) if rep.inserted.size else np.empty(0)
+        return CleaningReport(rep.levels, rep.n_edges, rep.dropped, rep.inserted, np.atleast_1d(times))
 
     def __repr__(self) -> str:
         (t0, t1), (a, b) = self.span, self.revolutions
@@ -427,8 +424,8 @@ def order_map(
         See :func:`resample_to_angle`.
     """
     _arr, x2 = _signal(x)
-    amplitude = choice(amplitude, "amplitude", AMPLITUDES)
-    orders, (time, rpm, rpm_min, rpm_max), values, spr, revs = _core.order_map(
+    amplitude = choice(amplitude, "amplitude")
+    m = _core.order_map(
         x2,
         real_scalar(fs, "fs"),
         _angle(angle),
@@ -439,7 +436,19 @@ def order_map(
         amplitude=amplitude,
         speed_floor=real_scalar(speed_floor, "speed_floor"),
     )
-    return OrderMap(orders, rpm, time, values, amplitude, _channels(channels, x2.shape[0]), revs, spr, rpm_min, rpm_max)
+    b = m.blocks
+    return OrderMap(
+        m.orders,
+        b.rpm,
+        b.time,
+        m.values,
+        amplitude,
+        _channels(channels, x2.shape[0]),
+        m.revs_per_block,
+        m.samples_per_rev,
+        b.rpm_min,
+        b.rpm_max,
+    )
 
 
 @dataclass(frozen=True)
@@ -608,8 +617,8 @@ def order_function(
     OrderFunction
     """
     _arr, x2 = _signal(x)
-    method = choice(method, "method", METHODS)
-    amplitude = choice(amplitude, "amplitude", AMPLITUDES)
+    method = choice(method, "method")
+    amplitude = choice(amplitude, "amplitude")
     if amplitude == "power":
         raise ValueError(
             "amplitude: 'power' has no phase; order functions are complex: use 'peak' or 'rms' and |values|**2"
@@ -619,7 +628,7 @@ def order_function(
     if others and method == "cot":
         raise ValueError("compensate: joint estimation needs method 'tvdft' or 'vold_kalman'")
     names = _channels(channels, x2.shape[0])
-    (time, rpm, rpm_min, rpm_max), values, _, _ = _core.order_function(
+    fun = _core.order_function(
         x2,
         real_scalar(fs, "fs"),
         _angle(angle),
@@ -635,7 +644,7 @@ def order_function(
         decimation=None if decimation is None else _positive_int(decimation, "decimation"),
         speed_floor=real_scalar(speed_floor, "speed_floor"),
     )
-    v = values[:, 0, :]
+    v = fun.values[:, 0, :]
     if amplitude == "rms":
         v = v / np.sqrt(2.0)
     ref = "tacho"
@@ -653,7 +662,8 @@ def order_function(
             rot = np.where(np.abs(r) > 0, np.conj(r) / np.abs(r), np.nan)
         v = v * rot
         ref = names[idx]
-    return OrderFunction(order, rpm, time, v, amplitude, names, method, ref, rpm_min, rpm_max)
+    b = fun.blocks
+    return OrderFunction(order, b.rpm, b.time, v, amplitude, names, method, ref, b.rpm_min, b.rpm_max)
 
 
 def vold_kalman(

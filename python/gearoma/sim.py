@@ -23,11 +23,11 @@ from .recording import Recording
 
 __all__ = ["RunUp", "simulate_many", "simulate_runup", "simulate_system"]
 
-SOLVERS = ("woodbury", "dense", "cached")
+#: The step solvers (``solver=``) and stiffness samplings (``stiffness_sampling=``), as the core names them.
+SOLVERS: tuple[str, ...] = _core.OPTIONS["solver"]
+SAMPLINGS: tuple[str, ...] = _core.OPTIONS["stiffness_sampling"]
 #: What :func:`simulate_runup` records when ``outputs`` is None.
 DEFAULT_OUTPUTS = ("T.ring.tangential", "T.ring.radial", "T.ring.torsion", "mesh_force")
-SAMPLINGS = ("centred", "point")
-_QUANTITY_UNITS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s^2"}
 _MESH_PREFIX = "mesh_force"
 
 
@@ -169,7 +169,7 @@ def _speed(rpm, speed, duration, fs_out: float):
     raise TypeError(f"speed: expected (t, rpm) arrays or a callable, got {type(speed).__name__}")
 
 
-def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> tuple:
+def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> _core.Tacho:
     if isinstance(ppr, bool) or not isinstance(ppr, (int, np.integer)):
         raise TypeError(f"tacho_ppr: expected an integer, got {type(ppr).__name__}")
     if ppr < 1:
@@ -177,13 +177,13 @@ def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> tuple:
     rise = 2.0 / fs_out if rise_time is None else real_scalar(rise_time, "tacho_rise_time")
     if len(levels) != 2:
         raise ValueError(f"tacho_levels: expected (low, high) volts, got {levels!r}")
-    return (
-        int(ppr),
-        real_scalar(duty, "tacho_duty"),
-        real_scalar(phase, "tacho_phase"),
-        rise,
-        real_scalar(levels[0], "tacho_levels"),
-        real_scalar(levels[1], "tacho_levels"),
+    return _core.Tacho(
+        ppr=int(ppr),
+        duty=real_scalar(duty, "tacho_duty"),
+        phase=real_scalar(phase, "tacho_phase"),
+        rise_time=rise,
+        low=real_scalar(levels[0], "tacho_levels"),
+        high=real_scalar(levels[1], "tacho_levels"),
     )
 
 
@@ -217,19 +217,20 @@ def _run_options(
     tacho_phase,
     tacho_rise_time,
     tacho_levels,
-) -> tuple[dict, dict]:
+) -> tuple[_core.RunSpec, dict[str, Any]]:
     """The options every run of a `_core.Simulation` shares, checked, and the metadata that describes them."""
     fs, fs_out = _rates(fs, fs_out)
     rpm_pair, samples, duration, speed_desc = _speed(rpm, speed, duration, fs_out)
-    run = dict(
+    alpha = real_scalar(hht_alpha, "hht_alpha")
+    run = _core.RunSpec(
         rpm=rpm_pair,
         speed=samples,
         duration=duration,
         fs=fs,
         fs_out=fs_out,
-        solver=choice(solver, "solver", SOLVERS),
-        stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling", SAMPLINGS),
-        hht_alpha=real_scalar(hht_alpha, "hht_alpha"),
+        solver=choice(solver, "solver"),
+        stiffness_sampling=choice(stiffness_sampling, "stiffness_sampling"),
+        hht_alpha=alpha,
         tacho=_tacho(fs_out, tacho_ppr, tacho_duty, tacho_phase, tacho_rise_time, tacho_levels),
     )
     meta = dict(
@@ -239,13 +240,13 @@ def _run_options(
         fs_out=fs_out,
         solver=solver,
         stiffness_sampling=stiffness_sampling,
-        hht_alpha=run["hht_alpha"],
+        hht_alpha=alpha,
         tacho_ppr=tacho_ppr,
     )
     return run, meta
 
 
-def _advance(sim, progress: bool, desc: str) -> list[dict]:
+def _advance(sim: _core.Simulation, progress: bool, desc: str) -> list[_core.RunRecord]:
     """Run a `_core.Simulation` to the end in chunks, with a tqdm bar unless `progress` is False."""
     from tqdm import tqdm
 
@@ -285,41 +286,40 @@ def _noise_levels(noise, names: Sequence[str]) -> dict[str, float]:
 
 
 def _runup(
-    rec: dict,
+    rec: _core.RunRecord,
     noise: dict[str, float],
     tacho_noise: float,
-    rng: np.random.Generator | None,
+    rng: np.random.Generator,
     mesh_labels: Sequence[str],
-    metadata: dict,
+    metadata: dict[str, Any],
 ) -> RunUp:
     """A RunUp from one finished record of `_core.Simulation`, with its sensor noise added."""
     chans: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     mesh = []
-    for name, unit in zip(rec["names"], rec["units"]):
-        x = rec["channels"][name]
+    for name, unit, x in zip(rec.names, rec.units, rec.channels):
         if name.startswith(_MESH_PREFIX):
             mesh.append(x)
             continue
         if noise.get(name, 0.0) > 0:
             x = x + rng.normal(0.0, noise[name], x.shape)
         chans[name], units[name] = x, unit
-    tacho = rec["tacho"]
+    tacho = rec.tacho
     if tacho_noise > 0:
         tacho = tacho + rng.normal(0.0, tacho_noise, tacho.shape)
-    meta = dict(metadata, steps=rec["steps"], solver_factors=rec["factors"])
+    meta = dict(metadata, steps=rec.steps, solver_factors=rec.factors)
     return RunUp(
-        rec["t"],
-        rec["fs"],
-        rec["rpm"],
-        rec["angle"],
+        rec.t,
+        rec.fs,
+        rec.rpm,
+        rec.angle,
         tacho,
         chans,
         units,
         np.vstack(mesh) if mesh else None,
         tuple(mesh_labels) if mesh else (),
-        rec["pulse_times"],
-        rec["pulse_angles"],
+        rec.pulse_times,
+        rec.pulse_angles,
         meta,
     )
 
@@ -465,32 +465,34 @@ def simulate_system(
         for a, name in ((mass, "mass"), (stiffness, "stiffness"), (mesh_vectors, "mesh_vectors"))
     ]
     n = mats[0].shape[0]
+    c: np.ndarray | tuple[float, float]
     if isinstance(damping, tuple):
         if len(damping) != 2:
             raise ValueError(f"damping: Rayleigh damping is (alpha, beta), got {len(damping)} values")
-        c_matrix, rayleigh = None, (real_scalar(damping[0], "damping"), real_scalar(damping[1], "damping"))
+        c = (real_scalar(damping[0], "damping"), real_scalar(damping[1], "damping"))
     else:
-        c_matrix, rayleigh = real_array(damping, "damping", ndim=(2,)), None
-    waves = [
+        c = real_array(damping, "damping", ndim=(2,))
+    k_bar, ratio, phase = (
         real_array(a, name) for a, name in ((k_mean, "k_mean"), (contact_ratio, "contact_ratio"), (offset, "offset"))
-    ]
+    )
     rows = []
     for name, spec in (outputs or {}).items():
         if not isinstance(spec, (tuple, list)) or len(spec) not in (2, 3):
             raise TypeError(f"outputs: {name!r} must map to (quantity, row) or (quantity, row, unit)")
-        quantity = choice(spec[0], "outputs", tuple(_QUANTITY_UNITS))
-        unit = spec[2] if len(spec) == 3 else _QUANTITY_UNITS[quantity]
-        rows.append((str(name), str(unit), quantity, real_array(spec[1], "outputs")))
+        quantity = choice(spec[0], "outputs", "quantity")
+        unit = str(spec[2]) if len(spec) == 3 else None
+        rows.append(_core.LinearOutput(str(name), quantity, real_array(spec[1], "outputs"), unit))
     sim = _core.Simulation.linear(
         mats[0],
-        c_matrix,
-        rayleigh,
+        c,
         mats[1],
         mats[2],
         real_array(load, "load"),
-        *waves,
+        k_bar,
+        ratio,
+        phase,
         stiffness_ratio=real_scalar(stiffness_ratio, "stiffness_ratio"),
-        mesh_wave=choice(mesh_wave, "mesh_wave", ("rectangular", "trapezoid")),
+        mesh_wave=choice(mesh_wave, "mesh_wave"),
         ramp_width=real_scalar(ramp_width, "ramp_width"),
         mesh_order=real_scalar(mesh_order, "mesh_order"),
         outputs=rows,
@@ -499,7 +501,7 @@ def simulate_system(
         v0=None if v0 is None else real_array(v0, "v0"),
         run=run,
     )
-    levels = _noise_levels(noise, [r[0] for r in rows])
+    levels = _noise_levels(noise, [str(name) for name in (outputs or {})])
     tacho_noise = _tacho_noise(tacho_noise)
     rec = _advance(sim, progress, "simulate_system")[0]
     meta.update(mesh_order=mesh_order, mesh_wave=mesh_wave, n_dof=n, seed=seed)

@@ -68,7 +68,7 @@ def spectrogram(
     detrend = "none" if detrend is None or detrend is False else detrend
     if not isinstance(detrend, str):
         raise TypeError(f"detrend: expected a string or None, got {type(detrend).__name__}")
-    f, t, s = _core.spectrogram(
+    out = _core.spectrogram(
         arr.reshape(1, -1) if arr.ndim == 1 else arr,
         fs,
         resolution=resolution,
@@ -77,4 +77,4 @@ def spectrogram(
         scaling=scaling,
         detrend=detrend,
     )
-    return f, t, (s[0] if arr.ndim == 1 else s)
+    return out.f, out.t, (out.s[0] if arr.ndim == 1 else out.s)

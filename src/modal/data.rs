@@ -26,6 +26,17 @@ impl Group {
     }
 }
 
+/// One group of outputs as given: responses `[output][reference][line]` flattened (NumPy's (n_out, n_ref, n_freq)
+/// in C order) at `freq_hz` [Hz], weights `[output][line]` or `None` for unit weights.
+#[derive(Debug, Clone)]
+pub struct GroupData {
+    pub freq_hz: Vec<f64>,
+    pub frf: Vec<c64>,
+    pub n_out: usize,
+    pub n_ref: usize,
+    pub weights: Option<Vec<f64>>,
+}
+
 /// All groups of one estimation; every group has the same number of references.
 #[derive(Debug, Clone)]
 pub struct FrfSet {
@@ -109,6 +120,23 @@ impl FrfSet {
         let omega = freq_hz.iter().map(|f| 2.0 * PI * f).collect();
         self.groups.push(Group { omega, h, w, n_out });
         Ok(())
+    }
+
+    /// The set of `groups`, which must all have the same number of references, restricted to `band` = (lo, hi)
+    /// Hz if given (see [`FrfSet::restrict`]).
+    pub fn from_groups(groups: &[GroupData], band: Option<(f64, f64)>) -> Result<Self> {
+        let n_ref = groups.first().map_or(0, |g| g.n_ref);
+        if groups.iter().any(|g| g.n_ref != n_ref) {
+            return Err(Error::arg("frf", "every group must have the same number of references"));
+        }
+        let mut set = FrfSet::new(n_ref)?;
+        for g in groups {
+            set.push(&g.freq_hz, &g.frf, g.n_out, g.weights.as_deref())?;
+        }
+        match band {
+            Some(b) => set.restrict(b),
+            None => Ok(set),
+        }
     }
 
     /// Total number of outputs.

@@ -7,6 +7,7 @@
 //! residual is fitted (its basis 1/(jω)² is infinite there).
 
 use crate::error::{check, Error, Result};
+use crate::named::Named;
 use faer::c64;
 use faer::prelude::*;
 
@@ -17,6 +18,11 @@ pub enum Conjugate {
     Real,
     /// B_r, A_r and the residuals independent complex numbers.
     Independent,
+}
+
+impl Named for Conjugate {
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("real", Conjugate::Real), ("independent", Conjugate::Independent)];
 }
 
 /// Residues of every row of the data.

@@ -10,7 +10,7 @@ pub mod plscf;
 pub mod roots;
 pub mod zmap;
 
-pub use data::FrfSet;
+pub use data::{FrfSet, GroupData};
 pub use lsce::lsce;
 pub use lsfd::{lsfd, Conjugate, Residues};
 pub use plscf::{plscf, Constraint, Diagram, OrderPoles, PlscfOptions};

@@ -15,6 +15,7 @@ use crate::modal::data::{FrfSet, Group};
 use crate::modal::linalg::{lu_solve, null_vector, SkipCholesky};
 use crate::modal::roots::{companion_roots, roots};
 use crate::modal::zmap::{Mapping, ZMap};
+use crate::named::Named;
 use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
@@ -28,18 +29,8 @@ pub enum Constraint {
     An,
 }
 
-impl Constraint {
-    /// `"a0"` or `"an"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "a0" => Ok(Constraint::A0),
-            "an" => Ok(Constraint::An),
-            _ => Err(Error::arg(
-                "constraint",
-                format!("unknown constraint {name:?}; expected \"a0\" or \"an\""),
-            )),
-        }
-    }
+impl Named for Constraint {
+    const NAMES: &'static [(&'static str, Self)] = &[("a0", Constraint::A0), ("an", Constraint::An)];
 }
 
 /// Settings of one stabilization diagram.

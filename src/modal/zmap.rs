@@ -14,7 +14,7 @@
 //! poles settle inside the data's span (4 of 9 modes selected on the noisy OBMA test, against 9 with the
 //! sampled map), and order-based analysis keeps z = e^{jωΔt}.
 
-use crate::error::{Error, Result};
+use crate::named::Named;
 use faer::c64;
 
 /// Which map pLSCF fits on.
@@ -26,18 +26,8 @@ pub enum Mapping {
     Sampled,
 }
 
-impl Mapping {
-    /// `"bilinear"` or `"sampled"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "bilinear" => Ok(Mapping::Bilinear),
-            "sampled" => Ok(Mapping::Sampled),
-            _ => Err(Error::arg(
-                "mapping",
-                format!("unknown mapping {name:?}; expected \"bilinear\" or \"sampled\""),
-            )),
-        }
-    }
+impl Named for Mapping {
+    const NAMES: &'static [(&'static str, Self)] = &[("bilinear", Mapping::Bilinear), ("sampled", Mapping::Sampled)];
 }
 
 /// A frequency-to-circle map and its inverse for the roots.

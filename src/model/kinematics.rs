@@ -3,7 +3,7 @@
 //! ω_c/ω_s = Z_s/(Z_s + Z_r), and the mesh phase φ_m = Z_s(θ_s − θ_c)/2π = Z_r(θ_c − θ_r)/2π in mesh cycles.
 
 use super::params::InputMember;
-use crate::error::{Error, Result};
+use crate::named::Named;
 
 /// A rotating member.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,19 +23,12 @@ pub enum Reference {
     Carrier,
 }
 
-impl Reference {
-    /// `"input"`, `"sun"` or `"carrier"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "input" => Ok(Reference::Input),
-            "sun" => Ok(Reference::Sun),
-            "carrier" => Ok(Reference::Carrier),
-            _ => Err(Error::arg(
-                "reference",
-                format!("unknown shaft {name:?}; expected \"input\", \"sun\" or \"carrier\""),
-            )),
-        }
-    }
+impl Named for Reference {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("input", Reference::Input),
+        ("sun", Reference::Sun),
+        ("carrier", Reference::Carrier),
+    ];
 }
 
 /// Speeds of the members per revolution of the input shaft, ring fixed.

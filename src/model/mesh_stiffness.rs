@@ -12,6 +12,7 @@
 
 use super::params::WaveShape;
 use crate::error::{check, Error, Result};
+use nalgebra::DMatrix;
 
 /// The wave of one mesh.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -176,6 +177,24 @@ impl MeshSchedule {
                 (dd(b + h) - dd(a + h) - dd(b - h) + dd(a - h)) / (self.width * (b - a))
             }
         }
+    }
+
+    /// k_j at each mesh phase of `phi` [mesh cycles], averaged over [φ − width/2, φ + width/2] (width 0: point
+    /// values): (n_mesh, len(phi)), N/m.
+    pub fn k_table(&self, phi: &[f64], width: f64) -> Result<DMatrix<f64>> {
+        check::all_finite("phi", phi)?;
+        check::non_negative("width", width)?;
+        let mut out = DMatrix::zeros(self.n_mesh(), phi.len());
+        let mut k = vec![0.0; self.n_mesh()];
+        for (i, &p) in phi.iter().enumerate() {
+            if width == 0.0 {
+                self.k_point(p, &mut k);
+            } else {
+                self.k_average(p - width / 2.0, p + width / 2.0, &mut k);
+            }
+            out.column_mut(i).copy_from_slice(&k);
+        }
+        Ok(out)
     }
 
     /// k_j at the mesh phase `phi_m` (point-sampled wave), N/m, into `out` (length n_mesh).

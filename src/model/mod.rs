@@ -30,6 +30,6 @@ pub use modes::{ModalOptions, ModeKind, Modes};
 pub use params::{
     BenchParams, Body, InputMember, ParamValue, ShaftParams, StageParams, StageWave, WaveShape, STAGE_NAMES,
 };
-pub use presets::PaperGeometry;
+pub use presets::{PaperGeometry, PaperStage};
 pub use stage::Stage;
 pub use structure::DOF_NAMES;

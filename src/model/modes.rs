@@ -11,6 +11,7 @@ use super::elements::EnergyForm;
 use super::structure::{in_plane, Structure};
 use super::symmetry::{Class, ClassBasis, Harmonic};
 use crate::error::{Error, Result};
+use crate::named::Named;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use std::f64::consts::PI;
 
@@ -60,17 +61,17 @@ pub enum ModeKind {
     Tilting,
 }
 
-impl ModeKind {
-    pub fn name(&self) -> &'static str {
-        match self {
-            ModeKind::Rotational => "rotational",
-            ModeKind::Translational => "translational",
-            ModeKind::Planet => "planet",
-            ModeKind::Axial => "axial",
-            ModeKind::Tilting => "tilting",
-        }
-    }
+impl Named for ModeKind {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("rotational", ModeKind::Rotational),
+        ("translational", ModeKind::Translational),
+        ("planet", ModeKind::Planet),
+        ("axial", ModeKind::Axial),
+        ("tilting", ModeKind::Tilting),
+    ];
+}
 
+impl ModeKind {
     fn of(in_plane: bool, h: Harmonic) -> Self {
         match (in_plane, h) {
             (_, Harmonic::Other) => ModeKind::Planet,

@@ -5,6 +5,7 @@
 //! Units are SI: m, kg, kg·m², N/m, N·m/rad, rad; mesh phases are in mesh cycles.
 
 use crate::error::{check, Error, Result};
+use crate::named::{self, Named};
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
 
@@ -26,38 +27,20 @@ impl fmt::Display for ParamValue {
     }
 }
 
-/// An enum parameter spelled by name: its variants and their names.
-pub(crate) trait Named: Copy + PartialEq + 'static {
-    const NAMES: &'static [(&'static str, Self)];
-}
-
 /// A parameter that takes one of a few names (object-safe view of a [`Named`] enum).
 pub(crate) trait Choice {
-    fn name(&self) -> &'static str;
-    fn options(&self) -> Vec<&'static str>;
-    /// Set from `name`; false if `name` is not one of `options()`.
-    fn set_name(&mut self, name: &str) -> bool;
+    fn current(&self) -> &'static str;
+    /// Set the parameter `name` from `value`, or the error of [`named::parse`].
+    fn set(&mut self, name: &str, value: &str) -> Result<()>;
 }
 
 impl<T: Named> Choice for T {
-    fn name(&self) -> &'static str {
-        T::NAMES
-            .iter()
-            .find(|(_, v)| v == self)
-            .map(|(n, _)| *n)
-            .expect("every variant has a name")
+    fn current(&self) -> &'static str {
+        self.name()
     }
-    fn options(&self) -> Vec<&'static str> {
-        T::NAMES.iter().map(|(n, _)| *n).collect()
-    }
-    fn set_name(&mut self, name: &str) -> bool {
-        match T::NAMES.iter().find(|(n, _)| *n == name) {
-            Some((_, v)) => {
-                *self = *v;
-                true
-            }
-            None => false,
-        }
+    fn set(&mut self, name: &str, value: &str) -> Result<()> {
+        *self = named::parse(name, value)?;
+        Ok(())
     }
 }
 
@@ -73,7 +56,7 @@ impl Slot<'_> {
         match self {
             Slot::Real(v) => ParamValue::Real(**v),
             Slot::Int(v) => ParamValue::Int(**v),
-            Slot::Choice(c) => ParamValue::Text(c.name().to_owned()),
+            Slot::Choice(c) => ParamValue::Text(c.current().to_owned()),
         }
     }
 
@@ -83,20 +66,7 @@ impl Slot<'_> {
             (Slot::Real(v), ParamValue::Real(x)) => *v = *x,
             (Slot::Real(v), ParamValue::Int(x)) => *v = *x as f64,
             (Slot::Int(v), ParamValue::Int(x)) => *v = *x,
-            (Slot::Choice(c), ParamValue::Text(s)) => {
-                if !c.set_name(s) {
-                    let options = c
-                        .options()
-                        .iter()
-                        .map(|o| format!("{o:?}"))
-                        .collect::<Vec<_>>()
-                        .join(", ");
-                    return Err(Error::arg(
-                        name,
-                        format!("unknown value {s:?}; expected one of {options}"),
-                    ));
-                }
-            }
+            (Slot::Choice(c), ParamValue::Text(s)) => c.set(name, s)?,
             (slot, value) => {
                 let expected = match slot {
                     Slot::Real(_) => "a real number",

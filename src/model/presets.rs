@@ -3,6 +3,7 @@
 use super::geometry::NominalContact;
 use super::params::{BenchParams, Body, InputMember, ShaftParams, StageParams, StageWave, WaveShape};
 use crate::error::{Error, Result};
+use crate::named::Named;
 
 /// Table 4 loads, N·m, and the load-dependent quantities at each.
 const TABLE4_LOAD: [f64; 4] = [200.0, 400.0, 600.0, 800.0];
@@ -43,18 +44,21 @@ pub enum PaperGeometry {
     Iso,
 }
 
-impl PaperGeometry {
-    /// `"table3"` or `"iso"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "table3" => Ok(PaperGeometry::Table3),
-            "iso" => Ok(PaperGeometry::Iso),
-            _ => Err(Error::arg(
-                "geometry",
-                format!("unknown preset {name:?}; expected \"table3\" or \"iso\""),
-            )),
-        }
-    }
+impl Named for PaperGeometry {
+    const NAMES: &'static [(&'static str, Self)] = &[("table3", PaperGeometry::Table3), ("iso", PaperGeometry::Iso)];
+}
+
+/// One stage of the paper's bench on its own (docs/model.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PaperStage {
+    /// The reaction stage: free ring with the Table 4 masses, flank +1.
+    R,
+    /// The test stage: ring fixed, flank −1.
+    T,
+}
+
+impl Named for PaperStage {
+    const NAMES: &'static [(&'static str, Self)] = &[("R", PaperStage::R), ("T", PaperStage::T)];
 }
 
 /// One stage of the paper's bench at load `load` (N·m). `reaction` picks stage R (free ring with the Table 4
@@ -178,16 +182,9 @@ pub fn paper_bench(load: f64, extrapolate: bool, geometry: PaperGeometry) -> Res
 }
 
 /// One stage of the paper's bench: `"R"` (reaction) or `"T"` (test), at `load` N·m.
-pub fn paper_single_stage(stage: &str, load: f64, extrapolate: bool) -> Result<StageParams> {
+pub fn paper_single_stage(stage: PaperStage, load: f64, extrapolate: bool) -> Result<StageParams> {
     check_load(load, extrapolate)?;
-    match stage {
-        "R" => Ok(paper_stage(load, true, PaperGeometry::Table3)),
-        "T" => Ok(paper_stage(load, false, PaperGeometry::Table3)),
-        _ => Err(Error::arg(
-            "stage",
-            format!("unknown stage {stage:?}; expected \"R\" or \"T\""),
-        )),
-    }
+    Ok(paper_stage(load, stage == PaperStage::R, PaperGeometry::Table3))
 }
 
 /// Lin & Parker (1999) Table 1 with `n_planets` planets (docs/model.md §8, O1).

@@ -2,7 +2,7 @@
 
 use super::modes::{self, ModalOptions, Modes};
 use super::params::{self, ParamValue, StageParams};
-use super::presets;
+use super::presets::{self, PaperStage};
 use super::structure::{in_plane, Structure};
 use crate::error::Result;
 use nalgebra::DMatrix;
@@ -27,8 +27,8 @@ impl Stage {
         Self::new(presets::lin_parker_1999(n_planets))
     }
 
-    /// Stage `"R"` or `"T"` of the paper's bench at `load` N·m.
-    pub fn paper(stage: &str, load: f64, extrapolate: bool) -> Result<Self> {
+    /// Stage R or T of the paper's bench at `load` N·m.
+    pub fn paper(stage: PaperStage, load: f64, extrapolate: bool) -> Result<Self> {
         Self::new(presets::paper_single_stage(stage, load, extrapolate)?)
     }
 

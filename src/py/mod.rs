@@ -1,30 +1,28 @@
-//! The binding layer: the only place pyo3 and rust-numpy appear. Each submodule converts NumPy arrays for one
-//! part of the core, releases the GIL around the work and maps [`crate::Error`] to Python exceptions.
+//! The binding layer: the only place pyo3 and rust-numpy appear. Each submodule converts the arguments of one part
+//! of the core (with the helpers of [`convert`]), releases the GIL around the one core call, and returns typed
+//! records (`#[pyclass(frozen, get_all)]`); [`convert`] also maps [`crate::Error`] to Python exceptions.
 
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyMappingProxy, PyTuple};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod convert;
 mod modal;
 mod model;
 mod order;
 mod signal;
 mod sim;
 
-/// `crate::Error` → `ValueError` (bad argument, or a numerical failure on the given input).
-pub(crate) fn to_pyerr(e: crate::Error) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
-
 /// Run `f` with the GIL released. A panic (a bug, never an expected outcome) becomes a `RuntimeError`
-/// instead of crossing the boundary; a core error becomes a `ValueError`.
+/// instead of crossing the boundary; a core error becomes its Python exception (see [`convert`]).
 pub(crate) fn detached<T, F>(py: Python<'_>, f: F) -> PyResult<T>
 where
     T: Send,
     F: FnOnce() -> crate::Result<T> + Send,
 {
     match py.detach(|| crate::parallel::install(|| catch_unwind(AssertUnwindSafe(f)))) {
-        Ok(result) => result.map_err(to_pyerr),
+        Ok(result) => Ok(result?),
         Err(payload) => {
             let msg = payload
                 .downcast_ref::<&str>()
@@ -41,7 +39,7 @@ where
 /// Use `n` threads for gearoma's parallel work (0: one per core, the default).
 #[pyfunction]
 fn set_num_threads(n: usize) -> PyResult<()> {
-    crate::parallel::set_num_threads(n).map_err(to_pyerr)
+    Ok(crate::parallel::set_num_threads(n)?)
 }
 
 /// Number of threads gearoma's next parallel call will use.
@@ -52,7 +50,15 @@ fn get_num_threads() -> usize {
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
     m.add("__version__", crate::VERSION)?;
+    m.add("NumericalError", py.get_type::<convert::NumericalError>())?;
+    // Every string option and the names it takes, read-only.
+    let options = PyDict::new(py);
+    for (keyword, names) in crate::options::lists() {
+        options.set_item(keyword, PyTuple::new(py, names)?)?;
+    }
+    m.add("OPTIONS", PyMappingProxy::new(py, options.as_mapping()))?;
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
     signal::register(m)?;

@@ -1,191 +1,180 @@
-//! Bindings of `crate::modal`: pLSCF stabilization diagrams, LSCE, LSFD.
+//! Bindings of `crate::modal`: pLSCF and LSCE stabilization diagrams, LSFD residues.
 
+use super::convert::{array_to_numpy, numpy_to_array2, numpy_to_array3, numpy_to_vec, vec_to_numpy};
 use super::detached;
 use crate::modal::{
-    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, Conjugate, Constraint, Diagram, FrfSet, Mapping,
-    PlscfOptions,
+    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, Diagram, FrfSet, GroupData, PlscfOptions,
 };
-use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+use crate::named::parse;
+use numpy::{Complex64, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 
-/// One group of outputs on a shared grid: (freq_hz (n,), frf (n_out, n_ref, n) complex, weights (n_out, n) or None).
-type GroupIn<'py> = (
-    PyReadonlyArray1<'py, f64>,
-    PyReadonlyArray3<'py, Complex64>,
-    Option<PyReadonlyArray2<'py, f64>>,
-);
+/// Outputs measured on one frequency grid: `freq_hz` (n,), `frf` (n_out, n_ref, n) complex, `weights` (n_out, n)
+/// or None (checked when an estimator uses the group).
+#[pyclass(frozen, name = "FrfGroup", module = "gearoma._core")]
+pub(crate) struct PyFrfGroup {
+    inner: GroupData,
+}
 
-type OwnedGroup = (Vec<f64>, Vec<Complex64>, usize, Option<Vec<f64>>);
-
-fn own_groups(groups: Vec<GroupIn<'_>>) -> PyResult<(usize, Vec<OwnedGroup>)> {
-    let mut n_ref = None;
-    let mut out = Vec::with_capacity(groups.len());
-    for (f, h, w) in groups {
-        let (no, ni, _) = h.as_array().dim();
-        if *n_ref.get_or_insert(ni) != ni {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "frf: every group must have the same number of references",
-            ));
+#[pymethods]
+impl PyFrfGroup {
+    #[new]
+    #[pyo3(signature = (freq_hz, frf, weights=None))]
+    fn new(
+        freq_hz: PyReadonlyArray1<'_, f64>,
+        frf: PyReadonlyArray3<'_, Complex64>,
+        weights: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> Self {
+        let frf = numpy_to_array3(&frf);
+        let (n_out, n_ref, _) = frf.dim();
+        PyFrfGroup {
+            inner: GroupData {
+                freq_hz: numpy_to_vec(&freq_hz),
+                frf: frf.into_raw_vec_and_offset().0,
+                n_out,
+                n_ref,
+                weights: weights.map(|w| numpy_to_array2(&w).into_raw_vec_and_offset().0),
+            },
         }
-        let h = h.as_array().as_standard_layout().iter().copied().collect();
-        let w = w.map(|w| w.as_array().iter().copied().collect());
-        out.push((f.as_array().to_vec(), h, no, w));
-    }
-    Ok((n_ref.unwrap_or(0), out))
-}
-
-fn build(n_ref: usize, groups: &[OwnedGroup], band: Option<(f64, f64)>) -> crate::Result<FrfSet> {
-    let mut set = FrfSet::new(n_ref)?;
-    for (f, h, no, w) in groups {
-        set.push(f, h, *no, w.as_deref())?;
-    }
-    match band {
-        Some(b) => set.restrict(b),
-        None => Ok(set),
     }
 }
 
-type DiagramOut<'py> = (
-    f64,
-    Bound<'py, PyArray1<i64>>,
-    Bound<'py, PyArray1<i64>>,
-    Bound<'py, PyArray1<Complex64>>,
-    Bound<'py, PyArray2<Complex64>>,
-    Bound<'py, PyArray2<Complex64>>,
-);
-
-fn diagram_out<'py>(py: Python<'py>, diagram: &Diagram) -> DiagramOut<'py> {
-    let total: usize = diagram.orders.iter().map(|o| o.poles.len()).sum();
-    let (no, ni) = (diagram.n_out, diagram.n_ref);
-    let orders: Vec<i64> = diagram.orders.iter().map(|o| o.order as i64).collect();
-    let counts: Vec<i64> = diagram.orders.iter().map(|o| o.poles.len() as i64).collect();
-    let poles: Vec<Complex64> = diagram.orders.iter().flat_map(|o| o.poles.iter().copied()).collect();
-    let shapes: Vec<Complex64> = diagram.orders.iter().flat_map(|o| o.shapes.iter().copied()).collect();
-    let part: Vec<Complex64> = diagram
-        .orders
-        .iter()
-        .flat_map(|o| o.participation.iter().copied())
-        .collect();
-    // Stored [pole][output]: the (n_poles, n_out) array transposed is the documented (n_out, n_poles).
-    let shapes = ndarray::Array2::from_shape_vec((total, no), shapes)
-        .expect("one shape per pole")
-        .reversed_axes();
-    let part = ndarray::Array2::from_shape_vec((total, ni), part)
-        .expect("one vector per pole")
-        .reversed_axes();
-    (
-        diagram.dt,
-        orders.into_pyarray(py),
-        counts.into_pyarray(py),
-        poles.into_pyarray(py),
-        shapes.as_standard_layout().to_owned().into_pyarray(py),
-        part.as_standard_layout().to_owned().into_pyarray(py),
-    )
+/// A stabilization diagram: `dt` [s] of the z-map (T of the bilinear map, Δt of the sampled one), the model `orders`, the pole
+/// `counts` per order, and per pole (concatenated by order) λ [rad/s] in `poles`, its shape in `shapes`
+/// (n_out, n_poles) and its participation vector in `participation` (n_ref, n_poles).
+#[pyclass(frozen, get_all, name = "Diagram", module = "gearoma._core")]
+pub(crate) struct PyDiagram {
+    dt: f64,
+    orders: Py<PyArray1<i64>>,
+    counts: Py<PyArray1<i64>>,
+    poles: Py<PyArray1<Complex64>>,
+    shapes: Py<PyArray2<Complex64>>,
+    participation: Py<PyArray2<Complex64>>,
 }
 
-/// LSCE diagram of the FRFs (n_out, n_ref, n_freq) on a uniform grid; same outputs as `plscf` (no shapes).
+impl PyDiagram {
+    fn new(py: Python<'_>, diagram: &Diagram) -> Self {
+        let total: usize = diagram.orders.iter().map(|o| o.poles.len()).sum();
+        let (no, ni) = (diagram.n_out, diagram.n_ref);
+        let flat = |part: fn(&crate::modal::OrderPoles) -> &Vec<Complex64>| -> Vec<Complex64> {
+            diagram.orders.iter().flat_map(|o| part(o).iter().copied()).collect()
+        };
+        // Stored [pole][output]: the (n_poles, n_out) array transposed is the documented (n_out, n_poles).
+        let by_pole = |values: Vec<Complex64>, width: usize| {
+            ndarray::Array2::from_shape_vec((total, width), values)
+                .expect("one row per pole")
+                .reversed_axes()
+                .as_standard_layout()
+                .into_owned()
+        };
+        PyDiagram {
+            dt: diagram.dt,
+            orders: vec_to_numpy(py, diagram.orders.iter().map(|o| o.order as i64).collect()),
+            counts: vec_to_numpy(py, diagram.orders.iter().map(|o| o.poles.len() as i64).collect()),
+            poles: vec_to_numpy(py, flat(|o| &o.poles)),
+            shapes: array_to_numpy(py, by_pole(flat(|o| &o.shapes), no)),
+            participation: array_to_numpy(py, by_pole(flat(|o| &o.participation), ni)),
+        }
+    }
+}
+
+/// LSCE diagram of the FRFs (n_out, n_ref, n_freq) on a uniform grid (no shapes).
 #[pyfunction]
 #[pyo3(signature = (freq_hz, frf, *, max_order, min_order, skip, n_samples))]
-fn lsce<'py>(
-    py: Python<'py>,
-    freq_hz: PyReadonlyArray1<'py, f64>,
-    frf: PyReadonlyArray3<'py, Complex64>,
+fn lsce(
+    py: Python<'_>,
+    freq_hz: PyReadonlyArray1<'_, f64>,
+    frf: PyReadonlyArray3<'_, Complex64>,
     max_order: usize,
     min_order: usize,
     skip: usize,
     n_samples: usize,
-) -> PyResult<DiagramOut<'py>> {
-    let (n_ref, groups) = own_groups(vec![(freq_hz, frf, None)])?;
+) -> PyResult<PyDiagram> {
+    let group = PyFrfGroup::new(freq_hz, frf, None).inner;
     let diagram = detached(py, move || {
-        core_lsce(&build(n_ref, &groups, None)?, max_order, min_order, skip, n_samples)
+        core_lsce(
+            &FrfSet::from_groups(&[group], None)?,
+            max_order,
+            min_order,
+            skip,
+            n_samples,
+        )
     })?;
-    Ok(diagram_out(py, &diagram))
+    Ok(PyDiagram::new(py, &diagram))
 }
 
-type LsfdOut<'py> = (
-    Bound<'py, PyArray2<Complex64>>,
-    Bound<'py, PyArray2<Complex64>>,
-    Bound<'py, PyArray1<Complex64>>,
-    Bound<'py, PyArray1<Complex64>>,
-);
+/// LSFD residues of the rows of the data: `a` and `b` (n_rows, n_modes) of λ and λ*, the `lower` and `upper`
+/// residuals (n_rows,).
+#[pyclass(frozen, get_all, name = "Residues", module = "gearoma._core")]
+pub(crate) struct PyResidues {
+    a: Py<PyArray2<Complex64>>,
+    b: Py<PyArray2<Complex64>>,
+    lower: Py<PyArray1<Complex64>>,
+    upper: Py<PyArray1<Complex64>>,
+}
 
-/// LSFD residues of `data` (n_rows, n_freq) for `poles` [rad/s]: (A (n_rows, n_modes), B (n_rows, n_modes),
-/// lower residual (n_rows,), upper residual (n_rows,)).
+/// LSFD residues of `data` (n_rows, n_freq) for `poles` [rad/s].
 #[pyfunction]
 #[pyo3(signature = (freq_hz, data, poles, *, conjugate, residuals, weights))]
-fn lsfd<'py>(
-    py: Python<'py>,
-    freq_hz: PyReadonlyArray1<'py, f64>,
-    data: PyReadonlyArray2<'py, Complex64>,
-    poles: PyReadonlyArray1<'py, Complex64>,
+fn lsfd(
+    py: Python<'_>,
+    freq_hz: PyReadonlyArray1<'_, f64>,
+    data: PyReadonlyArray2<'_, Complex64>,
+    poles: PyReadonlyArray1<'_, Complex64>,
     conjugate: &str,
     residuals: bool,
-    weights: Option<PyReadonlyArray1<'py, f64>>,
-) -> PyResult<LsfdOut<'py>> {
-    let f = freq_hz.as_array().to_vec();
-    let n_rows = data.as_array().nrows();
-    let d: Vec<Complex64> = data.as_array().iter().copied().collect();
-    let p = poles.as_array().to_vec();
-    let w = weights.map(|w| w.as_array().to_vec());
-    let conjugate = conjugate.to_owned();
+    weights: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<PyResidues> {
+    let f = numpy_to_vec(&freq_hz);
+    let data = numpy_to_array2(&data);
+    let n_rows = data.nrows();
+    let d = data.into_raw_vec_and_offset().0;
+    let p = numpy_to_vec(&poles);
+    let w = weights.map(|w| numpy_to_vec(&w));
+    let conjugate = parse("conjugate", conjugate)?;
     let nm = p.len();
     let r = detached(py, move || {
-        let conj = match conjugate.as_str() {
-            "real" => Conjugate::Real,
-            "independent" => Conjugate::Independent,
-            other => {
-                return Err(crate::Error::arg(
-                    "conjugate",
-                    format!("unknown {other:?}; expected \"real\" or \"independent\""),
-                ))
-            }
-        };
-        core_lsfd(&f, &d, n_rows, &p, conj, residuals, w.as_deref())
+        core_lsfd(&f, &d, n_rows, &p, conjugate, residuals, w.as_deref())
     })?;
-    let a = ndarray::Array2::from_shape_vec((n_rows, nm), r.a).expect("n_rows × n_modes");
-    let b = ndarray::Array2::from_shape_vec((n_rows, nm), r.b).expect("n_rows × n_modes");
-    Ok((
-        a.into_pyarray(py),
-        b.into_pyarray(py),
-        r.lower.into_pyarray(py),
-        r.upper.into_pyarray(py),
-    ))
+    let by_mode = |v| ndarray::Array2::from_shape_vec((n_rows, nm), v).expect("n_rows × n_modes");
+    Ok(PyResidues {
+        a: array_to_numpy(py, by_mode(r.a)),
+        b: array_to_numpy(py, by_mode(r.b)),
+        lower: vec_to_numpy(py, r.lower),
+        upper: vec_to_numpy(py, r.upper),
+    })
 }
 
-/// pLSCF diagram of groups of outputs on the map `mapping` ("bilinear" or "sampled"). Returns (dt [s], orders,
-/// pole count per order, poles λ [rad/s] concatenated by order, shapes (n_out, n_poles), participation
-/// (n_ref, n_poles)).
+/// pLSCF diagram of groups of outputs on the map `mapping`.
 #[pyfunction]
 #[pyo3(signature = (groups, *, max_order, min_order, constraint, extra_numerator, mapping, band))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
-fn plscf<'py>(
-    py: Python<'py>,
-    groups: Vec<GroupIn<'py>>,
+fn plscf(
+    py: Python<'_>,
+    groups: Vec<PyRef<'_, PyFrfGroup>>,
     max_order: usize,
     min_order: usize,
     constraint: &str,
     extra_numerator: usize,
     mapping: &str,
     band: Option<(f64, f64)>,
-) -> PyResult<DiagramOut<'py>> {
-    let (n_ref, groups) = own_groups(groups)?;
-    let constraint = constraint.to_owned();
-    let mapping = mapping.to_owned();
-    let diagram = detached(py, move || {
-        let set = build(n_ref, &groups, band)?;
-        let opts = PlscfOptions {
-            max_order,
-            min_order,
-            constraint: Constraint::parse(&constraint)?,
-            extra_numerator,
-            mapping: Mapping::parse(&mapping)?,
-        };
-        core_plscf(&set, &opts)
-    })?;
-    Ok(diagram_out(py, &diagram))
+) -> PyResult<PyDiagram> {
+    let groups: Vec<GroupData> = groups.iter().map(|g| g.inner.clone()).collect();
+    let opts = PlscfOptions {
+        max_order,
+        min_order,
+        constraint: parse("constraint", constraint)?,
+        extra_numerator,
+        mapping: parse("mapping", mapping)?,
+    };
+    let diagram = detached(py, move || core_plscf(&FrfSet::from_groups(&groups, band)?, &opts))?;
+    Ok(PyDiagram::new(py, &diagram))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFrfGroup>()?;
+    m.add_class::<PyDiagram>()?;
+    m.add_class::<PyResidues>()?;
     m.add_function(wrap_pyfunction!(plscf, m)?)?;
     m.add_function(wrap_pyfunction!(lsce, m)?)?;
     m.add_function(wrap_pyfunction!(lsfd, m)?)?;

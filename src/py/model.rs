@@ -1,21 +1,14 @@
 //! Bindings of `crate::model`: `_core.Bench` and `_core.Stage` (frozen classes holding the Rust model; another
-//! binding file borrows `PyBench::inner`), with results as dicts of NumPy arrays that `gearoma.model` wraps.
+//! binding file borrows `PyBench::inner`), with their modes and static state as typed records.
 
-use super::{detached, to_pyerr};
-use crate::model::{Bench, ModalOptions, Modes, PaperGeometry, ParamValue, Reference, Stage};
-use nalgebra::{DMatrix, DVector};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use super::convert::{matrix_to_numpy, numpy_to_vec, vec_to_numpy, vector_to_numpy};
+use super::detached;
+use crate::model::{Bench, Member, ModalOptions, Modes, ParamValue, Reference, Stage};
+use crate::named::{parse, Named};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyString};
-
-fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
-    ndarray::Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)]).into_pyarray(py)
-}
-
-fn vector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
-    v.as_slice().to_vec().into_pyarray(py)
-}
+use pyo3::types::{PyBool, PyString};
 
 /// (name, value) pairs from Python: int, float or str values (bool is refused, it is no parameter's type).
 fn overrides(items: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Vec<(String, ParamValue)>> {
@@ -56,22 +49,59 @@ fn param_list<'py>(py: Python<'py>, list: Vec<(String, ParamValue)>) -> PyResult
         .collect()
 }
 
-fn modes_dict<'py>(py: Python<'py>, m: Modes) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("dof_labels", m.dof_labels)?;
-    d.set_item("freq_hz", m.freq_hz.into_pyarray(py))?;
-    d.set_item("shapes", matrix(py, &m.shapes))?;
-    d.set_item("kind", m.kind.iter().map(|k| k.name()).collect::<Vec<_>>())?;
-    d.set_item("in_plane", m.in_plane.into_pyarray(py))?;
-    d.set_item("multiplicity", m.multiplicity.into_pyarray(py))?;
-    d.set_item("multiplet", m.multiplet.into_pyarray(py))?;
-    d.set_item("strain_energy", matrix(py, &m.strain_energy))?;
-    d.set_item("strain_energy_names", m.strain_energy_names)?;
-    d.set_item("kinetic_energy", matrix(py, &m.kinetic_energy))?;
-    d.set_item("kinetic_energy_names", m.kinetic_energy_names)?;
-    d.set_item("rigid_freq_hz", m.rigid_freq_hz.into_pyarray(py))?;
-    d.set_item("rigid_shapes", matrix(py, &m.rigid_shapes))?;
-    Ok(d)
+/// Natural modes (see `crate::model::Modes`): the `dof_labels` of the rows of `shapes` (n_dof, n_modes), and per
+/// mode `freq_hz`, `kind`, `in_plane`, `multiplicity`, `multiplet`; energy shares `strain_energy` (groups × modes)
+/// and `kinetic_energy` (bodies × modes) with their row names; the rigid modes `rigid_freq_hz`, `rigid_shapes`.
+#[pyclass(frozen, get_all, name = "Modes", module = "gearoma._core")]
+pub(crate) struct PyModes {
+    dof_labels: Vec<String>,
+    freq_hz: Py<PyArray1<f64>>,
+    shapes: Py<PyArray2<f64>>,
+    kind: Vec<&'static str>,
+    in_plane: Py<PyArray1<bool>>,
+    multiplicity: Py<PyArray1<i64>>,
+    multiplet: Py<PyArray1<i64>>,
+    strain_energy: Py<PyArray2<f64>>,
+    strain_energy_names: Vec<String>,
+    kinetic_energy: Py<PyArray2<f64>>,
+    kinetic_energy_names: Vec<String>,
+    rigid_freq_hz: Py<PyArray1<f64>>,
+    rigid_shapes: Py<PyArray2<f64>>,
+}
+
+impl PyModes {
+    fn new(py: Python<'_>, m: Modes) -> Self {
+        let ints = |v: Vec<usize>| vec_to_numpy(py, v.into_iter().map(|i| i as i64).collect());
+        PyModes {
+            dof_labels: m.dof_labels,
+            freq_hz: vec_to_numpy(py, m.freq_hz),
+            shapes: matrix_to_numpy(py, &m.shapes),
+            kind: m.kind.iter().map(|k| k.name()).collect(),
+            in_plane: vec_to_numpy(py, m.in_plane),
+            multiplicity: ints(m.multiplicity),
+            multiplet: ints(m.multiplet),
+            strain_energy: matrix_to_numpy(py, &m.strain_energy),
+            strain_energy_names: m.strain_energy_names,
+            kinetic_energy: matrix_to_numpy(py, &m.kinetic_energy),
+            kinetic_energy_names: m.kinetic_energy_names,
+            rigid_freq_hz: vec_to_numpy(py, m.rigid_freq_hz),
+            rigid_shapes: matrix_to_numpy(py, &m.rigid_shapes),
+        }
+    }
+}
+
+/// The bench's static state (see `crate::model::StaticState`): deflection `q` [m, rad], `mesh_force` [N], the
+/// shaft and ring torques [N·m], the reaction ring's rotation [rad], and the removed rigid mode(s).
+#[pyclass(frozen, get_all, name = "StaticSolution", module = "gearoma._core")]
+pub(crate) struct PyStaticSolution {
+    q: Py<PyArray1<f64>>,
+    mesh_force: Py<PyArray1<f64>>,
+    sun_shaft_torque: f64,
+    carrier_shaft_torque: f64,
+    test_ring_torque: f64,
+    reaction_ring_rotation: f64,
+    rigid_freq_hz: Py<PyArray1<f64>>,
+    rigid_modes: Py<PyArray2<f64>>,
 }
 
 /// The two-stage back-to-back bench (Rust `crate::model::Bench`).
@@ -91,16 +121,15 @@ impl PyBench {
         geometry: &str,
         overrides: Vec<(String, Bound<'_, PyAny>)>,
     ) -> PyResult<Self> {
-        let geometry = PaperGeometry::parse(geometry).map_err(to_pyerr)?;
-        let bench = Bench::paper_with_geometry(load, extrapolate, geometry).map_err(to_pyerr)?;
-        let inner = bench.with_params(&self::overrides(overrides)?).map_err(to_pyerr)?;
+        let bench = Bench::paper_with_geometry(load, extrapolate, parse("geometry", geometry)?)?;
+        let inner = bench.with_params(&self::overrides(overrides)?)?;
         Ok(PyBench { inner })
     }
 
     /// A copy with the named parameters replaced.
     fn with_params(&self, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
         Ok(PyBench {
-            inner: self.inner.with_params(&self::overrides(overrides)?).map_err(to_pyerr)?,
+            inner: self.inner.with_params(&self::overrides(overrides)?)?,
         })
     }
 
@@ -125,84 +154,82 @@ impl PyBench {
     }
 
     fn dof_index(&self, label: &str) -> PyResult<usize> {
-        self.inner.dof_index(label).map_err(to_pyerr)
+        Ok(self.inner.dof_index(label)?)
     }
 
-    fn mass<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.mass())
+    fn mass(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        matrix_to_numpy(py, &self.inner.mass())
     }
 
-    fn k_fixed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.k_fixed())
+    fn k_fixed(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        matrix_to_numpy(py, &self.inner.k_fixed())
     }
 
-    fn k_mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.k_mean())
+    fn k_mean(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        matrix_to_numpy(py, &self.inner.k_mean())
     }
 
-    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.damping())
+    fn damping(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        matrix_to_numpy(py, &self.inner.damping())
     }
 
-    fn mesh_vectors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.mesh_vectors())
+    fn mesh_vectors(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        matrix_to_numpy(py, &self.inner.mesh_vectors())
     }
 
-    fn mean_mesh_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, &self.inner.mean_mesh_stiffness())
+    fn mean_mesh_stiffness(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        vector_to_numpy(py, &self.inner.mean_mesh_stiffness())
     }
 
-    fn load_vector<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, &self.inner.load_vector())
+    fn load_vector(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        vector_to_numpy(py, &self.inner.load_vector())
     }
 
     fn rayleigh(&self) -> (f64, f64) {
         self.inner.rayleigh()
     }
 
-    /// Eigen-analysis at mean mesh stiffness, as a dict of arrays.
-    fn modes<'py>(&self, py: Python<'py>, rigid_below_hz: f64, multiplicity_tol: f64) -> PyResult<Bound<'py, PyDict>> {
+    /// Eigen-analysis at mean mesh stiffness.
+    fn modes(&self, py: Python<'_>, rigid_below_hz: f64, multiplicity_tol: f64) -> PyResult<PyModes> {
         let bench = self.inner.clone();
-        let m = detached(py, move || {
-            bench.modes(&ModalOptions {
-                rigid_below_hz,
-                multiplicity_tol,
-            })
-        })?;
-        modes_dict(py, m)
+        let options = ModalOptions {
+            rigid_below_hz,
+            multiplicity_tol,
+        };
+        let m = detached(py, move || bench.modes(&options))?;
+        Ok(PyModes::new(py, m))
     }
 
-    /// Static state under the arm torque, as a dict.
-    fn static_solution<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// Static state under the arm torque.
+    fn static_solution(&self, py: Python<'_>) -> PyResult<PyStaticSolution> {
         let bench = self.inner.clone();
         let s = detached(py, move || bench.static_solution())?;
-        let d = PyDict::new(py);
-        d.set_item("q", vector(py, &s.q))?;
-        d.set_item("mesh_force", s.mesh_force.into_pyarray(py))?;
-        d.set_item("sun_shaft_torque", s.sun_shaft_torque)?;
-        d.set_item("carrier_shaft_torque", s.carrier_shaft_torque)?;
-        d.set_item("test_ring_torque", s.test_ring_torque)?;
-        d.set_item("reaction_ring_rotation", s.reaction_ring_rotation)?;
-        d.set_item("rigid_freq_hz", s.rigid_freq_hz.into_pyarray(py))?;
-        d.set_item("rigid_modes", matrix(py, &s.rigid_modes))?;
-        Ok(d)
+        Ok(PyStaticSolution {
+            q: vector_to_numpy(py, &s.q),
+            mesh_force: vec_to_numpy(py, s.mesh_force),
+            sun_shaft_torque: s.sun_shaft_torque,
+            carrier_shaft_torque: s.carrier_shaft_torque,
+            test_ring_torque: s.test_ring_torque,
+            reaction_ring_rotation: s.reaction_ring_rotation,
+            rigid_freq_hz: vec_to_numpy(py, s.rigid_freq_hz),
+            rigid_modes: matrix_to_numpy(py, &s.rigid_modes),
+        })
     }
 
     /// Gear-mesh order referenced to "input", "sun" or "carrier".
     fn gear_mesh_order(&self, reference: &str) -> PyResult<f64> {
-        let r = Reference::parse(reference).map_err(to_pyerr)?;
+        let r: Reference = parse("reference", reference)?;
         Ok(self.inner.kinematics().gear_mesh_order(r))
     }
 
     /// Characteristic orders (name, order) referenced to "input", "sun" or "carrier".
     fn orders(&self, reference: &str) -> PyResult<Vec<(&'static str, f64)>> {
-        let r = Reference::parse(reference).map_err(to_pyerr)?;
+        let r: Reference = parse("reference", reference)?;
         Ok(self.inner.kinematics().orders(r))
     }
 
     /// Revolutions of sun, carrier, ring and planet per input revolution, and mesh cycles per input revolution.
     fn kinematics(&self) -> Vec<(&'static str, f64)> {
-        use crate::model::Member;
         let k = self.inner.kinematics();
         vec![
             ("sun", k.revs_per_input_rev(Member::Sun)),
@@ -215,34 +242,21 @@ impl PyBench {
 
     /// k_j at mesh phases `phi` [mesh cycles], averaged over [φ − width/2, φ + width/2] (width 0: point values);
     /// shape (n_mesh, len(phi)), N/m.
-    fn mesh_stiffness<'py>(
+    fn mesh_stiffness(
         &self,
-        py: Python<'py>,
-        phi: PyReadonlyArray1<'py, f64>,
+        py: Python<'_>,
+        phi: PyReadonlyArray1<'_, f64>,
         width: f64,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let phi: Vec<f64> = phi.as_array().iter().copied().collect();
+    ) -> PyResult<Py<PyArray2<f64>>> {
+        let phi = numpy_to_vec(&phi);
         let sched = self.inner.mesh_schedule();
-        let out = detached(py, move || {
-            let n = sched.n_mesh();
-            let mut out = ndarray::Array2::zeros((n, phi.len()));
-            let mut k = vec![0.0; n];
-            for (i, &p) in phi.iter().enumerate() {
-                if width == 0.0 {
-                    sched.k_point(p, &mut k);
-                } else {
-                    sched.k_average(p - width / 2.0, p + width / 2.0, &mut k);
-                }
-                out.column_mut(i).iter_mut().zip(&k).for_each(|(o, v)| *o = *v);
-            }
-            Ok(out)
-        })?;
-        Ok(out.into_pyarray(py))
+        let out = detached(py, move || sched.k_table(&phi, width))?;
+        Ok(matrix_to_numpy(py, &out))
     }
 
     /// Per-mesh minimum stiffness over a cycle, N/m.
-    fn mesh_stiffness_min<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.mesh_schedule().k_min().into_pyarray(py)
+    fn mesh_stiffness_min(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        vec_to_numpy(py, self.inner.mesh_schedule().k_min())
     }
 }
 
@@ -258,7 +272,7 @@ impl PyStage {
     #[staticmethod]
     fn lin_parker_1999(n_planets: i64) -> PyResult<Self> {
         Ok(PyStage {
-            inner: Stage::lin_parker_1999(n_planets).map_err(to_pyerr)?,
+            inner: Stage::lin_parker_1999(n_planets)?,
         })
     }
 
@@ -266,13 +280,13 @@ impl PyStage {
     #[staticmethod]
     fn paper(stage: &str, load: f64, extrapolate: bool) -> PyResult<Self> {
         Ok(PyStage {
-            inner: Stage::paper(stage, load, extrapolate).map_err(to_pyerr)?,
+            inner: Stage::paper(parse("stage", stage)?, load, extrapolate)?,
         })
     }
 
     fn with_params(&self, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
         Ok(PyStage {
-            inner: self.inner.with_params(&self::overrides(overrides)?).map_err(to_pyerr)?,
+            inner: self.inner.with_params(&self::overrides(overrides)?)?,
         })
     }
 
@@ -285,36 +299,28 @@ impl PyStage {
     }
 
     /// (M, K̄) with the meshes at mean stiffness.
-    fn matrices<'py>(&self, py: Python<'py>, planar: bool) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>) {
+    fn matrices(&self, py: Python<'_>, planar: bool) -> (Py<PyArray2<f64>>, Py<PyArray2<f64>>) {
         (
-            matrix(py, &self.inner.mass(planar)),
-            matrix(py, &self.inner.stiffness(planar)),
+            matrix_to_numpy(py, &self.inner.mass(planar)),
+            matrix_to_numpy(py, &self.inner.stiffness(planar)),
         )
     }
 
-    fn modes<'py>(
-        &self,
-        py: Python<'py>,
-        planar: bool,
-        rigid_below_hz: f64,
-        multiplicity_tol: f64,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    fn modes(&self, py: Python<'_>, planar: bool, rigid_below_hz: f64, multiplicity_tol: f64) -> PyResult<PyModes> {
         let stage = self.inner.clone();
-        let m = detached(py, move || {
-            stage.modes(
-                planar,
-                &ModalOptions {
-                    rigid_below_hz,
-                    multiplicity_tol,
-                },
-            )
-        })?;
-        modes_dict(py, m)
+        let options = ModalOptions {
+            rigid_below_hz,
+            multiplicity_tol,
+        };
+        let m = detached(py, move || stage.modes(planar, &options))?;
+        Ok(PyModes::new(py, m))
     }
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBench>()?;
     m.add_class::<PyStage>()?;
+    m.add_class::<PyModes>()?;
+    m.add_class::<PyStaticSolution>()?;
     Ok(())
 }

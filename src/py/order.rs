@@ -1,14 +1,14 @@
 //! Bindings of the order area (see DEVELOPING.md): `ShaftAngle`, angle-domain resampling, order maps, order
-//! functions and the Vold–Kalman filter. Inputs are copied before the GIL is released.
+//! functions and the Vold–Kalman filter, with their results as typed records.
 
+use super::convert::{array_to_numpy, numpy_to_array2, numpy_to_vec, vec_to_numpy};
 use super::detached;
+use crate::named::parse;
 use crate::signal::angle::{ShaftAngle as CoreAngle, TachoOptions};
-use crate::signal::order::Amplitude;
+use crate::signal::order::Blocks;
 use crate::signal::resample::AnglePlan;
-use crate::signal::tacho::Edge;
 use crate::signal::tracking::{order_functions, order_map_of, BlockOptions, Method};
-use crate::signal::tvdft::SampleAngles;
-use crate::signal::vold_kalman::{vold_kalman as vk, Bandwidth};
+use crate::signal::vold_kalman::{envelopes, Bandwidth};
 use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -20,15 +20,23 @@ pub(crate) struct ShaftAngle {
 }
 
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
-type Resampled<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
-type Report = (f64, f64, usize, Vec<f64>, Vec<i64>);
+
+/// What the tacho cleaning did: Schmitt-trigger `levels` (low, high), `n_edges` found, the times [s] of the
+/// edges `dropped` as glitches and the angle indices of the pulses `inserted` as missing.
+#[pyclass(frozen, get_all, name = "CleaningReport", module = "gearoma._core")]
+pub(crate) struct PyCleaningReport {
+    levels: (f64, f64),
+    n_edges: usize,
+    dropped: Py<PyArray1<f64>>,
+    inserted: Py<PyArray1<i64>>,
+}
 
 #[pymethods]
 impl ShaftAngle {
     /// From a tacho pulse signal (edges, cleaning, spline).
     #[staticmethod]
     #[pyo3(signature = (tacho, fs, *, ppr, levels, edge, delay, smoothing))]
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
     fn from_tacho(
         py: Python<'_>,
         tacho: PyReadonlyArray1<'_, f64>,
@@ -39,25 +47,22 @@ impl ShaftAngle {
         delay: f64,
         smoothing: Option<f64>,
     ) -> PyResult<Self> {
-        let tacho = tacho.as_array().to_vec();
-        let edge = edge.to_owned();
-        let inner = detached(py, move || {
-            let opt = TachoOptions {
-                ppr,
-                levels,
-                edge: Edge::parse(&edge)?,
-                delay,
-                smoothing,
-            };
-            CoreAngle::from_tacho(&tacho, fs, opt)
-        })?;
+        let tacho = numpy_to_vec(&tacho);
+        let opt = TachoOptions {
+            ppr,
+            levels,
+            edge: parse("edge", edge)?,
+            delay,
+            smoothing,
+        };
+        let inner = detached(py, move || CoreAngle::from_tacho(&tacho, fs, opt))?;
         Ok(ShaftAngle { inner: Arc::new(inner) })
     }
 
     /// From a known speed rpm(t).
     #[staticmethod]
     fn from_rpm(py: Python<'_>, t: PyReadonlyArray1<'_, f64>, rpm: PyReadonlyArray1<'_, f64>) -> PyResult<Self> {
-        let (t, rpm) = (t.as_array().to_vec(), rpm.as_array().to_vec());
+        let (t, rpm) = (numpy_to_vec(&t), numpy_to_vec(&rpm));
         let inner = detached(py, move || CoreAngle::from_rpm(&t, &rpm))?;
         Ok(ShaftAngle { inner: Arc::new(inner) })
     }
@@ -71,14 +76,14 @@ impl ShaftAngle {
         ppr: i64,
         smoothing: Option<f64>,
     ) -> PyResult<Self> {
-        let times = times.as_array().to_vec();
+        let times = numpy_to_vec(&times);
         let inner = detached(py, move || CoreAngle::from_pulse_times(&times, ppr, smoothing))?;
         Ok(ShaftAngle { inner: Arc::new(inner) })
     }
 
     /// θ(t) [rev] and θ′(t) [rev/s].
     fn angle<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Pair<'py>> {
-        let t = t.as_array().to_vec();
+        let t = numpy_to_vec(&t);
         let a = self.inner.clone();
         let (th, w) = detached(py, move || a.angle_at(&t, "t"))?;
         Ok((th.into_pyarray(py), w.into_pyarray(py)))
@@ -86,7 +91,7 @@ impl ShaftAngle {
 
     /// t(θ) [s] and t′(θ) [s/rev].
     fn time_at<'py>(&self, py: Python<'py>, theta: PyReadonlyArray1<'py, f64>) -> PyResult<Pair<'py>> {
-        let theta = theta.as_array().to_vec();
+        let theta = numpy_to_vec(&theta);
         let a = self.inner.clone();
         let (t, d) = detached(py, move || a.time_at(&theta, "theta"))?;
         Ok((t.into_pyarray(py), d.into_pyarray(py)))
@@ -106,28 +111,37 @@ impl ShaftAngle {
 
     /// Knot times, s.
     #[getter]
-    fn pulse_times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.pulse_times().to_vec().into_pyarray(py)
+    fn pulse_times(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        vec_to_numpy(py, self.inner.pulse_times().to_vec())
     }
 
     /// Knot angles, rev.
     #[getter]
-    fn pulse_angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.pulse_angles().to_vec().into_pyarray(py)
+    fn pulse_angles(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        vec_to_numpy(py, self.inner.pulse_angles().to_vec())
     }
 
-    /// (n_samples, fs) of the tacho record, or None.
+    /// Length of the tacho record, or None.
     #[getter]
-    fn record(&self) -> Option<(usize, f64)> {
-        self.inner.record().map(|r| (r.n_samples, r.fs))
+    fn n_samples(&self) -> Option<usize> {
+        self.inner.record().map(|r| r.n_samples)
     }
 
-    /// (low level, high level, edges found, dropped times, inserted angle indices), or None.
+    /// Sampling rate of the tacho record, Hz, or None.
     #[getter]
-    fn report(&self) -> Option<Report> {
-        self.inner
-            .report()
-            .map(|r| (r.levels.0, r.levels.1, r.n_edges, r.dropped.clone(), r.inserted.clone()))
+    fn fs(&self) -> Option<f64> {
+        self.inner.record().map(|r| r.fs)
+    }
+
+    /// The cleaning report of a model built from a tacho, or None.
+    #[getter]
+    fn report(&self, py: Python<'_>) -> Option<PyCleaningReport> {
+        self.inner.report().map(|r| PyCleaningReport {
+            levels: r.levels,
+            n_edges: r.n_edges,
+            dropped: vec_to_numpy(py, r.dropped.clone()),
+            inserted: vec_to_numpy(py, r.inserted.clone()),
+        })
     }
 }
 
@@ -142,8 +156,8 @@ fn resample_to_angle<'py>(
     samples_per_rev: usize,
     max_order: Option<f64>,
     speed_floor: f64,
-) -> PyResult<Resampled<'py>> {
-    let x = x.as_array().to_owned();
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let x = numpy_to_array2(&x);
     let a = angle.inner.clone();
     let (theta, y) = detached(py, move || {
         let plan = AnglePlan::new(&a, fs, x.ncols(), samples_per_rev, max_order, speed_floor)?;
@@ -153,37 +167,45 @@ fn resample_to_angle<'py>(
     Ok((theta.into_pyarray(py), y.into_pyarray(py)))
 }
 
-type Labels<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-);
-type MapOut<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Labels<'py>,
-    Bound<'py, PyArray3<f64>>,
-    usize,
-    f64,
-);
-type FunOut<'py> = (Labels<'py>, Bound<'py, PyArray3<Complex64>>, usize, f64);
-
-fn labels<'py>(py: Python<'py>, b: crate::signal::order::Blocks) -> Labels<'py> {
-    (
-        b.time.into_pyarray(py),
-        b.rpm.into_pyarray(py),
-        b.rpm_min.into_pyarray(py),
-        b.rpm_max.into_pyarray(py),
-    )
+/// Where the blocks of an order map or of order functions lie: the `time` [s] at each block's centre angle and
+/// the window-weighted mean `rpm`, with its `rpm_min` and `rpm_max` over the block.
+#[pyclass(frozen, get_all, name = "Blocks", module = "gearoma._core")]
+pub(crate) struct PyBlocks {
+    time: Py<PyArray1<f64>>,
+    rpm: Py<PyArray1<f64>>,
+    rpm_min: Py<PyArray1<f64>>,
+    rpm_max: Py<PyArray1<f64>>,
 }
 
-/// Order map: (orders, (time, rpm, rpm_min, rpm_max), values (channels, orders, blocks), spr, revs_per_block).
+impl PyBlocks {
+    fn new(py: Python<'_>, b: Blocks) -> Self {
+        PyBlocks {
+            time: vec_to_numpy(py, b.time),
+            rpm: vec_to_numpy(py, b.rpm),
+            rpm_min: vec_to_numpy(py, b.rpm_min),
+            rpm_max: vec_to_numpy(py, b.rpm_max),
+        }
+    }
+}
+
+/// An rpm–order map: `orders`, the `blocks`, `values` (channels, orders, blocks) in the amplitude convention,
+/// and the grid used: `samples_per_rev` and the realised `revs_per_block`.
+#[pyclass(frozen, get_all, name = "OrderMap", module = "gearoma._core")]
+pub(crate) struct PyOrderMap {
+    orders: Py<PyArray1<f64>>,
+    blocks: Py<PyBlocks>,
+    values: Py<PyArray3<f64>>,
+    samples_per_rev: usize,
+    revs_per_block: f64,
+}
+
+/// Order map of every row of `x`.
 #[pyfunction]
 #[pyo3(signature = (x, fs, angle, *, max_order, samples_per_rev, revs_per_block, overlap, amplitude, speed_floor))]
-#[allow(clippy::too_many_arguments)]
-fn order_map<'py>(
-    py: Python<'py>,
-    x: PyReadonlyArray2<'py, f64>,
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
+fn order_map(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
     fs: f64,
     angle: &ShaftAngle,
     max_order: f64,
@@ -192,37 +214,44 @@ fn order_map<'py>(
     overlap: f64,
     amplitude: &str,
     speed_floor: f64,
-) -> PyResult<MapOut<'py>> {
-    let x = x.as_array().to_owned();
+) -> PyResult<PyOrderMap> {
+    let x = numpy_to_array2(&x);
     let a = angle.inner.clone();
-    let amplitude = amplitude.to_owned();
-    let m = detached(py, move || {
-        let opt = BlockOptions {
-            spr: samples_per_rev,
-            max_order: None,
-            revs_per_block,
-            overlap,
-            speed_floor,
-        };
-        order_map_of(&a, x.view(), fs, max_order, opt, Amplitude::parse(&amplitude)?)
-    })?;
-    Ok((
-        m.orders.into_pyarray(py),
-        labels(py, m.blocks),
-        m.values.into_pyarray(py),
-        m.spr,
-        m.revs_per_block,
-    ))
+    let amplitude = parse("amplitude", amplitude)?;
+    let opt = BlockOptions {
+        spr: samples_per_rev,
+        max_order: None,
+        revs_per_block,
+        overlap,
+        speed_floor,
+    };
+    let m = detached(py, move || order_map_of(&a, x.view(), fs, max_order, opt, amplitude))?;
+    Ok(PyOrderMap {
+        orders: vec_to_numpy(py, m.orders),
+        blocks: Py::new(py, PyBlocks::new(py, m.blocks))?,
+        values: array_to_numpy(py, m.values),
+        samples_per_rev: m.spr,
+        revs_per_block: m.revs_per_block,
+    })
 }
 
-/// Complex order functions (peak): ((time, rpm, rpm_min, rpm_max), values (channels, orders, blocks), spr,
-/// max_order).
+/// Complex order functions: the `blocks`, `values` (channels, orders, blocks) in the peak convention, and the grid
+/// used: `samples_per_rev` and the alias-free `max_order`.
+#[pyclass(frozen, get_all, name = "OrderFunctions", module = "gearoma._core")]
+pub(crate) struct PyOrderFunctions {
+    blocks: Py<PyBlocks>,
+    values: Py<PyArray3<Complex64>>,
+    samples_per_rev: usize,
+    max_order: f64,
+}
+
+/// Complex order functions (peak) of every row of `x`.
 #[pyfunction]
 #[pyo3(signature = (x, fs, angle, orders, *, method, samples_per_rev, max_order, revs_per_block, overlap, compensate, bandwidth_hz, bandwidth_orders, decimation, speed_floor))]
-#[allow(clippy::too_many_arguments)]
-fn order_function<'py>(
-    py: Python<'py>,
-    x: PyReadonlyArray2<'py, f64>,
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
+fn order_function(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
     fs: f64,
     angle: &ShaftAngle,
     orders: Vec<f64>,
@@ -236,82 +265,59 @@ fn order_function<'py>(
     bandwidth_orders: Option<f64>,
     decimation: Option<usize>,
     speed_floor: f64,
-) -> PyResult<FunOut<'py>> {
-    let x = x.as_array().to_owned();
+) -> PyResult<PyOrderFunctions> {
+    let x = numpy_to_array2(&x);
     let a = angle.inner.clone();
-    let method = method.to_owned();
-    let f = detached(py, move || {
-        let method = match method.as_str() {
-            "cot" => Method::Cot,
-            "tvdft" => Method::Tvdft { compensate },
-            "vold_kalman" => Method::VoldKalman {
-                bandwidth: Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?,
-                decimation,
-            },
-            other => {
-                return Err(crate::Error::arg(
-                    "method",
-                    format!("unknown method {other:?}; expected \"cot\", \"tvdft\" or \"vold_kalman\""),
-                ))
-            }
-        };
-        let opt = BlockOptions {
-            spr: samples_per_rev,
-            max_order,
-            revs_per_block,
-            overlap,
-            speed_floor,
-        };
-        order_functions(&a, x.view(), fs, &orders, opt, method)
-    })?;
-    Ok((labels(py, f.blocks), f.values.into_pyarray(py), f.spr, f.max_order))
+    let method = Method::new(
+        parse("method", method)?,
+        compensate,
+        bandwidth_hz,
+        bandwidth_orders,
+        decimation,
+    )?;
+    let opt = BlockOptions {
+        spr: samples_per_rev,
+        max_order,
+        revs_per_block,
+        overlap,
+        speed_floor,
+    };
+    let f = detached(py, move || order_functions(&a, x.view(), fs, &orders, opt, method))?;
+    Ok(PyOrderFunctions {
+        blocks: Py::new(py, PyBlocks::new(py, f.blocks))?,
+        values: array_to_numpy(py, f.values),
+        samples_per_rev: f.spr,
+        max_order: f.max_order,
+    })
 }
 
 /// Joint Vold–Kalman envelopes (peak), (channels, orders, samples), NaN outside the angle span.
 #[pyfunction]
 #[pyo3(signature = (x, fs, angle, orders, *, bandwidth_hz, bandwidth_orders, decimation))]
-#[allow(clippy::too_many_arguments)]
-fn vold_kalman<'py>(
-    py: Python<'py>,
-    x: PyReadonlyArray2<'py, f64>,
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
+fn vold_kalman(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
     fs: f64,
     angle: &ShaftAngle,
     orders: Vec<f64>,
     bandwidth_hz: Option<f64>,
     bandwidth_orders: Option<f64>,
     decimation: Option<usize>,
-) -> PyResult<Bound<'py, PyArray3<Complex64>>> {
-    let x = x.as_array().to_owned();
+) -> PyResult<Py<PyArray3<Complex64>>> {
+    let x = numpy_to_array2(&x);
     let a = angle.inner.clone();
-    let env = detached(py, move || {
-        crate::error::check::positive("fs", fs)?;
-        if orders.is_empty() {
-            return Err(crate::Error::arg("orders", "no order given"));
-        }
-        for &o in &orders {
-            crate::error::check::positive("orders", o)?;
-        }
-        let bw = Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?;
-        crate::error::check::all_finite("x", x.as_slice().expect("owned arrays are contiguous"))?;
-        let s = SampleAngles::new(&a, fs, x.ncols())?;
-        let top = s.speed.iter().copied().fold(0.0, f64::max);
-        if let Some(&o) = orders.iter().find(|&&o| o * top > 0.5 * fs) {
-            return Err(crate::Error::arg(
-                "orders",
-                format!(
-                    "order {o} reaches {:.1} Hz at the top speed, above fs/2 = {} Hz",
-                    o * top,
-                    0.5 * fs
-                ),
-            ));
-        }
-        Ok(vk(&s, x.view(), fs, &orders, bw, decimation)?.at_samples(x.ncols()))
-    })?;
-    Ok(env.into_pyarray(py))
+    let bandwidth = Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?;
+    let env = detached(py, move || envelopes(&a, x.view(), fs, &orders, bandwidth, decimation))?;
+    Ok(array_to_numpy(py, env))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ShaftAngle>()?;
+    m.add_class::<PyCleaningReport>()?;
+    m.add_class::<PyBlocks>()?;
+    m.add_class::<PyOrderMap>()?;
+    m.add_class::<PyOrderFunctions>()?;
     m.add_function(wrap_pyfunction!(resample_to_angle, m)?)?;
     m.add_function(wrap_pyfunction!(order_map, m)?)?;
     m.add_function(wrap_pyfunction!(order_function, m)?)?;

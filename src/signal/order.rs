@@ -8,6 +8,7 @@
 //! q revolutions and is referenced to θ = 0 (the first accepted pulse).
 
 use crate::error::{check, Error, Result};
+use crate::named::Named;
 use crate::signal::angle::ShaftAngle;
 use crate::signal::phasor::{frac, turns};
 use crate::signal::resample::{AnglePlan, PASS};
@@ -26,20 +27,15 @@ pub enum Amplitude {
     Power,
 }
 
-impl Amplitude {
-    /// `"peak"`, `"rms"` or `"power"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "peak" => Ok(Amplitude::Peak),
-            "rms" => Ok(Amplitude::Rms),
-            "power" => Ok(Amplitude::Power),
-            _ => Err(Error::arg(
-                "amplitude",
-                format!("unknown amplitude {name:?}; expected \"peak\", \"rms\" or \"power\""),
-            )),
-        }
-    }
+impl Named for Amplitude {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("peak", Amplitude::Peak),
+        ("rms", Amplitude::Rms),
+        ("power", Amplitude::Power),
+    ];
+}
 
+impl Amplitude {
     /// A peak magnitude in this convention.
     pub fn of_peak(self, peak: f64) -> f64 {
         match self {

@@ -3,6 +3,7 @@
 //! detrended, windowed and transformed with a real FFT; frames run in parallel.
 
 use crate::error::{check, Error, Result};
+use crate::named::Named;
 use crate::signal::window::Window;
 use ndarray::{Array2, Array3, ArrayView2};
 use rayon::prelude::*;
@@ -18,18 +19,8 @@ pub enum Scaling {
     Density,
 }
 
-impl Scaling {
-    /// `"spectrum"` or `"density"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "spectrum" => Ok(Scaling::Spectrum),
-            "density" => Ok(Scaling::Density),
-            _ => Err(Error::arg(
-                "scaling",
-                format!("unknown scaling {name:?}; expected \"spectrum\" or \"density\""),
-            )),
-        }
-    }
+impl Named for Scaling {
+    const NAMES: &'static [(&'static str, Self)] = &[("spectrum", Scaling::Spectrum), ("density", Scaling::Density)];
 }
 
 /// Per-frame trend removal before windowing (scipy's `detrend`).
@@ -40,20 +31,16 @@ pub enum Detrend {
     Linear,
 }
 
-impl Detrend {
-    /// `"constant"` (scipy's default), `"linear"` or `"none"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "none" => Ok(Detrend::None),
-            "constant" => Ok(Detrend::Constant),
-            "linear" => Ok(Detrend::Linear),
-            _ => Err(Error::arg(
-                "detrend",
-                format!("unknown detrend {name:?}; expected \"constant\", \"linear\" or \"none\""),
-            )),
-        }
-    }
+/// `"constant"` is scipy's default.
+impl Named for Detrend {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("constant", Detrend::Constant),
+        ("linear", Detrend::Linear),
+        ("none", Detrend::None),
+    ];
+}
 
+impl Detrend {
     fn apply(self, frame: &mut [f64]) {
         let n = frame.len() as f64;
         match self {

@@ -11,6 +11,7 @@
 //! the real pulses only, each at its true angle index.
 
 use crate::error::{check, Error, Result};
+use crate::named::Named;
 
 /// Which edge of the pulse marks the angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,18 +20,8 @@ pub enum Edge {
     Falling,
 }
 
-impl Edge {
-    /// `"rising"` or `"falling"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "rising" => Ok(Edge::Rising),
-            "falling" => Ok(Edge::Falling),
-            _ => Err(Error::arg(
-                "edge",
-                format!("unknown edge {name:?}; expected \"rising\" or \"falling\""),
-            )),
-        }
-    }
+impl Named for Edge {
+    const NAMES: &'static [(&'static str, Self)] = &[("rising", Edge::Rising), ("falling", Edge::Falling)];
 }
 
 /// What the cleaning did, for the user to audit.

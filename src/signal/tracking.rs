@@ -1,6 +1,7 @@
 //! The order-tracking pipelines a user calls: angle plan → blocks → method, for order functions and maps.
 
 use crate::error::{Error, Result};
+use crate::named::Named;
 use crate::signal::angle::ShaftAngle;
 use crate::signal::order::{check_orders, cot, order_map, Amplitude, Blocks};
 use crate::signal::resample::{default_spr, AnglePlan};
@@ -33,6 +34,44 @@ pub enum Method {
         bandwidth: Bandwidth,
         decimation: Option<usize>,
     },
+}
+
+/// A [`Method`] by name, before its options.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MethodKind {
+    Cot,
+    Tvdft,
+    VoldKalman,
+}
+
+impl Named for MethodKind {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("cot", MethodKind::Cot),
+        ("tvdft", MethodKind::Tvdft),
+        ("vold_kalman", MethodKind::VoldKalman),
+    ];
+}
+
+impl Method {
+    /// The method `kind` with the options it reads: `compensate` (joint estimation, "tvdft"), the Vold–Kalman
+    /// bandwidth (exactly one of `bandwidth_hz` [Hz] and `bandwidth_orders`, see [`Bandwidth::from_options`]) and
+    /// `decimation` (samples per envelope node); the others are ignored.
+    pub fn new(
+        kind: MethodKind,
+        compensate: bool,
+        bandwidth_hz: Option<f64>,
+        bandwidth_orders: Option<f64>,
+        decimation: Option<usize>,
+    ) -> Result<Self> {
+        Ok(match kind {
+            MethodKind::Cot => Method::Cot,
+            MethodKind::Tvdft => Method::Tvdft { compensate },
+            MethodKind::VoldKalman => Method::VoldKalman {
+                bandwidth: Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?,
+                decimation,
+            },
+        })
+    }
 }
 
 /// Order functions of several orders and channels on common blocks.

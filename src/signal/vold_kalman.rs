@@ -14,7 +14,8 @@
 //! Bandwidth: r_m² = (√2 − 1)·D / (32 sin⁴(πB_mD/fs)) puts the −3 dB point (|H|² = ½) of the envelope's
 //! low-pass response at B_m Hz, B_m either constant or proportional to the speed (a bandwidth in orders).
 
-use crate::error::{Error, Result};
+use crate::error::{check, Error, Result};
+use crate::signal::angle::ShaftAngle;
 use crate::signal::banded::SymBand;
 use crate::signal::phasor::{frac, turns};
 use crate::signal::tvdft::SampleAngles;
@@ -105,57 +106,65 @@ impl Envelopes {
     }
 }
 
-/// Joint VK envelopes of `orders` in every channel of `x` (channels × samples) at `fs`.
-pub fn vold_kalman(
-    s: &SampleAngles,
-    x: ArrayView2<f64>,
-    fs: f64,
-    orders: &[f64],
-    bandwidth: Bandwidth,
-    decimation: Option<usize>,
-) -> Result<Envelopes> {
-    let (nc, ns) = x.dim();
-    let len = s.theta.len();
-    if len < 3 {
-        return Err(Error::arg("x", "fewer than 3 samples inside the angle span"));
-    }
-    let top = s.speed.iter().copied().fold(0.0, f64::max);
-    let b_max = bandwidth.hz(top);
-    let d = match decimation {
-        None => ((fs / (NODES_PER_BANDWIDTH * b_max)).floor() as usize).clamp(1, ((len - 1) / 2).max(1)),
-        Some(0) => return Err(Error::arg("decimation", "must be >= 1")),
-        Some(d) => {
-            if b_max * d as f64 / fs > MAX_BD_OVER_FS {
-                return Err(Error::arg(
-                    "decimation",
-                    format!(
-                        "{d} samples per node is too coarse for a {b_max:.3} Hz bandwidth at {fs} Hz (need <= {})",
-                        (MAX_BD_OVER_FS * fs / b_max).floor()
-                    ),
-                ));
-            }
-            d.min(((len - 1) / 2).max(1))
-        }
-    };
-    let nm = (len - 1).div_ceil(d) + 1;
-    let k2 = 2 * orders.len();
-    let band = 2 * k2;
-    let x = x.as_standard_layout();
-    let flat = x.as_slice().expect("standard layout");
-    crate::error::check::all_finite("x", flat)?;
+/// The node grid: `nm` nodes every `d` samples over the `len` samples of the angle span, with `k2` = 2 × (number
+/// of orders) real unknowns per node.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    d: usize,
+    len: usize,
+    nm: usize,
+    k2: usize,
+}
 
-    // Per interval m (samples between nodes m and m+1): the three weighted moments of φφᵀ (lower triangles)
-    // and the right-hand sides of every channel, computed in parallel.
-    let tri = k2 * (k2 + 1) / 2;
-    let moments: Vec<(Vec<f64>, Vec<f64>)> = (0..nm - 1)
+impl Grid {
+    /// Nodes every `decimation` samples (None: 20 per 1/B at the largest bandwidth `b_max` Hz), at most half
+    /// the span apart.
+    fn new(decimation: Option<usize>, fs: f64, b_max: f64, len: usize, n_orders: usize) -> Result<Self> {
+        let d = match decimation {
+            None => ((fs / (NODES_PER_BANDWIDTH * b_max)).floor() as usize).clamp(1, ((len - 1) / 2).max(1)),
+            Some(0) => return Err(Error::arg("decimation", "must be >= 1")),
+            Some(d) => {
+                if b_max * d as f64 / fs > MAX_BD_OVER_FS {
+                    return Err(Error::arg(
+                        "decimation",
+                        format!(
+                            "{d} samples per node is too coarse for a {b_max:.3} Hz bandwidth at {fs} Hz (need <= {})",
+                            (MAX_BD_OVER_FS * fs / b_max).floor()
+                        ),
+                    ));
+                }
+                d.min(((len - 1) / 2).max(1))
+            }
+        };
+        Ok(Grid {
+            d,
+            len,
+            nm: (len - 1).div_ceil(d) + 1,
+            k2: 2 * n_orders,
+        })
+    }
+
+    /// Entries of a k2 × k2 lower triangle.
+    fn tri(self) -> usize {
+        self.k2 * (self.k2 + 1) / 2
+    }
+}
+
+/// Per interval m (the samples between nodes m and m+1): the three moments of φφᵀ weighted by the linear
+/// interpolation weights (lower triangles, node pairs (m, m), (m+1, m), (m+1, m+1)) and the right-hand sides of
+/// every channel of `flat` (channels × `ns` samples), in parallel over the intervals.
+fn interval_moments(s: &SampleAngles, flat: &[f64], ns: usize, orders: &[f64], g: Grid) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let (tri, k2, d) = (g.tri(), g.k2, g.d);
+    let nc = flat.len() / ns;
+    (0..g.nm - 1)
         .into_par_iter()
         .map(|m| {
             let mut mom = vec![0.0; 3 * tri];
             let mut rhs = vec![0.0; nc * 2 * k2];
             let mut phi = vec![0.0; k2];
-            let end = ((m + 1) * d).min(len);
-            let last = m + 1 == nm - 1;
-            let stop = if last { len } else { end };
+            let end = ((m + 1) * d).min(g.len);
+            let last = m + 1 == g.nm - 1;
+            let stop = if last { g.len } else { end };
             for i in m * d..stop {
                 let a = (i - m * d) as f64 / d as f64;
                 let (w0, w1) = (1.0 - a, a);
@@ -186,10 +195,15 @@ pub fn vold_kalman(
             }
             (mom, rhs)
         })
-        .collect();
+        .collect()
+}
 
-    let mut a = SymBand::zeros(nm * k2, band);
-    let mut rhs = vec![vec![0.0; nm * k2]; nc];
+/// The data part of the normal equations (banded, half-bandwidth 2·k2) and the right-hand side of each of the
+/// `nc` channels, summed from the interval moments.
+fn data_equations(moments: &[(Vec<f64>, Vec<f64>)], nc: usize, g: Grid) -> (SymBand, Vec<Vec<f64>>) {
+    let (tri, k2) = (g.tri(), g.k2);
+    let mut a = SymBand::zeros(g.nm * k2, 2 * k2);
+    let mut rhs = vec![vec![0.0; g.nm * k2]; nc];
     for (m, (mom, r)) in moments.iter().enumerate() {
         let (i0, i1) = (m * k2, (m + 1) * k2);
         let mut t = 0;
@@ -211,9 +225,14 @@ pub fn vold_kalman(
             }
         }
     }
-    // Structural equation on the nodes, weighted at the stencil centre.
-    for m in 0..nm.saturating_sub(2) {
-        let centre = ((m + 1) * d).min(len - 1);
+    (a, rhs)
+}
+
+/// Add the structural equation r_m² |Δ²c(m)|² on the nodes, weighted at the stencil centre.
+fn add_structural(a: &mut SymBand, s: &SampleAngles, fs: f64, bandwidth: Bandwidth, g: Grid) {
+    let (d, k2) = (g.d, g.k2);
+    for m in 0..g.nm.saturating_sub(2) {
+        let centre = ((m + 1) * d).min(g.len - 1);
         let b = bandwidth.hz(s.speed[centre]);
         let sn = (PI * b * d as f64 / fs).sin();
         let r2 = (2f64.sqrt() - 1.0) * d as f64 / (32.0 * sn.powi(4));
@@ -226,8 +245,12 @@ pub fn vold_kalman(
             }
         }
     }
+}
+
+/// Solve A u = r for every right-hand side: banded Cholesky, then two steps of iterative refinement.
+fn solve_refined(a: &SymBand, rhs: Vec<Vec<f64>>) -> Result<Vec<Vec<f64>>> {
     let chol = a.cholesky("vold_kalman")?;
-    let sols: Vec<Vec<f64>> = rhs
+    Ok(rhs
         .into_par_iter()
         .map(|r| {
             let mut u = r.clone();
@@ -240,28 +263,86 @@ pub fn vold_kalman(
             }
             u
         })
-        .collect();
+        .collect())
+}
+
+/// Joint VK envelopes of `orders` in every channel of `x` (channels × samples) at `fs`.
+pub fn vold_kalman(
+    s: &SampleAngles,
+    x: ArrayView2<f64>,
+    fs: f64,
+    orders: &[f64],
+    bandwidth: Bandwidth,
+    decimation: Option<usize>,
+) -> Result<Envelopes> {
+    let (nc, ns) = x.dim();
+    let len = s.theta.len();
+    if len < 3 {
+        return Err(Error::arg("x", "fewer than 3 samples inside the angle span"));
+    }
+    let top = s.speed.iter().copied().fold(0.0, f64::max);
+    let g = Grid::new(decimation, fs, bandwidth.hz(top), len, orders.len())?;
+    let x = x.as_standard_layout();
+    let flat = x.as_slice().expect("standard layout");
+    check::all_finite("x", flat)?;
+    let moments = interval_moments(s, flat, ns, orders, g);
+    let (mut a, rhs) = data_equations(&moments, nc, g);
+    add_structural(&mut a, s, fs, bandwidth, g);
+    let sols = solve_refined(&a, rhs)?;
     let no = orders.len();
-    let mut nodes = Array3::from_elem((nc, no, nm), Complex64::new(0.0, 0.0));
+    let mut nodes = Array3::from_elem((nc, no, g.nm), Complex64::new(0.0, 0.0));
     for (c, u) in sols.iter().enumerate() {
-        for m in 0..nm {
+        for m in 0..g.nm {
             for k in 0..no {
-                nodes[[c, k, m]] = Complex64::new(u[m * k2 + 2 * k], u[m * k2 + 2 * k + 1]);
+                nodes[[c, k, m]] = Complex64::new(u[m * g.k2 + 2 * k], u[m * g.k2 + 2 * k + 1]);
             }
         }
     }
     Ok(Envelopes {
         n0: s.n0,
         len,
-        d,
+        d: g.d,
         nodes,
     })
+}
+
+/// The Vold–Kalman filter as the user calls it: envelopes of `orders` (each > 0 and below fs/2 at the top speed)
+/// for every channel of `x` (channels × samples, finite) sampled at `fs` Hz along `angle`, read at every sample
+/// of the record: (channels, orders, samples), peak convention, NaN outside the angle span.
+pub fn envelopes(
+    angle: &ShaftAngle,
+    x: ArrayView2<f64>,
+    fs: f64,
+    orders: &[f64],
+    bandwidth: Bandwidth,
+    decimation: Option<usize>,
+) -> Result<Array3<Complex64>> {
+    check::positive("fs", fs)?;
+    if orders.is_empty() {
+        return Err(Error::arg("orders", "no order given"));
+    }
+    for &o in orders {
+        check::positive("orders", o)?;
+    }
+    check::all_finite("x", x.as_standard_layout().as_slice().expect("standard layout"))?;
+    let s = SampleAngles::new(angle, fs, x.ncols())?;
+    let top = s.speed.iter().copied().fold(0.0, f64::max);
+    if let Some(&o) = orders.iter().find(|&&o| o * top > 0.5 * fs) {
+        return Err(Error::arg(
+            "orders",
+            format!(
+                "order {o} reaches {:.1} Hz at the top speed, above fs/2 = {} Hz",
+                o * top,
+                0.5 * fs
+            ),
+        ));
+    }
+    Ok(vold_kalman(&s, x, fs, orders, bandwidth, decimation)?.at_samples(x.ncols()))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::signal::angle::ShaftAngle;
 
     fn constant(fs: f64, n: usize, rev_s: f64) -> SampleAngles {
         let dur = n as f64 / fs;
@@ -324,5 +405,21 @@ mod tests {
             let db = 20.0 * mean.log10();
             assert!((db + 3.01).abs() < 0.15, "decimation {d:?}: {db} dB");
         }
+    }
+
+    #[test]
+    fn envelopes_refuse_orders_that_are_absent_negative_or_above_nyquist() {
+        let (fs, n) = (1000.0, 2000);
+        let t: Vec<f64> = (0..=10).map(|i| i as f64 * 0.2).collect();
+        let angle = ShaftAngle::from_rpm(&t, &vec![600.0; t.len()]).unwrap();
+        let x = vec![0.0; n];
+        let x = ArrayView2::from_shape((1, n), &x).unwrap();
+        let run = |orders: &[f64]| envelopes(&angle, x, fs, orders, Bandwidth::Hz(1.0), None);
+        for bad in [&[][..], &[-1.0], &[60.0]] {
+            let e = run(bad).unwrap_err().to_string();
+            assert!(e.starts_with("orders:"), "{bad:?}: {e}");
+        }
+        // 10 rev/s × 49 = 490 Hz is below fs/2: envelopes at every sample.
+        assert_eq!(run(&[49.0]).unwrap().dim(), (1, 1, n));
     }
 }

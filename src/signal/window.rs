@@ -1,7 +1,7 @@
 //! Spectral windows in scipy's `get_window(name, n)` convention: periodic ("DFT-even"), i.e. the first `n`
 //! points of the symmetric window of length `n + 1`, which is what a Welch/STFT frame wants.
 
-use crate::error::{Error, Result};
+use crate::named::Named;
 use std::f64::consts::PI;
 
 /// A named window. All are generalized cosine windows w[i] = Σ_k a_k (−1)^k cos(2π k i / n).
@@ -14,25 +14,25 @@ pub enum Window {
     Flattop,
 }
 
-/// Names accepted by [`Window::parse`], as in scipy.
-pub const WINDOW_NAMES: &[&str] = &["hann", "hamming", "blackman", "boxcar", "flattop"];
+/// scipy's window names, in any case; `"hanning"`, `"rectangular"`, `"rect"` and `"ones"` are aliases.
+impl Named for Window {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("hann", Window::Hann),
+        ("hamming", Window::Hamming),
+        ("blackman", Window::Blackman),
+        ("boxcar", Window::Boxcar),
+        ("flattop", Window::Flattop),
+    ];
+    const ALIASES: &'static [(&'static str, Self)] = &[
+        ("hanning", Window::Hann),
+        ("rectangular", Window::Boxcar),
+        ("rect", Window::Boxcar),
+        ("ones", Window::Boxcar),
+    ];
+    const IGNORE_CASE: bool = true;
+}
 
 impl Window {
-    /// Parse a scipy window name (`"hann"`, `"hamming"`, `"blackman"`, `"boxcar"`/`"rectangular"`, `"flattop"`).
-    pub fn parse(name: &str) -> Result<Self> {
-        match name.to_ascii_lowercase().as_str() {
-            "hann" | "hanning" => Ok(Window::Hann),
-            "hamming" => Ok(Window::Hamming),
-            "blackman" => Ok(Window::Blackman),
-            "boxcar" | "rectangular" | "rect" | "ones" => Ok(Window::Boxcar),
-            "flattop" => Ok(Window::Flattop),
-            _ => Err(Error::arg(
-                "window",
-                format!("unknown window {name:?}; expected one of {}", WINDOW_NAMES.join(", ")),
-            )),
-        }
-    }
-
     /// Cosine-series coefficients a_k (scipy's values).
     fn coefficients(self) -> &'static [f64] {
         match self {
@@ -60,6 +60,7 @@ impl Window {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::named::parse;
 
     #[test]
     fn hann_is_periodic_and_peaks_at_centre() {
@@ -79,8 +80,10 @@ mod tests {
     }
 
     #[test]
-    fn unknown_window_names_the_argument() {
-        let e = Window::parse("kaiserr").unwrap_err();
-        assert!(e.to_string().starts_with("window:"), "{e}");
+    fn window_names_ignore_case_and_take_scipy_aliases() {
+        assert_eq!(parse::<Window>("window", "Hann").unwrap(), Window::Hann);
+        assert_eq!(parse::<Window>("window", "rectangular").unwrap(), Window::Boxcar);
+        let e = parse::<Window>("window", "kaiserr").unwrap_err();
+        assert!(e.to_string().starts_with("window: unknown value 'kaiserr'"), "{e}");
     }
 }

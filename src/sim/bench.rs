@@ -16,10 +16,10 @@
 use crate::error::{Error, Result};
 use crate::model::{Bench, Member};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Probe, Source, StepView};
-use crate::sim::profile::SpeedProfile;
-use crate::sim::run::{Settings, Simulation};
+use crate::sim::run::{Drive, RunSpec, Simulation, Start};
 use crate::sim::structure::{Rayleigh, Structure};
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// The outputs a run-up records when none are named.
@@ -256,35 +256,37 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
     Ok(out)
 }
 
-/// A run-up of `bench` along `profile`, recording the outputs `names`. It starts from the static deflection
-/// at rest (docs/model.md §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier
-/// (`settings.mesh_order` and `settings.frame_order` are set here).
-pub fn simulation(
-    bench: &Bench,
-    profile: SpeedProfile,
-    mut settings: Settings,
-    names: &[String],
-    sensor_angle: f64,
-) -> Result<Simulation> {
+/// A run-up of `bench` as `spec` says, recording the outputs `names`. It starts from the static deflection at
+/// rest (docs/model.md §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier.
+pub fn simulation(bench: &Bench, spec: RunSpec, names: &[String], sensor_angle: f64) -> Result<Simulation> {
     let kinematics = bench.kinematics();
-    settings.mesh_order = kinematics.mesh_cycles_per_input_rev();
-    settings.frame_order = kinematics.revs_per_input_rev(Member::Carrier);
+    let drive = Drive {
+        mesh_order: kinematics.mesh_cycles_per_input_rev(),
+        frame_order: kinematics.revs_per_input_rev(Member::Carrier),
+    };
     let channels = channels(bench, names, sensor_angle)?;
     let statics = bench.static_solution()?;
     let structure = structure(bench, &statics.rigid_modes)?;
     let q_static = statics.q.as_slice().to_vec();
-    let v0 = vec![0.0; bench.n_dof()];
+    let start = Start {
+        q0: q_static.clone(),
+        v0: vec![0.0; bench.n_dof()],
+        q_static: Some(q_static),
+    };
     let waves = Arc::new(bench.mesh_schedule());
-    let labels = bench.dof_labels().to_vec();
-    Simulation::new(
-        &structure,
-        waves,
-        profile,
-        settings,
-        channels,
-        &q_static,
-        &v0,
-        Some(q_static.clone()),
-        Some(labels),
-    )
+    let sim = Simulation::new(&structure, waves, drive, spec, channels, start)?;
+    Ok(sim.with_labels(bench.dof_labels().to_vec()))
+}
+
+/// Run-ups of several benches as `spec` says (see [`simulation`]), set up in parallel: each solves its statics
+/// and factors its step matrix.
+pub fn simulations(benches: &[Bench], spec: &RunSpec, names: &[String], sensor_angle: f64) -> Result<Vec<Simulation>> {
+    if benches.is_empty() {
+        return Err(Error::arg("benches", "give at least one bench or load"));
+    }
+    crate::error::check::finite("sensor_angle", sensor_angle)?;
+    benches
+        .par_iter()
+        .map(|b| simulation(b, spec.clone(), names, sensor_angle))
+        .collect()
 }

@@ -10,6 +10,7 @@
 pub mod bench;
 pub mod decimate;
 pub mod dense;
+pub mod generic;
 pub mod newmark;
 pub mod operator;
 pub mod probe;

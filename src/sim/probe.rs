@@ -4,6 +4,7 @@
 //! returns one number. Linear probes are rows applied to q, q̇ or q̈; a mesh-force probe is k_j(t)·v_jᵀq.
 
 use crate::error::{Error, Result};
+use crate::named::Named;
 use std::fmt::Debug;
 
 /// The nominal orientation of the rotating frame the coordinates are written in (the carrier's for a
@@ -51,17 +52,21 @@ pub enum Source {
     Acceleration,
 }
 
+impl Named for Source {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("displacement", Source::Displacement),
+        ("velocity", Source::Velocity),
+        ("acceleration", Source::Acceleration),
+    ];
+}
+
 impl Source {
-    /// `"displacement"`, `"velocity"` or `"acceleration"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "displacement" => Ok(Source::Displacement),
-            "velocity" => Ok(Source::Velocity),
-            "acceleration" => Ok(Source::Acceleration),
-            _ => Err(Error::arg(
-                "outputs",
-                format!("unknown quantity {name:?}; expected \"displacement\", \"velocity\" or \"acceleration\""),
-            )),
+    /// The unit of this quantity of a coordinate in m: m, m/s or m/s^2.
+    pub fn metre_unit(self) -> &'static str {
+        match self {
+            Source::Displacement => "m",
+            Source::Velocity => "m/s",
+            Source::Acceleration => "m/s^2",
         }
     }
 

@@ -5,7 +5,7 @@
 //! The mesh phase is nominal: φ_m(t) = (mesh cycles per input revolution) × θ_in(t), with θ_in exact (see
 //! [`SpeedProfile`]). Step n+1 uses k(t_{n+1}), point-sampled or averaged over the step-centred interval.
 
-use crate::error::{Error, Result};
+use crate::error::{check, Error, Result};
 use crate::sim::decimate::{DecimationPlan, Decimator};
 use crate::sim::dense::{max_abs, Factor};
 use crate::sim::newmark::{Newmark, Scheme, StepFailure};
@@ -15,6 +15,7 @@ use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::{MeshStiffness, Sampling};
 use crate::sim::structure::Structure;
 use crate::sim::tacho::{Pulses, Tacho};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -37,12 +38,72 @@ pub struct Settings {
     pub solver: SolverKind,
     pub sampling: Sampling,
     pub hht_alpha: f64,
+    pub tacho: Tacho,
+}
+
+/// The input-shaft speed of a run as the user gives it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Speed {
+    /// A linear ramp from `start` to `end` rpm over the run.
+    Ramp { start: f64, end: f64 },
+    /// Samples rpm(t), t in s, linear in between; they must cover the run.
+    Samples { t: Vec<f64>, rpm: Vec<f64> },
+}
+
+impl Speed {
+    /// From the keywords `rpm = (start, end)` and `speed = (t, rpm)`: exactly one is given.
+    pub fn from_options(rpm: Option<(f64, f64)>, speed: Option<(Vec<f64>, Vec<f64>)>) -> Result<Self> {
+        match (rpm, speed) {
+            (Some((start, end)), None) => Ok(Speed::Ramp { start, end }),
+            (None, Some((t, rpm))) => Ok(Speed::Samples { t, rpm }),
+            (Some(_), Some(_)) => Err(Error::arg("rpm", "give either rpm=(start, end) or speed=..., not both")),
+            (None, None) => Err(Error::arg("rpm", "give a speed: rpm=(start, end) or speed=(t, rpm)")),
+        }
+    }
+}
+
+/// What every run of a batch shares: the speed profile and the integration settings.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    pub profile: SpeedProfile,
+    pub settings: Settings,
+}
+
+impl RunSpec {
+    /// The profile of `speed` over `settings.duration` (samples must cover it).
+    pub fn new(speed: Speed, settings: Settings) -> Result<Self> {
+        let profile = match speed {
+            Speed::Samples { t, rpm } => {
+                let p = SpeedProfile::from_samples(&t, &rpm)?;
+                check::positive("duration", settings.duration)?;
+                p.check_covers(settings.duration)?;
+                p
+            }
+            Speed::Ramp { start, end } => SpeedProfile::linear(start, end, settings.duration)?,
+        };
+        Ok(RunSpec { profile, settings })
+    }
+}
+
+/// How a model follows the input shaft.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
     /// Mesh cycles per input-shaft revolution (the gear-mesh order of the input shaft).
     pub mesh_order: f64,
     /// Revolutions of the coordinate frame per input revolution (the carrier's for a planetary model, 0 for
     /// coordinates in a fixed frame).
     pub frame_order: f64,
-    pub tacho: Tacho,
+}
+
+/// The state a run starts from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// q(0) and q̇(0).
+    pub q0: Vec<f64>,
+    pub v0: Vec<f64>,
+    /// The static deflection the motion is integrated about and the scale divergence is judged against
+    /// (None: [`static_deflection`] at the lowest mesh stiffness).
+    pub q_static: Option<Vec<f64>>,
 }
 
 /// What a finished run returns (all at the output rate).
@@ -71,6 +132,7 @@ pub struct Record {
 pub struct Simulation {
     settings: Settings,
     profile: SpeedProfile,
+    drive: Drive,
     waves: Arc<dyn MeshStiffness>,
     newmark: Newmark,
     channels: Vec<Channel>,
@@ -88,115 +150,49 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Set up a run from q(0) = `q0`, q̇(0) = `v0`. `q_static` is the static deflection the motion is
-    /// integrated about and the scale divergence is judged against (default: [`static_deflection`] at the
-    /// lowest mesh stiffness); `labels` name the DOF in errors.
-    #[allow(clippy::too_many_arguments)]
+    /// Set up a run of `structure` with mesh stiffness `waves` following the input shaft as `drive` says, from
+    /// `start`, recording `channels`.
     pub fn new(
         structure: &Structure,
         waves: Arc<dyn MeshStiffness>,
-        profile: SpeedProfile,
-        settings: Settings,
+        drive: Drive,
+        spec: RunSpec,
         channels: Vec<Channel>,
-        q0: &[f64],
-        v0: &[f64],
-        q_static: Option<Vec<f64>>,
-        labels: Option<Vec<String>>,
+        start: Start,
     ) -> Result<Self> {
-        let s = &settings;
-        if !(s.fs.is_finite() && s.fs > 0.0) {
-            return Err(Error::arg("fs", format!("must be finite and > 0 Hz, got {}", s.fs)));
-        }
-        if !(s.duration.is_finite() && s.duration > 0.0) {
-            return Err(Error::arg(
-                "duration",
-                format!("must be finite and > 0 s, got {}", s.duration),
-            ));
-        }
-        if !s.frame_order.is_finite() {
-            return Err(Error::arg(
-                "frame_order",
-                format!("must be finite, got {}", s.frame_order),
-            ));
-        }
-        if !(s.mesh_order.is_finite() && s.mesh_order >= 0.0) {
-            return Err(Error::arg(
-                "mesh_order",
-                format!(
-                    "must be finite and >= 0 mesh cycles per revolution, got {}",
-                    s.mesh_order
-                ),
-            ));
-        }
-        if waves.n_mesh() != structure.n_mesh() {
-            return Err(Error::arg(
-                "mesh_vectors",
-                format!(
-                    "{} mesh vectors but {} mesh stiffness waves",
-                    structure.n_mesh(),
-                    waves.n_mesh()
-                ),
-            ));
-        }
-        if s.solver == SolverKind::Cached && !(s.sampling == Sampling::Point && waves.piecewise_constant()) {
-            return Err(Error::arg(
-                "solver",
-                "\"cached\" needs point-sampled rectangular waves (stiffness_sampling=\"point\" and no ramps); use \"woodbury\"",
-            ));
-        }
-        let top = profile.max_rpm(s.duration);
-        let f_mesh = s.mesh_order * top / 60.0;
-        let fs_min = MIN_STEPS_PER_MESH_CYCLE * f_mesh;
-        if s.fs < fs_min {
-            return Err(Error::arg(
-                "fs",
-                format!(
-                    "{} Hz cannot resolve the mesh frequency {f_mesh:.1} Hz at the top speed {top} rpm: the minimum is fs = {fs_min:.0} Hz ({MIN_STEPS_PER_MESH_CYCLE} steps per mesh cycle)",
-                    s.fs
-                ),
-            ));
-        }
+        let RunSpec { profile, settings } = spec;
+        check_run(&settings, &profile, drive, structure, &*waves)?;
         check_unique(&channels)?;
+        let s = &settings;
         let plan = DecimationPlan::new(s.fs, s.fs_out)?;
         let n_out = (s.duration * s.fs_out * (1.0 + 1e-12)).floor() as usize + 1;
         let n_steps = (n_out - 1) * plan.factor() + plan.lookahead();
         let dt = 1.0 / s.fs;
         let scheme = Scheme::new(dt, s.hht_alpha)?;
-        let m = waves.n_mesh();
-        let mut k_min = vec![0.0; m];
+        let mut k_min = vec![0.0; waves.n_mesh()];
         waves.k_min(&mut k_min);
-        let mut k = vec![0.0; m];
-        sample(&*waves, &profile, s, dt, 0.0, &mut k);
-        if s.sampling == Sampling::Centred {
-            // The run starts at t = 0: the first step's trapezoid weighs k(0) over [0, Δt/2] only, so the
-            // one-sided mean keeps Σ weights × k = ∫ k dt exact (else a switch at t = 0 costs first order).
-            let (a, b) = (
-                s.mesh_order * profile.angle(0.0),
-                s.mesh_order * profile.angle(0.5 * dt),
-            );
-            if b > a {
-                waves.k_average(a, b, &mut k);
-            }
-        }
+        let k = first_stiffness(&*waves, &profile, s, drive, dt);
+        let Start { q0, v0, q_static } = start;
         let q_static = q_static.unwrap_or_else(|| static_deflection(structure, &k_min));
-        let scale = max_abs(&q_static).max(max_abs(q0)).max(max_abs(v0) * s.duration);
+        let scale = max_abs(&q_static).max(max_abs(&q0)).max(max_abs(&v0) * s.duration);
         let limit = if scale > 0.0 && scale.is_finite() {
             DIVERGENCE_FACTOR * scale
         } else {
             f64::INFINITY
         };
-        let newmark = Newmark::new(structure, scheme, s.solver, &k_min, q0, v0, &k, &q_static, limit)?;
+        let newmark = Newmark::new(structure, scheme, s.solver, &k_min, &q0, &v0, &k, &q_static, limit)?;
         let tacho = s.tacho.signal(&profile, s.fs_out, n_out)?;
         let pulses = s.tacho.pulses(&profile, s.duration);
         let outputs = channels.iter().map(|_| plan.channel(n_out)).collect();
         let mut sim = Simulation {
             settings,
             profile,
+            drive,
             waves,
             newmark,
             channels,
             outputs,
-            labels,
+            labels: None,
             tacho,
             pulses,
             n_out,
@@ -207,6 +203,12 @@ impl Simulation {
         };
         sim.record(0);
         Ok(sim)
+    }
+
+    /// Name the DOF (in order) in the errors of the run.
+    pub fn with_labels(mut self, labels: Vec<String>) -> Self {
+        self.labels = Some(labels);
+        self
     }
 
     /// Integration steps of the whole run.
@@ -231,7 +233,15 @@ impl Simulation {
         while self.step < end {
             let n1 = self.step + 1;
             let t = n1 as f64 * self.dt;
-            sample(&*self.waves, &self.profile, &self.settings, self.dt, t, &mut self.k);
+            sample(
+                &*self.waves,
+                &self.profile,
+                &self.settings,
+                self.drive,
+                self.dt,
+                t,
+                &mut self.k,
+            );
             if let Err(f) = self.newmark.step(&self.k) {
                 return Err(self.failure(f, n1, t));
             }
@@ -263,7 +273,7 @@ impl Simulation {
             self.profile.rpm(t) / 60.0,
             self.profile.acceleration(t) / 60.0,
         );
-        let turn = 2.0 * PI * self.settings.frame_order;
+        let turn = 2.0 * PI * self.drive.frame_order;
         let theta = turn * angle;
         let (sin, cos) = theta.sin_cos();
         let view = StepView {
@@ -316,14 +326,121 @@ impl Simulation {
     }
 }
 
+/// Advance every run of a batch by up to `max_steps` steps, in parallel. The first failure is returned, prefixed
+/// with the run's index when there are several.
+pub fn advance_all(runs: &mut [Simulation], max_steps: usize) -> Result<()> {
+    let several = runs.len() > 1;
+    let results: Vec<Result<usize>> = runs.par_iter_mut().map(|r| r.advance(max_steps)).collect();
+    for (i, res) in results.into_iter().enumerate() {
+        if let Err(e) = res {
+            return Err(if several {
+                Error::numerical(format!("run {i}: {e}"))
+            } else {
+                e
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The checks of [`Simulation::new`] before any work: rates, run length, the drive, the waves against the
+/// structure, the solver against the sampling, and a step short enough for the mesh frequency at top speed.
+fn check_run(
+    s: &Settings,
+    profile: &SpeedProfile,
+    drive: Drive,
+    structure: &Structure,
+    waves: &dyn MeshStiffness,
+) -> Result<()> {
+    if !(s.fs.is_finite() && s.fs > 0.0) {
+        return Err(Error::arg("fs", format!("must be finite and > 0 Hz, got {}", s.fs)));
+    }
+    if !(s.duration.is_finite() && s.duration > 0.0) {
+        return Err(Error::arg(
+            "duration",
+            format!("must be finite and > 0 s, got {}", s.duration),
+        ));
+    }
+    if !drive.frame_order.is_finite() {
+        return Err(Error::arg(
+            "frame_order",
+            format!("must be finite, got {}", drive.frame_order),
+        ));
+    }
+    if !(drive.mesh_order.is_finite() && drive.mesh_order >= 0.0) {
+        return Err(Error::arg(
+            "mesh_order",
+            format!(
+                "must be finite and >= 0 mesh cycles per revolution, got {}",
+                drive.mesh_order
+            ),
+        ));
+    }
+    if waves.n_mesh() != structure.n_mesh() {
+        return Err(Error::arg(
+            "mesh_vectors",
+            format!(
+                "{} mesh vectors but {} mesh stiffness waves",
+                structure.n_mesh(),
+                waves.n_mesh()
+            ),
+        ));
+    }
+    if s.solver == SolverKind::Cached && !(s.sampling == Sampling::Point && waves.piecewise_constant()) {
+        return Err(Error::arg(
+            "solver",
+            "\"cached\" needs point-sampled rectangular waves (stiffness_sampling=\"point\" and no ramps); use \"woodbury\"",
+        ));
+    }
+    let top = profile.max_rpm(s.duration);
+    let f_mesh = drive.mesh_order * top / 60.0;
+    let fs_min = MIN_STEPS_PER_MESH_CYCLE * f_mesh;
+    if s.fs < fs_min {
+        return Err(Error::arg(
+            "fs",
+            format!(
+                "{} Hz cannot resolve the mesh frequency {f_mesh:.1} Hz at the top speed {top} rpm: the minimum is fs = {fs_min:.0} Hz ({MIN_STEPS_PER_MESH_CYCLE} steps per mesh cycle)",
+                s.fs
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// k of the first step. The run starts at t = 0: with centred sampling the first step's trapezoid weighs k(0)
+/// over [0, Δt/2] only, so the one-sided mean keeps Σ weights × k = ∫ k dt exact (else a switch at t = 0 costs
+/// first order).
+fn first_stiffness(waves: &dyn MeshStiffness, profile: &SpeedProfile, s: &Settings, drive: Drive, dt: f64) -> Vec<f64> {
+    let mut k = vec![0.0; waves.n_mesh()];
+    sample(waves, profile, s, drive, dt, 0.0, &mut k);
+    if s.sampling == Sampling::Centred {
+        let (a, b) = (
+            drive.mesh_order * profile.angle(0.0),
+            drive.mesh_order * profile.angle(0.5 * dt),
+        );
+        if b > a {
+            waves.k_average(a, b, &mut k);
+        }
+    }
+    k
+}
+
 /// k(t) for the step ending at `t`: point-sampled, or averaged over the step-centred phase interval.
-fn sample(waves: &dyn MeshStiffness, profile: &SpeedProfile, s: &Settings, dt: f64, t: f64, out: &mut [f64]) {
+fn sample(
+    waves: &dyn MeshStiffness,
+    profile: &SpeedProfile,
+    s: &Settings,
+    drive: Drive,
+    dt: f64,
+    t: f64,
+    out: &mut [f64],
+) {
     match s.sampling {
-        Sampling::Point => waves.k_point(s.mesh_order * profile.angle(t), out),
+        Sampling::Point => waves.k_point(drive.mesh_order * profile.angle(t), out),
         Sampling::Centred => {
             let (a, b) = (
-                s.mesh_order * profile.angle(t - 0.5 * dt),
-                s.mesh_order * profile.angle(t + 0.5 * dt),
+                drive.mesh_order * profile.angle(t - 0.5 * dt),
+                drive.mesh_order * profile.angle(t + 0.5 * dt),
             );
             if b > a {
                 waves.k_average(a, b, out)

@@ -11,6 +11,7 @@
 //! Woodbury and cached apply explicit inverses (see [`Inverse`]); dense substitutes with a fresh factor.
 
 use crate::error::{Error, Result};
+use crate::named::Named;
 use crate::sim::dense::{dot, sub_columns, Factor, Inverse};
 use crate::sim::operator::Operator;
 use nalgebra::DMatrix;
@@ -27,28 +28,12 @@ pub enum SolverKind {
     Cached,
 }
 
-impl SolverKind {
-    /// `"woodbury"`, `"dense"` or `"cached"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "dense" => Ok(SolverKind::Dense),
-            "woodbury" => Ok(SolverKind::Woodbury),
-            "cached" | "pattern" => Ok(SolverKind::Cached),
-            _ => Err(Error::arg(
-                "solver",
-                format!("unknown solver {name:?}; expected \"woodbury\", \"dense\" or \"cached\""),
-            )),
-        }
-    }
-
-    /// The name as [`SolverKind::parse`] spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Dense => "dense",
-            SolverKind::Woodbury => "woodbury",
-            SolverKind::Cached => "cached",
-        }
-    }
+impl Named for SolverKind {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("woodbury", SolverKind::Woodbury),
+        ("dense", SolverKind::Dense),
+        ("cached", SolverKind::Cached),
+    ];
 }
 
 /// A step solver; every variant solves the same system to round-off.
@@ -285,6 +270,7 @@ fn small_cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> Option<()> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::named::parse;
 
     /// A deterministic pseudo-random generator for test matrices (no rand crate in the core).
     pub(crate) struct Lcg(pub u64);
@@ -353,6 +339,9 @@ pub(crate) mod tests {
         let mut x = vec![1.0; 6];
         let e = s.solve(&[1.0, 0.5], &mut x).unwrap_err().to_string();
         assert!(e.contains("below"), "{e}");
-        assert!(SolverKind::parse("lu").unwrap_err().to_string().starts_with("solver:"));
+        assert!(parse::<SolverKind>("solver", "lu")
+            .unwrap_err()
+            .to_string()
+            .starts_with("solver:"));
     }
 }

@@ -5,8 +5,8 @@
 //! A point-sampled rectangular wave makes Newmark first order (the switching instants are quantised to the
 //! grid); the step-centred average k_j(t) = mean of k_j over [φ(t − Δt/2), φ(t + Δt/2)] restores second order.
 
-use crate::error::{Error, Result};
 use crate::model::{MeshSchedule, WaveShape};
+use crate::named::Named;
 
 /// Per-mesh stiffness waves of the nominal mesh phase φ (mesh cycles), in N/m.
 pub trait MeshStiffness: Send + Sync {
@@ -31,26 +31,8 @@ pub enum Sampling {
     Centred,
 }
 
-impl Sampling {
-    /// `"centred"` (also `"centered"`, `"average"`) or `"point"`.
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "centred" | "centered" | "average" => Ok(Sampling::Centred),
-            "point" => Ok(Sampling::Point),
-            _ => Err(Error::arg(
-                "stiffness_sampling",
-                format!("unknown sampling {name:?}; expected \"centred\" or \"point\""),
-            )),
-        }
-    }
-
-    /// The name as [`Sampling::parse`] spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Sampling::Point => "point",
-            Sampling::Centred => "centred",
-        }
-    }
+impl Named for Sampling {
+    const NAMES: &'static [(&'static str, Self)] = &[("centred", Sampling::Centred), ("point", Sampling::Point)];
 }
 
 /// The bench model's mesh schedule is such a bank of waves (rectangular or trapezoidal).
@@ -85,12 +67,14 @@ impl std::fmt::Debug for dyn MeshStiffness {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::named::parse;
 
     #[test]
     fn sampling_names_parse_and_bad_ones_name_the_argument() {
-        assert_eq!(Sampling::parse("centred").unwrap(), Sampling::Centred);
-        assert_eq!(Sampling::parse(Sampling::Point.name()).unwrap(), Sampling::Point);
-        assert!(Sampling::parse("midpoint")
+        let parse = |s| parse::<Sampling>("stiffness_sampling", s);
+        assert_eq!(parse("centred").unwrap(), Sampling::Centred);
+        assert_eq!(parse(Sampling::Point.name()).unwrap(), Sampling::Point);
+        assert!(parse("midpoint")
             .unwrap_err()
             .to_string()
             .starts_with("stiffness_sampling:"));

@@ -4,7 +4,7 @@
 use crate::model::{MeshSchedule, MeshWave, WaveShape};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
 use crate::sim::profile::SpeedProfile;
-use crate::sim::run::{Record, Settings, Simulation};
+use crate::sim::run::{Drive, Record, RunSpec, Settings, Simulation, Start};
 use crate::sim::solver::tests::Lcg;
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::Sampling;
@@ -112,8 +112,6 @@ fn settings(fs: f64, fs_out: f64, duration: f64, solver: SolverKind, sampling: S
         solver,
         sampling,
         hht_alpha: 0.0,
-        mesh_order: 12.84,
-        frame_order: 0.0,
         tacho: Tacho::new(1, 0.5, 0.25, 0.0, 0.0, 5.0).unwrap(),
     }
 }
@@ -148,20 +146,24 @@ fn channels(s: &Structure) -> Vec<Channel> {
     out
 }
 
+/// The test structures' mesh order (the bench's), in a fixed frame.
+const DRIVE: Drive = Drive {
+    mesh_order: 12.84,
+    frame_order: 0.0,
+};
+
 /// A run of `g` from its static start at rest, recording `channels`.
 fn start(g: &Generic, profile: &SpeedProfile, set: Settings, channels: Vec<Channel>) -> crate::Result<Simulation> {
-    let rest = vec![0.0; g.structure.n_dof()];
-    Simulation::new(
-        &g.structure,
-        g.waves.clone(),
-        profile.clone(),
-        set,
-        channels,
-        &g.q0,
-        &rest,
-        None,
-        None,
-    )
+    let spec = RunSpec {
+        profile: profile.clone(),
+        settings: set,
+    };
+    let start = Start {
+        q0: g.q0.clone(),
+        v0: vec![0.0; g.structure.n_dof()],
+        q_static: None,
+    };
+    Simulation::new(&g.structure, g.waves.clone(), DRIVE, spec, channels, start)
 }
 
 fn run(g: &Generic, profile: &SpeedProfile, set: Settings) -> Record {

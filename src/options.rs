@@ -1,0 +1,50 @@
+//! Every string option of the API, by the keyword it is given as, with the names it takes: the one declaration the
+//! bindings export (`gearoma._core.OPTIONS`) and the Python layer checks against.
+
+use crate::modal::{Conjugate, Constraint, Mapping};
+use crate::model::{InputMember, PaperGeometry, PaperStage, Reference, WaveShape};
+use crate::named::Named;
+use crate::signal::order::Amplitude;
+use crate::signal::spectrogram::{Detrend, Scaling};
+use crate::signal::tacho::Edge;
+use crate::signal::tracking::MethodKind;
+use crate::signal::window::Window;
+use crate::sim::probe::Source;
+use crate::sim::solver::SolverKind;
+use crate::sim::stiffness::Sampling;
+
+/// (keyword, names) of every option, sorted by keyword. `quantity` is the first entry of a generic output
+/// (`simulate_system(outputs=...)`).
+pub fn lists() -> Vec<(&'static str, Vec<&'static str>)> {
+    vec![
+        ("amplitude", Amplitude::names()),
+        ("conjugate", Conjugate::names()),
+        ("constraint", Constraint::names()),
+        ("detrend", Detrend::names()),
+        ("edge", Edge::names()),
+        ("geometry", PaperGeometry::names()),
+        ("input_member", InputMember::names()),
+        ("mapping", Mapping::names()),
+        ("mesh_wave", WaveShape::names()),
+        ("method", MethodKind::names()),
+        ("quantity", Source::names()),
+        ("reference", Reference::names()),
+        ("scaling", Scaling::names()),
+        ("solver", SolverKind::names()),
+        ("stage", PaperStage::names()),
+        ("stiffness_sampling", Sampling::names()),
+        ("window", Window::names()),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keywords_are_sorted_and_unique_and_every_list_is_non_empty() {
+        let lists = lists();
+        assert!(lists.windows(2).all(|w| w[0].0 < w[1].0));
+        assert!(lists.iter().all(|(_, names)| !names.is_empty()));
+    }
+}
