@@ -4,14 +4,8 @@
 use crate::modal::{Conjugate, Constraint, Mapping};
 use crate::model::{InputMember, PaperGeometry, PaperStage, Reference, WaveShape};
 use crate::named::Named;
-use crate::signal::order::Amplitude;
-use crate::signal::spectrogram::{Detrend, Scaling};
-use crate::signal::tacho::Edge;
-use crate::signal::tracking::MethodKind;
-use crate::signal::window::Window;
-use crate::sim::probe::Source;
-use crate::sim::solver::SolverKind;
-use crate::sim::stiffness::Sampling;
+use crate::signal::{Amplitude, Detrend, Edge, MethodKind, Scaling, Window};
+use crate::sim::{Sampling, SolverKind, Source};
 
 /// (keyword, names) of every option, sorted by keyword. `quantity` is the first entry of a generic output
 /// (`simulate_system(outputs=...)`).

@@ -4,11 +4,10 @@
 use super::convert::{array_to_numpy, numpy_to_array2, numpy_to_vec, vec_to_numpy};
 use super::detached;
 use crate::named::parse;
-use crate::signal::angle::{ShaftAngle as CoreAngle, TachoOptions};
-use crate::signal::order::Blocks;
-use crate::signal::resample::AnglePlan;
-use crate::signal::tracking::{order_functions, order_map_of, BlockOptions, Method};
-use crate::signal::vold_kalman::{envelopes, Bandwidth};
+use crate::signal::{
+    order_functions, order_map_of, vold_kalman_envelopes, AnglePlan, Bandwidth, BlockOptions, Blocks, Method,
+    ShaftAngle as CoreAngle, TachoOptions,
+};
 use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -308,7 +307,9 @@ fn vold_kalman(
     let x = numpy_to_array2(&x);
     let a = angle.inner.clone();
     let bandwidth = Bandwidth::from_options(bandwidth_hz, bandwidth_orders)?;
-    let env = detached(py, move || envelopes(&a, x.view(), fs, &orders, bandwidth, decimation))?;
+    let env = detached(py, move || {
+        vold_kalman_envelopes(&a, x.view(), fs, &orders, bandwidth, decimation)
+    })?;
     Ok(array_to_numpy(py, env))
 }
 

@@ -3,7 +3,7 @@
 use super::convert::{array_to_numpy, numpy_to_array2, vec_to_numpy};
 use super::detached;
 use crate::named::parse;
-use crate::signal::spectrogram::SpectrogramPlan;
+use crate::signal::SpectrogramPlan;
 use numpy::{PyArray1, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 

@@ -8,10 +8,10 @@ use super::model::PyBench;
 use crate::error::Result;
 use crate::model::Bench;
 use crate::named::parse;
-use crate::sim::bench;
-use crate::sim::generic::{self, Damping, GenericSystem, Initial, LinearOutput};
-use crate::sim::run::{advance_all, Record, RunSpec, Settings, Simulation, Speed};
-use crate::sim::tacho::Tacho;
+use crate::sim::{
+    advance_all, bench_simulations, generic_simulation, Damping, GenericSystem, Initial, LinearOutput, Record, RunSpec,
+    Settings, Simulation, Speed, Tacho,
+};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
@@ -167,7 +167,7 @@ impl PySimulation {
 #[pymethods]
 impl PySimulation {
     /// One run of the generic structure M q̈ + C q̇ + (K₀ + V diag(k(t)) Vᵀ) q = F with the bench model's mesh waves
-    /// (see `crate::sim::generic`); `mesh_forces` adds "mesh_force[j]" = k_j v_jᵀ q for every mesh.
+    /// (see `crate::sim::generic_simulation`); `mesh_forces` adds "mesh_force[j]" = k_j v_jᵀ q for every mesh.
     #[staticmethod]
     #[pyo3(signature = (mass, damping, stiffness, mesh_vectors, load, k_mean, contact_ratio, offset, *,
         stiffness_ratio, mesh_wave, ramp_width, mesh_order, outputs, mesh_forces, q0, v0, run))]
@@ -216,13 +216,13 @@ impl PySimulation {
         };
         let spec = run.inner.clone();
         let run = detached(py, move || {
-            generic::simulation(system, outputs, mesh_forces, initial, spec)
+            generic_simulation(system, outputs, mesh_forces, initial, spec)
         })?;
         Ok(PySimulation { runs: Some(vec![run]) })
     }
 
     /// Run-ups of several benches (one run each, in parallel), recording the outputs `outputs` (names as in
-    /// `crate::sim::bench`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
+    /// `crate::sim::bench_channels`); ring sensors named without `@<deg>` sit at `sensor_angle` rad.
     #[staticmethod]
     #[pyo3(signature = (benches, *, outputs, sensor_angle, run))]
     fn bench(
@@ -234,7 +234,7 @@ impl PySimulation {
     ) -> PyResult<Self> {
         let benches: Vec<Bench> = benches.iter().map(|b| b.inner.clone()).collect();
         let spec = run.inner.clone();
-        let runs = detached(py, move || bench::simulations(&benches, &spec, &outputs, sensor_angle))?;
+        let runs = detached(py, move || bench_simulations(&benches, &spec, &outputs, sensor_angle))?;
         Ok(PySimulation { runs: Some(runs) })
     }
 

@@ -309,7 +309,7 @@ pub fn vold_kalman(
 /// The Vold–Kalman filter as the user calls it: envelopes of `orders` (each > 0 and below fs/2 at the top speed)
 /// for every channel of `x` (channels × samples, finite) sampled at `fs` Hz along `angle`, read at every sample
 /// of the record: (channels, orders, samples), peak convention, NaN outside the angle span.
-pub fn envelopes(
+pub fn vold_kalman_envelopes(
     angle: &ShaftAngle,
     x: ArrayView2<f64>,
     fs: f64,
@@ -414,7 +414,7 @@ mod tests {
         let angle = ShaftAngle::from_rpm(&t, &vec![600.0; t.len()]).unwrap();
         let x = vec![0.0; n];
         let x = ArrayView2::from_shape((1, n), &x).unwrap();
-        let run = |orders: &[f64]| envelopes(&angle, x, fs, orders, Bandwidth::Hz(1.0), None);
+        let run = |orders: &[f64]| vold_kalman_envelopes(&angle, x, fs, orders, Bandwidth::Hz(1.0), None);
         for bad in [&[][..], &[-1.0], &[60.0]] {
             let e = run(bad).unwrap_err().to_string();
             assert!(e.starts_with("orders:"), "{bad:?}: {e}");

@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::model::{Bench, Member};
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Probe, Source, StepView};
 use crate::sim::run::{Drive, RunSpec, Simulation, Start};
-use crate::sim::structure::{Rayleigh, Structure};
+use crate::sim::system::{LinearSystem, Rayleigh};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -29,7 +29,7 @@ pub const DEFAULT_OUTPUTS: &[&str] = &["T.ring.tangential", "T.ring.radial", "T.
 /// the drive-line rigid modes `rigid` (mass-normalised columns) removed, F − Mφ₀(φ₀ᵀF), as in the static
 /// solution (docs/model.md §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
 /// that the placeholder torsion springs give the rigid mode would make the drive line creep for the whole run.
-pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
+pub fn bench_system(bench: &Bench, rigid: &DMatrix<f64>) -> Result<LinearSystem> {
     let (alpha, beta) = bench.rayleigh();
     let rayleigh = Rayleigh {
         alpha,
@@ -42,7 +42,7 @@ pub fn structure(bench: &Bench, rigid: &DMatrix<f64>) -> Result<Structure> {
         let share = phi.dot(&load);
         load -= &mass * phi * share;
     }
-    Structure::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
+    LinearSystem::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
 }
 
 /// Fixed-frame acceleration of a ring at a housing-fixed sensor angle φ_s (docs/model.md §7.4).
@@ -114,7 +114,7 @@ fn unknown(name: &str) -> Error {
 }
 
 /// The channels for the output `names`; `sensor_angle` (rad) places ring sensors named without `@<deg>`.
-pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Vec<Channel>> {
+pub fn bench_channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Vec<Channel>> {
     let dof = |label: String| {
         bench
             .dof_index(&label)
@@ -258,15 +258,15 @@ pub fn channels(bench: &Bench, names: &[String], sensor_angle: f64) -> Result<Ve
 
 /// A run-up of `bench` as `spec` says, recording the outputs `names`. It starts from the static deflection at
 /// rest (docs/model.md §5.9); the mesh phase follows the input shaft and the coordinates turn with the carrier.
-pub fn simulation(bench: &Bench, spec: RunSpec, names: &[String], sensor_angle: f64) -> Result<Simulation> {
+pub fn bench_simulation(bench: &Bench, spec: RunSpec, names: &[String], sensor_angle: f64) -> Result<Simulation> {
     let kinematics = bench.kinematics();
     let drive = Drive {
         mesh_order: kinematics.mesh_cycles_per_input_rev(),
         frame_order: kinematics.revs_per_input_rev(Member::Carrier),
     };
-    let channels = channels(bench, names, sensor_angle)?;
+    let channels = bench_channels(bench, names, sensor_angle)?;
     let statics = bench.static_solution()?;
-    let structure = structure(bench, &statics.rigid_modes)?;
+    let system = bench_system(bench, &statics.rigid_modes)?;
     let q_static = statics.q.as_slice().to_vec();
     let start = Start {
         q0: q_static.clone(),
@@ -274,19 +274,24 @@ pub fn simulation(bench: &Bench, spec: RunSpec, names: &[String], sensor_angle: 
         q_static: Some(q_static),
     };
     let waves = Arc::new(bench.mesh_schedule());
-    let sim = Simulation::new(&structure, waves, drive, spec, channels, start)?;
+    let sim = Simulation::new(&system, waves, drive, spec, channels, start)?;
     Ok(sim.with_labels(bench.dof_labels().to_vec()))
 }
 
-/// Run-ups of several benches as `spec` says (see [`simulation`]), set up in parallel: each solves its statics
+/// Run-ups of several benches as `spec` says (see [`bench_simulation`]), set up in parallel: each solves its statics
 /// and factors its step matrix.
-pub fn simulations(benches: &[Bench], spec: &RunSpec, names: &[String], sensor_angle: f64) -> Result<Vec<Simulation>> {
+pub fn bench_simulations(
+    benches: &[Bench],
+    spec: &RunSpec,
+    names: &[String],
+    sensor_angle: f64,
+) -> Result<Vec<Simulation>> {
     if benches.is_empty() {
         return Err(Error::arg("benches", "give at least one bench or load"));
     }
     crate::error::check::finite("sensor_angle", sensor_angle)?;
     benches
         .par_iter()
-        .map(|b| simulation(b, spec.clone(), names, sensor_angle))
+        .map(|b| bench_simulation(b, spec.clone(), names, sensor_angle))
         .collect()
 }

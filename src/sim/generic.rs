@@ -6,7 +6,7 @@ use crate::model::{MeshSchedule, MeshWave, WaveShape};
 use crate::sim::dense::Factor;
 use crate::sim::probe::{sparse, Channel, Linear, MeshForce, Source};
 use crate::sim::run::{Drive, RunSpec, Simulation, Start};
-use crate::sim::structure::{Rayleigh, Structure};
+use crate::sim::system::{LinearSystem, Rayleigh};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
@@ -62,9 +62,9 @@ pub struct Initial {
 
 /// The default start of a generic run (docs/model.md §5.9): the static deflection under F at the cycle-mean
 /// mesh stiffness `k_mean`.
-pub fn static_start(structure: &Structure, k_mean: &[f64]) -> Result<Vec<f64>> {
-    let mut q = structure.load.as_slice().to_vec();
-    let f = Factor::new(structure.stiffness_at(k_mean)).ok_or_else(|| {
+pub fn static_start(linear: &LinearSystem, k_mean: &[f64]) -> Result<Vec<f64>> {
+    let mut q = linear.load.as_slice().to_vec();
+    let f = Factor::new(linear.stiffness_at(k_mean)).ok_or_else(|| {
         Error::arg(
             "q0",
             "the mean stiffness is not positive definite, so there is no static start: give q0",
@@ -98,8 +98,8 @@ impl GenericSystem {
         MeshSchedule::new(&waves, self.mesh_wave, self.ramp_width, self.stiffness_ratio)
     }
 
-    /// The structure, with Rayleigh damping at the waves' mean stiffness `k_mean`.
-    fn structure(self, k_mean: Vec<f64>) -> Result<Structure> {
+    /// The linear system, with Rayleigh damping at the waves' mean stiffness `k_mean`.
+    fn linear_system(self, k_mean: Vec<f64>) -> Result<LinearSystem> {
         let given = [
             ("mass", &self.mass),
             ("stiffness", &self.stiffness),
@@ -112,18 +112,18 @@ impl GenericSystem {
         }
         let load = DVector::from_vec(self.load);
         match self.damping {
-            Damping::Matrix(c) => Structure::new(self.mass, c, self.stiffness, self.mesh_vectors, load),
+            Damping::Matrix(c) => LinearSystem::new(self.mass, c, self.stiffness, self.mesh_vectors, load),
             Damping::Rayleigh { alpha, beta } => {
                 let rayleigh = Rayleigh { alpha, beta, k_mean };
-                Structure::with_rayleigh(self.mass, self.stiffness, self.mesh_vectors, load, rayleigh)
+                LinearSystem::with_rayleigh(self.mass, self.stiffness, self.mesh_vectors, load, rayleigh)
             }
         }
     }
 }
 
 /// The channels of `outputs` (rows of length n), then "mesh_force[j]" = k_j v_jᵀq of every mesh if `mesh_forces`.
-fn channels(structure: &Structure, outputs: Vec<LinearOutput>, mesh_forces: bool) -> Result<Vec<Channel>> {
-    let n = structure.n_dof();
+fn channels(linear: &LinearSystem, outputs: Vec<LinearOutput>, mesh_forces: bool) -> Result<Vec<Channel>> {
+    let n = linear.n_dof();
     let mut channels = Vec::with_capacity(outputs.len());
     for out in outputs {
         if out.row.len() != n {
@@ -140,8 +140,8 @@ fn channels(structure: &Structure, outputs: Vec<LinearOutput>, mesh_forces: bool
         channels.push(Channel::new(out.name, unit, probe));
     }
     if mesh_forces {
-        for j in 0..structure.n_mesh() {
-            let terms = sparse(structure.mesh_vectors.column(j).as_slice());
+        for j in 0..linear.n_mesh() {
+            let terms = sparse(linear.mesh_vectors.column(j).as_slice());
             channels.push(Channel::new(
                 format!("mesh_force[{j}]"),
                 "N",
@@ -154,7 +154,7 @@ fn channels(structure: &Structure, outputs: Vec<LinearOutput>, mesh_forces: bool
 
 /// A run of `system` as `spec` says, recording `outputs` (and the mesh forces if `mesh_forces`), from `initial`.
 /// The mesh phase is `system.mesh_order` × the input angle; the coordinates are in a fixed frame.
-pub fn simulation(
+pub fn generic_simulation(
     system: GenericSystem,
     outputs: Vec<LinearOutput>,
     mesh_forces: bool,
@@ -167,18 +167,18 @@ pub fn simulation(
         mesh_order: system.mesh_order,
         frame_order: 0.0,
     };
-    let structure = system.structure(k_mean.clone())?;
-    let channels = channels(&structure, outputs, mesh_forces)?;
+    let linear = system.linear_system(k_mean.clone())?;
+    let channels = channels(&linear, outputs, mesh_forces)?;
     let q0 = match initial.q0 {
         Some(q) => q,
-        None => static_start(&structure, &k_mean)?,
+        None => static_start(&linear, &k_mean)?,
     };
     let start = Start {
-        v0: initial.v0.unwrap_or_else(|| vec![0.0; structure.n_dof()]),
+        v0: initial.v0.unwrap_or_else(|| vec![0.0; linear.n_dof()]),
         q0,
         q_static: None,
     };
-    Simulation::new(&structure, Arc::new(waves), drive, spec, channels, start)
+    Simulation::new(&linear, Arc::new(waves), drive, spec, channels, start)
 }
 
 #[cfg(test)]
@@ -224,9 +224,9 @@ mod tests {
     fn the_static_start_balances_the_load_at_the_mean_stiffness() {
         let system = two_dof(1e5);
         let k_mean = system.schedule().unwrap().k_mean();
-        let structure = system.clone().structure(k_mean.clone()).unwrap();
-        let q = static_start(&structure, &k_mean).unwrap();
-        let residual = structure.stiffness_at(&k_mean) * DVector::from_vec(q) - &structure.load;
+        let linear = system.clone().linear_system(k_mean.clone()).unwrap();
+        let q = static_start(&linear, &k_mean).unwrap();
+        let residual = linear.stiffness_at(&k_mean) * DVector::from_vec(q) - &linear.load;
         assert!(residual.amax() < 1e-9 * 100.0, "{residual}");
         // The first output sample is q0 (to the decimation filter's 1e-7): the static start, not rest.
         let out = LinearOutput {
@@ -235,13 +235,13 @@ mod tests {
             source: Source::Displacement,
             row: vec![1.0, 0.0],
         };
-        let record = simulation(system, vec![out], false, Initial::default(), spec())
+        let record = generic_simulation(system, vec![out], false, Initial::default(), spec())
             .unwrap()
             .finish()
             .unwrap();
         let (name, unit, x) = &record.channels[0];
         assert_eq!((name.as_str(), unit.as_str()), ("q0", "m"));
-        let q0 = static_start(&structure, &k_mean).unwrap()[0];
+        let q0 = static_start(&linear, &k_mean).unwrap()[0];
         assert!((x[0] - q0).abs() < 1e-6 * q0.abs(), "{} vs {q0}", x[0]);
     }
 
@@ -249,7 +249,7 @@ mod tests {
     fn a_free_structure_has_no_static_start_and_says_give_q0() {
         // No ground springs: the pair can translate freely, so K̄ is singular.
         let system = two_dof(0.0);
-        let e = simulation(system, vec![], true, Initial::default(), spec()).unwrap_err();
+        let e = generic_simulation(system, vec![], true, Initial::default(), spec()).unwrap_err();
         assert!(e.to_string().starts_with("q0:"), "{e}");
     }
 
@@ -257,7 +257,7 @@ mod tests {
     fn waves_need_one_entry_per_mesh_and_rows_one_per_dof() {
         let mut system = two_dof(1e5);
         system.offset = vec![0.0, 0.5];
-        let e = simulation(system, vec![], true, Initial::default(), spec()).unwrap_err();
+        let e = generic_simulation(system, vec![], true, Initial::default(), spec()).unwrap_err();
         assert!(e.to_string().starts_with("contact_ratio:"), "{e}");
         let bad = LinearOutput {
             name: "x".into(),
@@ -265,7 +265,7 @@ mod tests {
             source: Source::Velocity,
             row: vec![1.0],
         };
-        let e = simulation(two_dof(1e5), vec![bad], true, Initial::default(), spec()).unwrap_err();
+        let e = generic_simulation(two_dof(1e5), vec![bad], true, Initial::default(), spec()).unwrap_err();
         assert!(e.to_string().starts_with("outputs:"), "{e}");
     }
 }

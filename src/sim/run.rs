@@ -13,7 +13,7 @@ use crate::sim::probe::{check_unique, Channel, Frame, StepView};
 use crate::sim::profile::SpeedProfile;
 use crate::sim::solver::SolverKind;
 use crate::sim::stiffness::{MeshStiffness, Sampling};
-use crate::sim::structure::Structure;
+use crate::sim::system::LinearSystem;
 use crate::sim::tacho::{Pulses, Tacho};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -150,10 +150,10 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Set up a run of `structure` with mesh stiffness `waves` following the input shaft as `drive` says, from
+    /// Set up a run of `system` with mesh stiffness `waves` following the input shaft as `drive` says, from
     /// `start`, recording `channels`.
     pub fn new(
-        structure: &Structure,
+        system: &LinearSystem,
         waves: Arc<dyn MeshStiffness>,
         drive: Drive,
         spec: RunSpec,
@@ -161,7 +161,7 @@ impl Simulation {
         start: Start,
     ) -> Result<Self> {
         let RunSpec { profile, settings } = spec;
-        check_run(&settings, &profile, drive, structure, &*waves)?;
+        check_run(&settings, &profile, drive, system, &*waves)?;
         check_unique(&channels)?;
         let s = &settings;
         let plan = DecimationPlan::new(s.fs, s.fs_out)?;
@@ -173,14 +173,14 @@ impl Simulation {
         waves.k_min(&mut k_min);
         let k = first_stiffness(&*waves, &profile, s, drive, dt);
         let Start { q0, v0, q_static } = start;
-        let q_static = q_static.unwrap_or_else(|| static_deflection(structure, &k_min));
+        let q_static = q_static.unwrap_or_else(|| static_deflection(system, &k_min));
         let scale = max_abs(&q_static).max(max_abs(&q0)).max(max_abs(&v0) * s.duration);
         let limit = if scale > 0.0 && scale.is_finite() {
             DIVERGENCE_FACTOR * scale
         } else {
             f64::INFINITY
         };
-        let newmark = Newmark::new(structure, scheme, s.solver, &k_min, &q0, &v0, &k, &q_static, limit)?;
+        let newmark = Newmark::new(system, scheme, s.solver, &k_min, &q0, &v0, &k, &q_static, limit)?;
         let tacho = s.tacho.signal(&profile, s.fs_out, n_out)?;
         let pulses = s.tacho.pulses(&profile, s.duration);
         let outputs = channels.iter().map(|_| plan.channel(n_out)).collect();
@@ -344,12 +344,12 @@ pub fn advance_all(runs: &mut [Simulation], max_steps: usize) -> Result<()> {
 }
 
 /// The checks of [`Simulation::new`] before any work: rates, run length, the drive, the waves against the
-/// structure, the solver against the sampling, and a step short enough for the mesh frequency at top speed.
+/// system, the solver against the sampling, and a step short enough for the mesh frequency at top speed.
 fn check_run(
     s: &Settings,
     profile: &SpeedProfile,
     drive: Drive,
-    structure: &Structure,
+    system: &LinearSystem,
     waves: &dyn MeshStiffness,
 ) -> Result<()> {
     if !(s.fs.is_finite() && s.fs > 0.0) {
@@ -376,12 +376,12 @@ fn check_run(
             ),
         ));
     }
-    if waves.n_mesh() != structure.n_mesh() {
+    if waves.n_mesh() != system.n_mesh() {
         return Err(Error::arg(
             "mesh_vectors",
             format!(
                 "{} mesh vectors but {} mesh stiffness waves",
-                structure.n_mesh(),
+                system.n_mesh(),
                 waves.n_mesh()
             ),
         ));
@@ -453,9 +453,9 @@ fn sample(
 
 /// The static deflection at the lowest mesh stiffness, (K₀ + V diag(k_min) Vᵀ)⁻¹ F, or zeros if that
 /// matrix is not positive definite (a structure with free rigid-body modes needs its own static solution).
-pub fn static_deflection(structure: &Structure, k_min: &[f64]) -> Vec<f64> {
-    let mut x = structure.load.as_slice().to_vec();
-    match Factor::new(structure.stiffness_at(k_min)) {
+pub fn static_deflection(system: &LinearSystem, k_min: &[f64]) -> Vec<f64> {
+    let mut x = system.load.as_slice().to_vec();
+    match Factor::new(system.stiffness_at(k_min)) {
         Some(f) => {
             f.solve_in_place(&mut x);
             if x.iter().all(|v| v.is_finite()) {
