@@ -20,6 +20,7 @@ __all__ = [
     "NumericalError",
     "OrderFunctions",
     "OrderMap",
+    "Resampled",
     "Residues",
     "RunRecord",
     "RunSpec",
@@ -436,6 +437,15 @@ class OrderFunctions:
     @property
     def max_order(self) -> float: ...
 
+@final
+class Resampled:
+    """Signals on an angle grid: angles theta [rev] and samples y (channels, n)."""
+
+    @property
+    def theta(self) -> _F64: ...
+    @property
+    def y(self) -> _F64: ...
+
 def resample_to_angle(
     x: _F64,
     fs: float,
@@ -444,7 +454,7 @@ def resample_to_angle(
     samples_per_rev: int,
     max_order: float | None,
     speed_floor: float,
-) -> tuple[_F64, _F64]: ...
+) -> Resampled: ...
 def order_map(
     x: _F64,
     fs: float,

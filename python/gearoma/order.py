@@ -306,7 +306,7 @@ def resample_to_angle(
         Resampled signal, unit of x.
     """
     arr, x2 = _signal(x)
-    theta, y = _core.resample_to_angle(
+    r = _core.resample_to_angle(
         x2,
         real_scalar(fs, "fs"),
         _angle(angle),
@@ -314,7 +314,7 @@ def resample_to_angle(
         max_order=_optional_scalar(max_order, "max_order"),
         speed_floor=real_scalar(speed_floor, "speed_floor"),
     )
-    return theta, (y[0] if arr.ndim == 1 else y)
+    return r.theta, (r.y[0] if arr.ndim == 1 else r.y)
 
 
 def _db(v: np.ndarray, amplitude: str) -> np.ndarray:

@@ -144,18 +144,25 @@ impl ShaftAngle {
     }
 }
 
-/// Resample each row of `x` onto θⱼ = j/samples_per_rev: (theta [rev], y (channels, n)).
+/// Signals on an angle grid: the angles `theta` [rev] and the samples `y` (channels, n) at them.
+#[pyclass(frozen, get_all, name = "Resampled", module = "gearoma._core")]
+pub(crate) struct PyResampled {
+    theta: Py<PyArray1<f64>>,
+    y: Py<PyArray2<f64>>,
+}
+
+/// Resample each row of `x` onto θⱼ = j/samples_per_rev.
 #[pyfunction]
 #[pyo3(signature = (x, fs, angle, *, samples_per_rev, max_order, speed_floor))]
-fn resample_to_angle<'py>(
-    py: Python<'py>,
-    x: PyReadonlyArray2<'py, f64>,
+fn resample_to_angle(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
     fs: f64,
     angle: &ShaftAngle,
     samples_per_rev: usize,
     max_order: Option<f64>,
     speed_floor: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<PyResampled> {
     let x = numpy_to_array2(&x);
     let a = angle.inner.clone();
     let (theta, y) = detached(py, move || {
@@ -163,7 +170,10 @@ fn resample_to_angle<'py>(
         let y = plan.resample(x.view())?;
         Ok((plan.theta(), y))
     })?;
-    Ok((theta.into_pyarray(py), y.into_pyarray(py)))
+    Ok(PyResampled {
+        theta: vec_to_numpy(py, theta),
+        y: array_to_numpy(py, y),
+    })
 }
 
 /// Where the blocks of an order map or of order functions lie: the `time` [s] at each block's centre angle and
@@ -316,6 +326,7 @@ fn vold_kalman(
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ShaftAngle>()?;
     m.add_class::<PyCleaningReport>()?;
+    m.add_class::<PyResampled>()?;
     m.add_class::<PyBlocks>()?;
     m.add_class::<PyOrderMap>()?;
     m.add_class::<PyOrderFunctions>()?;
