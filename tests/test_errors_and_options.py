@@ -65,3 +65,7 @@ def test_python_and_rust_checks_of_an_option_say_the_same():
         gearoma.Bench.paper().gear_mesh_order("ring")
     with pytest.raises(TypeError, match="^method: expected a string"):
         choice(3, "method")
+    # An option of the Python layer alone gives its names; a keyword other than the option's names the list.
+    assert choice("carrier", "frame", ("fixed", "carrier")) == "carrier"
+    with pytest.raises(ValueError, match="^outputs: unknown value 'jerk'; expected one of 'displacement'"):
+        choice("jerk", "outputs", option="quantity")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from . import _core
@@ -39,11 +41,14 @@ def real_scalar(x, name: str) -> float:
     return float(x)
 
 
-def choice(x, name: str, option: str | None = None) -> str:
-    """`x` as one of the names of the string option `option` (default: `name`), or an error naming `name`.
+def choice(x, name: str, allowed: Sequence[str] | None = None, *, option: str | None = None) -> str:
+    """`x` as one of the names `allowed`, or a TypeError/ValueError naming `name`.
 
-    The names are the core's (``_core.OPTIONS``, one list per option keyword), and so is the message."""
-    allowed = _core.OPTIONS[name if option is None else option]
+    A core option leaves `allowed` out: its names are the core's list ``_core.OPTIONS[option]`` (`option` defaults to
+    `name`), the one declaration of them, and the message is the core's. `allowed` is for options of the Python
+    layer alone."""
+    if allowed is None:
+        allowed = _core.OPTIONS[name if option is None else option]
     if not isinstance(x, str):
         raise TypeError(f"{name}: expected a string, got {type(x).__name__}")
     if x not in allowed:

@@ -479,7 +479,7 @@ def simulate_system(
     for name, spec in (outputs or {}).items():
         if not isinstance(spec, (tuple, list)) or len(spec) not in (2, 3):
             raise TypeError(f"outputs: {name!r} must map to (quantity, row) or (quantity, row, unit)")
-        quantity = choice(spec[0], "outputs", "quantity")
+        quantity = choice(spec[0], "outputs", option="quantity")
         unit = str(spec[2]) if len(spec) == 3 else None
         rows.append(_core.LinearOutput(str(name), quantity, real_array(spec[1], "outputs"), unit))
     sim = _core.Simulation.linear(
