@@ -4,8 +4,8 @@
 //! `stiffness` (mesh waves and how a step samples them), `newmark` (the integrator), `solver` (dense /
 //! Woodbury / cached step solves), `operator` and `dense` (the per-step products), `probe` (virtual sensors),
 //! `decimate` (anti-alias FIR to the output rate), `tacho` (the analogue pulse train), `run` (one run,
-//! advanced in chunks), `bench` (the paper bench's matrices, static start and sensors) and `generic` (a structure
-//! given by its matrices: set-up, linear outputs, static start).
+//! advanced in chunks), `bench` (the paper bench's matrices and static start), `outputs` (its sensors by name)
+//! and `generic` (a structure given by its matrices: set-up, linear outputs, static start).
 
 mod bench;
 mod decimate;
@@ -13,6 +13,7 @@ mod dense;
 mod generic;
 mod newmark;
 mod operator;
+mod outputs;
 mod probe;
 mod profile;
 mod run;
@@ -24,8 +25,9 @@ mod tacho;
 #[cfg(test)]
 mod tests;
 
-pub use bench::{bench_channels, bench_simulation, bench_simulations, bench_system, DEFAULT_OUTPUTS};
+pub use bench::{bench_simulation, bench_simulations, bench_system, DEFAULT_OUTPUTS};
 pub use generic::{generic_simulation, static_start, Damping, GenericSystem, Initial, LinearOutput};
+pub use outputs::bench_channels;
 pub use probe::{sparse, Channel, Frame, Linear, MeshForce, Probe, Source, StepView};
 pub use profile::SpeedProfile;
 pub use run::{
