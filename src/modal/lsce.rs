@@ -5,9 +5,9 @@
 //! and each order solves its leading block.
 
 use crate::error::{Error, Result};
-use crate::modal::data::FrfSet;
+use crate::modal::data::{FrfSet, Group};
 use crate::modal::linalg::lu_solve;
-use crate::modal::plscf::{denominator_roots, Constraint, Diagram, OrderPoles};
+use crate::modal::plscf::{check_order_range, denominator_roots, Constraint, Diagram, OrderPoles};
 use crate::modal::zmap::ZMap;
 use faer::c64;
 use rayon::prelude::*;
@@ -17,15 +17,7 @@ use realfft::RealFftPlanner;
 /// f_k = (k₀ + k)·Δf (missing lines below f₀ are taken as zero). `skip` leading IRF samples are left out (the
 /// t = 0 impulse of accelerance), and `n_samples` samples are used (0: half the IRF).
 pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_samples: usize) -> Result<Diagram> {
-    if max_order == 0 {
-        return Err(Error::arg("max_order", "must be >= 1"));
-    }
-    if min_order == 0 || min_order > max_order {
-        return Err(Error::arg(
-            "min_order",
-            format!("must be in 1..=max_order ({max_order}), got {min_order}"),
-        ));
-    }
+    check_order_range(max_order, min_order)?;
     let [g] = data.groups.as_slice() else {
         return Err(Error::arg(
             "freq_hz",
@@ -33,16 +25,7 @@ pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_sa
         ));
     };
     let (nf, ni, no) = (g.n_freq(), data.n_ref, g.n_out);
-    let dw = g.omega[1] - g.omega[0];
-    let uniform = g.omega.windows(2).all(|w| ((w[1] - w[0]) - dw).abs() <= 1e-6 * dw);
-    let k0 = g.omega[0] / dw;
-    if !uniform || (k0 - k0.round()).abs() > 1e-6 {
-        return Err(Error::arg(
-            "freq_hz",
-            "LSCE needs a uniform grid of whole multiples of the line spacing",
-        ));
-    }
-    let k0 = k0.round() as usize;
+    let k0 = first_line(g)?;
     let lines = k0 + nf;
     let len = 2 * (lines - 1);
     let irf_half = len / 2;
@@ -64,10 +47,47 @@ pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_sa
             ),
         ));
     }
+    let irf = impulse_responses(g, ni, k0, len);
+    let gram = Gram::new(&irf, no, ni, max_order, skip..skip + rows_t);
+    let map = ZMap::Sampled {
+        dt: std::f64::consts::PI / g.omega[nf - 1],
+    };
+    let span = (g.omega[0], g.omega[nf - 1]);
+    let mut orders: Vec<OrderPoles> = (min_order..=max_order)
+        .rev()
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|n| order_poles(&gram, n, ni, map, span))
+        .collect::<Result<_>>()?;
+    orders.sort_by_key(|o| o.order);
+    Ok(Diagram {
+        dt: map.interval(),
+        n_out: 0,
+        n_ref: ni,
+        orders,
+    })
+}
 
-    // Impulse responses, [output][reference][t].
+/// The index k₀ = f₀/Δf of the first line of a uniform grid of whole multiples of its spacing Δf.
+fn first_line(g: &Group) -> Result<usize> {
+    let dw = g.omega[1] - g.omega[0];
+    let uniform = g.omega.windows(2).all(|w| ((w[1] - w[0]) - dw).abs() <= 1e-6 * dw);
+    let k0 = g.omega[0] / dw;
+    if !uniform || (k0 - k0.round()).abs() > 1e-6 {
+        return Err(Error::arg(
+            "freq_hz",
+            "LSCE needs a uniform grid of whole multiples of the line spacing",
+        ));
+    }
+    Ok(k0.round() as usize)
+}
+
+/// Impulse responses h_oi(t), `[output·n_ref + reference][t]`, t = 0…len − 1: the inverse real FFT of lines
+/// 0…len/2 with the group's lines placed from `k0` (zero below; the DC and Nyquist lines taken real).
+fn impulse_responses(g: &Group, ni: usize, k0: usize, len: usize) -> Vec<Vec<f64>> {
+    let (nf, lines) = (g.n_freq(), len / 2 + 1);
     let c2r = RealFftPlanner::<f64>::new().plan_fft_inverse(len);
-    let irf: Vec<Vec<f64>> = (0..no * ni)
+    (0..g.n_out * ni)
         .into_par_iter()
         .map(|oi| {
             let (o, i) = (oi / ni, oi % ni);
@@ -82,71 +102,67 @@ pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_sa
             c2r.process(&mut spec, &mut out).expect("buffer lengths match the plan");
             out
         })
-        .collect();
+        .collect()
+}
 
-    // G[(j,i),(j′,i′)] = Σ_o Σ_t h_oi(t + j) h_oi′(t + j′), j, j′ = 0…max_order, t = skip…skip + rows_t − 1.
-    let d = (max_order + 1) * ni;
-    let gram: Vec<f64> = (0..d * d)
-        .into_par_iter()
-        .map(|ab| {
-            let (a, b) = (ab / d, ab % d);
-            if b < a {
-                return 0.0;
-            }
-            let (j, i, jp, ip) = (a / ni, a % ni, b / ni, b % ni);
-            (0..no)
-                .map(|o| {
-                    let (x, y) = (&irf[o * ni + i], &irf[o * ni + ip]);
-                    (skip..skip + rows_t).map(|t| x[t + j] * y[t + jp]).sum::<f64>()
-                })
-                .sum()
-        })
-        .collect();
-    let gm = |a: usize, b: usize| {
+/// G[(j,i),(j′,i′)] = Σ_o Σ_t h_oi(t + j) h_oi′(t + j′), j, j′ = 0…max_order, over the time samples `t`; the
+/// upper triangle is stored, d = (max_order + 1)·n_ref.
+struct Gram {
+    d: usize,
+    upper: Vec<f64>,
+}
+
+impl Gram {
+    fn new(irf: &[Vec<f64>], no: usize, ni: usize, max_order: usize, t: std::ops::Range<usize>) -> Self {
+        let d = (max_order + 1) * ni;
+        let upper = (0..d * d)
+            .into_par_iter()
+            .map(|ab| {
+                let (a, b) = (ab / d, ab % d);
+                if b < a {
+                    return 0.0;
+                }
+                let (j, i, jp, ip) = (a / ni, a % ni, b / ni, b % ni);
+                (0..no)
+                    .map(|o| {
+                        let (x, y) = (&irf[o * ni + i], &irf[o * ni + ip]);
+                        t.clone().map(|t| x[t + j] * y[t + jp]).sum::<f64>()
+                    })
+                    .sum()
+            })
+            .collect();
+        Gram { d, upper }
+    }
+
+    fn at(&self, a: usize, b: usize) -> f64 {
         if b >= a {
-            gram[a * d + b]
+            self.upper[a * self.d + b]
         } else {
-            gram[b * d + a]
+            self.upper[b * self.d + a]
         }
-    };
+    }
+}
 
-    let map = ZMap::Sampled {
-        dt: std::f64::consts::PI / g.omega[nf - 1],
+/// The poles of order n: solve the leading block of the Gram matrix for α_0…α_{n−1} with α_n = I (an order
+/// whose system is singular has no poles), then the physical roots of the denominator.
+fn order_poles(gram: &Gram, n: usize, ni: usize, map: ZMap, span: (f64, f64)) -> Result<OrderPoles> {
+    let nn = n * ni;
+    let a: Vec<f64> = (0..nn * nn).map(|k| gram.at(k / nn, k % nn)).collect();
+    let mut x: Vec<f64> = (0..nn * ni).map(|k| -gram.at(k / ni, nn + k % ni)).collect();
+    let mut out = OrderPoles {
+        order: n,
+        poles: Vec::new(),
+        shapes: Vec::new(),
+        participation: Vec::new(),
     };
-    let span = (g.omega[0], g.omega[nf - 1]);
-    let mut orders: Vec<OrderPoles> = (min_order..=max_order)
-        .rev()
-        .collect::<Vec<_>>()
-        .into_par_iter()
-        .map(|n| {
-            let nn = n * ni;
-            let a: Vec<f64> = (0..nn * nn).map(|k| gm(k / nn, k % nn)).collect();
-            let mut x: Vec<f64> = (0..nn * ni).map(|k| -gm(k / ni, nn + k % ni)).collect();
-            let empty = OrderPoles {
-                order: n,
-                poles: Vec::new(),
-                shapes: Vec::new(),
-                participation: Vec::new(),
-            };
-            if lu_solve(&a, nn, &mut x, ni).is_err() || x.iter().any(|v| !v.is_finite()) {
-                return Ok(empty);
-            }
-            let mut alpha = x;
-            alpha.extend((0..ni * ni).map(|k| if k / ni == k % ni { 1.0 } else { 0.0 }));
-            let roots = denominator_roots(&alpha, n, ni, Constraint::An, map, span)?;
-            let mut out = empty;
-            for r in roots {
-                out.poles.push(r.lam);
-                out.participation.extend(r.v);
-            }
-            Ok(out)
-        })
-        .collect::<Result<_>>()?;
-    orders.sort_by_key(|o| o.order);
-    Ok(Diagram {
-        dt: map.interval(),
-        n_out: 0,
-        n_ref: ni,
-        orders,
-    })
+    if lu_solve(&a, nn, &mut x, ni).is_err() || x.iter().any(|v| !v.is_finite()) {
+        return Ok(out);
+    }
+    let mut alpha = x;
+    alpha.extend((0..ni * ni).map(|k| if k / ni == k % ni { 1.0 } else { 0.0 }));
+    for r in denominator_roots(&alpha, n, ni, Constraint::An, map, span)? {
+        out.poles.push(r.lam);
+        out.participation.extend(r.v);
+    }
+    Ok(out)
 }

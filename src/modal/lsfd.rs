@@ -42,6 +42,26 @@ pub fn lsfd(
     residuals: bool,
     weights: Option<&[f64]>,
 ) -> Result<Residues> {
+    check_inputs(freq_hz, data, n_rows, poles, weights)?;
+    let problem = Problem {
+        freq_hz,
+        data,
+        n_rows,
+        poles,
+        residuals,
+        weights,
+        lines: (0..freq_hz.len())
+            .filter(|&k| !(residuals && freq_hz[k] == 0.0))
+            .collect(),
+    };
+    match conjugate {
+        Conjugate::Real => problem.fit_real(),
+        Conjugate::Independent => problem.fit_independent(),
+    }
+}
+
+/// Shapes, finiteness, a strictly increasing non-negative grid, poles in the upper half-plane.
+fn check_inputs(freq_hz: &[f64], data: &[c64], n_rows: usize, poles: &[c64], weights: Option<&[f64]>) -> Result<()> {
     let nf = freq_hz.len();
     if n_rows == 0 || data.len() != n_rows * nf {
         return Err(Error::arg(
@@ -77,111 +97,147 @@ pub fn lsfd(
         }
         check::all_finite("weights", w)?;
     }
-    let lines: Vec<usize> = (0..nf).filter(|&k| !(residuals && freq_hz[k] == 0.0)).collect();
-    let nm = poles.len();
-    let n_res = if residuals { 2 } else { 0 };
-    // Complex basis columns per line: 1/(jω−λ), 1/(jω−λ*), then 1/(jω)², 1.
-    let basis = |k: usize| -> Vec<c64> {
-        let jw = c64::new(0.0, 2.0 * std::f64::consts::PI * freq_hz[k]);
-        let mut row: Vec<c64> = poles.iter().map(|p| (jw - p).inv()).collect();
-        row.extend(poles.iter().map(|p| (jw - p.conj()).inv()));
-        if residuals {
+    Ok(())
+}
+
+/// One checked least-squares problem: the data, the poles, and the lines that enter it.
+struct Problem<'a> {
+    freq_hz: &'a [f64],
+    data: &'a [c64],
+    n_rows: usize,
+    poles: &'a [c64],
+    residuals: bool,
+    weights: Option<&'a [f64]>,
+    /// Lines used: all but 0 Hz when the lower residual is fitted (its basis 1/(jω)² is infinite there).
+    lines: Vec<usize>,
+}
+
+impl Problem<'_> {
+    /// Residual unknowns per row: LR and UR, or none.
+    fn n_res(&self) -> usize {
+        if self.residuals {
+            2
+        } else {
+            0
+        }
+    }
+
+    /// Complex basis columns at line k: 1/(jω−λ_r), 1/(jω−λ_r*), then 1/(jω)² and 1 with the residuals.
+    fn basis(&self, k: usize) -> Vec<c64> {
+        let jw = c64::new(0.0, 2.0 * std::f64::consts::PI * self.freq_hz[k]);
+        let mut row: Vec<c64> = self.poles.iter().map(|p| (jw - p).inv()).collect();
+        row.extend(self.poles.iter().map(|p| (jw - p.conj()).inv()));
+        if self.residuals {
             row.push((jw * jw).inv());
             row.push(c64::new(1.0, 0.0));
         }
         row
-    };
-    let wt = |k: usize| weights.map_or(1.0, |w| w[k]);
-    let mut out = Residues {
-        a: vec![c64::new(0.0, 0.0); n_rows * nm],
-        b: vec![c64::new(0.0, 0.0); n_rows * nm],
-        lower: vec![c64::new(0.0, 0.0); n_rows],
-        upper: vec![c64::new(0.0, 0.0); n_rows],
-    };
-    match conjugate {
-        Conjugate::Real => {
-            // Unknowns Re A_r, Im A_r, LR, UR; equations Re and Im of each line.
-            let nu = 2 * nm + n_res;
-            let ne = 2 * lines.len();
-            if ne < nu {
-                return Err(Error::arg(
-                    "poles",
-                    format!("{nm} modes need {nu} unknowns but the data give {ne} equations"),
-                ));
-            }
-            let mut a = Mat::<f64>::zeros(ne, nu);
-            for (q, &k) in lines.iter().enumerate() {
-                let b = basis(k);
-                let w = wt(k);
-                for r in 0..nm {
-                    // A/(jω−λ) + A*/(jω−λ*) = Re A·(b₁ + b₂) + Im A·j(b₁ − b₂).
-                    let (c_re, c_im) = (b[r] + b[nm + r], c64::new(0.0, 1.0) * (b[r] - b[nm + r]));
-                    a[(2 * q, r)] = w * c_re.re;
-                    a[(2 * q + 1, r)] = w * c_re.im;
-                    a[(2 * q, nm + r)] = w * c_im.re;
-                    a[(2 * q + 1, nm + r)] = w * c_im.im;
-                }
-                for s in 0..n_res {
-                    a[(2 * q, 2 * nm + s)] = w * b[2 * nm + s].re;
-                    a[(2 * q + 1, 2 * nm + s)] = w * b[2 * nm + s].im;
-                }
-            }
-            let mut rhs = Mat::<f64>::zeros(ne, n_rows);
-            for row in 0..n_rows {
-                for (q, &k) in lines.iter().enumerate() {
-                    let v = data[row * nf + k] * wt(k);
-                    rhs[(2 * q, row)] = v.re;
-                    rhs[(2 * q + 1, row)] = v.im;
-                }
-            }
-            let x = a.col_piv_qr().solve_lstsq(&rhs);
-            for row in 0..n_rows {
-                for r in 0..nm {
-                    let ar = c64::new(x[(r, row)], x[(nm + r, row)]);
-                    out.a[row * nm + r] = ar;
-                    out.b[row * nm + r] = ar.conj();
-                }
-                if residuals {
-                    out.lower[row] = c64::new(x[(2 * nm, row)], 0.0);
-                    out.upper[row] = c64::new(x[(2 * nm + 1, row)], 0.0);
-                }
-            }
-        }
-        Conjugate::Independent => {
-            let nu = 2 * nm + n_res;
-            let ne = lines.len();
-            if ne < nu {
-                return Err(Error::arg(
-                    "poles",
-                    format!("{nm} modes need {nu} complex unknowns but the data give {ne} lines"),
-                ));
-            }
-            let mut a = Mat::<c64>::zeros(ne, nu);
-            for (q, &k) in lines.iter().enumerate() {
-                for (c, v) in basis(k).into_iter().enumerate() {
-                    a[(q, c)] = v * wt(k);
-                }
-            }
-            let mut rhs = Mat::<c64>::zeros(ne, n_rows);
-            for row in 0..n_rows {
-                for (q, &k) in lines.iter().enumerate() {
-                    rhs[(q, row)] = data[row * nf + k] * wt(k);
-                }
-            }
-            let x = a.col_piv_qr().solve_lstsq(&rhs);
-            for row in 0..n_rows {
-                for r in 0..nm {
-                    out.a[row * nm + r] = x[(r, row)];
-                    out.b[row * nm + r] = x[(nm + r, row)];
-                }
-                if residuals {
-                    out.lower[row] = x[(2 * nm, row)];
-                    out.upper[row] = x[(2 * nm + 1, row)];
-                }
-            }
+    }
+
+    /// Weight of line k.
+    fn weight(&self, k: usize) -> f64 {
+        self.weights.map_or(1.0, |w| w[k])
+    }
+
+    fn zeros(&self) -> Residues {
+        let (nm, rows) = (self.poles.len(), self.n_rows);
+        Residues {
+            a: vec![c64::new(0.0, 0.0); rows * nm],
+            b: vec![c64::new(0.0, 0.0); rows * nm],
+            lower: vec![c64::new(0.0, 0.0); rows],
+            upper: vec![c64::new(0.0, 0.0); rows],
         }
     }
-    Ok(out)
+
+    /// B_r = A_r*, real residuals: unknowns Re A_r, Im A_r, LR, UR; equations Re and Im of each line.
+    fn fit_real(&self) -> Result<Residues> {
+        let (nm, n_res, nf) = (self.poles.len(), self.n_res(), self.freq_hz.len());
+        let nu = 2 * nm + n_res;
+        let ne = 2 * self.lines.len();
+        if ne < nu {
+            return Err(Error::arg(
+                "poles",
+                format!("{nm} modes need {nu} unknowns but the data give {ne} equations"),
+            ));
+        }
+        let mut a = Mat::<f64>::zeros(ne, nu);
+        for (q, &k) in self.lines.iter().enumerate() {
+            let b = self.basis(k);
+            let w = self.weight(k);
+            for r in 0..nm {
+                // A/(jω−λ) + A*/(jω−λ*) = Re A·(b₁ + b₂) + Im A·j(b₁ − b₂).
+                let (c_re, c_im) = (b[r] + b[nm + r], c64::new(0.0, 1.0) * (b[r] - b[nm + r]));
+                a[(2 * q, r)] = w * c_re.re;
+                a[(2 * q + 1, r)] = w * c_re.im;
+                a[(2 * q, nm + r)] = w * c_im.re;
+                a[(2 * q + 1, nm + r)] = w * c_im.im;
+            }
+            for s in 0..n_res {
+                a[(2 * q, 2 * nm + s)] = w * b[2 * nm + s].re;
+                a[(2 * q + 1, 2 * nm + s)] = w * b[2 * nm + s].im;
+            }
+        }
+        let mut rhs = Mat::<f64>::zeros(ne, self.n_rows);
+        for row in 0..self.n_rows {
+            for (q, &k) in self.lines.iter().enumerate() {
+                let v = self.data[row * nf + k] * self.weight(k);
+                rhs[(2 * q, row)] = v.re;
+                rhs[(2 * q + 1, row)] = v.im;
+            }
+        }
+        let x = a.col_piv_qr().solve_lstsq(&rhs);
+        let mut out = self.zeros();
+        for row in 0..self.n_rows {
+            for r in 0..nm {
+                let ar = c64::new(x[(r, row)], x[(nm + r, row)]);
+                out.a[row * nm + r] = ar;
+                out.b[row * nm + r] = ar.conj();
+            }
+            if self.residuals {
+                out.lower[row] = c64::new(x[(2 * nm, row)], 0.0);
+                out.upper[row] = c64::new(x[(2 * nm + 1, row)], 0.0);
+            }
+        }
+        Ok(out)
+    }
+
+    /// A_r, B_r and the residuals independent complex unknowns; one complex equation per line.
+    fn fit_independent(&self) -> Result<Residues> {
+        let (nm, n_res, nf) = (self.poles.len(), self.n_res(), self.freq_hz.len());
+        let nu = 2 * nm + n_res;
+        let ne = self.lines.len();
+        if ne < nu {
+            return Err(Error::arg(
+                "poles",
+                format!("{nm} modes need {nu} complex unknowns but the data give {ne} lines"),
+            ));
+        }
+        let mut a = Mat::<c64>::zeros(ne, nu);
+        for (q, &k) in self.lines.iter().enumerate() {
+            for (c, v) in self.basis(k).into_iter().enumerate() {
+                a[(q, c)] = v * self.weight(k);
+            }
+        }
+        let mut rhs = Mat::<c64>::zeros(ne, self.n_rows);
+        for row in 0..self.n_rows {
+            for (q, &k) in self.lines.iter().enumerate() {
+                rhs[(q, row)] = self.data[row * nf + k] * self.weight(k);
+            }
+        }
+        let x = a.col_piv_qr().solve_lstsq(&rhs);
+        let mut out = self.zeros();
+        for row in 0..self.n_rows {
+            for r in 0..nm {
+                out.a[row * nm + r] = x[(r, row)];
+                out.b[row * nm + r] = x[(nm + r, row)];
+            }
+            if self.residuals {
+                out.lower[row] = x[(2 * nm, row)];
+                out.upper[row] = x[(2 * nm + 1, row)];
+            }
+        }
+        Ok(out)
+    }
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ mod data;
 mod linalg;
 mod lsce;
 mod lsfd;
+mod moments;
 mod plscf;
 mod roots;
 mod zmap;

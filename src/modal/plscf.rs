@@ -11,8 +11,9 @@
 //! the sum over the first n_b + 1 rows of the Q_o: one sweep over the rows gives every order.
 
 use crate::error::{Error, Result};
-use crate::modal::data::{FrfSet, Group};
+use crate::modal::data::FrfSet;
 use crate::modal::linalg::{lu_solve, null_vector, SkipCholesky};
+use crate::modal::moments::Moments;
 use crate::modal::roots::{companion_roots, roots};
 use crate::modal::zmap::{Mapping, ZMap};
 use faer::linalg::matmul::matmul;
@@ -78,179 +79,23 @@ pub struct Diagram {
     pub orders: Vec<OrderPoles>,
 }
 
-/// Real parts of the moments up to the highest order (see the module docs).
-struct Moments {
-    nb: usize,
-    /// Re Σ w² z^d, `[output][d]`, d = 0…n_b.
-    r: Vec<Vec<f64>>,
-    /// Re Σ w² z^d H, `[output][(d + n_b)·n_ref + i]`, d = −n_b…n.
-    s: Vec<Vec<f64>>,
-    /// Re Σ_o Σ w² z^d H_oᴴ H_o, `[d][i·n_ref + i′]`, d = 0…n.
-    t: Vec<f64>,
-}
-
-/// z^d = e^{jdθ} for d = 0…m as real and imaginary parts, by recurrence re-anchored on exact values every 32
-/// steps (error ≈ 32 ulp).
-fn powers(theta: f64, m: usize, re: &mut [f64], im: &mut [f64]) {
-    let (sin, cos) = theta.sin_cos();
-    re[0] = 1.0;
-    im[0] = 0.0;
-    for d in 1..=m {
-        (re[d], im[d]) = if d % 32 == 0 {
-            let (s, c) = (d as f64 * theta).sin_cos();
-            (c, s)
-        } else {
-            (re[d - 1] * cos - im[d - 1] * sin, re[d - 1] * sin + im[d - 1] * cos)
-        };
+/// max_order ≥ 1 and min_order in 1..=max_order (the orders of a diagram).
+pub(crate) fn check_order_range(max_order: usize, min_order: usize) -> Result<()> {
+    if max_order == 0 {
+        return Err(Error::arg("max_order", "must be >= 1"));
     }
-}
-
-/// Per-thread sums of one group, laid out with the power d innermost so the updates are contiguous loops:
-/// `r[o][d]`, `s_pos[o][i][d]` (d = 0…n), `s_neg[o][i][d]` (power −d, d = 1…n_b; index 0 unused),
-/// `t[i][i′][d]`.
-struct Sums {
-    r: Vec<f64>,
-    s_pos: Vec<f64>,
-    s_neg: Vec<f64>,
-    t: Vec<f64>,
-}
-
-impl Sums {
-    fn zero(no: usize, ni: usize, nb: usize, n: usize) -> Self {
-        Sums {
-            r: vec![0.0; no * (nb + 1)],
-            s_pos: vec![0.0; no * ni * (n + 1)],
-            s_neg: vec![0.0; no * ni * (nb + 1)],
-            t: vec![0.0; ni * ni * (n + 1)],
-        }
+    if min_order == 0 || min_order > max_order {
+        return Err(Error::arg(
+            "min_order",
+            format!("must be in 1..=max_order ({max_order}), got {min_order}"),
+        ));
     }
-
-    fn add(mut self, other: Sums) -> Sums {
-        for (a, b) in [
-            (&mut self.r, &other.r),
-            (&mut self.s_pos, &other.s_pos),
-            (&mut self.s_neg, &other.s_neg),
-            (&mut self.t, &other.t),
-        ] {
-            a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
-        }
-        self
-    }
-}
-
-/// a·x + b·y accumulated into `acc`, elementwise.
-fn axpby(acc: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
-    for ((v, xv), yv) in acc.iter_mut().zip(x).zip(y) {
-        *v += a * xv + b * yv;
-    }
-}
-
-fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
-    let (nf, no) = (g.n_freq(), g.n_out);
-    let dm = nb.max(n);
-    let chunk = (nf / (4 * rayon::current_num_threads()).max(1)).max(16);
-    let sums = (0..nf)
-        .into_par_iter()
-        .with_min_len(chunk)
-        .fold(
-            || {
-                (
-                    Sums::zero(no, ni, nb, n),
-                    (vec![0.0; dm + 1], vec![0.0; dm + 1]),
-                    vec![c64::new(0.0, 0.0); ni * ni],
-                )
-            },
-            |(mut acc, (mut zr, mut zi), mut gk), k| {
-                powers(map.angle(g.omega[k]), dm, &mut zr, &mut zi);
-                gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
-                for o in 0..no {
-                    let w2 = g.w[o * nf + k].powi(2);
-                    if w2 == 0.0 {
-                        continue;
-                    }
-                    let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
-                    let r = &mut acc.r[o * (nb + 1)..(o + 1) * (nb + 1)];
-                    r.iter_mut().zip(&zr).for_each(|(v, x)| *v += w2 * x);
-                    for (i, hi) in h.iter().enumerate() {
-                        let (a, b) = (w2 * hi.re, w2 * hi.im);
-                        // Re(z^d h) = a Re z^d − b Im z^d; Re(z^{−d} h) = a Re z^d + b Im z^d.
-                        let pos = (o * ni + i) * (n + 1);
-                        axpby(&mut acc.s_pos[pos..pos + n + 1], a, &zr, -b, &zi);
-                        let neg = (o * ni + i) * (nb + 1);
-                        axpby(&mut acc.s_neg[neg + 1..neg + nb + 1], a, &zr[1..], b, &zi[1..]);
-                    }
-                    for i in 0..ni {
-                        for i2 in 0..ni {
-                            gk[i * ni + i2] += w2 * h[i].conj() * h[i2];
-                        }
-                    }
-                }
-                for (q, gv) in gk.iter().enumerate() {
-                    let t = &mut acc.t[q * (n + 1)..(q + 1) * (n + 1)];
-                    axpby(t, gv.re, &zr, -gv.im, &zi);
-                }
-                (acc, (zr, zi), gk)
-            },
-        )
-        .map(|(acc, _, _)| acc)
-        .reduce(|| Sums::zero(no, ni, nb, n), Sums::add);
-    // Back to the layouts of `Moments`.
-    let ns = nb + n + 1;
-    let r = sums.r.chunks(nb + 1).map(|c| c.to_vec()).collect();
-    let s = (0..no)
-        .map(|o| {
-            let mut so = vec![0.0; ns * ni];
-            for i in 0..ni {
-                for (idx, d) in (-(nb as isize)..=n as isize).enumerate() {
-                    so[idx * ni + i] = if d >= 0 {
-                        sums.s_pos[(o * ni + i) * (n + 1) + d as usize]
-                    } else {
-                        sums.s_neg[(o * ni + i) * (nb + 1) + (-d) as usize]
-                    };
-                }
-            }
-            so
-        })
-        .collect();
-    let mut t = vec![0.0; (n + 1) * ni * ni];
-    for q in 0..ni * ni {
-        for d in 0..=n {
-            t[d * ni * ni + q] = sums.t[q * (n + 1) + d];
-        }
-    }
-    (r, s, t)
-}
-
-impl Moments {
-    fn new(data: &FrfSet, nb: usize, n: usize, map: ZMap) -> Self {
-        let ni = data.n_ref;
-        let mut m = Moments {
-            nb,
-            r: Vec::new(),
-            s: Vec::new(),
-            t: vec![0.0; (n + 1) * ni * ni],
-        };
-        for g in &data.groups {
-            let (r, s, t) = group_moments(g, ni, nb, n, map);
-            m.r.extend(r);
-            m.s.extend(s);
-            m.t.iter_mut().zip(&t).for_each(|(a, b)| *a += b);
-        }
-        m
-    }
+    Ok(())
 }
 
 /// Check the options and the size of the problem; the map of the data's span onto the circle.
 fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<ZMap> {
-    if opts.max_order == 0 {
-        return Err(Error::arg("max_order", "must be >= 1"));
-    }
-    if opts.min_order == 0 || opts.min_order > opts.max_order {
-        return Err(Error::arg(
-            "min_order",
-            format!("must be in 1..=max_order ({}), got {}", opts.max_order, opts.min_order),
-        ));
-    }
+    check_order_range(opts.max_order, opts.min_order)?;
     if data.groups.is_empty() {
         return Err(Error::arg("frf", "is empty"));
     }
@@ -277,102 +122,16 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
     let map = prepare(data, opts)?;
     let (n_max, ni, no) = (opts.max_order, data.n_ref, data.n_out());
     let e = opts.extra_numerator;
-    let nb_max = n_max + e;
-    let dmax = (n_max + 1) * ni;
-    let mom = Moments::new(data, nb_max, n_max, map);
+    let mom = Moments::new(data, n_max + e, n_max, map);
+    let factors = numerator_factors(&mom, no, ni, n_max);
+    let reduced = reduced_normal_equations(&factors, &t_matrix(&mom, ni, n_max), ni, n_max, e, opts.min_order);
 
-    // Per output: R_o = L_o L_oᵀ and Q_o = L_o⁻¹ S_o at the highest order, (n_b + 1) × dmax row-major.
-    let factors: Vec<(SkipCholesky, Vec<f64>)> = (0..no)
-        .into_par_iter()
-        .map(|o| {
-            let m = nb_max + 1;
-            let rm: Vec<f64> = (0..m * m).map(|k| mom.r[o][(k / m).abs_diff(k % m)]).collect();
-            let l = SkipCholesky::new(&rm, m);
-            let mut q = vec![0.0; m * dmax];
-            for j in 0..m {
-                for jp in 0..=n_max {
-                    let d = jp as isize - j as isize + mom.nb as isize;
-                    for i in 0..ni {
-                        q[j * dmax + jp * ni + i] = -mom.s[o][d as usize * ni + i];
-                    }
-                }
-            }
-            for c in 0..dmax {
-                l.forward(&mut q[c..], m, dmax);
-            }
-            (l, q)
-        })
-        .collect();
-
-    // T at the highest order: T[(j,i),(j′,i′)] = Re t(j′−j)[i,i′], with t(−d) = t(d)ᴴ.
-    let mut tm = vec![0.0; dmax * dmax];
-    for a in 0..dmax {
-        for b in 0..dmax {
-            let (j, i, jp, ip) = (a / ni, a % ni, b / ni, b % ni);
-            tm[a * dmax + b] = if jp >= j {
-                mom.t[(jp - j) * ni * ni + i * ni + ip]
-            } else {
-                mom.t[(j - jp) * ni * ni + ip * ni + i]
-            };
-        }
-    }
-
-    // One sweep over the numerator rows accumulates P = Σ_o qᵀq; order n needs rows 0…n+e. Each row adds the
-    // rank-n_out update WᵀW, W the outputs' rows (a small matrix product).
-    let mut p = Mat::<f64>::zeros(dmax, dmax);
-    let mut w = Mat::<f64>::zeros(no, dmax);
-    let mut rows_in = 0;
-    let mut reduced: Vec<(usize, Vec<f64>)> = Vec::with_capacity(n_max + 1 - opts.min_order);
-    for n in 1..=n_max {
-        while rows_in <= n + e {
-            for (o, (_, q)) in factors.iter().enumerate() {
-                for (a, v) in q[rows_in * dmax..(rows_in + 1) * dmax].iter().enumerate() {
-                    w[(o, a)] = *v;
-                }
-            }
-            matmul(p.as_mut(), Accum::Add, w.transpose(), w.as_ref(), 1.0, Par::Seq);
-            rows_in += 1;
-        }
-        if n >= opts.min_order {
-            let d = (n + 1) * ni;
-            let mut m = vec![0.0; d * d];
-            for a in 0..d {
-                for b in 0..d {
-                    m[a * d + b] = tm[a * dmax + b] - p[(a, b)];
-                }
-            }
-            reduced.push((n, m));
-        }
-    }
-
-    // Denominators and numerators of every order (independent LU solves), then the roots order by order, each
-    // warm-started from the one below: the orders are cut into one run per thread, of equal Σ (n·n_ref)² cost.
+    // Denominators and numerators of every order (independent LU solves), then the roots order by order.
     let fits: Vec<(usize, Option<Fit>)> = reduced
         .into_par_iter()
         .map(|(n, m)| (n, fit_order(n, &m, &factors, ni, e, opts.constraint)))
         .collect();
-    let runs = runs_of_equal_cost(&fits, rayon::current_num_threads());
-    let raw: Vec<Option<Vec<c64>>> = runs
-        .into_par_iter()
-        .map(|run| {
-            let mut prev: Option<Vec<c64>> = None;
-            run.iter()
-                .map(|(n, fit)| {
-                    let Some(fit) = fit else {
-                        prev = None;
-                        return Ok(None);
-                    };
-                    let c = monic(&fit.alpha, *n, ni, opts.constraint);
-                    let x = roots(&c, *n, ni, prev.as_deref())?;
-                    prev = Some(x.clone());
-                    Ok(Some(x))
-                })
-                .collect::<Result<Vec<_>>>()
-        })
-        .collect::<Result<Vec<_>>>()?
-        .into_iter()
-        .flatten()
-        .collect();
+    let raw = warm_started_roots(&fits, ni, opts.constraint)?;
     let mut orders: Vec<OrderPoles> = fits
         .into_par_iter()
         .zip(raw)
@@ -396,6 +155,121 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
         n_ref: ni,
         orders,
     })
+}
+
+/// Per output: R_o = L_o L_oᵀ and Q_o = L_o⁻¹ S_o at the highest order `n_max`, Q_o (n_b + 1) × dmax row-major
+/// with dmax = (n_max + 1)·n_ref columns, S_o[j, (j′, i)] = −s_o(j′ − j)_i.
+fn numerator_factors(mom: &Moments, no: usize, ni: usize, n_max: usize) -> Vec<(SkipCholesky, Vec<f64>)> {
+    let dmax = (n_max + 1) * ni;
+    (0..no)
+        .into_par_iter()
+        .map(|o| {
+            let m = mom.nb + 1;
+            let rm: Vec<f64> = (0..m * m).map(|k| mom.r[o][(k / m).abs_diff(k % m)]).collect();
+            let l = SkipCholesky::new(&rm, m);
+            let mut q = vec![0.0; m * dmax];
+            for j in 0..m {
+                for jp in 0..=n_max {
+                    let d = jp as isize - j as isize + mom.nb as isize;
+                    for i in 0..ni {
+                        q[j * dmax + jp * ni + i] = -mom.s[o][d as usize * ni + i];
+                    }
+                }
+            }
+            for c in 0..dmax {
+                l.forward(&mut q[c..], m, dmax);
+            }
+            (l, q)
+        })
+        .collect()
+}
+
+/// T at the highest order `n_max`, row-major dmax × dmax: T[(j,i),(j′,i′)] = Re t(j′−j)[i,i′], t(−d) = t(d)ᴴ.
+fn t_matrix(mom: &Moments, ni: usize, n_max: usize) -> Vec<f64> {
+    let dmax = (n_max + 1) * ni;
+    let mut tm = vec![0.0; dmax * dmax];
+    for a in 0..dmax {
+        for b in 0..dmax {
+            let (j, i, jp, ip) = (a / ni, a % ni, b / ni, b % ni);
+            tm[a * dmax + b] = if jp >= j {
+                mom.t[(jp - j) * ni * ni + i * ni + ip]
+            } else {
+                mom.t[(j - jp) * ni * ni + ip * ni + i]
+            };
+        }
+    }
+    tm
+}
+
+/// The reduced normal matrices M = T − Σ_o Q_oᵀQ_o (leading (n + 1)·n_ref block) of every order n from
+/// `min_order` to `n_max`, row-major, from the factors and T (`tm`) of the highest order. One sweep over the numerator rows accumulates P = Σ_o qᵀq; order n
+/// needs rows 0…n+e. Each row adds the rank-n_out update WᵀW, W the outputs' rows (a small matrix product).
+fn reduced_normal_equations(
+    factors: &[(SkipCholesky, Vec<f64>)],
+    tm: &[f64],
+    ni: usize,
+    n_max: usize,
+    e: usize,
+    min_order: usize,
+) -> Vec<(usize, Vec<f64>)> {
+    let (no, dmax) = (factors.len(), (n_max + 1) * ni);
+    let mut p = Mat::<f64>::zeros(dmax, dmax);
+    let mut w = Mat::<f64>::zeros(no, dmax);
+    let mut rows_in = 0;
+    let mut reduced: Vec<(usize, Vec<f64>)> = Vec::with_capacity(n_max + 1 - min_order);
+    for n in 1..=n_max {
+        while rows_in <= n + e {
+            for (o, (_, q)) in factors.iter().enumerate() {
+                for (a, v) in q[rows_in * dmax..(rows_in + 1) * dmax].iter().enumerate() {
+                    w[(o, a)] = *v;
+                }
+            }
+            matmul(p.as_mut(), Accum::Add, w.transpose(), w.as_ref(), 1.0, Par::Seq);
+            rows_in += 1;
+        }
+        if n >= min_order {
+            let d = (n + 1) * ni;
+            let mut m = vec![0.0; d * d];
+            for a in 0..d {
+                for b in 0..d {
+                    m[a * d + b] = tm[a * dmax + b] - p[(a, b)];
+                }
+            }
+            reduced.push((n, m));
+        }
+    }
+    reduced
+}
+
+/// The roots of every fitted order's denominator (None where the fit failed), each warm-started from the order
+/// below: the orders are cut into one run per thread, of equal Σ (n·n_ref)² cost.
+fn warm_started_roots(
+    fits: &[(usize, Option<Fit>)],
+    ni: usize,
+    constraint: Constraint,
+) -> Result<Vec<Option<Vec<c64>>>> {
+    let runs = runs_of_equal_cost(fits, rayon::current_num_threads());
+    Ok(runs
+        .into_par_iter()
+        .map(|run| {
+            let mut prev: Option<Vec<c64>> = None;
+            run.iter()
+                .map(|(n, fit)| {
+                    let Some(fit) = fit else {
+                        prev = None;
+                        return Ok(None);
+                    };
+                    let c = monic(&fit.alpha, *n, ni, constraint);
+                    let x = roots(&c, *n, ni, prev.as_deref())?;
+                    prev = Some(x.clone());
+                    Ok(Some(x))
+                })
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .flatten()
+        .collect())
 }
 
 /// Denominator α (`(n + 1)·n_ref × n_ref` row-major, blocks α_0…α_n) and numerators β_o (`(n_b + 1) × n_ref`
