@@ -6,11 +6,12 @@ mod data;
 mod linalg;
 mod lsce;
 mod lsfd;
+mod moments;
 mod plscf;
 mod roots;
 mod zmap;
 
-pub use data::FrfSet;
+pub use data::{FrfSet, GroupData};
 pub use lsce::lsce;
 pub use lsfd::{lsfd, Conjugate, Residues};
 pub use plscf::{plscf, Constraint, Diagram, OrderPoles, PlscfOptions};
