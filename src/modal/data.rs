@@ -190,3 +190,106 @@ impl FrfSet {
         self.groups.iter().all(|g| g.w.iter().all(|v| *v == 0.0))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two outputs × three references on five lines, every value distinct: frf[(o, r, k)] = o + 10 r + 100 k
+    /// (+ j·k).
+    fn case() -> (Vec<f64>, Vec<c64>) {
+        let f = vec![0.0, 2.5, 5.0, 7.5, 10.0];
+        let mut frf = Vec::new();
+        for o in 0..2 {
+            for r in 0..3 {
+                for k in 0..5 {
+                    frf.push(c64::new((o + 10 * r + 100 * k) as f64, k as f64));
+                }
+            }
+        }
+        (f, frf)
+    }
+
+    #[test]
+    fn push_reorders_to_line_major_and_converts_the_grid() {
+        let (f, frf) = case();
+        let mut set = FrfSet::new(3).unwrap();
+        set.push(&f, &frf, 2, None).unwrap();
+        let g = &set.groups[0];
+        assert_eq!((g.n_out, g.n_freq(), set.n_out()), (2, 5, 2));
+        for (k, fk) in f.iter().enumerate() {
+            assert_eq!(g.omega[k], 2.0 * PI * fk);
+            for o in 0..2 {
+                for r in 0..3 {
+                    assert_eq!(g.h[(o * 5 + k) * 3 + r], frf[(o * 3 + r) * 5 + k]);
+                }
+            }
+        }
+        assert!(g.w.iter().all(|w| *w == 1.0) && g.w.len() == 10);
+    }
+
+    #[test]
+    fn restrict_keeps_the_band_and_round_trips_the_full_span() {
+        let (f, frf) = case();
+        let weights: Vec<f64> = (0..10).map(|i| i as f64 * 0.5).collect();
+        let mut set = FrfSet::new(3).unwrap();
+        set.push(&f, &frf, 2, Some(&weights)).unwrap();
+        // A second group on its own grid, of which the band keeps nothing.
+        let g2: Vec<c64> = (0..6).map(|i| c64::new(i as f64, -1.0)).collect();
+        set.push(&[9.0, 10.0], &g2, 1, None).unwrap();
+        assert_eq!(set.span(), (0.0, 2.0 * PI * 10.0));
+
+        let all = set.restrict((0.0, 10.0)).unwrap();
+        assert_eq!(all.groups.len(), 2);
+        for (a, b) in all.groups.iter().zip(&set.groups) {
+            assert_eq!((&a.omega, &a.h, &a.w, a.n_out), (&b.omega, &b.h, &b.w, b.n_out));
+        }
+
+        let band = set.restrict((2.5, 7.5)).unwrap();
+        assert_eq!(band.groups.len(), 1, "the 9–10 Hz group has no line in the band");
+        let g = &band.groups[0];
+        assert_eq!(g.omega, vec![2.0 * PI * 2.5, 2.0 * PI * 5.0, 2.0 * PI * 7.5]);
+        let src = &set.groups[0];
+        for o in 0..2 {
+            for (q, k) in (1..=3).enumerate() {
+                assert_eq!(g.w[o * 3 + q], src.w[o * 5 + k]);
+                assert_eq!(
+                    g.h[(o * 3 + q) * 3..(o * 3 + q + 1) * 3],
+                    src.h[(o * 5 + k) * 3..(o * 5 + k + 1) * 3]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bad_bands_and_inputs_name_their_argument() {
+        let (f, frf) = case();
+        let mut set = FrfSet::new(3).unwrap();
+        set.push(&f, &frf, 2, None).unwrap();
+        for band in [(-1.0, 5.0), (5.0, 5.0), (0.0, 11.0), (3.0, 4.0), (f64::NAN, 5.0)] {
+            let e = set.restrict(band).unwrap_err().to_string();
+            assert!(e.starts_with("band: "), "{band:?}: {e}");
+        }
+        let mut s = FrfSet::new(3).unwrap();
+        let bad = |r: Result<()>| r.unwrap_err().to_string();
+        assert!(bad(s.push(&f, &frf[..29], 2, None)).starts_with("frf: "));
+        assert!(bad(s.push(&f[..1], &frf[..6], 2, None)).starts_with("freq_hz: "));
+        assert!(bad(s.push(&[0.0, 2.5, 2.5, 7.5, 10.0], &frf, 2, None)).starts_with("freq_hz: "));
+        assert!(bad(s.push(&[-1.0, 2.5, 5.0, 7.5, 10.0], &frf, 2, None)).starts_with("freq_hz: "));
+        let mut nan = frf.clone();
+        nan[(3 + 2) * 5 + 4] = c64::new(f64::NAN, 0.0);
+        let e = bad(s.push(&f, &nan, 2, None));
+        assert!(
+            e.starts_with("frf: ") && e.contains("output 1, reference 2, line 4"),
+            "{e}"
+        );
+        assert!(bad(s.push(&f, &frf, 2, Some(&[1.0; 9]))).starts_with("weights: "));
+        let mut w = [1.0; 10];
+        w[3] = -0.5;
+        assert!(bad(s.push(&f, &frf, 2, Some(&w))).starts_with("weights: "));
+        assert!(s.groups.is_empty(), "a refused group is not added");
+        s.push(&f, &frf, 2, Some(&[0.0; 10])).unwrap();
+        assert!(s.all_weights_zero());
+        assert!(FrfSet::new(0).unwrap_err().to_string().starts_with("frf: "));
+    }
+}

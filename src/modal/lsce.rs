@@ -166,3 +166,128 @@ fn order_poles(gram: &Gram, n: usize, ni: usize, map: ZMap, span: (f64, f64)) ->
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    const DT: f64 = 1e-3;
+    const N: usize = 1024;
+
+    /// Two modes, 80 Hz at 2 % and 210 Hz at 1 % damping, as λ (rad/s).
+    fn truth() -> [c64; 2] {
+        [(80.0, 0.02), (210.0, 0.01)].map(|(f, z): (f64, f64)| {
+            let w = 2.0 * PI * f;
+            c64::new(-z * w, w * (1.0 - z * z).sqrt())
+        })
+    }
+
+    /// The lines 0…N/2 of the DFT of h_o(n) = Σ_r A_or z_r^n + c.c., n = 0…N − 1, z = e^{λΔt}: the inverse
+    /// transform LSCE takes gives back exactly a sum of damped sinusoids, with no leakage or aliasing.
+    fn exact_irf_set(residues: &[[c64; 2]], n_ref: usize) -> FrfSet {
+        let lam = truth();
+        let n_out = residues.len() / n_ref;
+        let lines = N / 2 + 1;
+        let mut frf = vec![c64::new(0.0, 0.0); n_out * n_ref * lines];
+        for (row, a) in residues.iter().enumerate() {
+            for k in 0..lines {
+                let w = c64::from_polar(1.0, -2.0 * PI * k as f64 / N as f64);
+                // Σ_n (z w)^n = (1 − (z w)^N) / (1 − z w), for z and z*.
+                let mut v = c64::new(0.0, 0.0);
+                for (r, l) in lam.iter().enumerate() {
+                    for (ar, zr) in [(a[r], (l * DT).exp()), (a[r].conj(), (l.conj() * DT).exp())] {
+                        let q = zr * w;
+                        v += ar * (c64::new(1.0, 0.0) - q.powu(N as u32)) / (c64::new(1.0, 0.0) - q);
+                    }
+                }
+                frf[row * lines + k] = v;
+            }
+        }
+        let df = 1.0 / (N as f64 * DT);
+        let f: Vec<f64> = (0..lines).map(|k| k as f64 * df).collect();
+        let mut set = FrfSet::new(n_ref).unwrap();
+        set.push(&f, &frf, n_out, None).unwrap();
+        set
+    }
+
+    fn nearest(poles: &[c64], p: c64) -> f64 {
+        poles
+            .iter()
+            .map(|q| (q - p).norm() / p.norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn recovers_the_poles_of_a_sum_of_damped_sinusoids() {
+        // Three outputs, one reference: the scalar model needs order 4 (two modes and their conjugates).
+        let residues = [
+            [c64::new(1.0, 0.3), c64::new(-0.4, 0.8)],
+            [c64::new(0.5, -0.2), c64::new(1.2, 0.1)],
+            [c64::new(-0.7, 0.0), c64::new(0.3, -0.6)],
+        ];
+        let set = exact_irf_set(&residues, 1);
+        let d = lsce(&set, 10, 4, 1, 0).unwrap();
+        assert_eq!(
+            d.orders.iter().map(|o| o.order).collect::<Vec<_>>(),
+            (4..=10).collect::<Vec<_>>()
+        );
+        assert!((d.dt - DT).abs() < 1e-15, "z = e^(λΔt) with Δt = 1/(2 f_max)");
+        let o4 = &d.orders[0];
+        assert_eq!(o4.poles.len(), 2, "{:?}", o4.poles);
+        for (got, want) in o4.poles.iter().zip(truth()) {
+            assert!((got - want).norm() < 1e-8 * want.norm(), "{got} vs {want}");
+        }
+        // Higher orders keep the true poles (the extra roots fit nothing in exact data).
+        for o in &d.orders {
+            for p in truth() {
+                assert!(nearest(&o.poles, p) < 1e-7, "order {}: {p} missed", o.order);
+            }
+        }
+    }
+
+    #[test]
+    fn two_references_need_half_the_order_and_give_the_participation() {
+        // Output o, reference i: A_oir = φ_or·L_ir with participation L_r = (1, l_r).
+        let phi = [[1.0, 0.4], [-0.6, 1.0]];
+        let l = [c64::new(0.5, 0.2), c64::new(-1.5, 0.0)];
+        let residues: Vec<[c64; 2]> = (0..2)
+            .flat_map(|o| (0..2).map(move |i| (o, i)))
+            .map(|(o, i)| [0, 1].map(|r| phi[o][r] * if i == 0 { c64::new(1.0, 0.0) } else { l[r] }))
+            .collect();
+        let set = exact_irf_set(&residues, 2);
+        let d = lsce(&set, 2, 2, 1, 0).unwrap();
+        let o2 = &d.orders[0];
+        assert_eq!(o2.poles.len(), 2);
+        for (r, (got, want)) in o2.poles.iter().zip(truth()).enumerate() {
+            assert!((got - want).norm() < 1e-8 * want.norm(), "{got} vs {want}");
+            // The left null vector of A(z_r) is parallel to the participation (1, l_r) (up to scale).
+            let v = &o2.participation[2 * r..2 * r + 2];
+            assert!((v[1] / v[0] - l[r]).norm() < 1e-6, "mode {r}: {:?} vs {}", v, l[r]);
+        }
+    }
+
+    #[test]
+    fn grids_and_orders_it_cannot_use_are_refused() {
+        let residues = [[c64::new(1.0, 0.0), c64::new(0.0, 1.0)]];
+        let set = exact_irf_set(&residues, 1);
+        let msg = |r: Result<Diagram>| r.unwrap_err().to_string();
+        assert!(msg(lsce(&set, 0, 1, 1, 0)).starts_with("max_order: "));
+        assert!(msg(lsce(&set, 4, 5, 1, 0)).starts_with("min_order: "));
+        assert!(msg(lsce(&set, 600, 1, 1, 0)).starts_with("max_order: "));
+        assert!(msg(lsce(&set, 8, 1, 1, 9)).starts_with("max_order: "));
+        let mut uneven = FrfSet::new(1).unwrap();
+        uneven
+            .push(&[0.0, 1.0, 2.5, 3.0], &[c64::new(1.0, 0.0); 4], 1, None)
+            .unwrap();
+        assert!(msg(lsce(&uneven, 1, 1, 0, 0)).starts_with("freq_hz: "));
+        let mut offset = FrfSet::new(1).unwrap();
+        offset
+            .push(&[0.5, 1.5, 2.5, 3.5], &[c64::new(1.0, 0.0); 4], 1, None)
+            .unwrap();
+        assert!(msg(lsce(&offset, 1, 1, 0, 0)).starts_with("freq_hz: "));
+        let mut two = set.clone();
+        two.push(&[1.0, 2.0, 3.0], &[c64::new(1.0, 0.0); 3], 1, None).unwrap();
+        assert!(msg(lsce(&two, 4, 1, 1, 0)).starts_with("freq_hz: "));
+    }
+}

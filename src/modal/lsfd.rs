@@ -243,6 +243,7 @@ impl Problem<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     #[test]
     fn recovers_the_residues_of_a_two_mode_synthesis() {
@@ -270,5 +271,114 @@ mod tests {
             }
             assert!((res.upper[0] - c64::new(0.02, 0.0)).norm() < 1e-9);
         }
+    }
+
+    /// Three rows on 0…200 Hz (the 0 Hz line included) of two modes plus LR/(jω)² + UR; for `indep` the
+    /// conjugate residues and the residuals are free complex numbers, else B = A* and real residuals.
+    fn synthesis(f: &[f64], indep: bool, residuals: bool) -> (Vec<c64>, Vec<c64>, [Vec<c64>; 4]) {
+        let poles = vec![
+            c64::new(-0.02 * 2.0 * PI * 40.0, 2.0 * PI * 40.0),
+            c64::new(-0.05 * 2.0 * PI * 95.0, 2.0 * PI * 95.0),
+        ];
+        let a: Vec<c64> = (0..6)
+            .map(|i| c64::new(1.0 + 0.3 * i as f64, 0.7 - 0.5 * i as f64))
+            .collect();
+        let b: Vec<c64> = if indep {
+            (0..6)
+                .map(|i| c64::new(-0.4 + 0.2 * i as f64, 0.9 * (i % 3) as f64))
+                .collect()
+        } else {
+            a.iter().map(|v| v.conj()).collect()
+        };
+        let (lower, upper): (Vec<c64>, Vec<c64>) = if !residuals {
+            (vec![c64::new(0.0, 0.0); 3], vec![c64::new(0.0, 0.0); 3])
+        } else if indep {
+            (
+                (0..3).map(|r| c64::new(-4e3 * (r + 1) as f64, 1e3)).collect(),
+                (0..3).map(|r| c64::new(0.01, -0.02 * r as f64)).collect(),
+            )
+        } else {
+            (
+                (0..3).map(|r| c64::new(-4e3 * (r + 1) as f64, 0.0)).collect(),
+                (0..3).map(|r| c64::new(0.01 * (r + 1) as f64, 0.0)).collect(),
+            )
+        };
+        let mut data = Vec::new();
+        for row in 0..3 {
+            for fk in f {
+                let jw = c64::new(0.0, 2.0 * PI * fk);
+                let mut v = upper[row]
+                    + if *fk > 0.0 {
+                        lower[row] / (jw * jw)
+                    } else {
+                        c64::new(0.0, 0.0)
+                    };
+                for (r, p) in poles.iter().enumerate() {
+                    v += a[row * 2 + r] / (jw - p) + b[row * 2 + r] / (jw - p.conj());
+                }
+                data.push(v);
+            }
+        }
+        (poles, data, [a, b, lower, upper])
+    }
+
+    #[test]
+    fn recovers_residues_and_both_residuals_in_either_form_with_weights() {
+        let f: Vec<f64> = (0..=400).map(|k| k as f64 * 0.5).collect();
+        let weights: Vec<f64> = (0..f.len()).map(|k| 0.5 + (k % 7) as f64).collect();
+        for (conj, indep) in [(Conjugate::Real, false), (Conjugate::Independent, true)] {
+            for residuals in [true, false] {
+                // The 0 Hz line holds no finite lower residual term: it must be left out when LR is fitted.
+                let (poles, data, [a, b, lower, upper]) = synthesis(&f, indep, residuals);
+                for w in [None, Some(weights.as_slice())] {
+                    let res = lsfd(&f, &data, 3, &poles, conj, residuals, w).unwrap();
+                    let close = |got: &[c64], want: &[c64], what: &str| {
+                        for (g, t) in got.iter().zip(want) {
+                            let tol = 1e-8 * t.norm().max(1e-3);
+                            assert!(
+                                (g - t).norm() < tol,
+                                "{conj:?} residuals={residuals} {what}: {g} vs {t}"
+                            );
+                        }
+                    };
+                    close(&res.a, &a, "A");
+                    close(&res.b, &b, "B");
+                    close(&res.lower, &lower, "LR");
+                    close(&res.upper, &upper, "UR");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn too_few_lines_or_bad_poles_are_refused_naming_the_argument() {
+        let f = [1.0, 2.0, 3.0];
+        let data = [c64::new(1.0, 0.0); 3];
+        let poles = [c64::new(-1.0, 10.0), c64::new(-1.0, 20.0)];
+        let msg = |r: Result<Residues>| r.unwrap_err().to_string();
+        // Independent: 2 modes and 2 residuals are 6 complex unknowns for 3 lines.
+        assert!(msg(lsfd(&f, &data, 1, &poles, Conjugate::Independent, true, None)).starts_with("poles: "));
+        assert!(msg(lsfd(
+            &f,
+            &data,
+            1,
+            &[c64::new(-1.0, -10.0)],
+            Conjugate::Real,
+            false,
+            None
+        ))
+        .starts_with("poles: "));
+        assert!(msg(lsfd(&f, &data[..2], 1, &poles[..1], Conjugate::Real, false, None)).starts_with("frf: "));
+        assert!(msg(lsfd(
+            &[1.0, 1.0, 3.0],
+            &data,
+            1,
+            &poles[..1],
+            Conjugate::Real,
+            false,
+            None
+        ))
+        .starts_with("freq_hz: "));
+        assert!(msg(lsfd(&f, &data, 1, &poles[..1], Conjugate::Real, false, Some(&[1.0; 2]))).starts_with("weights: "));
     }
 }
