@@ -1,5 +1,5 @@
-# gearoma: `make demo`, `make test`, `make lint`, `make fmt`, `make bench`, `make wheel`. Everything runs in the
-# virtual environment .venv, created on first use from the machine's python3.
+# gearoma: `make demo`, `make test`, `make lint`, `make fmt`, `make docs`, `make bench`, `make wheel`, `make sdist`,
+# `make check-dist`. Everything runs in the virtual environment .venv, created on first use from the machine's python3.
 
 PYTHON ?= python3
 VENV   := .venv
@@ -16,9 +16,9 @@ CARGO_ENV = PYO3_PYTHON=$(abspath $(PY)) PYTHON_SYS_EXECUTABLE=$(abspath $(PY)) 
 	PYO3_CONFIG_FILE=$(firstword $(wildcard $(CURDIR)/target/maturin/pyo3-config-*.txt)) \
 	PYO3_ENVIRONMENT_SIGNATURE=$(shell $(PY) -c 'import platform, sys; v = sys.version_info; \
 	print(f"{sys.implementation.name}-{v[0]}.{v[1]}-{platform.architecture()[0]}")')
-PY_SOURCES := python tests benchmarks examples notebooks
+PY_SOURCES := python tests benchmarks examples notebooks $(wildcard docs/*.py) scripts
 
-.PHONY: demo test test-rust test-python lint fmt bench wheel develop develop-test clean
+.PHONY: demo test test-rust test-python lint fmt docs check-examples bench wheel sdist check-dist develop develop-test clean
 
 $(VENV)/.created:
 	$(PYTHON) -m venv $(VENV)
@@ -39,8 +39,10 @@ demo: develop
 test-rust: develop-test
 	$(CARGO_ENV) cargo test $(CARGO_FLAGS) --lib
 
+# The test suite, the notebooks, and the Examples of the docstrings as doctests.
 test-python: develop-test
 	GEAROMA_FAST=1 $(PY) -m pytest -q tests $(if $(wildcard notebooks/*.ipynb),--nbmake notebooks)
+	GEAROMA_FAST=1 $(PY) -m pytest -q --doctest-modules python/gearoma
 
 test: lint test-rust test-python
 
@@ -62,8 +64,29 @@ bench: $(VENV)/.created
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras io,test,dev,bench
 	$(PY) benchmarks/run.py --out benchmarks/RESULTS.md
 
+# The site (Sphinx + myst-nb + numpydoc, warnings as errors; notebooks executed at reduced size, cached in
+# docs/_build/.jupyter_cache), then a page for every public name; lists the names still without Examples.
+docs: $(VENV)/.created
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras io,test,dev,docs
+	GEAROMA_FAST=1 $(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	$(PY) docs/check_site.py pages docs/_build/html
+	$(PY) docs/check_site.py examples
+
+check-examples: develop-test
+	$(PY) docs/check_site.py examples
+
+# A portable wheel: manylinux2014 (glibc 2.17) through zig as the linker, abi3 (one wheel for CPython >= 3.9),
+# with the dist profile (thin LTO). The sdist builds with any Rust >= the crate's rust-version.
 wheel: $(VENV)/.created
-	$(VENV)/bin/maturin build --profile dist --out target/wheels
+	$(PIP) install "ziglang>=0.13"
+	$(VENV)/bin/maturin build --profile dist --zig --compatibility manylinux2014 --out target/wheels
+
+sdist: $(VENV)/.created
+	$(VENV)/bin/maturin sdist --out target/wheels
+
+# Installs the wheel and the sdist each into a fresh venv and runs the README's first script there.
+check-dist: wheel sdist
+	$(PY) scripts/check_dist.py target/wheels
 
 clean:
 	rm -rf target $(VENV) results python/gearoma/*.so
