@@ -32,6 +32,19 @@ class Spectrogram:
         Unit of the signal (the power is in unit² or unit²/Hz).
     scaling : str
         ``"spectrum"`` or ``"density"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 1000.0
+    >>> x = np.sin(2 * np.pi * 50.0 * np.arange(2000) / fs)
+    >>> spec = gearoma.Spectrogram.compute(x, fs, unit="m/s^2")
+    >>> spec
+    Spectrogram(251 lines of 2 Hz × 7 frames 0.25–1.75 s, spectrum)
+    >>> f, t, S = spec  # unpacks like gearoma.spectrogram's tuple
+    >>> float(f[S[:, 3].argmax()])
+    50.0
     """
 
     freq_hz: np.ndarray

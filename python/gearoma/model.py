@@ -73,6 +73,27 @@ class Modes:
         Rigid-body modes (below ``rigid_below_hz``), Hz; ``rigid_shapes`` (n_dof, n_rigid) their shapes.
     dof_labels : tuple of str
         Row labels of ``shapes``.
+
+    Examples
+    --------
+    The paper bench at 200 N·m: 71 elastic modes, the lowest the drive-line torsion at 80 Hz, and the test ring's
+    translation a degenerate pair (three equally spaced planets). The shapes are mass-normalised and solve
+    K̄φ = ω²Mφ:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> modes = bench.modes()
+    >>> len(modes), round(float(modes.freq_hz[0]), 2), str(modes.kind[0])
+    (71, 80.12, 'rotational')
+    >>> [int(m) for m in modes.multiplicity[3:5]]
+    [2, 2]
+    >>> M, K, C = bench.matrices()
+    >>> phi, omega = modes.shapes[:, 0], 2 * np.pi * modes.freq_hz[0]
+    >>> round(float(phi @ M @ phi), 9)
+    1.0
+    >>> bool(np.allclose(K @ phi, omega**2 * (M @ phi), rtol=0, atol=1e-6 * np.abs(K @ phi).max()))
+    True
     """
 
     freq_hz: np.ndarray
@@ -209,6 +230,15 @@ class StaticState:
         θ_z of the reaction ring, rad.
     rigid_freq_hz, rigid_modes : ndarray
         The removed rigid-body mode(s): frequency (Hz) and mass-normalised shape (n_dof, n_rigid).
+
+    Examples
+    --------
+    At 200 N·m on the arm the fixed test ring passes the same torque to the housing:
+
+    >>> import gearoma
+    >>> state = gearoma.Bench.paper(200.0).static()
+    >>> round(state.test_ring_torque, 3)
+    200.0
     """
 
     q: np.ndarray
@@ -265,6 +295,23 @@ class Bench(_Named[_core.Bench]):
 
     Build it with :meth:`Bench.paper`; change any named parameter with :meth:`with_params` (``params()`` lists
     the names). The model is immutable. ``Bench._core`` is the extension object the simulator uses.
+
+    Examples
+    --------
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> bench.n_dof, bench.dof_labels[0], bench.mesh_labels[0]
+    (72, 'R.carrier.x', 'R.sun-planet1')
+    >>> round(bench.gear_mesh_order(), 4)  # Z_r·Z_s/(Z_s + Z_r) mesh cycles per input revolution
+    12.8395
+
+    Halving the torsional stiffness of both shafts lowers the drive-line torsion mode, whose strain energy sits
+    mostly in the shafts; the original model is unchanged:
+
+    >>> k = bench.params()
+    >>> soft = bench.with_params({n: 0.5 * k[n] for n in ("sun_shaft.k_torsion", "carrier_shaft.k_torsion")})
+    >>> bool(soft.modes().freq_hz[0] < bench.modes().freq_hz[0]), round(float(bench.modes().freq_hz[0]), 2)
+    (True, 80.12)
     """
 
     def __init__(self, core: _core.Bench):
@@ -424,6 +471,16 @@ class Stage(_Named[_core.Stage]):
     ``Stage(**params)`` starts from the paper's test stage T at 200 N·m (``Stage.paper("T")``) and replaces the
     named parameters (``params()`` lists them: ``n_planets``, ``z_sun``, ``r_base_sun``, ``pressure_angle_ring``,
     ``planet.mass``, ``sun.k_rot_z``, ``k_mesh_ring``, …).
+
+    Examples
+    --------
+    Lin & Parker's (1999) example stage with four planets: its in-plane translational modes come in degenerate pairs.
+
+    >>> import gearoma
+    >>> stage = gearoma.Stage.lin_parker_1999(n_planets=4)
+    >>> f = stage.modes(planar=True).freq_hz
+    >>> round(float(f[0]), 1), round(float(f[1]), 1)
+    (727.3, 727.3)
     """
 
     def __init__(self, _core_stage: _core.Stage | None = None, /, **params):

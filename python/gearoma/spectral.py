@@ -57,6 +57,21 @@ def spectrogram(
     ValueError
         Non-finite or empty ``x``, time not on the last axis, ``fs <= 0``, ``resolution <= 0`` or finer than the
         record allows (a frame longer than ``x``), ``overlap`` outside [0, 1), unknown ``window``/``scaling``.
+
+    Examples
+    --------
+    A unit sine at 50 Hz sampled at 1 kHz for 2 s: 2 Hz lines, 0.5 s frames overlapping by half, and the power
+    A²/2 = 0.5 on the 50 Hz line:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 1000.0
+    >>> x = np.sin(2 * np.pi * 50.0 * np.arange(2000) / fs)
+    >>> f, t, S = gearoma.spectrogram(x, fs, resolution=2.0)
+    >>> S.shape, float(f[1] - f[0]), t[:3].tolist()
+    ((251, 7), 2.0, [0.25, 0.5, 0.75])
+    >>> float(f[S[:, 0].argmax()]), round(float(S[:, 0].max()), 6)
+    (50.0, 0.5)
     """
     arr = real_array(x, "x", ndim=(1, 2))
     fs = real_scalar(fs, "fs")

@@ -28,6 +28,25 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
         Name of the tachometer channel (default: the channel whose ``gearoma_tacho`` property is true, if any).
 
     fs [Hz] is 1/``wf_increment``; units from ``unit_string``; sensitivities from ``gearoma_sensitivity`` if present.
+
+    Examples
+    --------
+    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
+    survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_tdms(rec, "run.tdms")
+    >>> back = io.read_tdms(path, tacho="tacho")
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
     """
     nptdms = require("nptdms", "read_tdms")
     p = existing(path)
@@ -75,7 +94,27 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
 
 
 def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
-    """Write `recording` as one TDMS group of waveform channels (float64); returns the path."""
+    """Write `recording` as one TDMS group of waveform channels (float64); returns the path.
+
+    Examples
+    --------
+    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
+    survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_tdms(rec, "run.tdms")
+    >>> back = io.read_tdms(path, tacho="tacho")
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
+    """
     nptdms = require("nptdms", "write_tdms")
     with atomic(path) as tmp:
         with nptdms.TdmsWriter(str(tmp)) as w:
@@ -114,6 +153,24 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
         Name of the tachometer column.
     delimiter : str
         Field separator.
+
+    Examples
+    --------
+    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_csv(rec, "run.csv")
+    >>> back = io.read_csv(path, tacho="tacho")
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
     """
     p = existing(path)
     with open(p, newline="") as fh:
@@ -165,7 +222,26 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
 
 
 def write_csv(recording: Recording, path) -> Path:
-    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel."""
+    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel.
+
+    Examples
+    --------
+    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_csv(rec, "run.csv")
+    >>> back = io.read_csv(path, tacho="tacho")
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
+    """
     with atomic(path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -177,7 +253,26 @@ def write_csv(recording: Recording, path) -> Path:
 
 # --- NPZ ------------------------------------------------------------------------------------------------------------
 def write_npz(recording: Recording, path) -> Path:
-    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path."""
+    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path.
+
+    Examples
+    --------
+    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_npz(rec, "run.npz")
+    >>> back = io.read_npz(path)
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
+    """
     with atomic(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(
@@ -196,7 +291,26 @@ def write_npz(recording: Recording, path) -> Path:
 
 def read_npz(path) -> Recording:
     """Read a recording written by :func:`write_npz` (or any ``.npz`` with ``data`` (n_channels, n) and ``fs``;
-    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional)."""
+    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional).
+
+    Examples
+    --------
+    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_npz(rec, "run.npz")
+    >>> back = io.read_npz(path)
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
+    """
     p = existing(path)
     try:
         z = np.load(p, allow_pickle=False)

@@ -64,6 +64,25 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
 
     Channel names come from ID line 1 (else ``"<entity>:<node>:<dir>"``); units from the ordinate unit label;
     fs [Hz] from the abscissa increment (or, for files written by gearoma, from the exact value stored in ID line 3).
+
+    Examples
+    --------
+    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
+    survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_uff(rec, "run.uff")
+    >>> back = io.read_uff(path)
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
     """
     require("pyuff", "read_uff")
     p = existing(path)
@@ -253,6 +272,25 @@ def write_uff(obj: Recording | FrequencyResponse, path) -> Path:
     For recordings, names go in ID line 1, the exact fs [Hz] in ID line 3, the sensitivity [V/unit] in ID line 4 and
     the tacho marker in ID line 5, so :func:`read_uff` restores them; other readers see standard 58 records. For FRFs,
     output and reference names go in ID lines 3 and 4.
+
+    Examples
+    --------
+    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
+    survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> path = io.write_uff(rec, "run.uff")
+    >>> back = io.read_uff(path)
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
     """
     if isinstance(obj, FrequencyResponse):
         sets = _uff58_frf_sets(obj)
@@ -316,6 +354,25 @@ def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
 
     The pole λ = −ζω + jω√(1−ζ²) [rad/s] goes in the eigenvalue field (6 significant digits, the format's limit);
     the exact frequency and damping also go in ID line 4. Returns the path.
+
+    Examples
+    --------
+    One mode at 810 Hz with 5 % damping and a two-entry complex shape (needs the ``io`` extra): the file holds the
+    units (dataset 164) and the mode (dataset 55), whose eigenvalue is the pole, |λ|/2π = 810 Hz.
+
+    >>> import numpy as np
+    >>> import pyuff
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> one = np.array
+    >>> modes = gearoma.ModalResult(
+    ...     freq_hz=one([810.0]), damping=one([0.05]), spread_freq_hz=one([0.7]), spread_damping=one([3e-4]),
+    ...     cluster_size=one([27]), shapes=one([[1.0 + 0.0j], [0.5 - 0.1j]]), participation=one([[1.0 + 0.0j]]))
+    >>> sets = pyuff.UFF(str(io.write_modes_uff(modes, "modes.uff"))).read_sets()
+    >>> [int(s["type"]) for s in sets]
+    [164, 55]
+    >>> round(float(abs(sets[1]["eig"]) / (2 * np.pi)), 1), sets[1]["r1"].tolist()
+    (810.0, [(1+0j), (0.5-0.1j)])
     """
     pyuff = require("pyuff", "write_modes_uff")
     f = np.atleast_1d(np.asarray(modal_result.freq_hz, dtype=float))

@@ -17,7 +17,18 @@ def mesh_candidates(
     `max_harmonic`, each excited at l·gmf in the carrier frame; only the harmonics whose excitation reaches `min_hz`
     Hz at `top_rpm` rev/min of the input shaft.
 
-    Orders are cycles per input-shaft revolution: gmf is :meth:`Bench.gear_mesh_order`, c the carrier order."""
+    Orders are cycles per input-shaft revolution: gmf is :meth:`Bench.gear_mesh_order`, c the carrier order.
+
+    Examples
+    --------
+    The first gear-mesh harmonic of the paper bench and its carrier sidebands, in orders of the input shaft:
+
+    >>> import gearoma
+    >>> from gearoma.study import mesh_candidates
+    >>> first = mesh_candidates(gearoma.Bench.paper(200.0), max_harmonic=1)
+    >>> [(round(c.order, 4), c.harmonic, c.sideband) for c in first]
+    [(12.642, 1, -1), (12.8395, 1, 0), (13.037, 1, 1)]
+    """
     max_harmonic = integer(max_harmonic, "max_harmonic", minimum=1)
     top_rpm = positive(top_rpm, "top_rpm")
     min_hz = positive(min_hz, "min_hz", allow_zero=True)
