@@ -79,7 +79,8 @@ check-examples: develop-test
 # with the dist profile (thin LTO). The sdist builds with any Rust >= the crate's rust-version.
 wheel: $(VENV)/.created
 	$(PIP) install "ziglang>=0.13"
-	$(VENV)/bin/maturin build --profile dist --zig --compatibility manylinux2014 --out target/wheels
+	PATH=$(abspath $(VENV))/bin:$$PATH VIRTUAL_ENV=$(abspath $(VENV)) \
+		$(VENV)/bin/maturin build --profile dist --zig --compatibility manylinux2014 --out target/wheels
 
 sdist: $(VENV)/.created
 	$(VENV)/bin/maturin sdist --out target/wheels

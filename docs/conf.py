@@ -7,6 +7,7 @@ The pages are the Markdown files of this folder (MyST), the notebooks of ``noteb
 
 from __future__ import annotations
 
+import inspect
 import os
 import re
 import shutil
@@ -17,9 +18,11 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
-# The notebooks run at the size `make test` uses (a few minutes for all of them), single-threaded BLAS, no GUI.
+# The notebooks run at the size `make test` uses (a few minutes for all of them), single-threaded BLAS. Their
+# kernels inherit this environment: the Makefile's MPLBACKEND=Agg would leave the figures out of the cells'
+# outputs, so the kernels get the inline backend.
 os.environ.setdefault("GEAROMA_FAST", "1")
-os.environ.setdefault("MPLBACKEND", "Agg")
+os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
@@ -80,8 +83,16 @@ def _escape_bars(app, what, name, obj, options, lines):
             lines[i] = _BARS.sub(lambda m: m.group(1) or r"\|", line)
 
 
+def _skip_fields(app, what, name, obj, skip, options):
+    """A class's plain data members (dataclass fields) are described by its Attributes section: list them once."""
+    if what == "class" and not (inspect.isroutine(obj) or inspect.isdatadescriptor(obj) or isinstance(obj, property)):
+        return True
+    return None
+
+
 def setup(app):
     app.connect("autodoc-process-docstring", _escape_bars, priority=400)
+    app.connect("autodoc-skip-member", _skip_fields)
 
 
 # Pages written at build time (ignored by git): the notebooks copied in, and the reference index.

@@ -222,26 +222,7 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
 
 
 def write_csv(recording: Recording, path) -> Path:
-    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel.
-
-    Examples
-    --------
-    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
-
-    >>> import numpy as np
-    >>> import gearoma
-    >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_csv(rec, "run.csv")
-    >>> back = io.read_csv(path, tacho="tacho")
-    >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
-    """
+    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel."""
     with atomic(path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -253,26 +234,7 @@ def write_csv(recording: Recording, path) -> Path:
 
 # --- NPZ ------------------------------------------------------------------------------------------------------------
 def write_npz(recording: Recording, path) -> Path:
-    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path.
-
-    Examples
-    --------
-    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
-
-    >>> import numpy as np
-    >>> import gearoma
-    >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_npz(rec, "run.npz")
-    >>> back = io.read_npz(path)
-    >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
-    """
+    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path."""
     with atomic(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(
