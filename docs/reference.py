@@ -69,15 +69,19 @@ def defining_module(namespace: str, obj: object) -> str:
     return module
 
 
-def group_title(module: str) -> str:
-    """``gearoma.model`` → the first line of its docstring, followed by the module name."""
+def group_title(module: str) -> tuple[str, str]:
+    """A group's heading and the sentence under it, from the module docstring's first paragraph: ``"The bench
+    model: the seed's ..."`` gives ``"The bench model (gearoma.model)"`` and ``"The seed's ..."``."""
     try:
         doc = inspect.getdoc(importlib.import_module(module)) or ""
     except ImportError:
         doc = ""
     first = doc.split("\n\n")[0].replace("\n", " ").strip()
-    summary = first.split(": ", 1)[-1] if module == "gearoma" else first
-    return f"{module}: {summary}".rstrip(".") if summary else module
+    if module == "gearoma" or not first:
+        return f"Package level ({module})", ""
+    head, _, rest = first.partition(": ")
+    rest = rest[:1].upper() + rest[1:]
+    return (f"{head} ({module})", rest) if rest and len(head) < 60 else (module, first)
 
 
 def write_reference(folder: Path, package: ModuleType) -> list[tuple[str, str]]:
@@ -99,8 +103,8 @@ def write_reference(folder: Path, package: ModuleType) -> list[tuple[str, str]]:
         "",
     ]
     for module in order:
-        title = group_title(module)
-        lines += [title, "-" * len(title), ""]
+        title, summary = group_title(module)
+        lines += [title, "-" * len(title), ""] + ([summary, ""] if summary else [])
         for namespace in dict.fromkeys(ns for ns, _ in groups[module]):
             lines += [f".. currentmodule:: {namespace}", "", ".. autosummary::", "   :toctree: generated", ""]
             lines += [f"   {name}" for ns, name in groups[module] if ns == namespace]

@@ -92,7 +92,8 @@ class Modes:
     >>> phi, omega = modes.shapes[:, 0], 2 * np.pi * modes.freq_hz[0]
     >>> round(float(phi @ M @ phi), 9)
     1.0
-    >>> bool(np.allclose(K @ phi, omega**2 * (M @ phi), rtol=0, atol=1e-6 * np.abs(K @ phi).max()))
+    >>> residual = K @ phi - omega**2 * (M @ phi)
+    >>> bool(np.abs(residual).max() < 1e-6 * np.abs(K @ phi).max())
     True
     """
 
@@ -302,16 +303,17 @@ class Bench(_Named[_core.Bench]):
     >>> bench = gearoma.Bench.paper(200.0)
     >>> bench.n_dof, bench.dof_labels[0], bench.mesh_labels[0]
     (72, 'R.carrier.x', 'R.sun-planet1')
-    >>> round(bench.gear_mesh_order(), 4)  # Z_r·Z_s/(Z_s + Z_r) mesh cycles per input revolution
+    >>> round(bench.gear_mesh_order(), 4)  # Z_r·Z_s/(Z_s + Z_r) per input revolution
     12.8395
 
     Halving the torsional stiffness of both shafts lowers the drive-line torsion mode, whose strain energy sits
     mostly in the shafts; the original model is unchanged:
 
-    >>> k = bench.params()
-    >>> soft = bench.with_params({n: 0.5 * k[n] for n in ("sun_shaft.k_torsion", "carrier_shaft.k_torsion")})
-    >>> bool(soft.modes().freq_hz[0] < bench.modes().freq_hz[0]), round(float(bench.modes().freq_hz[0]), 2)
-    (True, 80.12)
+    >>> names = ("sun_shaft.k_torsion", "carrier_shaft.k_torsion")
+    >>> soft = bench.with_params({n: 0.5 * bench.params()[n] for n in names})
+    >>> f0, f0_soft = bench.modes().freq_hz[0], soft.modes().freq_hz[0]
+    >>> round(float(f0), 2), bool(f0_soft < f0)
+    (80.12, True)
     """
 
     def __init__(self, core: _core.Bench):
