@@ -31,22 +31,16 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
 
     Examples
     --------
-    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
-    survive.
+    A one-channel recording in g written and read back (needs the ``io`` extra): the unit and the rate survive, and
+    ``to_si()`` converts to m/s²:
 
     >>> import numpy as np
     >>> import gearoma
     >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_tdms(rec, "run.tdms")
-    >>> back = io.read_tdms(path, tacho="tacho")
-    >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
+    >>> rec = gearoma.Recording(np.full((1, 500), 0.5), 500.0, ["ring"], ["g"])
+    >>> back = io.read_tdms(io.write_tdms(rec, "ring.tdms"))
+    >>> back.units, back.fs, round(float(back.to_si().data[0, 0]), 4)
+    (('g',), 500.0, 4.9033)
     """
     nptdms = require("nptdms", "read_tdms")
     p = existing(path)
@@ -108,8 +102,7 @@ def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
     >>> t = np.arange(2000) / fs
     >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
     >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_tdms(rec, "run.tdms")
-    >>> back = io.read_tdms(path, tacho="tacho")
+    >>> back = io.read_tdms(io.write_tdms(rec, "run.tdms"))
     >>> back
     Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
     >>> bool(np.array_equal(back.data, rec.data))
@@ -156,21 +149,17 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
 
     Examples
     --------
-    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
+    A time column, an accelerometer and a tacho, as a DAQ exports them; the rate comes from the time column:
 
-    >>> import numpy as np
-    >>> import gearoma
+    >>> from pathlib import Path
     >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_csv(rec, "run.csv")
-    >>> back = io.read_csv(path, tacho="tacho")
-    >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
+    >>> text = "time [s],acc [m/s^2],tacho [V]\\n0.000,0.1,0\\n0.001,0.2,5\\n0.002,0.3,5\\n0.003,0.2,0\\n"
+    >>> _ = Path("run.csv").write_text(text)
+    >>> rec = io.read_csv("run.csv", tacho="tacho")
+    >>> rec
+    Recording(2 channels × 4 samples at 1000 Hz, 0.004 s: acc [m/s^2], tacho [V] (tacho))
+    >>> rec.data[1].tolist()
+    [0.0, 5.0, 5.0, 0.0]
     """
     p = existing(path)
     with open(p, newline="") as fh:
@@ -257,21 +246,14 @@ def read_npz(path) -> Recording:
 
     Examples
     --------
-    A two-channel recording written and read back: names, units, rate, tacho and samples survive.
+    Any ``.npz`` with ``data`` and ``fs`` reads; channels without names are called ``ch0``, ``ch1``, …:
 
     >>> import numpy as np
-    >>> import gearoma
     >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_npz(rec, "run.npz")
-    >>> back = io.read_npz(path)
-    >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
+    >>> np.savez("run.npz", data=np.zeros((2, 100)), fs=1000.0)
+    >>> rec = io.read_npz("run.npz")
+    >>> rec.names, rec.fs, rec.data.shape
+    (('ch0', 'ch1'), 1000.0, (2, 100))
     """
     p = existing(path)
     try:

@@ -67,22 +67,17 @@ def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse
 
     Examples
     --------
-    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
-    survive.
+    One channel in mm written as dataset 58 and read back (needs the ``io`` extra):
 
     >>> import numpy as np
     >>> import gearoma
     >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_uff(rec, "run.uff")
-    >>> back = io.read_uff(path)
+    >>> rec = gearoma.Recording(np.arange(8.0).reshape(1, 8), 8.0, ["x"], ["mm"])
+    >>> back = io.read_uff(io.write_uff(rec, "x.uff"))
     >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
+    Recording(1 channels × 8 samples at 8 Hz, 1.000 s: x [mm])
+    >>> back.data[0].tolist()
+    [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
     """
     require("pyuff", "read_uff")
     p = existing(path)
@@ -275,22 +270,22 @@ def write_uff(obj: Recording | FrequencyResponse, path) -> Path:
 
     Examples
     --------
-    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
-    survive.
+    An accelerometer with its sensitivity (V per m/s²) and a tacho: names, units, sensitivities, the exact rate and
+    the tacho marker come back from the file.
 
     >>> import numpy as np
     >>> import gearoma
     >>> from gearoma import io
-    >>> fs = 1000.0
-    >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
-    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
-    >>> path = io.write_uff(rec, "run.uff")
-    >>> back = io.read_uff(path)
+    >>> t = np.arange(4096) / 2048.0
+    >>> data = np.vstack([np.sin(2 * np.pi * 50.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(
+    ...     data, 2048.0, ["T.ring", "tacho"], ["m/s^2", "V"], sensitivity=[0.01, 1.0], tacho_channel="tacho"
+    ... )
+    >>> back = io.read_uff(io.write_uff(rec, "run.uff"))
     >>> back
-    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
-    >>> bool(np.array_equal(back.data, rec.data))
-    True
+    Recording(2 channels × 4096 samples at 2048 Hz, 2.000 s: T.ring [m/s^2], tacho [V] (tacho))
+    >>> back.sensitivity.tolist(), bool(np.array_equal(back.data, rec.data))
+    ([0.01, 1.0], True)
     """
     if isinstance(obj, FrequencyResponse):
         sets = _uff58_frf_sets(obj)
