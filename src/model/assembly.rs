@@ -30,6 +30,18 @@ pub(crate) const RING: usize = 1;
 pub(crate) const SUN: usize = 2;
 pub(crate) const FIRST_PLANET: usize = 3;
 
+/// A body held by a bearing spring (a ground bearing, or a planet on its pin).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct BearingSite {
+    /// Index of the spring in `Assembly::springs`.
+    pub spring: usize,
+    /// Stage index and body kind (0 carrier, 1 ring, 2 sun, 3 planet; the order of `bearings::BEARING_BODIES`).
+    pub stage: usize,
+    pub kind: usize,
+    /// Body name, e.g. "R.sun", "T.planet2".
+    pub body: String,
+}
+
 /// An assembled lumped model: bodies, springs, meshes and the names of their groups.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Assembly {
@@ -41,6 +53,8 @@ pub(crate) struct Assembly {
     /// Names of the element groups that modal strain energies are summed over.
     pub groups: Vec<String>,
     pub stages: Vec<StageLayout>,
+    /// The bearing springs, per stage carrier, ring, sun, then the planets.
+    pub bearings: Vec<BearingSite>,
 }
 
 impl Assembly {
@@ -53,6 +67,7 @@ impl Assembly {
             mesh_names: vec![],
             groups: vec![],
             stages: vec![],
+            bearings: vec![],
         }
     }
 
@@ -76,12 +91,22 @@ impl Assembly {
             self.body_mass.push(p.planet.mass_diagonal());
         }
         let (carrier, ring, sun) = (first + CARRIER, first + RING, first + SUN);
-        for (name, body, index) in [
+        let stage = self.stages.len();
+        for (kind, (name, body, index)) in [
             ("carrier", &p.carrier, carrier),
             ("ring", &p.ring, ring),
             ("sun", &p.sun, sun),
-        ] {
+        ]
+        .into_iter()
+        .enumerate()
+        {
             let g = self.group(format!("{prefix}bearing.{name}"));
+            self.bearings.push(BearingSite {
+                spring: self.springs.len(),
+                stage,
+                kind,
+                body: format!("{prefix}{name}"),
+            });
             self.springs.push(Spring::to_ground(g, index, body.bearing));
         }
         let g_pin = self.group(format!("{prefix}bearing.planets"));
@@ -93,6 +118,12 @@ impl Assembly {
         for (i, &psi_n) in psi.iter().enumerate() {
             let planet = first + FIRST_PLANET + i;
             let (e, t) = (radial(psi_n), tangential(psi_n));
+            self.bearings.push(BearingSite {
+                spring: self.springs.len(),
+                stage,
+                kind: FIRST_PLANET,
+                body: format!("{prefix}planet{}", i + 1),
+            });
             // Planet bearing: from the carrier pin at r_c e_n to the planet centre, local axes (e_n, t_n, z).
             self.springs.push(Spring {
                 group: g_pin,

@@ -2,11 +2,14 @@
 //! the sun shaft and the carrier tube; the arm torque T_L acts on the reaction ring.
 
 use super::assembly::{Assembly, CARRIER, RING, SUN};
+use super::bearings::{self, BearingLaw, BearingLoad};
+use super::damping::{self, Damping};
 use super::kinematics::Kinematics;
 use super::mesh_stiffness::{MeshSchedule, MeshWave};
 use super::modes::{self, ModalOptions, Modes};
 use super::params::{self, BenchParams, ParamValue, STAGE_NAMES};
 use super::presets::{paper_bench, PaperGeometry};
+use super::sensitivity;
 use super::statics;
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
@@ -17,6 +20,8 @@ pub struct Bench {
     params: BenchParams,
     assembly: Assembly,
     labels: Vec<String>,
+    /// The bearings' static loads and stiffness scales (Hertz law; empty for linear bearings).
+    bearing_loads: Vec<BearingLoad>,
 }
 
 /// Static state under the arm torque with the drive-line rigid mode removed (docs/model.md §5.9, O4).
@@ -50,7 +55,8 @@ impl Bench {
         Self::new(paper_bench(load_nm, extrapolate, geometry)?)
     }
 
-    /// Validate `params` and assemble.
+    /// Validate `params` and assemble; with Hertzian bearings, iterate their stiffness with the statics
+    /// (docs/model.md §3.6).
     pub fn new(params: BenchParams) -> Result<Self> {
         params.validate()?;
         let mut s = Assembly::new();
@@ -60,12 +66,34 @@ impl Bench {
         let (r, t) = (s.stages[0].first_body, s.stages[1].first_body);
         s.add_shaft("shaft.sun", r + SUN, t + SUN, &params.sun_shaft);
         s.add_shaft("shaft.carrier", r + CARRIER, t + CARRIER, &params.carrier_shaft);
+        let bearing_loads = match params.bearings.law {
+            BearingLaw::Linear => vec![],
+            BearingLaw::Hertz => bearings::apply_hertz(&mut s, &params.bearings, params.load)?,
+        };
         let labels = s.dof_labels();
         Ok(Bench {
             params,
             assembly: s,
             labels,
+            bearing_loads,
         })
+    }
+
+    /// A copy with another damping model.
+    pub fn with_damping(&self, damping: Damping) -> Result<Self> {
+        damping.validate()?;
+        let mut b = self.clone();
+        b.params.damping = damping;
+        Ok(b)
+    }
+
+    /// The bearings' static radial loads and stiffness scales with the Hertz law (empty when linear).
+    pub fn bearing_loads(&self) -> &[BearingLoad] {
+        &self.bearing_loads
+    }
+
+    pub(crate) fn assembly(&self) -> &Assembly {
+        &self.assembly
     }
 
     pub fn params(&self) -> &BenchParams {
@@ -155,10 +183,29 @@ impl Bench {
         (self.params.rayleigh_alpha, self.params.rayleigh_beta)
     }
 
-    /// C = αM + βK̄.
-    pub fn damping(&self) -> DMatrix<f64> {
-        let (a, b) = self.rayleigh();
-        self.mass() * a + self.k_mean() * b
+    /// The damping model.
+    pub fn damping_model(&self) -> &Damping {
+        &self.params.damping
+    }
+
+    /// C: αM + βK̄, or MΦ diag(2ζω) ΦᵀM with modal damping (docs/model.md §5.10).
+    pub fn damping(&self) -> Result<DMatrix<f64>> {
+        match &self.params.damping {
+            Damping::Rayleigh => {
+                let (a, b) = self.rayleigh();
+                Ok(self.mass() * a + self.k_mean() * b)
+            }
+            Damping::Modal(_) => {
+                let modes = self.modes(&ModalOptions::default())?;
+                let zeta = self.damping_ratios(&modes);
+                Ok(damping::modal_matrix(&self.mass_diagonal(), &modes, &zeta))
+            }
+        }
+    }
+
+    /// ζ of each elastic mode of `modes` (this bench's modes) under its damping model.
+    pub fn damping_ratios(&self, modes: &Modes) -> Vec<f64> {
+        damping::ratios(&self.params.damping, self.rayleigh(), modes)
     }
 
     /// F = T_L on θz of the reaction ring (docs/model.md §5.8), N and N·m.
@@ -207,6 +254,22 @@ impl Bench {
     /// Eigen-analysis at mean mesh stiffness.
     pub fn modes(&self, opts: &ModalOptions) -> Result<Modes> {
         modes::analyse(&self.assembly, false, opts)
+    }
+
+    /// The modes and ∂ln f_k/∂ln s_g (modes × groups) for groups of named parameters, each group scaled by one
+    /// factor s_g (docs/model.md §9.4).
+    pub fn sensitivity(&self, groups: &[Vec<String>], opts: &ModalOptions) -> Result<(Modes, DMatrix<f64>)> {
+        let patterns = groups
+            .iter()
+            .map(|g| {
+                g.iter()
+                    .map(|name| sensitivity::pattern(self, name))
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let modes = self.modes(opts)?;
+        let values = sensitivity::sensitivities(&self.assembly, &modes, &patterns);
+        Ok((modes, values))
     }
 
     /// Static state under F with the rigid modes removed.

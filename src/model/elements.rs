@@ -87,6 +87,27 @@ impl Spring {
         }
     }
 
+    /// Local force k_i (B_i q) of each of the 6 springs (N along the frame axes, then N·m about them).
+    pub fn local_force(&self, q: &[f64]) -> [f64; 6] {
+        let dofs = self.dofs();
+        let mut f = [0.0; 6];
+        for ((fi, row), k) in f.iter_mut().zip(self.strain_rows()).zip(&self.k) {
+            *fi = k * dofs.iter().zip(row).map(|(&g, c)| c * q[g]).sum::<f64>();
+        }
+        f
+    }
+
+    /// Strain energy ½ k_i (B_i q)² of each of the 6 springs, J.
+    pub fn row_energies(&self, q: &[f64]) -> [f64; 6] {
+        let dofs = self.dofs();
+        let mut e = [0.0; 6];
+        for ((ei, row), k) in e.iter_mut().zip(self.strain_rows()).zip(&self.k) {
+            let d: f64 = dofs.iter().zip(row).map(|(&g, c)| c * q[g]).sum();
+            *ei = 0.5 * k * d * d;
+        }
+        e
+    }
+
     /// The strain energy as forms ½ k_i (B_i q)², one per non-zero stiffness.
     pub fn energy_forms(&self) -> Vec<EnergyForm> {
         let dofs = self.dofs();

@@ -4,6 +4,8 @@
 //! ([`StageParams::slots`], ...) serves listing, reading and writing, so the three can never disagree.
 //! Units are SI: m, kg, kg·m², N/m, N·m/rad, rad; mesh phases are in mesh cycles.
 
+use super::bearings::BearingParams;
+use super::damping::Damping;
 use crate::error::{check, Error, Result};
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
@@ -486,9 +488,13 @@ pub struct BenchParams {
     pub stiffness_ratio: f64,
     /// γ_rs: ring-mesh delay after the sun mesh of the same planet, mesh cycles.
     pub gamma_rs: f64,
-    /// Rayleigh damping C = αM + βK̄: α [1/s], β [s].
+    /// Rayleigh damping C = αM + βK̄: α [1/s], β [s] (used when `damping` is Rayleigh).
     pub rayleigh_alpha: f64,
     pub rayleigh_beta: f64,
+    /// The damping model (docs/model.md §5.10): Rayleigh, or modal ζ per multiplet. Not a named parameter.
+    pub damping: Damping,
+    /// The radial bearing law (docs/model.md §3.6) and its parameters.
+    pub bearings: BearingParams,
 }
 
 /// Prefixes of the two stages in parameter names, DOF labels and element names.
@@ -509,6 +515,8 @@ impl BenchParams {
             gamma_rs,
             rayleigh_alpha,
             rayleigh_beta,
+            damping: _,
+            bearings,
         } = self;
         let mut out: Vec<(String, Slot<'_>)> = vec![
             ("load".into(), Slot::Real(load)),
@@ -520,6 +528,7 @@ impl BenchParams {
             ("rayleigh_alpha".into(), Slot::Real(rayleigh_alpha)),
             ("rayleigh_beta".into(), Slot::Real(rayleigh_beta)),
         ];
+        bearings.slots(&STAGE_NAMES, &mut out);
         sun_shaft.slots("sun_shaft", &mut out);
         carrier_shaft.slots("carrier_shaft", &mut out);
         for ((stage, wave), name) in stages.iter_mut().zip(waves.iter_mut()).zip(STAGE_NAMES) {
@@ -569,6 +578,7 @@ impl BenchParams {
         check::finite("gamma_rs", self.gamma_rs)?;
         check::non_negative("rayleigh_alpha", self.rayleigh_alpha)?;
         check::non_negative("rayleigh_beta", self.rayleigh_beta)?;
-        Ok(())
+        self.damping.validate()?;
+        self.bearings.validate(&STAGE_NAMES)
     }
 }

@@ -1,5 +1,7 @@
 //! Parameter presets: the seed's bench (Tables 1–4 as read by docs/model.md §3) and Lin & Parker's 1999 example.
 
+use super::bearings::BearingParams;
+use super::damping::Damping;
 use super::geometry::NominalContact;
 use super::params::{BenchParams, Body, InputMember, ShaftParams, StageParams, StageWave, WaveShape};
 use crate::error::{Error, Result};
@@ -174,6 +176,8 @@ pub fn paper_bench(load: f64, extrapolate: bool, geometry: PaperGeometry) -> Res
         gamma_rs: 0.5,
         rayleigh_alpha: 2.0 * zeta * w1 * w2 / (w1 + w2),
         rayleigh_beta: 2.0 * zeta / (w1 + w2),
+        damping: Damping::Rayleigh,
+        bearings: BearingParams::paper(),
     })
 }
 

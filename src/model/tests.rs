@@ -39,7 +39,7 @@ fn k_mean_is_k_fixed_plus_the_low_rank_mesh_part_and_exactly_symmetric() {
         }
     }
     let (alpha, beta) = b.rayleigh();
-    assert!(rel_max(&b.damping(), &(b.mass() * alpha + k * beta)) < 1e-15);
+    assert!(rel_max(&b.damping().unwrap(), &(b.mass() * alpha + k * beta)) < 1e-15);
 }
 
 #[test]

@@ -140,8 +140,10 @@ impl PyBench {
         matrix(py, &self.inner.k_mean())
     }
 
-    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.damping())
+    fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let bench = self.inner.clone();
+        let c = detached(py, move || bench.damping())?;
+        Ok(matrix(py, &c))
     }
 
     fn mesh_vectors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

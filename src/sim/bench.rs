@@ -3,7 +3,7 @@
 //! (`outputs`).
 
 use crate::error::Result;
-use crate::model::{Bench, Member};
+use crate::model::{Bench, Damping, Member};
 use crate::sim::outputs::bench_channels;
 use crate::sim::profile::SpeedProfile;
 use crate::sim::run::{Settings, Simulation};
@@ -14,24 +14,33 @@ use std::sync::Arc;
 /// The outputs a run-up records when none are named.
 pub const DEFAULT_OUTPUTS: &[&str] = &["T.ring.tangential", "T.ring.radial", "T.ring.torsion", "mesh_force"];
 
-/// The bench's matrices: M, K_fixed, V, C = αM + βK̄ in factored form, and the load with its component along
+/// The bench's matrices: M, K_fixed, V, C (Rayleigh αM + βK̄ in factored form, or the modal damping matrix of
+/// docs/model.md §5.10), and the load with its component along
 /// the drive-line rigid modes `rigid` (mass-normalised columns) removed, F − Mφ₀(φ₀ᵀF), as in the static
 /// solution (docs/model.md §5.9). The nominal kinematics carry the rigid motion: left in, the ~1e-7 share of T_L
 /// that the placeholder torsion springs give the rigid mode would make the drive line creep for the whole run.
 pub fn bench_system(bench: &Bench, rigid: &DMatrix<f64>) -> Result<LinearSystem> {
-    let (alpha, beta) = bench.rayleigh();
-    let rayleigh = Rayleigh {
-        alpha,
-        beta,
-        k_mean: bench.mean_mesh_stiffness().as_slice().to_vec(),
-    };
     let mass = bench.mass();
     let mut load = bench.load_vector();
     for phi in rigid.column_iter() {
         let share = phi.dot(&load);
         load -= &mass * phi * share;
     }
-    LinearSystem::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
+    match bench.damping_model() {
+        Damping::Rayleigh => {
+            let (alpha, beta) = bench.rayleigh();
+            let rayleigh = Rayleigh {
+                alpha,
+                beta,
+                k_mean: bench.mean_mesh_stiffness().as_slice().to_vec(),
+            };
+            LinearSystem::with_rayleigh(mass, bench.k_fixed(), bench.mesh_vectors(), load, rayleigh)
+        }
+        Damping::Modal(_) => {
+            let c = bench.damping()?;
+            LinearSystem::new(mass, c, bench.k_fixed(), bench.mesh_vectors(), load)
+        }
+    }
 }
 
 /// A run-up of `bench` along `profile`, recording the outputs `names`. It starts from the static deflection
