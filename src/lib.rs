@@ -1,8 +1,9 @@
 //! gearoma: order-based operational modal analysis of planetary gearboxes.
 //!
-//! The core is binding-free: `model`, `sim`, `signal` and `modal` know nothing of Python. The `py` module,
+//! The core is binding-free: `model`, `sim`, `signal`, `modal` and `calibrate` know nothing of Python. The `py` module,
 //! compiled only with the `python` feature, converts NumPy arrays and maps [`Error`] to Python exceptions.
 
+pub mod calibrate;
 pub mod error;
 pub mod modal;
 pub mod model;

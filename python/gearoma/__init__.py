@@ -8,8 +8,9 @@ from . import _core
 from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
+from .calibration import Calibration, calibrate
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
-from .model import Bench, Modes, Stage, StaticState
+from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
 from .order import (
     CleaningReport,
     OrderFunction,
@@ -21,6 +22,7 @@ from .order import (
     vold_kalman,
 )
 from .recording import FrequencyResponse, Recording
+from .sensitivity import Sensitivity
 from .sim import RunUp, simulate_many, simulate_runup, simulate_system
 from .spectral import spectrogram
 from .study import Study, paper_study
@@ -42,10 +44,13 @@ def get_num_threads() -> int:
 
 
 __all__ = [
+    "SEED_DAMPING",
     "Analysis",
     "AnalysisSettings",
     "Bench",
+    "Calibration",
     "CleaningReport",
+    "DampingLaw",
     "FrequencyResponse",
     "ModalResult",
     "Modes",
@@ -53,6 +58,7 @@ __all__ = [
     "OrderMap",
     "Recording",
     "RunUp",
+    "Sensitivity",
     "ShaftAngle",
     "Spectrogram",
     "Stabilization",
@@ -61,6 +67,7 @@ __all__ = [
     "Study",
     "__version__",
     "analyze",
+    "calibrate",
     "get_num_threads",
     "lsce",
     "lsfd",

@@ -16,10 +16,26 @@ import numpy as np
 from . import _core
 from ._validate import choice, flag, integer, real_array, real_scalar
 
-__all__ = ["Bench", "Modes", "Stage", "StaticState"]
+__all__ = ["SEED_DAMPING", "Bench", "DampingLaw", "Modes", "Stage", "StaticState"]
 
 KINDS = ("rotational", "translational", "planet", "axial", "tilting")
 _REFERENCES = ("input", "sun", "carrier")
+
+
+@dataclass(frozen=True)
+class DampingLaw:
+    """Modal damping ratio linear in the load, ζ(T) = zeta0 + zeta1·T (T in N·m; ratios, not %)."""
+
+    zeta0: float
+    zeta1: float  # per N·m
+
+    def __call__(self, load: float) -> float:
+        return self.zeta0 + self.zeta1 * float(load)
+
+
+#: The seed's identified damping as a law of load: the least-squares line through the means of Table 5 at
+#: 200–800 N·m (3.36, 4.38, 5.29, 6.38 %), 2.36 % + 0.50 % per 100 N·m (docs/model.md §5.10).
+SEED_DAMPING = DampingLaw(0.0236, 4.985e-5)
 
 
 def _overrides(overrides: dict | None, kw: dict) -> list[tuple[str, object]]:
@@ -266,7 +282,18 @@ class Bench(_Named):
         self._core = core
 
     @classmethod
-    def paper(cls, load: float = 200.0, *, extrapolate: bool = False, geometry: str = "table3", **overrides) -> Bench:
+    def paper(
+        cls,
+        load: float = 200.0,
+        *,
+        extrapolate: bool = False,
+        geometry: str = "table3",
+        bearings: str | None = None,
+        damping: str = "rayleigh",
+        zeta=None,
+        calibration=None,
+        **overrides,
+    ) -> Bench:
         """The paper preset (Tables 1–4 as read by docs/model.md §3) at arm torque `load`.
 
         Parameters
@@ -278,6 +305,22 @@ class Bench(_Named):
             Allow loads outside Table 4's 200–800 N·m (linear extrapolation of its end segments).
         geometry : str
             ``"table3"`` (base radii as printed, a′ = 81.676 mm) or ``"iso"`` (m·Z·cos 20°/2, a′ = 80 mm).
+        bearings : {"linear", "hertz"}, optional
+            Radial bearing stiffness: as given (Table 1), or Hertzian, k = k_ref·((F + F_pre)/(F_ref + F_pre))^e per
+            bearing with F its static radial load, iterated with the statics (docs/model.md §3.6; parameters
+            ``bearing_preload`` [N], ``bearing_reference_load`` [N·m] and ``<S>.<body>.hertz_exponent``). Default:
+            linear, or the calibration's choice.
+        damping : {"rayleigh", "modal"}
+            Rayleigh C = αM + βK̄ fitted per load (docs/model.md §3.5), or modal damping with the ratios `zeta`
+            (docs/model.md §5.10).
+        zeta : float, sequence of float or callable, optional
+            Modal damping ratios (fractions, not %): one for every mode, one per multiplet of :meth:`modes` in
+            ascending order (higher multiplets take the last value), or a function of the load (N·m) returning
+            either. Default :data:`SEED_DAMPING`, the seed's 2.36 % + 0.50 % per 100 N·m.
+        calibration : str, Calibration or path, optional
+            Scale the parameters by a calibration's factors (:class:`gearoma.Calibration`): ``"table5"`` is the
+            package's fit to the seed's Table 5 (docs/calibration.md §6), a path reads a saved one. It also sets
+            the options the calibration was made with (e.g. ``bearings="hertz"``); `overrides` apply afterwards.
         **overrides
             Named parameters to replace, e.g. ``input_member="carrier"``, ``mesh_wave="trapezoid"`` or, for dotted
             names, ``**{"T.planet.k_rot_x": 5e9}``. Overriding ``load`` afterwards changes only the torque; the
@@ -294,7 +337,84 @@ class Bench(_Named):
         extrapolate = flag(extrapolate, "extrapolate")
         if not isinstance(geometry, str):
             raise TypeError(f"geometry: expected a string, got {type(geometry).__name__}")
-        return cls(_core.Bench.paper(load, extrapolate, geometry, _overrides(None, overrides)))
+        damping = choice(damping, "damping", ("rayleigh", "modal"))
+        if damping == "rayleigh" and zeta is not None:
+            raise ValueError("zeta: modal damping ratios need damping='modal'")
+        if bearings is not None:
+            overrides = {"bearings": choice(bearings, "bearings", ("linear", "hertz")), **overrides}
+        if calibration is not None:
+            from .calibration import Calibration
+
+            cal = Calibration.load(calibration)
+            bench = cal.bench(load, extrapolate=extrapolate, geometry=geometry)
+            if overrides:
+                bench = bench.with_params(overrides)
+        else:
+            bench = cls(_core.Bench.paper(load, extrapolate, geometry, _overrides(None, overrides)))
+        if damping == "modal":
+            bench = bench.with_damping(SEED_DAMPING if zeta is None else zeta, load=load)
+        return bench
+
+    def with_damping(self, zeta, *, load: float | None = None) -> Bench:
+        """A copy with modal damping (docs/model.md §5.10): C = MΦ diag(2ζ_kω_k) ΦᵀM over the elastic modes.
+
+        Parameters
+        ----------
+        zeta : float, sequence of float or callable
+            One ratio for every mode; one per multiplet of :meth:`modes` in ascending order (higher multiplets take
+            the last value); a callable of the load (N·m) returning either, such as a :class:`DampingLaw`; or
+            ``None`` to return to Rayleigh damping.
+        load : float, optional
+            The load the law or callable is evaluated at, N·m (default: this bench's ``load``).
+        """
+        if zeta is None:
+            return Bench(_core.bench_with_damping(self._core, None))
+        at = self.params()["load"] if load is None else real_scalar(load, "load")
+        if callable(zeta):
+            zeta = zeta(at)
+        values = real_array(np.atleast_1d(zeta), "zeta", ndim=(1,))
+        return Bench(_core.bench_with_damping(self._core, [float(v) for v in values]))
+
+    @property
+    def damping_model(self) -> tuple[str, np.ndarray]:
+        """``("rayleigh", [])`` or ``("modal", ζ per multiplet)``."""
+        name, zeta = _core.bench_damping_model(self._core)
+        return name, np.asarray(zeta, dtype=float)
+
+    def damping_ratios(self) -> np.ndarray:
+        """ζ of each elastic mode of :meth:`modes` under the damping model (Rayleigh: α/(2ω) + βω/2)."""
+        return _core.bench_damping_ratios(self._core)
+
+    def bearing_loads(self) -> dict:
+        """Static radial load of every bearing with the Hertz law (empty when linear), by body (``"R.sun"``,
+        ``"T.planet2"``…): dicts with ``exponent`` e, ``reference_force`` F_ref [N], ``force`` F [N] and
+        ``scale`` k/k_ref = ((F + F_pre)/(F_ref + F_pre))^e (docs/model.md §3.6)."""
+        return {
+            body: {"exponent": e, "reference_force": f_ref, "force": f, "scale": k}
+            for body, e, f_ref, f, k in _core.bench_bearing_loads(self._core)
+        }
+
+    def sensitivity(self, parameters, *, max_hz: float | None = None):
+        """∂ln f_k/∂ln p of every multiplet k to named parameters or groups (docs/model.md §9.4).
+
+        Analytic from the modal energies: ½(strain-energy share of the parameter's elements − kinetic-energy share
+        of its inertias), summed over a group's members (one factor scales them all).
+
+        Parameters
+        ----------
+        parameters : sequence of str or dict
+            Parameter names of :meth:`params` (stiffnesses, masses, inertias, the Hertz law's ``hertz_exponent``,
+            ``bearing_preload``, ``bearing_reference_load``), or ``{group: [names]}``.
+        max_hz : float, optional
+            Keep the multiplets below this frequency, Hz.
+
+        Returns
+        -------
+        Sensitivity
+        """
+        from .sensitivity import sensitivity
+
+        return sensitivity(self, parameters, max_hz=max_hz)
 
     def __repr__(self) -> str:
         p = self.params()
@@ -325,7 +445,7 @@ class Bench(_Named):
         return self._core.dof_index(label)
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M, K̄, C) at mean mesh stiffness: kg/kg·m², N/m·N·m/rad, N·s/m; C = αM + βK̄."""
+        """(M, K̄, C) at mean mesh stiffness: kg/kg·m², N/m·N·m/rad, N·s/m; C = αM + βK̄ or the modal matrix."""
         return self._core.mass(), self._core.k_mean(), self._core.damping()
 
     def k_fixed(self) -> np.ndarray:

@@ -36,6 +36,7 @@ pub use geometry::NominalContact;
 pub use kinematics::{Kinematics, Member, Reference};
 pub use mesh_stiffness::{MeshSchedule, MeshWave};
 pub use modes::{ModalOptions, ModeKind, Modes};
+pub(crate) use params::Named;
 pub use params::{
     BenchParams, Body, InputMember, ParamValue, ShaftParams, StageParams, StageWave, WaveShape, STAGE_NAMES,
 };

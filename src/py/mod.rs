@@ -10,6 +10,7 @@ mod model;
 mod order;
 mod signal;
 mod sim;
+mod updating;
 
 /// `crate::Error` → `ValueError` (bad argument, or a numerical failure on the given input).
 pub(crate) fn to_pyerr(e: crate::Error) -> PyErr {
@@ -60,5 +61,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     order::register(m)?;
     modal::register(m)?;
+    updating::register(m)?;
     Ok(())
 }

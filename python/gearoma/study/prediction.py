@@ -70,7 +70,9 @@ class OrderResponseModel:
         return cls(bench, modes if modes is not None else bench.modes())
 
     def damping(self) -> np.ndarray:
-        """Rayleigh damping ratio of each mode: ζ = α/(2ω) + βω/2."""
+        """Damping ratio of each mode: Rayleigh's ζ = α/(2ω) + βω/2, or the bench's modal ratios."""
+        if self.bench.damping_model[0] == "modal":
+            return self.bench.damping_ratios()
         alpha, beta = self.bench.rayleigh
         w = 2 * np.pi * self.modes.freq_hz
         return alpha / (2 * w) + beta * w / 2
