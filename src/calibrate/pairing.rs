@@ -17,7 +17,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::Modes;
-use crate::model::Named;
+use crate::named::Named;
 
 /// The pairing rule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

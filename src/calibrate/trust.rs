@@ -14,7 +14,7 @@
 //! The solver only proposes points and is told the residuals there ([`TrustRegion::propose`],
 //! [`TrustRegion::update`]), so the caller evaluates them as it likes (all loads of a calibration in parallel).
 
-use crate::model::Named;
+use crate::named::Named;
 use nalgebra::{DMatrix, DVector};
 
 /// The least-squares method.

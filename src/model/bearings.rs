@@ -10,9 +10,10 @@
 
 use super::assembly::{Assembly, RING};
 use super::modes;
-use super::params::{Named, Slot};
+use super::params::Slot;
 use super::statics;
 use crate::error::{check, Error, Result};
+use crate::named::Named;
 use nalgebra::DVector;
 
 /// How a bearing's radial stiffness depends on its load.

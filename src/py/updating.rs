@@ -2,39 +2,15 @@
 //! `_core.Bench`), and `_core.Calibrator`, one calibration run of `crate::calibrate` advanced a few evaluations at a
 //! time so that Python can show progress. Results cross as typed records.
 
+use super::convert::{matrix_to_numpy, vec_to_numpy};
+use super::detached;
 use super::model::PyBench;
-use super::{detached, to_pyerr};
 use crate::calibrate::{Calibrator, Family, LoadTargets, Method, Pairing, Problem, Settings, TargetShapes};
-use crate::model::{Damping, ModalOptions, Named};
-use nalgebra::DMatrix;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use crate::model::{Damping, ModalOptions};
+use crate::named::parse;
+use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-
-fn matrix_to_numpy(py: Python<'_>, m: &DMatrix<f64>) -> Py<PyArray2<f64>> {
-    ndarray::Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)])
-        .into_pyarray(py)
-        .unbind()
-}
-
-fn vec_to_numpy(py: Python<'_>, v: Vec<f64>) -> Py<PyArray1<f64>> {
-    v.into_pyarray(py).unbind()
-}
-
-/// The option `value` of keyword `name` (one of `T::NAMES`).
-fn option<T: Named>(name: &str, value: &str) -> PyResult<T> {
-    T::NAMES
-        .iter()
-        .find(|(n, _)| *n == value)
-        .map(|(_, v)| *v)
-        .ok_or_else(|| {
-            let names: Vec<String> = T::NAMES.iter().map(|(n, _)| format!("'{n}'")).collect();
-            PyValueError::new_err(format!(
-                "{name}: unknown value '{value}'; expected one of {}",
-                names.join(", ")
-            ))
-        })
-}
 
 /// ∂ln f_k/∂ln s_g for every elastic mode k and group g of parameter names: (freq_hz, multiplet, matrix).
 #[pyfunction]
@@ -75,7 +51,7 @@ fn bench_bearing_loads(bench: &PyBench) -> Vec<(String, f64, f64, f64, f64)> {
 fn bench_with_damping(bench: &PyBench, zeta: Option<Vec<f64>>) -> PyResult<PyBench> {
     let model = zeta.map_or(Damping::Rayleigh, Damping::Modal);
     Ok(PyBench {
-        inner: bench.inner.with_damping(model).map_err(to_pyerr)?,
+        inner: bench.inner.with_damping(model)?,
     })
 }
 
@@ -160,9 +136,9 @@ impl PyCalibrator {
         gtol: f64,
     ) -> PyResult<Self> {
         let (pairing, family, method): (Pairing, Family, Method) = (
-            option("pairing", pairing)?,
-            option("family", family)?,
-            option("method", method)?,
+            parse("pairing", pairing)?,
+            parse("family", family)?,
+            parse("method", method)?,
         );
         if targets.len() != benches.len() || bands.len() != benches.len() || shapes.len() != benches.len() {
             return Err(PyValueError::new_err(

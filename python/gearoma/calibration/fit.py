@@ -19,9 +19,6 @@ from .result import Calibration, Direction, LoadFit
 
 __all__ = ["calibrate"]
 
-_PAIRINGS = ("order", "nearest", "mac")
-_FAMILIES = ("all", "in_plane", "out_of_plane")
-_METHODS = ("trf", "lm")
 #: σ that weighs the frequency rows against a prior when `sigma` is not given (ln units).
 _DEFAULT_WEIGHT = 0.01
 #: Unbounded groups draw random starts within this factor of the start.
@@ -142,9 +139,9 @@ def calibrate(
         Unknown parameter names (with close matches), empty targets, non-positive frequencies, bounds excluding 1,
         an impossible pairing (fewer model multiplets than targets above the band's low edge), and the like.
     """
-    pairing = choice(pairing, "pairing", _PAIRINGS)
-    family = choice(family, "family", _FAMILIES)
-    method = choice(method, "method", _METHODS)
+    pairing = choice(pairing, "pairing")
+    family = choice(family, "family")
+    method = choice(method, "method", option="calibration_method")
     n_starts = integer(n_starts, "n_starts", minimum=1, maximum=10_000)
     seed = integer(seed, "seed", minimum=0)
     max_evaluations = integer(max_evaluations, "max_evaluations", minimum=1, maximum=100_000)
