@@ -19,7 +19,12 @@ def _paper(args: argparse.Namespace) -> int:
     from .study import paper_study
 
     study = paper_study(
-        args.loads, duration=args.duration, fs=args.fs, orders=args.orders, progress=not args.no_progress
+        args.loads,
+        duration=args.duration,
+        fs=args.fs,
+        orders=args.orders,
+        progress=not args.no_progress,
+        calibration=args.calibration,
     )
     md = study.report(Path(args.out))
     print(study.summary())
@@ -104,6 +109,11 @@ def main(argv: list[str] | None = None) -> int:
         nargs="*",
         default=None,
         help="orders to analyse besides those found in the order map (e.g. 64.4)",
+    )
+    paper.add_argument(
+        "--calibration",
+        default=None,
+        help="run on a calibrated bench: 'table5' (the package's fit to the seed's Table 5) or a calibration JSON",
     )
     paper.add_argument("--no-progress", action="store_true", help="no progress bars")
     paper.set_defaults(func=_paper)

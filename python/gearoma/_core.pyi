@@ -12,6 +12,9 @@ __all__ = [
     "OPTIONS",
     "Bench",
     "Blocks",
+    "CalibrationLoad",
+    "CalibrationUncertainty",
+    "Calibrator",
     "CleaningReport",
     "Diagram",
     "FrfGroup",
@@ -31,6 +34,11 @@ __all__ = [
     "StaticSolution",
     "Tacho",
     "__version__",
+    "bench_bearing_loads",
+    "bench_damping_model",
+    "bench_damping_ratios",
+    "bench_sensitivity",
+    "bench_with_damping",
     "get_num_threads",
     "lsce",
     "lsfd",
@@ -331,6 +339,83 @@ class Bench:
     def kinematics(self) -> list[tuple[str, float]]: ...
     def mesh_stiffness(self, phi: _F64, width: float) -> _F64: ...
     def mesh_stiffness_min(self) -> _F64: ...
+
+def bench_sensitivity(
+    bench: Bench, groups: list[list[str]], rigid_below_hz: float, multiplicity_tol: float
+) -> tuple[_F64, list[int], _F64]: ...
+def bench_bearing_loads(bench: Bench) -> list[tuple[str, float, float, float, float]]: ...
+def bench_with_damping(bench: Bench, zeta: list[float] | None) -> Bench: ...
+def bench_damping_model(bench: Bench) -> tuple[str, list[float]]: ...
+def bench_damping_ratios(bench: Bench) -> _F64: ...
+
+@final
+class CalibrationLoad:
+    """One load's model at θ: multiplets, the model frequency paired with each target, unused ones in the band, Hz."""
+
+    @property
+    def multiplets_hz(self) -> _F64: ...
+    @property
+    def paired_hz(self) -> _F64: ...
+    @property
+    def unused_hz(self) -> _F64: ...
+
+@final
+class CalibrationUncertainty:
+    """σ (ln units) and whether it was estimated, observed rows, covariance of θ, singular values and directions."""
+
+    @property
+    def sigma(self) -> float: ...
+    @property
+    def estimated(self) -> bool: ...
+    @property
+    def n_observed(self) -> int: ...
+    @property
+    def covariance(self) -> _F64: ...
+    @property
+    def singular_values(self) -> _F64: ...
+    @property
+    def directions(self) -> _F64: ...
+
+_Shapes = tuple[list[int], list[list[float]], list[list[float]]] | None
+
+@final
+class Calibrator:
+    """One calibration run from one start (see gearoma.calibrate)."""
+
+    def __new__(
+        cls,
+        benches: list[Bench],
+        targets: list[list[float]],
+        bands: list[tuple[float, float]],
+        shapes: list[_Shapes],
+        groups: list[list[str]],
+        *,
+        pairing: str,
+        family: str,
+        sigma: float,
+        prior: list[tuple[float, float] | None],
+        method: str,
+        lower: list[float],
+        upper: list[float],
+        start: list[float],
+        max_evaluations: int,
+        ftol: float,
+        xtol: float,
+        gtol: float,
+    ) -> Calibrator: ...
+    def advance(self, n: int) -> bool: ...
+    @property
+    def theta(self) -> _F64: ...
+    @property
+    def cost(self) -> float: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def residuals(self) -> _F64: ...
+    def loads(self, theta: list[float] | _F64 | None = None) -> list[CalibrationLoad]: ...
+    def uncertainty(self, sigma: float | None = None) -> CalibrationUncertainty: ...
 
 @final
 class Stage:

@@ -102,8 +102,8 @@ def sensitivity(bench, parameters, *, max_hz: float | None = None) -> Sensitivit
     """See :meth:`gearoma.Bench.sensitivity`."""
     groups = parameter_groups(parameters, tuple(bench.params()))
     max_hz = optional(positive, max_hz, "max_hz")
-    freq, multiplet, values = _core.bench_sensitivity(bench._core, list(groups.values()), 1.0, 1e-7)
-    multiplet = np.asarray(multiplet)
+    freq, index, values = _core.bench_sensitivity(bench._core, list(groups.values()), 1.0, 1e-7)
+    multiplet = np.asarray(index)
     n = int(multiplet.max(initial=-1)) + 1
     members = [np.flatnonzero(multiplet == j) for j in range(n)]
     f = np.array([np.exp(np.log(freq[m]).mean()) for m in members])

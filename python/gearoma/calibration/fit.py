@@ -6,6 +6,7 @@ builds the :class:`~gearoma.Calibration`."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -162,7 +163,7 @@ def calibrate(
         raise ValueError("bounds: method 'lm' is unbounded; use method='trf' for bounds")
     theta0 = inputs.start_of(start, names, lo, hi)
     bands = inputs.bands(band, loads)
-    common = dict(
+    common: dict[str, Any] = dict(
         pairing=pairing,
         family=family,
         sigma=sigma or _DEFAULT_WEIGHT,
@@ -184,9 +185,9 @@ def calibrate(
     )
     runs, failures = [], []
     with tqdm(total=n_starts * max_evaluations, desc="calibrate", disable=not progress, leave=False) as bar:
-        for i, theta in enumerate(_starts(n_starts, seed, theta0, lo, hi)):
+        for i, start_theta in enumerate(_starts(n_starts, seed, theta0, lo, hi)):
             try:
-                run = _core.Calibrator(*args, start=theta, **common)
+                run = _core.Calibrator(*args, start=start_theta, **common)
             except ValueError as exc:
                 if i == 0:
                     raise

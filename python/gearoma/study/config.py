@@ -8,7 +8,7 @@ import warnings
 from dataclasses import MISSING, dataclass, field, fields, replace
 from typing import Any
 
-from .._validate import integer, positive
+from .._validate import choice, integer, positive
 from ..analysis import AnalysisSettings
 from ..model import Bench
 from . import seed as _seed
@@ -60,6 +60,10 @@ class StudyConfig:
     noise: float = 0.0
     seed: int = 0
     bench_overrides: dict = field(default_factory=dict)
+    # The model: a calibration of Bench.paper ("table5", a path or a Calibration; docs/calibration.md), and which
+    # model modes the one-to-one comparison with the seed's Table 5 counts.
+    calibration: Any = None
+    table5_family: str = "all"
     # The analysis of each run-up, and the orders the model predicts (mesh harmonics l <= max_harmonic).
     analysis: AnalysisSettings = STUDY_ANALYSIS
     max_harmonic: int = 6
@@ -127,6 +131,7 @@ class StudyConfig:
         integer(self.seed, "seed", minimum=0)
         if not self.sensors:
             raise ValueError("sensors: at least one sensor is needed")
+        choice(self.table5_family, "table5_family", option="family")
 
     def analysis_for(self, bench: Bench) -> AnalysisSettings:
         """The settings :func:`~gearoma.analyze` gets for a run-up of `bench`: :attr:`analysis` with the model's

@@ -200,7 +200,9 @@ def paper_study(
         Progress bars (simulation and per-load analysis).
     **options
         Any field of :class:`StudyConfig`, e.g. ``sensors`` (default the test and reaction rings' tangential
-        accelerometers), ``noise`` (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``analysis`` (an
+        accelerometers), ``noise`` (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
+        (``"table5"``, a path or a :class:`~gearoma.Calibration`: the bench of :meth:`Bench.paper` with its
+        factors; with ``"table5"`` the Table 5 comparison counts the calibration's mode family), ``analysis`` (an
         :class:`~gearoma.AnalysisSettings`, default :data:`~gearoma.study.config.STUDY_ANALYSIS`), or any field of
         the analysis settings, e.g. ``tacho_ppr`` (its ``ppr``), ``method``/``revs_per_block``/``overlap`` (order
         functions: COT on 1-revolution blocks, 75 % overlap), ``frame`` ("carrier": OBMA on the frequency of the
@@ -233,10 +235,14 @@ def paper_study(
     """
     if orders is not None:
         options["orders"] = orders
+    if options.get("calibration") is not None and "table5_family" not in options:
+        from ..calibration import Calibration
+
+        options["table5_family"] = Calibration.load(options["calibration"]).options.get("family", "all")
     cfg = StudyConfig(loads=tuple(float(v) for v in loads), duration=float(duration), fs=float(fs), **options)
     timings = {}
     t0 = time.perf_counter()
-    benches = [Bench.paper(load, **cfg.bench_overrides) for load in cfg.loads]
+    benches = [Bench.paper(load, calibration=cfg.calibration, **cfg.bench_overrides) for load in cfg.loads]
     runs = simulate_many(
         benches,
         rpm=cfg.rpm,

@@ -192,13 +192,21 @@ def write_report(study, out_dir) -> Path:
             rows.append([f"{r.load:g}", p.label, p.source, f"{p.level_db:.1f}", ", ".join(chans) if chans else "no"])
     rep.table(["load N·m", "order", "source", "level in the order map dB", "in OBMA (sensors)"], rows)
     rep.heading("Comparison with the seed's published Table 5")
-    rep.paragraph(
-        "The model follows the seed's Tables 1–4 as read consistently in docs/model.md. It does not reproduce the "
-        "seed's Table 5: between 80 and 550 Hz this model has no in-plane mode at all (only ring axial modes, which "
-        "a tangential sensor cannot see), while the seed lists 13 numerical modes; only the torsional loop mode "
-        "corresponds in kind to the seed's first mode, and its load trend is opposite (it falls with the "
-        "reaction-ring inertia of Table 4). The table below shows the difference."
-    )
+    if study.config.calibration is None:
+        rep.paragraph(
+            "The model follows the seed's Tables 1–4 as read consistently in docs/model.md. It does not reproduce "
+            "the seed's Table 5: between 80 and 550 Hz this model has no in-plane mode at all (only ring axial "
+            "modes, which a tangential sensor cannot see), while the seed lists 13 numerical modes; only the "
+            "torsional loop mode corresponds in kind to the seed's first mode, and its load trend is opposite (it "
+            "falls with the reaction-ring inertia of Table 4). The table below pairs the k-th seed mode with the "
+            "k-th model mode of the band (docs/calibration.md §6)."
+        )
+    else:
+        rep.paragraph(
+            "The model is Bench.paper scaled by a calibration (docs/calibration.md). The table below pairs the "
+            "k-th seed mode with the k-th model mode of the band, by count and order, and gives each mode's change "
+            "with load beside the seed's."
+        )
     rep.code(study.paper_table())
     rep.heading("Figures")
     rep.figure(

@@ -7,8 +7,6 @@ import csv
 import math
 from pathlib import Path
 
-import numpy as np
-
 from . import seed
 
 __all__ = [
@@ -110,36 +108,21 @@ def status_rows(study) -> list[list[str]]:
 
 
 def paper_table(study) -> str:
-    """The seed's published Table 5 beside our model: per seed mode its numerical and experimental frequency and
-    damping, the nearest in-plane mode of our model and the difference, then per load the mean absolute
-    difference and our identified modes."""
-    lines = []
+    """The seed's published Table 5 beside the study's model, one to one (:func:`gearoma.study.table5.compare_table5`):
+    the k-th seed mode with the k-th model multiplet of the band, the counts within 3 % of Num and Exp per load, each
+    mode's change with load beside the seed's, and the modes identified here."""
+    from .table5 import compare_table5
+
+    benches = {r.load: r.bench for r in study.results if float(r.load) in seed.TABLE5}
+    lines = [f"== {load:g} N·m: the seed's Table 5 has no column for this load" for load in study.loads
+             if load not in benches]  # fmt: skip
+    if benches:
+        lines.append(compare_table5(benches.__getitem__, tuple(benches), family=study.config.table5_family).text())
     for r in study.results:
-        if float(r.load) not in seed.TABLE5:
-            lines.append(f"== {r.load:g} N·m: the seed's Table 5 has no column for this load")
-            continue
-        keep = r.modes.in_plane & (r.modes.freq_hz < 1200)
-        ours = np.unique(np.round(r.modes.freq_hz[keep], 6))
-        lines += [
-            f"== {r.load:g} N·m",
-            " mode  seed num Hz  seed exp Hz  seed ζ %   nearest model Hz   model − seed num Hz",
-        ]
-        diffs = []
-        for k, (num, exp, _, zeta) in enumerate(seed.table5(r.load)):
-            if math.isnan(num):
-                lines.append(f" {k + 1:4d}  {'–':>11s}  {exp:11.0f}  {zeta:8.2f}   {'–':>16s}   {'–':>19s}")
-                continue
-            near = float(ours[np.argmin(np.abs(ours - num))])
-            diffs.append(abs(near - num))
-            lines.append(f" {k + 1:4d}  {num:11.0f}  {exp:11.0f}  {zeta:8.2f}   {near:16.1f}   {near - num:+19.1f}")
         ident = ", ".join(
             f"{m.identified_freq_hz:.1f} Hz (ζ {100 * m.identified_damping:.2f} %)" for m in r.matches if m.identified
         )
-        lines += [
-            f" mean |model − seed num| = {np.mean(diffs):.1f} Hz over {len(diffs)} modes; the model has "
-            f"{int(np.sum(ours < 550))} in-plane mode(s) below 550 Hz where the seed lists 13",
-            f" identified here: {ident or 'none'}",
-        ]
+        lines.append(f"identified at {r.load:g} N·m: {ident or 'none'}")
     return "\n".join(lines)
 
 
