@@ -97,6 +97,8 @@ def run(h):
             f"differences = {solves} eigen-solves, max factor error "
             f"{err({g: np.exp(t) for g, t in zip(GROUPS, res.x)}):.1e}"
         )
+    _coverage(h)
+    _recovery(h)
     # Thread-count independence and the load at the time of measuring (2 cores shared with other work).
     gearoma.set_num_threads(1)
     t0 = time.perf_counter()
@@ -107,4 +109,49 @@ def run(h):
         f"lm on 1 thread: {t1:.3f} s, factors identical to the default pool: {one.factors == fitted['lm'].factors}; "
         f"load average during the run "
         f"{os.getloadavg()[0]:.1f} (2 cores)"
+    )
+
+
+def _coverage(h, draws: int = 50) -> None:
+    """The Monte-Carlo check of tests/test_calibration.py: 0.5 % noise, σ estimated from the residuals."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    import test_calibration as tc
+
+    clean = tc._ordered_targets(tc.ORDERED_TRUTH)
+    rng = np.random.default_rng(7)
+    inside = dict.fromkeys(tc.ORDERED_GROUPS, 0)
+    for _ in range(draws):
+        noisy = {load: f * np.exp(0.005 * rng.standard_normal(f.size)) for load, f in clean.items()}
+        cal = gearoma.calibrate(noisy, tc.ORDERED_GROUPS, band=tc.BAND, progress=False)
+        for g, v in tc.ORDERED_TRUTH.items():
+            inside[g] += abs(cal.factors[g] - v) <= 2 * cal.std[g]
+    h.note(
+        f"σ check (0.5 % noise on 5 targets × 4 loads, 4 groups, {draws} draws): error within the reported 2σ in "
+        + ", ".join(f"{g} {n}/{draws}" for g, n in inside.items())
+    )
+
+
+def _recovery(h, draws: int = 20) -> None:
+    """Recovery from the nominal start of random ×0.3…×3 truths on five groups (12 multiplets, four loads)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    import test_calibration as tc
+
+    rng = np.random.default_rng(1)
+    ok = {"mac": 0, "order": 0}
+    for _ in range(draws):
+        truth = {g: float(np.exp(rng.uniform(np.log(0.3), np.log(3)))) for g in tc.GROUPS}
+        targets = tc.synthetic(truth, 12, shapes=True)
+        for pairing in ok:
+            t = targets if pairing == "mac" else {load: v["freq_hz"] for load, v in targets.items()}
+            cal = gearoma.calibrate(t, tc.GROUPS, pairing=pairing, progress=False)
+            ok[pairing] += max(abs(cal.factors[g] / v - 1) for g, v in truth.items()) < 0.01
+    h.note(
+        f"recovery within 1 % from the nominal start, {draws} truths ×0.3…×3 on 5 groups, 12 multiplets × 4 loads: "
+        f"pairing 'mac' (shapes at the 36 translational DOFs) {ok['mac']}/{draws}, 'order' {ok['order']}/{draws}"
     )
