@@ -202,3 +202,25 @@ def test_multiple_starts_are_deterministic_and_keep_the_best():
         gearoma.set_num_threads(0)
     assert one.factors == runs[0].factors
     assert math.isfinite(runs[0].options["cost"])
+
+
+def test_the_table5_preset_is_package_data_and_reproduces_its_recorded_fit():
+    # The shipped preset (python/gearoma/data/table5.json) rebuilds, through Bench.paper(calibration="table5"),
+    # the benches whose paired modes it recorded; and the one-to-one Table 5 comparison of the study (Python)
+    # pairs the same multiplets as the fit's 'order' pairing (Rust).
+    from importlib.resources import files
+
+    from gearoma.study import seed
+    from gearoma.study.table5 import compare_table5
+
+    assert files("gearoma").joinpath("data", "table5.json").is_file()
+    cal = Calibration.load("table5")
+    assert cal.options["pairing"] == "order" and cal.loads == seed.LOADS
+    assert all(0.1 <= v <= 10.0 for v in cal.factors.values())
+    cmp = compare_table5(lambda load: Bench.paper(load, calibration="table5"), family=cal.options["family"])
+    for i, fit in enumerate(cal.fits):
+        np.testing.assert_array_equal(fit.target_hz, cmp.num[i])
+        np.testing.assert_allclose(cmp.model_num[i], fit.after_hz, rtol=1e-9)
+        assert cmp.within("num")[i] == fit.within(0.03)
+    with pytest.raises(ValueError, match="calibration"):
+        Bench.paper(200.0, calibration="table6")

@@ -121,8 +121,10 @@ impl BearingLoad {
 
 /// At most this many passes of statics and stiffness update.
 const MAX_PASSES: usize = 50;
-/// Converged when no stiffness scale changes by more than this (relative) in a pass.
-const TOLERANCE: f64 = 1e-12;
+/// Converged when no stiffness scale changes by more than this (relative) in a pass. Not tighter: with soft
+/// supports the static solution's round-off alone moves the scales by ~1e-11 from pass to pass, and 1e-10 of a
+/// stiffness is ~5e-11 of a frequency.
+const TOLERANCE: f64 = 1e-10;
 
 /// F = T on θz of the reaction ring (stage 0), as `Bench::load_vector` builds it.
 fn torque_vector(s: &Assembly, torque: f64) -> DVector<f64> {

@@ -279,6 +279,8 @@ class Calibration:
             from importlib.resources import files
 
             return cls.from_json(files("gearoma").joinpath("data", _PRESETS[source]).read_text())
+        if isinstance(source, str) and not source.lstrip().startswith("{") and not Path(source).is_file():
+            raise ValueError(f"calibration: {source!r} is neither a preset {list(_PRESETS)} nor a file")
         if isinstance(source, (str, Path)):
             return cls.from_json(source)
         raise TypeError(
