@@ -187,6 +187,7 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
         (dict(max_model_order=1), "max_model_order"),
         (dict(tacho_ppr=2**63), "ppr"),
         (dict(max_harmonic=True), "max_harmonic"),
+        (dict(calibration="table6"), "calibration"),
     ],
 )
 def test_bad_settings_name_the_setting(options, name):
@@ -200,6 +201,8 @@ def test_cli_help_and_bad_arguments():
     assert helped.returncode == 0 and "paper" in helped.stdout and "demo" in helped.stdout
     bad = run("paper", "--loads", "-5", "--out", "unused")
     assert bad.returncode == 2 and "loads:" in bad.stderr
+    bad = run("paper", "--calibration", "table6", "--out", "unused")
+    assert bad.returncode == 2 and "calibration: 'table6' is neither a preset" in bad.stderr
     bad = run("paper", "--duration", "soon")
     assert bad.returncode == 2 and "--duration" in bad.stderr
 

@@ -132,6 +132,10 @@ class StudyConfig:
         if not self.sensors:
             raise ValueError("sensors: at least one sensor is needed")
         choice(self.table5_family, "table5_family", option="family")
+        if self.calibration is not None:
+            from ..calibration import Calibration
+
+            Calibration.load(self.calibration)  # a preset name, a Calibration or a readable file
 
     def analysis_for(self, bench: Bench) -> AnalysisSettings:
         """The settings :func:`~gearoma.analyze` gets for a run-up of `bench`: :attr:`analysis` with the model's
