@@ -87,7 +87,9 @@ class Sensitivity:
         import matplotlib.pyplot as plt
 
         if ax is None:
-            _, ax = plt.subplots(figsize=(1.2 + 0.7 * len(self.names), 1.0 + 0.28 * len(self.freq_hz)))
+            _, ax = plt.subplots(
+                figsize=(2.0 + 0.7 * len(self.names), 1.6 + 0.28 * len(self.freq_hz)), constrained_layout=True
+            )
         lim = max(float(np.abs(self.values).max(initial=0.0)), 1e-12)
         im = ax.imshow(self.values, cmap="RdBu_r", vmin=-lim, vmax=lim, aspect="auto")
         ax.set_xticks(range(len(self.names)), self.names, rotation=45, ha="right", fontsize=8)

@@ -187,7 +187,7 @@ class Calibration:
         import matplotlib.pyplot as plt
 
         if ax is None:
-            _, ax = plt.subplots(figsize=(7, 3.5))
+            _, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
         for i, fit in enumerate(self.fits):
             t = np.array(fit.target_hz, dtype=float)
             colour = f"C{i}"
