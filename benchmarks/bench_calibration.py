@@ -32,8 +32,7 @@ BAND_HI = 1500.0
 
 
 def _multiplet_freqs(bench: Bench) -> np.ndarray:
-    m = bench.modes()
-    return np.array([np.exp(np.log(m.freq_hz[g]).mean()) for g in m.multiplets()])
+    return bench.modes().multiplet_freq_hz()
 
 
 def _scaled(base: Bench, theta: np.ndarray) -> Bench:

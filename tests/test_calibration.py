@@ -36,7 +36,7 @@ def synthetic(truth: dict, n_modes: int, loads=LOADS, shapes=False, groups=GROUP
     for load in loads:
         m = truth_bench(load, truth, groups).modes()
         mults = m.multiplets()[:n_modes]
-        f = np.array([np.exp(np.log(m.freq_hz[g]).mean()) for g in mults])
+        f = m.multiplet_freq_hz()[:n_modes]
         if shapes:
             rows = [m.dof_labels.index(d) for d in SENSORS]
             out[load] = {"freq_hz": f, "shapes": np.array([m.shapes[rows, g[0]] for g in mults]).T, "dofs": SENSORS}
@@ -77,7 +77,7 @@ def _ordered_targets(truth, loads=LOADS):
     out = {}
     for load in loads:
         m = truth_bench(load, truth, ORDERED_GROUPS).modes()
-        f = np.array([np.exp(np.log(m.freq_hz[g]).mean()) for g in m.multiplets(BAND[1])])
+        f = m.multiplet_freq_hz(BAND[1])
         out[load] = f[f >= BAND[0]]
         assert out[load].size == 5
     return out
@@ -116,7 +116,7 @@ def test_the_result_object_round_trips_and_rebuilds_the_calibrated_bench(tmp_pat
     for fit in cal.fits:
         b = cal.bench(fit.load)
         m = b.modes()
-        f = np.array([np.exp(np.log(m.freq_hz[g]).mean()) for g in m.multiplets()[:5]])
+        f = m.multiplet_freq_hz()[:5]
         np.testing.assert_allclose(f, fit.after_hz, rtol=1e-12)
         assert b.damping_model[1] == pytest.approx([0.02 + 1e-5 * fit.load])
     assert cal.damping_law == pytest.approx((0.02, 1e-5))

@@ -140,6 +140,10 @@ class Modes:
             groups = [g for g in groups if self.freq_hz[g[0]] < max_hz]
         return groups
 
+    def multiplet_freq_hz(self, max_hz: float | None = None) -> np.ndarray:
+        """Frequency of each multiplet of :meth:`multiplets` (geometric mean of its members), Hz."""
+        return np.array([np.exp(np.log(self.freq_hz[g]).mean()) for g in self.multiplets(max_hz)])
+
     def table(self, max_hz: float | None = None, *, shares: int = 3) -> str:
         """A plain-text table, one row per multiplet below `max_hz` Hz.
 

@@ -25,7 +25,7 @@ def _multiplets(bench, family: str) -> np.ndarray:
         "in_plane": lambda g: m.in_plane[g[0]],
         "out_of_plane": lambda g: not m.in_plane[g[0]],
     }
-    return np.array([np.exp(np.log(m.freq_hz[g]).mean()) for g in m.multiplets() if keep[family](g)])
+    return m.multiplet_freq_hz()[[keep[family](g) for g in m.multiplets()]]
 
 
 def _first(f: np.ndarray, k: int) -> np.ndarray:
