@@ -52,8 +52,7 @@ impl Calibrator {
                 format!("{n} groups need {n} start values and bounds"),
             ));
         }
-        for g in 0..n {
-            let (lo, hi, t) = (bounds.0[g], bounds.1[g], theta0[g]);
+        for (g, ((&lo, &hi), &t)) in bounds.0.iter().zip(&bounds.1).zip(theta0.iter()).enumerate() {
             if method == Method::Lm && (lo.is_finite() || hi.is_finite()) {
                 return Err(Error::arg("bounds", "method 'lm' is unbounded; use 'trf' for bounds"));
             }
@@ -182,7 +181,7 @@ impl Calibrator {
                 covariance += v * v.transpose() / (s * s);
             } else {
                 for (r, flag) in undetermined.iter_mut().enumerate() {
-                    *flag |= !(v[r].abs() < 1e-9);
+                    *flag |= v[r].is_nan() || v[r].abs() >= 1e-9;
                 }
             }
         }

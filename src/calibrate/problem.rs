@@ -133,7 +133,7 @@ impl Problem {
             if observed.is_empty() {
                 return Err(Error::arg("targets", "a load has no observed frequency (all NaN)"));
             }
-            if let Some(f) = l.freq_hz.iter().find(|f| !f.is_nan() && !(f.is_finite() && **f > 0.0)) {
+            if let Some(f) = l.freq_hz.iter().find(|f| !(f.is_nan() || (f.is_finite() && **f > 0.0))) {
                 return Err(Error::arg(
                     "targets",
                     format!("frequencies must be finite and > 0 Hz (NaN: not observed), got {f}"),

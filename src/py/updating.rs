@@ -12,6 +12,9 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+/// (freq_hz, multiplet index per mode, ∂ln f_k/∂ln s_g matrix) as `bench_sensitivity` returns them.
+type SensitivityArrays = (Py<PyArray1<f64>>, Vec<usize>, Py<PyArray2<f64>>);
+
 /// ∂ln f_k/∂ln s_g for every elastic mode k and group g of parameter names: (freq_hz, multiplet, matrix).
 #[pyfunction]
 fn bench_sensitivity(
@@ -20,7 +23,7 @@ fn bench_sensitivity(
     groups: Vec<Vec<String>>,
     rigid_below_hz: f64,
     multiplicity_tol: f64,
-) -> PyResult<(Py<PyArray1<f64>>, Vec<usize>, Py<PyArray2<f64>>)> {
+) -> PyResult<SensitivityArrays> {
     let b = bench.inner.clone();
     let opts = ModalOptions {
         rigid_below_hz,
