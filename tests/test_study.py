@@ -136,7 +136,11 @@ def test_tables_and_the_seed_comparison(study):
     for load in study.loads:
         assert f"{load:g} N·m model Hz" in text
     paper = study.paper_table()
-    assert paper.count("mean |model − seed num|") == len(study.loads)
+    # One to one per load (gearoma.study.table5): counts within 3 % of Num and Exp, then the identified modes.
+    assert paper.count(" within 3 %: ") == len(study.loads)
+    for load in study.loads:
+        assert f"== {load:g} N·m" in paper and f"identified at {load:g} N·m" in paper
+        assert f"/{np.sum(~np.isnan(seed.table5(load)[:, 0]))} Num, " in paper
     # Seed oracle: Table 5's mean damping is what docs/model.md §3.5 fits Rayleigh to.
     assert [round(100 * seed.mean_damping(L), 2) for L in seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
 
