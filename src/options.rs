@@ -1,8 +1,9 @@
 //! Every string option of the API, by the keyword it is given as, with the names it takes: the one declaration the
 //! bindings export (`gearoma._core.OPTIONS`) and the Python layer checks against.
 
+use crate::calibrate::{Family, Method as CalibrationMethod, Pairing};
 use crate::modal::{Conjugate, Constraint, Mapping};
-use crate::model::{InputMember, PaperGeometry, PaperStage, Reference, WaveShape};
+use crate::model::{BearingLaw, InputMember, PaperGeometry, PaperStage, Reference, WaveShape};
 use crate::named::Named;
 use crate::signal::{Amplitude, Detrend, Edge, MethodKind, Scaling, Window};
 use crate::sim::{Sampling, SolverKind, Source};
@@ -12,15 +13,19 @@ use crate::sim::{Sampling, SolverKind, Source};
 pub fn lists() -> Vec<(&'static str, Vec<&'static str>)> {
     vec![
         ("amplitude", Amplitude::names()),
+        ("bearings", BearingLaw::names()),
+        ("calibration_method", CalibrationMethod::names()),
         ("conjugate", Conjugate::names()),
         ("constraint", Constraint::names()),
         ("detrend", Detrend::names()),
         ("edge", Edge::names()),
+        ("family", Family::names()),
         ("geometry", PaperGeometry::names()),
         ("input_member", InputMember::names()),
         ("mapping", Mapping::names()),
         ("mesh_wave", WaveShape::names()),
         ("method", MethodKind::names()),
+        ("pairing", Pairing::names()),
         ("quantity", Source::names()),
         ("reference", Reference::names()),
         ("scaling", Scaling::names()),
