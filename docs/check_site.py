@@ -41,7 +41,7 @@ def missing_examples() -> list[str]:
     missing = []
     for ns, name in public_names(gearoma):
         obj = getattr(importlib.import_module(ns), name)
-        if not (inspect.isclass(obj) or callable(obj)):
+        if not (inspect.isclass(obj) or inspect.isroutine(obj)):
             continue
         if not EXAMPLES.search(inspect.getdoc(obj) or ""):
             missing.append(f"{ns}.{name}")

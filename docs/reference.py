@@ -24,6 +24,8 @@ WORKFLOW = [
     "gearoma.order",
     "gearoma.modal",
     "gearoma.study",
+    "gearoma.calibration",
+    "gearoma.sensitivity",
     "gearoma.analysis",
     "gearoma.recording",
     "gearoma.io",
