@@ -28,6 +28,19 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
         Name of the tachometer channel (default: the channel whose ``gearoma_tacho`` property is true, if any).
 
     fs [Hz] is 1/``wf_increment``; units from ``unit_string``; sensitivities from ``gearoma_sensitivity`` if present.
+
+    Examples
+    --------
+    A one-channel recording in g written and read back (needs the ``io`` extra): the unit and the rate survive, and
+    ``to_si()`` converts to m/s²:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> rec = gearoma.Recording(np.full((1, 500), 0.5), 500.0, ["ring"], ["g"])
+    >>> back = io.read_tdms(io.write_tdms(rec, "ring.tdms"))
+    >>> back.units, back.fs, round(float(back.to_si().data[0, 0]), 4)
+    (('g',), 500.0, 4.9033)
     """
     nptdms = require("nptdms", "read_tdms")
     p = existing(path)
@@ -75,7 +88,26 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
 
 
 def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
-    """Write `recording` as one TDMS group of waveform channels (float64); returns the path."""
+    """Write `recording` as one TDMS group of waveform channels (float64); returns the path.
+
+    Examples
+    --------
+    A two-channel recording written and read back (needs the ``io`` extra): names, units, rate, tacho and samples
+    survive.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> back = io.read_tdms(io.write_tdms(rec, "run.tdms"))
+    >>> back
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: acc [m/s^2], tacho [V] (tacho))
+    >>> bool(np.array_equal(back.data, rec.data))
+    True
+    """
     nptdms = require("nptdms", "write_tdms")
     with atomic(path) as tmp:
         with nptdms.TdmsWriter(str(tmp)) as w:
@@ -114,6 +146,20 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
         Name of the tachometer column.
     delimiter : str
         Field separator.
+
+    Examples
+    --------
+    A time column, an accelerometer and a tacho, as a DAQ exports them; the rate comes from the time column:
+
+    >>> from pathlib import Path
+    >>> from gearoma import io
+    >>> text = "time [s],acc [m/s^2],tacho [V]\\n0.000,0.1,0\\n0.001,0.2,5\\n0.002,0.3,5\\n0.003,0.2,0\\n"
+    >>> _ = Path("run.csv").write_text(text)
+    >>> rec = io.read_csv("run.csv", tacho="tacho")
+    >>> rec
+    Recording(2 channels × 4 samples at 1000 Hz, 0.004 s: acc [m/s^2], tacho [V] (tacho))
+    >>> rec.data[1].tolist()
+    [0.0, 5.0, 5.0, 0.0]
     """
     p = existing(path)
     with open(p, newline="") as fh:
@@ -196,7 +242,19 @@ def write_npz(recording: Recording, path) -> Path:
 
 def read_npz(path) -> Recording:
     """Read a recording written by :func:`write_npz` (or any ``.npz`` with ``data`` (n_channels, n) and ``fs``;
-    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional)."""
+    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional).
+
+    Examples
+    --------
+    Any ``.npz`` with ``data`` and ``fs`` reads; channels without names are called ``ch0``, ``ch1``, …:
+
+    >>> import numpy as np
+    >>> from gearoma import io
+    >>> np.savez("run.npz", data=np.zeros((2, 100)), fs=1000.0)
+    >>> rec = io.read_npz("run.npz")
+    >>> rec.names, rec.fs, rec.data.shape
+    (('ch0', 'ch1'), 1000.0, (2, 100))
+    """
     p = existing(path)
     try:
         z = np.load(p, allow_pickle=False)
