@@ -24,6 +24,7 @@ __all__ = [
     "Residues",
     "RunRecord",
     "RunSpec",
+    "Selection",
     "ShaftAngle",
     "Simulation",
     "Spectrogram",
@@ -32,14 +33,17 @@ __all__ = [
     "Tacho",
     "__version__",
     "get_num_threads",
+    "linear_assignment",
     "lsce",
     "lsfd",
     "order_function",
     "order_map",
     "plscf",
     "resample_to_angle",
+    "select_modes",
     "set_num_threads",
     "spectrogram",
+    "stability_labels",
     "vold_kalman",
 ]
 
@@ -204,6 +208,7 @@ class Diagram:
     def shapes(self) -> _C128: ...
     @property
     def participation(self) -> _C128: ...
+    def truncated(self, max_order: int) -> Diagram: ...
 
 @final
 class Residues:
@@ -246,6 +251,52 @@ def lsfd(
     residuals: bool,
     weights: _F64 | None,
 ) -> Residues: ...
+
+# --- selection (src/py/selection.rs) ---
+
+@final
+class Selection:
+    """Selected modes by ascending frequency: medians, spreads, cluster sizes, noise standard deviations (NaN without
+    a fit), the representative pole (order index, pole index) per mode and every member (mode, order index, pole
+    index)."""
+
+    @property
+    def freq_hz(self) -> _F64: ...
+    @property
+    def damping(self) -> _F64: ...
+    @property
+    def spread_freq_hz(self) -> _F64: ...
+    @property
+    def spread_damping(self) -> _F64: ...
+    @property
+    def cluster_size(self) -> _I64: ...
+    @property
+    def freq_std(self) -> _F64: ...
+    @property
+    def damping_std(self) -> _F64: ...
+    @property
+    def representative(self) -> _I64: ...
+    @property
+    def members(self) -> _I64: ...
+
+def stability_labels(
+    diagram: Diagram, *, tol_freq: float, tol_damping: float, tol_mac: float, levels: int
+) -> npt.NDArray[np.uint8]: ...
+def select_modes(
+    diagram: Diagram,
+    *,
+    tol_freq: float,
+    tol_damping: float,
+    tol_mac: float,
+    levels: int,
+    min_fraction: float,
+    pick_tol: float,
+    freqs: _F64 | None,
+    uncertainty: bool,
+    noise_half_width: int,
+    noise_max_lag: int,
+) -> Selection: ...
+def linear_assignment(cost: _F64) -> _I64: ...
 
 # --- model (src/py/model.rs) ---
 

@@ -65,6 +65,7 @@ pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_sa
         n_out: 0,
         n_ref: ni,
         orders,
+        state: None,
     })
 }
 

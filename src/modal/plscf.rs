@@ -20,6 +20,7 @@ use crate::named::Named;
 use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Which denominator coefficient is fixed to the identity.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +69,57 @@ pub struct Diagram {
     pub n_out: usize,
     pub n_ref: usize,
     pub orders: Vec<OrderPoles>,
+    /// What a pLSCF diagram keeps for the covariance of its poles (`uncertainty`); None for LSCE.
+    pub(crate) state: Option<Arc<Fitted>>,
+}
+
+impl Diagram {
+    /// The same diagram with only its orders ≤ `max_order` (the fit state is shared).
+    pub fn truncated(&self, max_order: usize) -> Diagram {
+        Diagram {
+            orders: self
+                .orders
+                .iter()
+                .take_while(|o| o.order <= max_order)
+                .cloned()
+                .collect(),
+            state: self.state.clone(),
+            ..*self
+        }
+    }
+
+    /// The span (lowest, highest line, rad/s) of the data behind each output, when the diagram keeps its data.
+    pub(crate) fn output_spans(&self) -> Option<Vec<(f64, f64)>> {
+        let data = &self.state.as_ref()?.data;
+        let spans: Vec<(f64, f64)> = data
+            .groups
+            .iter()
+            .flat_map(|g| std::iter::repeat((g.omega[0], g.omega[g.n_freq() - 1])).take(g.n_out))
+            .collect();
+        (spans.len() == self.n_out).then_some(spans)
+    }
+}
+
+/// The data, the map and every order's fit of a pLSCF diagram.
+#[derive(Debug)]
+pub(crate) struct Fitted {
+    pub data: FrfSet,
+    pub map: ZMap,
+    pub constraint: Constraint,
+    /// Extra numerator degrees (`PlscfOptions::extra_numerator`).
+    pub extra: usize,
+    /// Per output, R_o = L_o L_oᵀ and Q_o = L_o⁻¹ S_o at the highest order (see `numerator_factors`).
+    pub factors: Vec<(SkipCholesky, Vec<f64>)>,
+    /// Per order of the diagram (same index): the reduced normal matrix and the fit.
+    pub orders: Vec<OrderFit>,
+}
+
+/// One order's reduced normal matrix M ((n + 1)·n_ref square, row-major) and its fit (None if M was singular).
+#[derive(Debug)]
+pub(crate) struct OrderFit {
+    pub n: usize,
+    pub m: Vec<f64>,
+    pub fit: Option<Fit>,
 }
 
 /// max_order ≥ 1 and min_order in 1..=max_order (the orders of a diagram).
@@ -119,32 +171,44 @@ pub fn plscf(data: &FrfSet, opts: &PlscfOptions) -> Result<Diagram> {
 
     // Denominators and numerators of every order (independent LU solves), then the roots order by order.
     let fits: Vec<(usize, Option<Fit>)> = reduced
-        .into_par_iter()
-        .map(|(n, m)| (n, fit_order(n, &m, &factors, ni, e, opts.constraint)))
+        .par_iter()
+        .map(|(n, m)| (*n, fit_order(*n, m, &factors, ni, e, opts.constraint)))
         .collect();
     let raw = warm_started_roots(&fits, ni, opts.constraint)?;
-    let mut orders: Vec<OrderPoles> = fits
-        .into_par_iter()
+    let orders: Vec<OrderPoles> = fits
+        .par_iter()
         .zip(raw)
         .map(|((n, fit), x)| match (fit, x) {
             (Some(fit), Some(x)) => {
-                let found = physical_roots(&fit.alpha, n, ni, opts.constraint, map, data.span(), x);
-                order_poles(n, &fit, found, ni, e)
+                let found = physical_roots(&fit.alpha, *n, ni, opts.constraint, map, data.span(), x);
+                order_poles(*n, fit, found, ni, e)
             }
             _ => OrderPoles {
-                order: n,
+                order: *n,
                 poles: Vec::new(),
                 shapes: Vec::new(),
                 participation: Vec::new(),
             },
         })
         .collect();
-    orders.sort_by_key(|o| o.order);
+    let state = Fitted {
+        data: data.clone(),
+        map,
+        constraint: opts.constraint,
+        extra: e,
+        factors,
+        orders: reduced
+            .into_iter()
+            .zip(fits)
+            .map(|((n, m), (_, fit))| OrderFit { n, m, fit })
+            .collect(),
+    };
     Ok(Diagram {
         dt: map.interval(),
         n_out: no,
         n_ref: ni,
         orders,
+        state: Some(Arc::new(state)),
     })
 }
 
@@ -265,9 +329,10 @@ fn warm_started_roots(
 
 /// Denominator α (`(n + 1)·n_ref × n_ref` row-major, blocks α_0…α_n) and numerators β_o (`(n_b + 1) × n_ref`
 /// per output) of one model order.
-struct Fit {
-    alpha: Vec<f64>,
-    betas: Vec<Vec<f64>>,
+#[derive(Debug)]
+pub(crate) struct Fit {
+    pub alpha: Vec<f64>,
+    pub betas: Vec<Vec<f64>>,
 }
 
 /// Contiguous runs of `fits` (ascending orders), one per thread, of about equal Σ (n·n_ref)² (the cost of a
@@ -288,6 +353,19 @@ fn runs_of_equal_cost<T>(fits: &[(usize, T)], threads: usize) -> Vec<&[(usize, T
     runs
 }
 
+/// The rows of α ((n + 1)·n_ref, blocks α_0…α_n) that are free and the n_ref rows fixed to the identity.
+pub(crate) fn free_and_fixed(
+    constraint: Constraint,
+    n: usize,
+    ni: usize,
+) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+    let (nn, d) = (n * ni, (n + 1) * ni);
+    match constraint {
+        Constraint::A0 => (ni..d, 0..ni),
+        Constraint::An => (0..nn, nn..d),
+    }
+}
+
 /// Solve the reduced normal equations `m` of order `n` for α, then the numerators; None if singular.
 fn fit_order(
     n: usize,
@@ -302,10 +380,7 @@ fn fit_order(
     let dmax = factors.first().map_or(d, |(l, q)| q.len() / l.size());
     let nn = n * ni;
     // α (d × ni, row-major): the fixed block is I, the free block solves M_ff X = −M_fc.
-    let (free, fixed) = match constraint {
-        Constraint::A0 => (ni..d, 0..ni),
-        Constraint::An => (0..nn, nn..d),
-    };
+    let (free, fixed) = free_and_fixed(constraint, n, ni);
     let mff: Vec<f64> = free
         .clone()
         .flat_map(|a| free.clone().map(move |b| m[a * d + b]))

@@ -78,6 +78,22 @@ impl ZMap {
         }
     }
 
+    /// The root z of a pole λ [rad/s] (the inverse of [`ZMap::pole`]).
+    pub fn root(&self, lam: c64) -> c64 {
+        match *self {
+            ZMap::Sampled { dt } => (lam * dt).exp(),
+            ZMap::Bilinear { t } => (lam * (0.5 * t) + 1.0) / (-(lam * (0.5 * t)) + 1.0),
+        }
+    }
+
+    /// dλ/dz at the root `z`, rad/s: 1/(zΔt) for the sampled map, (4/T)/(z + 1)² for the bilinear one.
+    pub fn dpole(&self, z: c64) -> c64 {
+        match *self {
+            ZMap::Sampled { dt } => (z * dt).inv(),
+            ZMap::Bilinear { t } => ((z + 1.0) * (z + 1.0)).inv() * (4.0 / t),
+        }
+    }
+
     /// The pole λ [rad/s] of a root z; None where there is none (z = 0, or z = −1 for the bilinear map).
     pub fn pole(&self, z: c64) -> Option<c64> {
         match *self {
@@ -105,6 +121,14 @@ mod tests {
             assert!(z.norm() < 1.0 && z.im > 0.0);
             let back = map.pole(z).unwrap();
             assert!((back - lam).norm() < 1e-9 * lam.norm(), "{map:?}: {back}");
+            assert!((map.root(lam) - z).norm() < 1e-12, "{map:?}: root");
+            // dλ/dz against a central difference.
+            let h = 1e-6;
+            let num = (map.pole(z + h).unwrap() - map.pole(z - h).unwrap()) / (2.0 * h);
+            assert!(
+                (num - map.dpole(z)).norm() < 1e-6 * map.dpole(z).norm(),
+                "{map:?}: dpole"
+            );
             // A line on the jω axis lands on the unit circle at the stated angle.
             let w = 1800.0;
             let zw = match map {

@@ -11,6 +11,7 @@ mod convert;
 mod modal;
 mod model;
 mod order;
+mod selection;
 mod signal;
 mod sim;
 
@@ -66,5 +67,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     order::register(m)?;
     modal::register(m)?;
+    selection::register(m)?;
     Ok(())
 }

@@ -41,19 +41,27 @@ impl PyFrfGroup {
 
 /// A stabilization diagram: `dt` [s] of the z-map (T of the bilinear map, Δt of the sampled one), the model `orders`, the pole
 /// `counts` per order, and per pole (concatenated by order) λ [rad/s] in `poles`, its shape in `shapes`
-/// (n_out, n_poles) and its participation vector in `participation` (n_ref, n_poles).
-#[pyclass(frozen, get_all, name = "Diagram", module = "gearoma._core")]
+/// (n_out, n_poles) and its participation vector in `participation` (n_ref, n_poles). It keeps the core's diagram
+/// (and, for pLSCF, its fit) for `select_modes` and `stability_labels`.
+#[pyclass(frozen, name = "Diagram", module = "gearoma._core")]
 pub(crate) struct PyDiagram {
+    #[pyo3(get)]
     dt: f64,
+    #[pyo3(get)]
     orders: Py<PyArray1<i64>>,
+    #[pyo3(get)]
     counts: Py<PyArray1<i64>>,
+    #[pyo3(get)]
     poles: Py<PyArray1<Complex64>>,
+    #[pyo3(get)]
     shapes: Py<PyArray2<Complex64>>,
+    #[pyo3(get)]
     participation: Py<PyArray2<Complex64>>,
+    pub(crate) inner: Diagram,
 }
 
 impl PyDiagram {
-    fn new(py: Python<'_>, diagram: &Diagram) -> Self {
+    fn new(py: Python<'_>, diagram: Diagram) -> Self {
         let total: usize = diagram.orders.iter().map(|o| o.poles.len()).sum();
         let (no, ni) = (diagram.n_out, diagram.n_ref);
         let flat = |part: fn(&crate::modal::OrderPoles) -> &Vec<Complex64>| -> Vec<Complex64> {
@@ -74,7 +82,16 @@ impl PyDiagram {
             poles: vec_to_numpy(py, flat(|o| &o.poles)),
             shapes: array_to_numpy(py, by_pole(flat(|o| &o.shapes), no)),
             participation: array_to_numpy(py, by_pole(flat(|o| &o.participation), ni)),
+            inner: diagram,
         }
+    }
+}
+
+#[pymethods]
+impl PyDiagram {
+    /// The diagram with only its orders ≤ `max_order`.
+    fn truncated(&self, py: Python<'_>, max_order: usize) -> PyDiagram {
+        PyDiagram::new(py, self.inner.truncated(max_order))
     }
 }
 
@@ -100,7 +117,7 @@ fn lsce(
             n_samples,
         )
     })?;
-    Ok(PyDiagram::new(py, &diagram))
+    Ok(PyDiagram::new(py, diagram))
 }
 
 /// LSFD residues of the rows of the data: `a` and `b` (n_rows, n_modes) of λ and λ*, the `lower` and `upper`
@@ -168,7 +185,7 @@ fn plscf(
         mapping: parse("mapping", mapping)?,
     };
     let diagram = detached(py, move || core_plscf(&FrfSet::from_groups(&groups, band)?, &opts))?;
-    Ok(PyDiagram::new(py, &diagram))
+    Ok(PyDiagram::new(py, diagram))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
