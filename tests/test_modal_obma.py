@@ -75,20 +75,3 @@ def test_noisy_order_functions():
     assert len(r) == M.freq_hz.size, np.round(r.freq_hz, 2)
     assert np.abs(r.freq_hz / M.freq_hz - 1).max() < 2e-3
     assert np.abs(r.damping / M.damping - 1).max() < 0.15
-
-
-def test_shape_mac_uses_only_the_outputs_whose_data_reach_the_pole():
-    """Two order functions on different frequency ranges (as the mesh harmonics of a run-up): the shape row of the
-    order that never reaches a pole is an extrapolated numerator that wanders from model order to model order,
-    so the vector criterion compares only the rows whose data span the pole's frequency."""
-    low = runup_order_function(M, 6.0, rpm=(300.0, 3000.0))  # 30–300 Hz
-    high = runup_order_function(M, 6.0, rpm=(3200.0, 6200.0))  # 320–620 Hz
-    st, _ = gearoma.obma([low, high], max_order=20)
-    n = low.values.shape[0]
-    rng = np.random.default_rng(0)
-    shape = rng.standard_normal(2 * n) + 1j * rng.standard_normal(2 * n)
-    other = shape.copy()
-    other[n:] = rng.standard_normal(n)  # rows of the high-range order differ completely
-    v, w = shape[:, None], other[:, None]
-    assert st._vector_mac(v, w, np.array([100.0]))[0] == pytest.approx(1.0)  # only the low rows reach 100 Hz
-    assert st._vector_mac(v, w, np.array([500.0]))[0] < 0.9  # at 500 Hz the differing rows count

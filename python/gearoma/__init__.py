@@ -13,7 +13,7 @@ from ._core import NumericalError
 from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
-from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
+from .modal import ModalResult, Stabilization, SweepRateWarning, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
 from .order import (
     CleaningReport,
@@ -65,6 +65,7 @@ __all__ = [
     "Stage",
     "StaticState",
     "Study",
+    "SweepRateWarning",
     "__version__",
     "analyze",
     "get_num_threads",

@@ -1,0 +1,59 @@
+"""Array checks and small vector helpers shared by the modal wrappers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import numeric_array, real_array, real_scalar
+
+
+def complex_array(x, name: str, ndim: tuple[int, ...]) -> np.ndarray:
+    return numeric_array(x, name, ndim=ndim, complex_ok=True)
+
+
+def band_of(band):
+    """`band` as (low, high) Hz floats, or None."""
+    if band is None:
+        return None
+    try:
+        lo, hi = band
+    except (TypeError, ValueError):
+        raise TypeError(f"band: expected (low, high) in Hz, got {band!r}") from None
+    return real_scalar(lo, "band"), real_scalar(hi, "band")
+
+
+def frf3(freq_hz, frf):
+    """(freq_hz (n,), frf (n_out, n_ref, n)) from FRFs of shape (n_out, n_ref, n) or (n_out, n)."""
+    f = real_array(freq_hz, "freq_hz")
+    h = complex_array(frf, "frf", (2, 3))
+    if h.ndim == 2:
+        h = h[:, None, :]
+    if h.shape[-1] != f.size:
+        raise ValueError(
+            f"frf: last axis has {h.shape[-1]} lines but freq_hz has {f.size}; frequency must be the last axis"
+        )
+    return f, h
+
+
+def mac(a, b=None) -> np.ndarray:
+    """Modal assurance criterion between the columns of `a` (n_dof, n_a) and `b` (n_dof, n_b), in [0, 1].
+
+    MAC_ij = |a_iᴴ b_j|² / ((a_iᴴ a_i)(b_jᴴ b_j)); `b` defaults to `a`. 1-D inputs are single vectors.
+    """
+    a = complex_array(a, "a", (1, 2))
+    b = a if b is None else complex_array(b, "b", (1, 2))
+    a2, b2 = (a[:, None] if a.ndim == 1 else a), (b[:, None] if b.ndim == 1 else b)
+    if a2.shape[0] != b2.shape[0]:
+        raise ValueError(f"b: has {b2.shape[0]} degrees of freedom, a has {a2.shape[0]}")
+    num = np.abs(a2.conj().T @ b2) ** 2
+    den = np.outer(np.sum(np.abs(a2) ** 2, 0), np.sum(np.abs(b2) ** 2, 0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    return out[0, 0] if a.ndim == 1 and b.ndim == 1 else out
+
+
+def unit_max(s: np.ndarray) -> np.ndarray:
+    """Each column scaled so its entry of largest modulus is 1 (zero columns stay zero)."""
+    idx = np.argmax(np.abs(s), axis=0)
+    big = s[idx, np.arange(s.shape[1])]
+    return s / np.where(big == 0, 1.0, big)

@@ -1,0 +1,281 @@
+"""The stabilization diagram: poles of every model order, their stability labels and the selection of modes (the
+labels, the clustering, the picking and the uncertainty run in the core, docs/algorithms.md §3.2 and §3.6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from .._validate import integer, real_array, real_scalar
+from ._arrays import unit_max
+from .result import ModalResult, lsfd
+
+LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vector, all three
+
+#: Noise estimate of the uncertainty (docs/algorithms.md §3.6): |residual|² averaged over ±20 lines of each
+#: output, line-to-line correlation up to 16 lags.
+NOISE_HALF_WIDTH = 20
+NOISE_MAX_LAG = 16
+
+
+def _tolerances(tol_freq, tol_damping, tol_mac, levels) -> dict:
+    for name, tol in (("tol_freq", tol_freq), ("tol_damping", tol_damping), ("tol_mac", tol_mac)):
+        if not (real_scalar(tol, name) > 0):
+            raise ValueError(f"{name}: must be > 0, got {tol}")
+    return dict(
+        tol_freq=float(tol_freq),
+        tol_damping=float(tol_damping),
+        tol_mac=float(tol_mac),
+        levels=integer(levels, "levels", minimum=1),
+    )
+
+
+@dataclass(frozen=True)
+class Stabilization:
+    """Poles of every model order of one estimation (a stabilization diagram).
+
+    `orders` (int), `dt` (s) of the map between frequency and z (T of the bilinear map for `plscf`, Δt of
+    z = e^{sΔt} for `lsce` and `obma`), `method` ("plscf" or "lsce"); per order, `.poles(n)`
+    (rad/s, Re λ < 0), `.freq_hz(n)`, `.damping(n)`, `.shapes(n)` (n_out, n_poles) and `.participation(n)`
+    (n_ref, n_poles). Keeps the data it came from for `.plot()` and for LSFD shapes in `.select()`, and the core's
+    diagram for the selection.
+    """
+
+    orders: np.ndarray
+    dt: float
+    method: str
+    _poles: tuple
+    _shapes: tuple
+    _participation: tuple
+    _data: tuple = field(default=(), repr=False)  # ((freq_hz, frf (n_out, n_ref, n)), ...) groups
+    _lsfd_conjugate: str = "real"
+    _raw: Any = field(default=None, repr=False)  # the _core.Diagram
+
+    def __repr__(self) -> str:
+        n = sum(p.size for p in self._poles)
+        return f"Stabilization({self.method}, orders {self.orders.min()}…{self.orders.max()}, {n} poles)"
+
+    def _index(self, order: int) -> int:
+        hits = np.flatnonzero(self.orders == order)
+        if hits.size == 0:
+            raise ValueError(f"order: {order} is not in the diagram (orders {self.orders.min()}…{self.orders.max()})")
+        return int(hits[0])
+
+    def poles(self, order: int) -> np.ndarray:
+        """Poles λ (rad/s) of model `order`, Im λ > 0 and Re λ < 0, by ascending frequency."""
+        return self._poles[self._index(order)]
+
+    def freq_hz(self, order: int) -> np.ndarray:
+        """Natural frequencies |λ|/2π (Hz) of model `order`."""
+        return np.abs(self.poles(order)) / (2 * np.pi)
+
+    def damping(self, order: int) -> np.ndarray:
+        """Damping ratios −Re λ/|λ| of model `order`."""
+        p = self.poles(order)
+        return -p.real / np.abs(p)
+
+    def shapes(self, order: int) -> np.ndarray:
+        """Mode-shape estimates (n_out, n_poles) of model `order` from the fitted numerators (empty for LSCE)."""
+        return self._shapes[self._index(order)]
+
+    def participation(self, order: int) -> np.ndarray:
+        """Participation factors (n_ref, n_poles) of model `order`."""
+        return self._participation[self._index(order)]
+
+    def truncated(self, max_order: int) -> Stabilization:
+        """The same diagram with only its orders ≤ `max_order` (the model order :func:`gearoma.obma` chose)."""
+        max_order = integer(max_order, "max_order", minimum=int(self.orders.min()))
+        k = int(np.sum(self.orders <= max_order))
+        return Stabilization(
+            self.orders[:k],
+            self.dt,
+            self.method,
+            self._poles[:k],
+            self._shapes[:k],
+            self._participation[:k],
+            self._data,
+            self._lsfd_conjugate,
+            self._raw.truncated(max_order),
+        )
+
+    def labels(
+        self, *, tol_freq: float = 0.01, tol_damping: float = 0.05, tol_mac: float = 0.02, levels: int = 1
+    ) -> list:
+        """Stability letter of every pole of every order, against the nearest pole of each of the `levels`
+        previous orders: "s" frequency, damping and vector stable; "v" frequency and vector; "d" frequency and
+        damping; "f" frequency only; "o" none (and every pole of the first `levels` orders).
+
+        tol_freq, tol_damping: relative changes (0.01 = 1 %); tol_mac: 1 − MAC of the shapes (participation
+        vectors for LSCE), over the outputs whose data reach the pole's frequency. Returns a list with one array of
+        letters per order.
+        """
+        flat = _core.stability_labels(self._raw, **_tolerances(tol_freq, tol_damping, tol_mac, levels))
+        letters = flat.view("S1").astype("<U1")
+        return np.split(letters, np.cumsum([p.size for p in self._poles])[:-1])
+
+    def select(
+        self,
+        freqs=None,
+        *,
+        tol_freq: float = 0.01,
+        tol_damping: float = 0.05,
+        tol_mac: float = 0.02,
+        levels: int = 1,
+        min_fraction: float = 0.3,
+        pick_tol: float = 0.02,
+        uncertainty: bool = True,
+    ) -> ModalResult:
+        """Modes from the diagram.
+
+        Automatic (``freqs=None``): the stable poles ("s", see `labels`) of all orders are clustered by
+        frequency (a pole joins the latest of the last three clusters whose running median frequency is within
+        `tol_freq` and whose last member's shape has MAC ≥ 1 − 5·`tol_mac`, else starts a new one), each cluster
+        keeps one pole per order (the nearest to its median), and clusters present in at least `min_fraction` of
+        the orders (and in 3) are modes. Manual (``freqs=[...]`` in Hz): for each frequency, the stable poles
+        within `pick_tol` (relative) of it, one per order; if there are none, the poles of any label.
+
+        Frequency and damping are the cluster medians, `spread` their standard deviations over the cluster; with
+        `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the representative pole
+        (docs/algorithms.md §3.6). Shapes come from an LSFD on the stored data (with residuals).
+        """
+        if not (0 < real_scalar(min_fraction, "min_fraction") <= 1):
+            raise ValueError(f"min_fraction: must be in (0, 1], got {min_fraction}")
+        if freqs is not None:
+            freqs = real_array(freqs, "freqs")
+        sel = _core.select_modes(
+            self._raw,
+            **_tolerances(tol_freq, tol_damping, tol_mac, levels),
+            min_fraction=float(min_fraction),
+            pick_tol=real_scalar(pick_tol, "pick_tol"),
+            freqs=freqs,
+            uncertainty=bool(uncertainty),
+            noise_half_width=NOISE_HALF_WIDTH,
+            noise_max_lag=NOISE_MAX_LAG,
+        )
+        return self._result(sel)
+
+    def _result(self, sel) -> ModalResult:
+        reps = [tuple(r) for r in sel.representative]
+        ni = self._participation[0].shape[0] if self._participation else 0
+        part = np.array([self._participation[k][:, i] for k, i in reps]).T if reps else np.zeros((ni, 0), complex)
+        wn = 2 * np.pi * sel.freq_hz
+        poles = -sel.damping * wn + 1j * wn * np.sqrt(np.clip(1 - sel.damping**2, 0, None))
+        shapes = self._lsfd_shapes(poles) if reps else np.zeros((0, 0), complex)
+        if shapes is None:
+            shapes = np.array([self._vectors(k)[:, i] for k, i in reps]).T
+        nan = np.full(sel.freq_hz.size, np.nan)
+        return ModalResult(
+            sel.freq_hz,
+            sel.damping,
+            sel.spread_freq_hz,
+            sel.spread_damping,
+            sel.cluster_size.astype(int),
+            shapes,
+            part,
+            sel.freq_std,
+            sel.damping_std,
+            nan,
+            nan.copy(),
+        )
+
+    def _vectors(self, k: int) -> np.ndarray:
+        s = self._shapes[k]
+        return s if s.shape[0] > 0 else self._participation[k]
+
+    def _lsfd_shapes(self, poles):
+        if not self._data:
+            return None
+        parts = []
+        for f, h in self._data:
+            fit = lsfd(f, h, poles, residuals=True, conjugate=self._lsfd_conjugate)
+            parts.append(fit.shapes if self._lsfd_conjugate == "real" else unit_max(fit.residues[:, 0, :]))
+        return unit_max(np.vstack(parts))
+
+    def indicator(self):
+        """(freq_hz, value) of the curve drawn under the diagram: the largest singular value of the FRF
+        matrix at each line (CMIF) for one grid, the sum of |data| per group otherwise."""
+        if not self._data:
+            return None
+        if len(self._data) == 1:
+            f, h = self._data[0]
+            return f, np.linalg.svd(np.moveaxis(h, -1, 0), compute_uv=False)[:, 0]
+        # Groups on their own grids: sum their |data| interpolated on one grid over the whole span.
+        grid = np.linspace(min(g[0].min() for g in self._data), max(g[0].max() for g in self._data), 2000)
+        total = np.zeros_like(grid)
+        for f, h in self._data:
+            o = np.argsort(f)
+            inside = (grid >= f.min()) & (grid <= f.max())
+            total[inside] += np.interp(grid[inside], f[o], np.abs(h).sum(axis=(0, 1))[o])
+        return grid, total
+
+    def plot(
+        self,
+        ax=None,
+        *,
+        tol_freq: float = 0.01,
+        tol_damping: float = 0.05,
+        tol_mac: float = 0.02,
+        levels: int = 1,
+        unit: str = "",
+    ):
+        """Classic stabilization diagram: model order vs pole frequency, one marker per stability label, over the
+        CMIF (one grid) or the summed |data| (several grids) in the data's `unit`; the legend, outside the axes,
+        says what each marker means with the tolerances used. Returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(10, 5), constrained_layout=True)
+        labels = self.labels(tol_freq=tol_freq, tol_damping=tol_damping, tol_mac=tol_mac, levels=levels)
+        f, d, v = f"{100 * tol_freq:g} %", f"{100 * tol_damping:g} %", f"{100 * tol_mac:g} %"
+        style = {
+            "o": ("o", "0.65", "new or unstable"),
+            "f": ("x", "tab:orange", f"frequency stable (Δf ≤ {f})"),
+            "d": ("d", "tab:blue", f"frequency and damping (Δζ ≤ {d})"),
+            "v": ("^", "tab:purple", f"frequency and shape (1 − MAC ≤ {v})"),
+            "s": ("s", "tab:green", "stable in all three"),
+        }
+        ind = self.indicator()
+        if ind is not None:
+            ax2 = ax.twinx()
+            ax2.semilogy(ind[0], ind[1], color="k", lw=0.8, alpha=0.6)
+            what = "CMIF" if len(self._data) == 1 else "Σ |data|"
+            ax2.set_ylabel(f"{what} [{unit}]" if unit else f"{what} [data unit]")
+            ax.set_zorder(ax2.get_zorder() + 1)
+            ax.patch.set_visible(False)
+        for letter, (mk, col, name) in style.items():
+            empty = [np.empty(0)]
+            xs = np.concatenate(
+                [np.abs(p[lab == letter]) / (2 * np.pi) for p, lab in zip(self._poles, labels)] or empty
+            )
+            ys = np.concatenate([np.full(np.sum(lab == letter), n) for n, lab in zip(self.orders, labels)] or empty)
+            ax.plot(xs, ys, mk, ms=4, mfc="none" if letter != "s" else col, color=col, ls="none", label=name)
+        ax.set_xlabel("pole frequency |λ|/2π [Hz]")
+        ax.set_ylabel("model order n [–]")
+        ax.legend(
+            loc="upper left",
+            bbox_to_anchor=(1.08, 1.0),
+            fontsize=8,
+            title=f"against order n − 1{'' if levels == 1 else f' … n − {levels}'}",
+            title_fontsize=8,
+        )
+        return ax
+
+
+def diagram_of(raw, method: str, data=(), conjugate: str = "real") -> Stabilization:
+    """The :class:`Stabilization` of a core diagram."""
+    idx = np.concatenate([[0], np.cumsum(raw.counts)]).astype(int)
+    sl = [slice(idx[i], idx[i + 1]) for i in range(len(raw.orders))]
+    return Stabilization(
+        np.asarray(raw.orders, int),
+        raw.dt,
+        method,
+        tuple(raw.poles[s] for s in sl),
+        tuple(raw.shapes[:, s] for s in sl),
+        tuple(raw.participation[:, s] for s in sl),
+        tuple(data),
+        conjugate,
+        raw,
+    )

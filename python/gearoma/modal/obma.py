@@ -1,0 +1,195 @@
+"""Order-based modal analysis (docs/algorithms.md §3.3): pLSCF on order functions with LSFD shapes of complex
+participation, and the sweep rate of every identified mode."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import replace
+
+import numpy as np
+
+from .. import _core
+from .._validate import choice, integer, real_array, real_scalar
+from ._arrays import band_of, complex_array
+from .diagram import diagram_of
+from .estimators import auto_order, ceiling, model_order
+from .result import ModalResult
+
+#: Quasi-stationary identification needs η = (df/dt)/(2ζf)² at most this (docs/algorithms.md §3.4).
+MAX_SWEEP_RATE = 0.1
+
+
+class SweepRateWarning(UserWarning):
+    """An identified mode was swept faster than quasi-stationary identification allows (η > 0.1): its damping
+    and frequency carry a sweep bias; ``ModalResult.min_duration_s`` says how long a run-up would do."""
+
+
+def _order_function_arrays(of, i):
+    name = f"order_functions[{i}]"
+    for attr in ("order", "freq_hz", "values"):
+        if not hasattr(of, attr):
+            raise TypeError(f"{name}: has no attribute {attr!r} (expected an OrderFunction)")
+    f = real_array(of.freq_hz, f"{name}.freq_hz")
+    v = complex_array(of.values, f"{name}.values", (1, 2))
+    v = v[None, :] if v.ndim == 1 else v
+    if v.shape[-1] != f.size:
+        raise ValueError(f"{name}.values: has {v.shape[-1]} points but freq_hz has {f.size}")
+    extra = {}
+    for attr in ("rpm", "time"):
+        x = getattr(of, attr, None)
+        if x is not None:
+            x = real_array(x, f"{name}.{attr}")
+            if x.size != f.size:
+                raise ValueError(f"{name}.{attr}: has {x.size} points but freq_hz has {f.size}")
+        extra[attr] = x
+    o = np.argsort(f, kind="stable")  # a run-down comes in decreasing frequency
+    f, v = f[o], v[:, o]
+    rpm, time = (None if x is None else x[o] for x in (extra["rpm"], extra["time"]))
+    if np.any(np.diff(f) == 0):
+        k = int(np.flatnonzero(np.diff(f) == 0)[0])
+        raise ValueError(
+            f"{name}.freq_hz: duplicate frequency {f[k]} Hz (a speed held constant?); average or drop the repeats"
+        )
+    return name, f, v, rpm, time
+
+
+def sweep_rates(modes: ModalResult, sweeps) -> tuple[np.ndarray, np.ndarray]:
+    """(η, run-up length for η = 0.1 [s]) per mode: η = (df/dt)/(2ζf)² of the fastest of the `sweeps` ((freq_hz,
+    time) of each order function, the lines used) whose lines reach the mode, NaN where none does; the length is
+    the run-up's duration (the time the order function spans) × η/0.1, the same profile stretched."""
+    eta = np.full(len(modes), np.nan)
+    need = np.full(len(modes), np.nan)
+    for f, t in sweeps:
+        if t is None or f.size < 3 or np.ptp(t) <= 0:
+            continue
+        rate = np.gradient(f, t)  # Hz/s along the run
+        duration = float(np.ptp(t))
+        for k, (fk, zk) in enumerate(zip(modes.freq_hz, modes.damping)):
+            if not (f[0] <= fk <= f[-1]) or zk <= 0:
+                continue
+            e = abs(float(np.interp(fk, f, rate))) / (2 * zk * fk) ** 2
+            if not e <= eta[k]:  # NaN or smaller
+                eta[k], need[k] = e, duration * e / MAX_SWEEP_RATE
+    return eta, need
+
+
+def obma(
+    order_functions,
+    *,
+    max_order="auto",
+    band=None,
+    compensate: bool = True,
+    cap_hz=None,
+    mask_ends: float = 0.02,
+    mask_hz=(),
+    constraint: str = "a0",
+    min_order: int = 1,
+    freqs=None,
+    **select_options,
+):
+    """Order-based modal analysis: pLSCF on order functions, then LSFD with complex participation.
+
+    A rotating force at ω = o·Ω gives O_p(ω) ∝ ω²(H_px(ω) − jH_py(ω)) (seed eq. 4–6). Every channel of
+    every order function is an output of one common-denominator fit on its own frequency grid.
+
+    Parameters
+    ----------
+    order_functions : OrderFunction or sequence of them
+        Objects with `order`, `freq_hz` (n,) [Hz], `values` complex (n_channels, n), optionally `rpm` (n,) and
+        `time` (n,) [s] (for the sweep rates). Unsorted frequencies (a run-down) are sorted; duplicate frequencies
+        are rejected.
+    max_order : int or "auto"
+        Highest model order; "auto" (default): the order at which the count of stable clusters saturates, up to
+        128 (docs/algorithms.md §3.2).
+    band : (float, float), optional
+        Frequency band, Hz.
+    compensate : bool
+        True: fit O/(jω)² with weight min(1, (f/cap_hz)²) per line (the division would amplify the low lines'
+        noise). False: keep the ω² factor and give the numerator 2 extra degrees.
+    cap_hz : float, optional
+        With `compensate`, lines below `cap_hz` get weight (f/cap_hz)² (the division by (jω)² amplifies their
+        noise by 1/ω²); lines above keep weight 1. Default: the lowest line used, i.e. unit weights.
+    mask_ends : float
+        Fraction of each order function's speed range (of its frequency range when it has no `rpm`) dropped at
+        both ends, where a resonance is only partly swept.
+    mask_hz : sequence of (float, float)
+        Frequency bands (Hz) to drop, e.g. where another order or a fixed-frequency component crosses.
+    constraint, min_order :
+        As `plscf`.
+    freqs : sequence of float, optional
+        Manual selection at these frequencies (Hz) instead of automatic clustering.
+    **select_options :
+        Passed to `Stabilization.select` (tol_freq, tol_damping, tol_mac, levels, min_fraction, uncertainty).
+
+    Returns
+    -------
+    (Stabilization, ModalResult)
+        The diagram, and the selected modes with shapes (n_order_functions·n_channels, n_modes) from an LSFD
+        with independent complex residues of the λ and λ* terms, noise standard deviations, and the sweep rate η
+        of each mode with the run-up length it needs (a :class:`SweepRateWarning` when some η exceeds 0.1).
+    """
+    ofs = [order_functions] if hasattr(order_functions, "values") else list(order_functions)
+    if not ofs:
+        raise ValueError("order_functions: is empty")
+    if not (0 <= real_scalar(mask_ends, "mask_ends") < 0.5):
+        raise ValueError(f"mask_ends: must be in [0, 0.5), got {mask_ends}")
+    max_order = model_order(max_order)
+    band = band_of(band)
+    groups = []
+    for i, of in enumerate(ofs):
+        name, f, v, rpm, time = _order_function_arrays(of, i)
+        axis = rpm if rpm is not None else f
+        lo, hi = axis.min(), axis.max()
+        keep = (axis >= lo + mask_ends * (hi - lo)) & (axis <= hi - mask_ends * (hi - lo)) & (f > 0)
+        for m in mask_hz:
+            mlo, mhi = band_of(m)
+            keep &= ~((f >= mlo) & (f <= mhi))
+        if band is not None:
+            keep &= (f >= band[0]) & (f <= band[1])
+        if keep.sum() >= 2:
+            groups.append((name, f[keep], v[:, keep], None if time is None else time[keep]))
+    if not groups:
+        raise ValueError("order_functions: no order function keeps 2 or more lines after band and masks")
+    fall = np.concatenate([g[1] for g in groups])
+    cap = fall.min() if cap_hz is None else real_scalar(cap_hz, "cap_hz")
+    if not cap > 0:
+        raise ValueError(f"cap_hz: must be > 0, got {cap_hz}")
+    fit_groups, lsfd_data = [], []
+    for _, f, v, _ in groups:
+        jw2 = (2j * np.pi * f) ** 2
+        comp = v / jw2
+        lsfd_data.append((f, comp[:, None, :]))
+        if compensate:
+            w = np.broadcast_to(np.minimum(1.0, (f / cap) ** 2), v.shape).copy()
+            fit_groups.append(_core.FrfGroup(f, np.ascontiguousarray(comp[:, None, :]), w))
+        else:
+            fit_groups.append(_core.FrfGroup(f, np.ascontiguousarray(v[:, None, :])))
+    extra = 0 if compensate else 2
+    top = ceiling(lsfd_data, 1, extra) if max_order == "auto" else max_order
+    # The sampled map z = e^{jωΔt}: order functions have independent λ and λ* residues, so the bilinear map's
+    # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
+    raw = _core.plscf(
+        fit_groups,
+        max_order=top,
+        min_order=integer(min_order, "min_order", minimum=1),
+        constraint=choice(constraint, "constraint"),
+        extra_numerator=extra,
+        mapping="sampled",
+        band=None,
+    )
+    diagram = diagram_of(raw, "plscf", lsfd_data, conjugate="independent")
+    if max_order == "auto":
+        diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
+    modes = diagram.select(freqs, **select_options)
+    eta, need = sweep_rates(modes, [(f, t) for _, f, _, t in groups])
+    modes = replace(modes, sweep_rate=eta, min_duration_s=need)
+    fast = np.flatnonzero(eta > MAX_SWEEP_RATE)
+    if fast.size:
+        warnings.warn(
+            SweepRateWarning(
+                "swept too fast for quasi-stationary identification (η > 0.1): "
+                + ", ".join(f"{modes.freq_hz[k]:.1f} Hz (η {eta[k]:.2g}, needs a {need[k]:.0f} s run-up)" for k in fast)
+            ),
+            stacklevel=2,
+        )
+    return diagram, modes
