@@ -21,5 +21,5 @@ pub use lsce::lsce;
 pub use lsfd::{lsfd, Conjugate, Residues};
 pub use plscf::{plscf, Constraint, Diagram, OrderPoles, PlscfOptions};
 pub use select::{labels, select, Label, LabelOptions, PoleRef, SelectOptions, Selected};
-pub use uncertainty::{pole_std, NoiseOptions};
+pub use uncertainty::{mode_std, pole_std, NoiseOptions};
 pub use zmap::{Mapping, ZMap};

@@ -13,18 +13,19 @@
 //! var x = ½ Re Σ_{k,k′} γ_k γ*_{k′} E[δH_k δH*_{k′}]. The frequency |λ|/2π and the damping −Re λ/|λ| are linear in
 //! (Re λ, Im λ) to first order.
 //!
-//! The noise: the output-error residual ε = H − B A⁻¹ of the same order, |ε|² averaged over ±`half_width` lines of
+//! The noise: the output-error residual ε = H − B A⁻¹ of the highest order the diagram fitted, |ε|² averaged over ±`half_width` lines of
 //! each output (noise may change with frequency, as that of an order function with the block length) and scaled by
 //! N/(N − p) for the p coefficients each output's fit absorbs; r(d) pooled over outputs from the normalised
 //! residuals, kept while above its own noise floor 2/√(pairs) (overlapping order-tracking blocks correlate
-//! neighbouring lines). Model error near a mode shows as residual there and inflates σ: the estimate is
-//! conservative when the model order is too low for the data.
+//! neighbouring lines). Model error shows as residual and inflates σ: the estimate is conservative when even the
+//! highest order cannot represent the data (order functions of a rotating force, whose independent λ and λ*
+//! residues a real-coefficient numerator only approximates).
 
 use crate::error::Result;
 use crate::modal::data::Group;
 use crate::modal::linalg::{lu_solve, null_vector};
 use crate::modal::plscf::{free_and_fixed, Diagram, Fit, Fitted};
-use crate::modal::select::PoleRef;
+use crate::modal::select::{PoleRef, Selected};
 use faer::c64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -53,26 +54,39 @@ pub fn pole_std(d: &Diagram, poles: &[PoleRef], opts: &NoiseOptions) -> Result<V
     let Some(state) = d.state.as_deref() else {
         return Ok(vec![None; poles.len()]);
     };
-    // The noise of each order used, once.
-    let mut used: Vec<usize> = poles.iter().map(|p| p.0).collect();
-    used.sort_unstable();
-    used.dedup();
-    let noise: Vec<(usize, Option<Noise>)> = used
-        .par_iter()
-        .map(|&k| (k, state.orders[k].fit.as_ref().map(|f| Noise::of(state, k, f, opts))))
-        .collect();
+    // The noise from the residual of the highest order the diagram fitted (kept beyond a truncation): the one with
+    // the least model error in its residual.
+    let Some((top, top_fit)) = state
+        .orders
+        .iter()
+        .enumerate()
+        .rev()
+        .find_map(|(k, o)| o.fit.as_ref().map(|f| (k, f)))
+    else {
+        return Ok(vec![None; poles.len()]);
+    };
+    let noise = Noise::of(state, top, top_fit, opts);
     poles
         .par_iter()
         .map(|&(k, i)| {
-            let of = &state.orders[k];
-            let (Some(fit), Some((_, Some(nz)))) = (of.fit.as_ref(), noise.iter().find(|(kk, _)| *kk == k)) else {
+            let Some(fit) = state.orders[k].fit.as_ref() else {
                 return Ok(None);
             };
             let lam = d.orders[k].poles[i];
             let g = Sensitivity::of(state, k, fit, lam)?;
-            Ok(Some((nz.std(&g.freq).sqrt(), nz.std(&g.damping).sqrt())))
+            Ok(Some((noise.std(&g.freq).sqrt(), noise.std(&g.damping).sqrt())))
         })
         .collect()
+}
+
+/// Standard deviations (frequency [Hz], damping ratio) of selected modes: those of each mode's member of the
+/// highest model order: its estimate carries the least model error (docs/algorithms.md §3.6).
+pub fn mode_std(d: &Diagram, modes: &[Selected], opts: &NoiseOptions) -> Result<Vec<Option<(f64, f64)>>> {
+    let top: Vec<PoleRef> = modes
+        .iter()
+        .map(|m| *m.members.iter().max_by_key(|r| r.0).unwrap_or(&m.representative))
+        .collect();
+    pole_std(d, &top, opts)
 }
 
 /// z^j for j = 0…m by recurrence (re-anchored every 32 powers), into `out`.

@@ -5,7 +5,7 @@ use super::convert::{array_to_numpy, numpy_to_array2, numpy_to_vec, vec_to_numpy
 use super::detached;
 use super::modal::PyDiagram;
 use crate::modal::{
-    labels as core_labels, linear_assignment as core_assignment, pole_std, select, LabelOptions, NoiseOptions,
+    labels as core_labels, linear_assignment as core_assignment, mode_std, select, LabelOptions, NoiseOptions,
     SelectOptions,
 };
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -34,8 +34,8 @@ fn stability_labels(
 }
 
 /// Selected modes, by ascending frequency: median `freq_hz` [Hz] and `damping` (ratio), their spreads over the
-/// cluster, `cluster_size`, the noise standard deviations `freq_std` [Hz] and `damping_std` at the representative
-/// pole (NaN for a diagram without a fit, LSCE), the representative pole as (order index, pole index) rows of
+/// cluster, `cluster_size`, the noise standard deviations `freq_std` [Hz] and `damping_std` at the mode's
+/// highest-order member (NaN for a diagram without a fit, LSCE), the representative pole as (order index, pole index) rows of
 /// `representative` (n_modes, 2), and every member as (mode, order index, pole index) rows of `members`.
 #[pyclass(frozen, get_all, name = "Selection", module = "gearoma._core")]
 pub(crate) struct PySelection {
@@ -51,7 +51,7 @@ pub(crate) struct PySelection {
 }
 
 /// Modes of the diagram: automatic clustering, or the poles nearest `freqs` [Hz]; with `uncertainty`, the
-/// first-order noise standard deviations of each representative pole.
+/// first-order noise standard deviations of each mode (its highest-order member).
 #[pyfunction]
 #[pyo3(signature = (diagram, *, tol_freq, tol_damping, tol_mac, levels, min_fraction, pick_tol, freqs, uncertainty, noise_half_width, noise_max_lag))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
@@ -87,11 +87,10 @@ fn select_modes(
     let d = &diagram.inner;
     let (modes, std) = detached(py, || {
         let modes = select(d, &opts, freqs.as_deref())?;
-        let reps: Vec<_> = modes.iter().map(|m| m.representative).collect();
         let std = if uncertainty {
-            pole_std(d, &reps, &noise)?
+            mode_std(d, &modes, &noise)?
         } else {
-            vec![None; reps.len()]
+            vec![None; modes.len()]
         };
         Ok((modes, std))
     })?;

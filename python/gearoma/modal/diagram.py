@@ -138,8 +138,8 @@ class Stabilization:
         within `pick_tol` (relative) of it, one per order; if there are none, the poles of any label.
 
         Frequency and damping are the cluster medians, `spread` their standard deviations over the cluster; with
-        `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the representative pole
-        (docs/algorithms.md §3.6). Shapes come from an LSFD on the stored data (with residuals).
+        `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the cluster's member of the
+        highest model order (docs/algorithms.md §3.6). Shapes come from an LSFD on the stored data (with residuals).
         """
         if not (0 < real_scalar(min_fraction, "min_fraction") <= 1):
             raise ValueError(f"min_fraction: must be in (0, 1], got {min_fraction}")
