@@ -429,9 +429,9 @@ mod tests {
             vec![Label::New, Label::New],
             "the mode is new at its first order"
         );
-        for k in 2..6 {
-            assert_eq!(lab[k][0], Label::Stable, "order {}", k + 1);
-            assert!(lab[k][1..].iter().all(|l| *l == Label::New));
+        for (k, lk) in lab.iter().enumerate().skip(2) {
+            assert_eq!(lk[0], Label::Stable, "order {}", k + 1);
+            assert!(lk[1..].iter().all(|l| *l == Label::New));
         }
         // Two levels: order 3 compares with order 1 too, which has no pole near 100 Hz.
         let two = labels(&diagram(), &LabelOptions { levels: 2, ..OPTS }).unwrap();

@@ -26,7 +26,8 @@ use crate::modal::data::Group;
 use crate::modal::linalg::{lu_solve, null_vector};
 use crate::modal::plscf::{free_and_fixed, Diagram, Fit, Fitted};
 use crate::modal::select::{PoleRef, Selected};
-use faer::c64;
+use faer::linalg::matmul::matmul;
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -66,6 +67,8 @@ pub fn pole_std(d: &Diagram, poles: &[PoleRef], opts: &NoiseOptions) -> Result<V
         return Ok(vec![None; poles.len()]);
     };
     let noise = Noise::of(state, top, top_fit, opts);
+    let width = state.orders[top].n + state.extra + 1;
+    let lines: Vec<Mat<c64>> = groups(state).map(|(_, g)| line_powers(state, g, width)).collect();
     poles
         .par_iter()
         .map(|&(k, i)| {
@@ -73,7 +76,7 @@ pub fn pole_std(d: &Diagram, poles: &[PoleRef], opts: &NoiseOptions) -> Result<V
                 return Ok(None);
             };
             let lam = d.orders[k].poles[i];
-            let g = Sensitivity::of(state, k, fit, lam)?;
+            let g = Sensitivity::of(state, k, fit, lam, &lines)?;
             Ok(Some((noise.std(&g.freq).sqrt(), noise.std(&g.damping).sqrt())))
         })
         .collect()
@@ -87,6 +90,19 @@ pub fn mode_std(d: &Diagram, modes: &[Selected], opts: &NoiseOptions) -> Result<
         .map(|m| *m.members.iter().max_by_key(|r| r.0).unwrap_or(&m.representative))
         .collect();
     pole_std(d, &top, opts)
+}
+
+/// z_k^j of every line k of the group `g` (rows) for j < `width` (columns).
+fn line_powers(state: &Fitted, g: &Group, width: usize) -> Mat<c64> {
+    let mut zp = vec![c64::new(0.0, 0.0); width];
+    let mut z = Mat::<c64>::zeros(g.n_freq(), width);
+    for (line, w) in g.omega.iter().enumerate() {
+        powers(state.map.root(c64::new(0.0, *w)).unit_circle(), &mut zp);
+        for (j, v) in zp.iter().enumerate() {
+            z[(line, j)] = *v;
+        }
+    }
+    z
 }
 
 /// z^j for j = 0…m by recurrence (re-anchored every 32 powers), into `out`.
@@ -305,7 +321,8 @@ struct Sensitivity {
 }
 
 impl Sensitivity {
-    fn of(state: &Fitted, k: usize, fit: &Fit, lam: c64) -> Result<Self> {
+    /// `lines`: the powers of every group's lines ([`line_powers`], at least as wide as this order needs).
+    fn of(state: &Fitted, k: usize, fit: &Fit, lam: c64, lines: &[Mat<c64>]) -> Result<Self> {
         let of = &state.orders[k];
         let (n, ni, e) = (of.n, state.data.n_ref, state.extra);
         let (d, rows) = ((n + 1) * ni, n + e + 1);
@@ -355,58 +372,80 @@ impl Sensitivity {
                 yf
             })
             .collect();
+        let y_cols = Mat::<f64>::from_fn(d, ncol, |a, col| y_full[col][a]);
         let (re, im) = (lam.re, lam.im);
         let m2 = lam.norm_sqr();
         let m = m2.sqrt();
         let mut freq = Vec::new();
         let mut damping = Vec::new();
-        for (o0, g) in groups(state) {
+        for ((o0, g), zmat) in groups(state).zip(lines) {
             let nf = g.n_freq();
-            // b_{oc} = R_o⁻¹ S_o y_c = L_o⁻ᵀ (Q_o y_c), per output and column.
-            let b: Vec<Vec<Vec<f64>>> = (o0..o0 + g.n_out)
-                .map(|og| {
-                    let (l, q) = &state.factors[og];
-                    let dmax = q.len() / l.size();
-                    y_full
-                        .iter()
-                        .map(|yf| {
-                            let mut t: Vec<f64> = (0..rows)
-                                .map(|j| (0..d).map(|a| q[j * dmax + a] * yf[a]).sum::<f64>())
-                                .collect();
-                            l.backward(&mut t, rows, 1);
-                            t
-                        })
-                        .collect()
-                })
-                .collect();
+            // Every polynomial of the sensitivity, evaluated at every line of the group in one product
+            // P = Z·C (nf × K): Z the powers z_k^j (j < rows), C's columns the coefficients of, in turn, the
+            // entries of A (ni²), of p_col (ni per column) and of b_{o,col} (per output and column), with
+            // b_{oc} = R_o⁻¹ S_o y_c = L_o⁻ᵀ (Q_o y_c).
+            let width = rows.max(n + 1);
+            let (k_p, k_b) = (ni * ni, ni * ni + ncol * ni);
+            let k = k_b + g.n_out * ncol;
+            let mut coef = Mat::<c64>::zeros(width, k);
+            for j in 0..=n {
+                for q in 0..ni * ni {
+                    coef[(j, q)] = c64::new(fit.alpha[j * ni * ni + q], 0.0);
+                }
+                for (col, yf) in y_full.iter().enumerate() {
+                    for i in 0..ni {
+                        coef[(j, k_p + col * ni + i)] = c64::new(yf[j * ni + i], 0.0);
+                    }
+                }
+            }
+            for o in 0..g.n_out {
+                let (l, q) = &state.factors[o0 + o];
+                let dmax = q.len() / l.size();
+                // Q_o y (rows × ncol, row-major), then L_o⁻ᵀ column by column.
+                let mut t = vec![0.0; rows * ncol];
+                matmul(
+                    MatMut::from_row_major_slice_mut(&mut t, rows, ncol),
+                    Accum::Replace,
+                    MatRef::from_row_major_slice_with_stride(q, rows, d, dmax),
+                    y_cols.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                for col in 0..ncol {
+                    l.backward(&mut t[col..], rows, ncol);
+                    for j in 0..rows {
+                        coef[(j, k_b + o * ncol + col)] = c64::new(t[j * ncol + col], 0.0);
+                    }
+                }
+            }
+            let mut pv = Mat::<c64>::zeros(nf, k);
+            matmul(
+                pv.as_mut(),
+                Accum::Replace,
+                zmat.as_ref().subcols(0, width),
+                coef.as_ref(),
+                c64::new(1.0, 0.0),
+                Par::Seq,
+            );
             let mut gf = vec![vec![vec![c64::new(0.0, 0.0); ni]; nf]; g.n_out];
             let mut gz = gf.clone();
+            let mut gx = [vec![c64::new(0.0, 0.0); ni], vec![c64::new(0.0, 0.0); ni]];
             for line in 0..nf {
-                powers(state.map.root(c64::new(0.0, g.omega[line])).unit_circle(), &mut zp);
-                let ak = denominator(&fit.alpha, n, ni, &zp);
-                // p_col(z_k) = Σ_j z^j y_full[col][j, :].
-                let p: Vec<Vec<c64>> = y_full
-                    .iter()
-                    .map(|yf| {
-                        (0..ni)
-                            .map(|i| (0..=n).map(|j| zp[j] * yf[j * ni + i]).sum::<c64>())
-                            .collect()
-                    })
-                    .collect();
+                let ak = |i: usize, c: usize| pv[(line, i * ni + c)];
                 for o in 0..g.n_out {
                     let w = g.w[o * nf + line];
                     if w == 0.0 {
                         continue;
                     }
                     let h = &g.h[(o * nf + line) * ni..(o * nf + line + 1) * ni];
-                    let mut gx = [vec![c64::new(0.0, 0.0); ni], vec![c64::new(0.0, 0.0); ni]];
-                    for (col, pc) in p.iter().enumerate() {
+                    gx.iter_mut().flatten().for_each(|v| *v = c64::new(0.0, 0.0));
+                    for col in 0..ncol {
                         let (x, c) = (col / ni, col % ni);
-                        let bz: c64 = (0..rows).map(|j| zp[j] * b[o][col][j]).sum();
-                        let hp: c64 = h.iter().zip(pc).map(|(a, b)| a * b).sum();
+                        let bz = pv[(line, k_b + o * ncol + col)];
+                        let hp: c64 = (0..ni).map(|i| h[i] * pv[(line, k_p + col * ni + i)]).sum();
                         let qv = -(hp + bz) * w;
                         for (i, gi) in gx[x].iter_mut().enumerate() {
-                            *gi += qv.conj() * ak[i * ni + c] * w;
+                            *gi += qv.conj() * ak(i, c) * w;
                         }
                     }
                     // f = |λ|/2π and ζ = −Re λ/|λ| to first order in (Re λ, Im λ).
