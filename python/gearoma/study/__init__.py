@@ -5,6 +5,7 @@ Modules: :mod:`~gearoma.study.config` (:class:`StudyConfig`), :mod:`~gearoma.stu
 predicts), :mod:`~gearoma.study.paper` (:func:`paper_study`, :class:`Study`, :class:`LoadStudy`),
 :mod:`~gearoma.study.matching` (:class:`ModeMatch`: model vs identified modes), :mod:`~gearoma.study.prediction`
 (:class:`OrderResponseModel`: the model's order functions), :mod:`~gearoma.study.tables`,
+:mod:`~gearoma.study.tracks` (:class:`Track`: modes across loads),
 :mod:`~gearoma.study.report` and :mod:`~gearoma.study.seed` (the seed paper's published numbers).
 """
 
@@ -14,6 +15,7 @@ from .matching import ModeMatch, match_modes
 from .orders import mesh_candidates
 from .paper import LoadStudy, Study, paper_study
 from .prediction import OrderResponseModel, ring_sensor_row
+from .tracks import Track, tracks
 
 __all__ = [
     "STUDY_ANALYSIS",
@@ -24,8 +26,10 @@ __all__ = [
     "OrderResponseModel",
     "Study",
     "StudyConfig",
+    "Track",
     "match_modes",
     "mesh_candidates",
     "paper_study",
     "ring_sensor_row",
+    "tracks",
 ]

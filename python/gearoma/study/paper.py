@@ -137,6 +137,21 @@ class Study:
 
         return plot_load_trends(self, axes)
 
+    def tracks(self, *, tol_freq: float = 0.15):
+        """The identified modes followed across the loads, paired by MAC and frequency (Hungarian): one
+        :class:`~gearoma.study.tracks.Track` per mode with frequency [Hz] and damping vs load and their noise σ
+        (see :func:`gearoma.study.tracks.tracks`)."""
+        from .tracks import tracks
+
+        return tracks(self, tol_freq=tol_freq)
+
+    def plot_tracks(self, axes=None):
+        """The seed's Fig. 14 from :meth:`tracks`: tracked frequency, its change with load and damping, ±2σ, with
+        the seed's Table 5 (Num and Exp) overlaid; returns the three axes."""
+        from .tracks import plot_tracks
+
+        return plot_tracks(self, axes)
+
     def report(self, out_dir) -> Path:
         """Write ``report.md`` and ``report.html`` with the figures (PNG) and tables, and the table as
         ``modes.csv`` (:meth:`to_csv`), into `out_dir`; returns the Markdown path."""

@@ -10,6 +10,7 @@ import numpy as np
 from .. import _figures
 from .._report import Report
 from . import seed
+from .tracks import plot_tracks
 
 
 def _fig_speed(study, plt):
@@ -234,7 +235,12 @@ def write_report(study, out_dir) -> Path:
             title=f"Stabilization diagram, {res.load:g} N·m (dotted: model modes)",
         )
         rep.figure(fig, f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
-    rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Frequency, error and damping vs load.")
+    rep.figure(
+        plot_tracks(study)[0].figure,
+        "fig14_tracks",
+        "Modes tracked across loads (MAC and frequency, Hungarian pairing), ±2σ, with the seed's Table 5.",
+    )
+    rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Identified vs model modes across loads.")
     rep.heading("Run parameters")
     rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items() if k != "analysis"))
     rep.code("\n".join(f"analysis.{k} = {v}" for k, v in asdict(a).items()))
