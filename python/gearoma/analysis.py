@@ -10,6 +10,7 @@ user or from the order map's strongest lines, and the modes are identified in th
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
@@ -19,7 +20,7 @@ import numpy as np
 
 from ._spectrogram import Spectrogram
 from ._validate import choice, integer, optional, pair, positive, real_scalar
-from .modal import ModalResult, Stabilization, obma
+from .modal import ModalResult, Stabilization, SweepRateWarning, obma
 from .order import METHODS, OrderFunction, OrderMap, ShaftAngle, order_function, order_map
 from .recording import Recording
 
@@ -82,6 +83,7 @@ class FrameOrderFunction:
     values: np.ndarray
     rpm: np.ndarray
     channels: tuple[str, ...]
+    time: np.ndarray | None = None  # s, for the sweep rate of each mode (docs/algorithms.md §3.7)
 
 
 def _floats(x, name: str) -> tuple[float, ...]:
@@ -351,7 +353,9 @@ def _obma_inputs(
             keep = peak >= peak.max() * 10 ** (-s.channel_level_db / 20)
         excitation = p.excitation if s.frame == "carrier" else p.order
         channels = tuple(c for c, k in zip(of.channels, keep) if k)
-        out.append(FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm, channels))
+        out.append(
+            FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm, channels, of.time)
+        )
     return out
 
 
@@ -405,5 +409,12 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     picked = _pick_orders(om, s, notes)
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)
-    stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", SweepRateWarning)
+        stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+    for w in caught:
+        if issubclass(w.category, SweepRateWarning):
+            notes.append(f"OBMA: {w.message}")
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     return Analysis(recording, s, angle, spec, om, tuple(picked), tuple(ofs), tuple(inputs), stab, modes, tuple(notes))

@@ -16,8 +16,8 @@ from .orders import mesh_candidates
 
 __all__ = ["STUDY_ANALYSIS", "StudyConfig"]
 
-#: The study's analysis: the shared defaults, OBMA in the carrier frame on 100–1100 Hz.
-STUDY_ANALYSIS = AnalysisSettings(frame="carrier", band=(100.0, 1100.0))
+#: The study's analysis: the shared defaults, OBMA in the carrier frame on 50–1100 Hz.
+STUDY_ANALYSIS = AnalysisSettings(frame="carrier", band=(50.0, 1100.0))
 
 # Names a StudyConfig took before the analysis settings moved into `StudyConfig.analysis`.
 _RENAMED = {"tacho_ppr": "ppr", "extra_orders": "orders"}

@@ -220,7 +220,7 @@ def paper_study(
         the analysis settings, e.g. ``tacho_ppr`` (its ``ppr``), ``method``/``revs_per_block``/``overlap`` (order
         functions: COT on 1-revolution blocks, 75 % overlap), ``frame`` ("carrier": OBMA on the frequency of the
         excitation l·f_m, where the model's modes live; "fixed": on the housing-frame frequency), ``band``
-        (100–1100 Hz), ``max_model_order`` (32).
+        (50–1100 Hz), ``max_model_order`` (32).
 
     Orders: the mesh harmonics l·gmf (l ≤ ``max_harmonic``) and their carrier sidebands l·gmf ± c are candidates
     (:func:`~gearoma.study.mesh_candidates`); one is analysed when its order cut in a ``map_revs``-revolution
