@@ -22,6 +22,18 @@ def plt():
     return pyplot
 
 
+def row_of_axes(axes, n: int, figsize: tuple[float, float]):
+    """`axes` as a flat array of `n` axes (a new figure with one row of them when None); returns (figure, axes).
+    ValueError naming `axes` when it holds another number."""
+    if axes is None:
+        fig, axes = plt().subplots(1, n, figsize=figsize, constrained_layout=True)
+        return fig, np.asarray(axes).ravel()
+    axes = np.asarray(axes).ravel()
+    if axes.size != n:
+        raise ValueError(f"axes: expected {n} axes, got {axes.size}")
+    return axes[0].figure, axes
+
+
 def grid(n: int, *, width: float = 11.0, row_height: float = 3.2, **kw):
     """A figure with `n` axes on two columns (one if n = 1); returns (figure, flat axes)."""
     cols = 2 if n > 1 else 1

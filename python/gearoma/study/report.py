@@ -71,14 +71,7 @@ def _fig_order_maps(study, sensor_index: int, sensor: str):
 def plot_load_trends(study, axes=None):
     """Frequency, frequency error and damping of the identified modes vs load (the seed's Fig. 14) on three axes
     (created if not given); returns them."""
-    plt = _figures.plt()
-    if axes is None:
-        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
-    else:
-        axes = np.asarray(axes).ravel()
-        if axes.size != 3:
-            raise ValueError(f"axes: expected 3 axes, got {axes.size}")
-        fig = axes[0].figure
+    fig, axes = _figures.row_of_axes(axes, 3, (14, 4.2))
     loads = np.array(study.loads)
     n = max(len(r.matches) for r in study.results)
     for i in range(n):

@@ -123,14 +123,7 @@ def plot_tracks(study, axes=None, *, min_loads: int = 2):
     (Num) and experimental (Exp) Table 5 frequencies overlaid; (b) each track's change of frequency from its first
     identified load, % with ±2σ; (c) tracked damping ±2σ with the seed's experimental damping. Tracks identified at
     fewer than `min_loads` loads are left out. Returns the three axes."""
-    plt = _figures.plt()
-    if axes is None:
-        fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
-    else:
-        axes = np.asarray(axes).ravel()
-        if axes.size != 3:
-            raise ValueError(f"axes: expected 3 axes, got {axes.size}")
-        fig = axes[0].figure
+    fig, axes = _figures.row_of_axes(axes, 3, (15, 4.6))
     sl = np.array(seed.LOADS)
     t5 = np.array([seed.table5(L)[:13] for L in sl])  # modes 1–13 are given at every load
     for k in range(t5.shape[1]):
