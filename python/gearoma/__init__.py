@@ -13,8 +13,9 @@ from ._core import NumericalError
 from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
+from .calibration import Calibration, calibrate
 from .modal import ModalResult, Stabilization, SweepRateWarning, lsce, lsfd, mac, obma, plscf
-from .model import Bench, Modes, Stage, StaticState
+from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
 from .order import (
     CleaningReport,
     OrderFunction,
@@ -26,6 +27,7 @@ from .order import (
     vold_kalman,
 )
 from .recording import FrequencyResponse, Recording
+from .sensitivity import Sensitivity
 from .sim import RunUp, simulate_many, simulate_runup, simulate_system
 from .spectral import spectrogram
 from .study import Study, paper_study
@@ -47,10 +49,13 @@ def get_num_threads() -> int:
 
 
 __all__ = [
+    "SEED_DAMPING",
     "Analysis",
     "AnalysisSettings",
     "Bench",
+    "Calibration",
     "CleaningReport",
+    "DampingLaw",
     "FrequencyResponse",
     "ModalResult",
     "Modes",
@@ -59,6 +64,7 @@ __all__ = [
     "OrderMap",
     "Recording",
     "RunUp",
+    "Sensitivity",
     "ShaftAngle",
     "Spectrogram",
     "Stabilization",
@@ -68,6 +74,7 @@ __all__ = [
     "SweepRateWarning",
     "__version__",
     "analyze",
+    "calibrate",
     "get_num_threads",
     "lsce",
     "lsfd",

@@ -14,6 +14,7 @@ mod order;
 mod selection;
 mod signal;
 mod sim;
+mod updating;
 
 /// Run `f` with the GIL released. A panic (a bug, never an expected outcome) becomes a `RuntimeError`
 /// instead of crossing the boundary; a core error becomes its Python exception (see [`convert`]).
@@ -68,5 +69,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     order::register(m)?;
     modal::register(m)?;
     selection::register(m)?;
+    updating::register(m)?;
     Ok(())
 }

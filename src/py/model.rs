@@ -169,8 +169,10 @@ impl PyBench {
         matrix_to_numpy(py, &self.inner.k_mean())
     }
 
-    fn damping(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
-        matrix_to_numpy(py, &self.inner.damping())
+    fn damping(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        let bench = self.inner.clone();
+        let c = detached(py, move || bench.damping())?;
+        Ok(matrix_to_numpy(py, &c))
     }
 
     fn mesh_vectors(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
