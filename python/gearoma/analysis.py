@@ -353,9 +353,7 @@ def _obma_inputs(
             keep = peak >= peak.max() * 10 ** (-s.channel_level_db / 20)
         excitation = p.excitation if s.frame == "carrier" else p.order
         channels = tuple(c for c, k in zip(of.channels, keep) if k)
-        out.append(
-            FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm, channels, of.time)
-        )
+        out.append(FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm, channels, of.time))
     return out
 
 
