@@ -1,5 +1,7 @@
 """Order-based modal analysis on synthetic order functions of a rotating force (seed eq. 4–6) over a run-up."""
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 from synthetic_frf import model, runup_order_function
@@ -75,3 +77,39 @@ def test_noisy_order_functions():
     assert len(r) == M.freq_hz.size, np.round(r.freq_hz, 2)
     assert np.abs(r.freq_hz / M.freq_hz - 1).max() < 2e-3
     assert np.abs(r.damping / M.damping - 1).max() < 0.15
+
+
+@dataclass(frozen=True)
+class TimedOrderFunction:
+    """An order function with the times of its lines (what obma reads for the sweep rate)."""
+
+    order: float
+    freq_hz: np.ndarray
+    values: np.ndarray
+    rpm: np.ndarray
+    time: np.ndarray
+
+
+def test_sweep_rate_of_each_mode_and_the_warning_when_the_ramp_is_too_fast():
+    of = runup_order_function(M, 10.0)  # linear 300 → 6000 rpm: df/dt = 10·5700/60/T Hz/s
+    duration = 20.0
+    timed = TimedOrderFunction(of.order, of.freq_hz, of.values, of.rpm, np.linspace(0.0, duration, of.rpm.size))
+    with pytest.warns(gearoma.SweepRateWarning, match="needs a"):
+        _, r = gearoma.obma([timed], max_order=60)
+    rate = 10.0 * 5700.0 / 60.0 / duration
+    np.testing.assert_allclose(r.sweep_rate, rate / (2 * r.damping * r.freq_hz) ** 2, rtol=1e-9)
+    assert r.sweep_rate.max() > 0.1  # 58 Hz at ζ 1.2 %: η ≈ 24
+    # The same profile stretched to the reported length gives η = 0.1 for each mode.
+    np.testing.assert_allclose(r.min_duration_s, duration * r.sweep_rate / 0.1, rtol=1e-12)
+    # Without times there is no sweep rate (NaN) and no warning.
+    _, plain = gearoma.obma([of], max_order=60)
+    assert np.all(np.isnan(plain.sweep_rate))
+
+
+def test_model_order_chosen_from_the_data_finds_every_crossed_mode():
+    ofs = [runup_order_function(M, o) for o in (6.0, 10.0)]
+    st, r = gearoma.obma(ofs)  # max_order="auto"
+    want = crossed(ofs)
+    assert len(r) == want.sum(), np.round(r.freq_hz, 2)
+    assert np.abs(r.freq_hz / M.freq_hz[want] - 1).max() < 1e-3
+    assert int(st.orders.max()) in (8, 12, 16, 24, 32, 48, 64, 96, 128) or int(st.orders.max()) > 96

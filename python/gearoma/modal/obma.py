@@ -55,15 +55,14 @@ def _order_function_arrays(of, i):
 
 def sweep_rates(modes: ModalResult, sweeps) -> tuple[np.ndarray, np.ndarray]:
     """(η, run-up length for η = 0.1 [s]) per mode: η = (df/dt)/(2ζf)² of the fastest of the `sweeps` ((freq_hz,
-    time) of each order function, the lines used) whose lines reach the mode, NaN where none does; the length is
-    the run-up's duration (the time the order function spans) × η/0.1, the same profile stretched."""
+    time [s]) of the lines used and the whole run's duration [s], per order function) whose lines reach the mode,
+    NaN where none does; the length is the duration × η/0.1, the same speed profile stretched."""
     eta = np.full(len(modes), np.nan)
     need = np.full(len(modes), np.nan)
-    for f, t in sweeps:
-        if t is None or f.size < 3 or np.ptp(t) <= 0:
+    for f, t, duration in sweeps:
+        if f.size < 3 or np.ptp(t) <= 0:
             continue
         rate = np.gradient(f, t)  # Hz/s along the run
-        duration = float(np.ptp(t))
         for k, (fk, zk) in enumerate(zip(modes.freq_hz, modes.damping)):
             if not (f[0] <= fk <= f[-1]) or zk <= 0:
                 continue
@@ -147,7 +146,8 @@ def obma(
         if band is not None:
             keep &= (f >= band[0]) & (f <= band[1])
         if keep.sum() >= 2:
-            groups.append((name, f[keep], v[:, keep], None if time is None else time[keep]))
+            sweep = None if time is None else (time[keep], float(np.ptp(time)))
+            groups.append((name, f[keep], v[:, keep], sweep))
     if not groups:
         raise ValueError("order_functions: no order function keeps 2 or more lines after band and masks")
     fall = np.concatenate([g[1] for g in groups])
@@ -181,7 +181,7 @@ def obma(
     if max_order == "auto":
         diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
     modes = diagram.select(freqs, **select_options)
-    eta, need = sweep_rates(modes, [(f, t) for _, f, _, t in groups])
+    eta, need = sweep_rates(modes, [(f, *sw) for _, f, _, sw in groups if sw is not None])
     modes = replace(modes, sweep_rate=eta, min_duration_s=need)
     fast = np.flatnonzero(eta > MAX_SWEEP_RATE)
     if fast.size:
