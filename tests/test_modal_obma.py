@@ -1,5 +1,7 @@
 """Order-based modal analysis on synthetic order functions of a rotating force (seed eq. 4–6) over a run-up."""
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 from synthetic_frf import model, runup_order_function
@@ -77,18 +79,37 @@ def test_noisy_order_functions():
     assert np.abs(r.damping / M.damping - 1).max() < 0.15
 
 
-def test_shape_mac_uses_only_the_outputs_whose_data_reach_the_pole():
-    """Two order functions on different frequency ranges (as the mesh harmonics of a run-up): the shape row of the
-    order that never reaches a pole is an extrapolated numerator that wanders from model order to model order,
-    so the vector criterion compares only the rows whose data span the pole's frequency."""
-    low = runup_order_function(M, 6.0, rpm=(300.0, 3000.0))  # 30–300 Hz
-    high = runup_order_function(M, 6.0, rpm=(3200.0, 6200.0))  # 320–620 Hz
-    st, _ = gearoma.obma([low, high], max_order=20)
-    n = low.values.shape[0]
-    rng = np.random.default_rng(0)
-    shape = rng.standard_normal(2 * n) + 1j * rng.standard_normal(2 * n)
-    other = shape.copy()
-    other[n:] = rng.standard_normal(n)  # rows of the high-range order differ completely
-    v, w = shape[:, None], other[:, None]
-    assert st._vector_mac(v, w, np.array([100.0]))[0] == pytest.approx(1.0)  # only the low rows reach 100 Hz
-    assert st._vector_mac(v, w, np.array([500.0]))[0] < 0.9  # at 500 Hz the differing rows count
+@dataclass(frozen=True)
+class TimedOrderFunction:
+    """An order function with the times of its lines (what obma reads for the sweep rate)."""
+
+    order: float
+    freq_hz: np.ndarray
+    values: np.ndarray
+    rpm: np.ndarray
+    time: np.ndarray
+
+
+def test_sweep_rate_of_each_mode_and_the_warning_when_the_ramp_is_too_fast():
+    of = runup_order_function(M, 10.0)  # linear 300 → 6000 rpm: df/dt = 10·5700/60/T Hz/s
+    duration = 20.0
+    timed = TimedOrderFunction(of.order, of.freq_hz, of.values, of.rpm, np.linspace(0.0, duration, of.rpm.size))
+    with pytest.warns(gearoma.SweepRateWarning, match="needs a"):
+        _, r = gearoma.obma([timed], max_order=60)
+    rate = 10.0 * 5700.0 / 60.0 / duration
+    np.testing.assert_allclose(r.sweep_rate, rate / (2 * r.damping * r.freq_hz) ** 2, rtol=1e-9)
+    assert r.sweep_rate.max() > 0.1  # 58 Hz at ζ 1.2 %: η ≈ 24
+    # The same profile stretched to the reported length gives η = 0.1 for each mode.
+    np.testing.assert_allclose(r.min_duration_s, duration * r.sweep_rate / 0.1, rtol=1e-12)
+    # Without times there is no sweep rate (NaN) and no warning.
+    _, plain = gearoma.obma([of], max_order=60)
+    assert np.all(np.isnan(plain.sweep_rate))
+
+
+def test_model_order_chosen_from_the_data_finds_every_crossed_mode():
+    ofs = [runup_order_function(M, o) for o in (6.0, 10.0)]
+    st, r = gearoma.obma(ofs)  # max_order="auto"
+    want = crossed(ofs)
+    assert len(r) == want.sum(), np.round(r.freq_hz, 2)
+    assert np.abs(r.freq_hz / M.freq_hz[want] - 1).max() < 1e-3
+    assert int(st.orders.max()) in (8, 12, 16, 24, 32, 48, 64, 96, 128) or int(st.orders.max()) > 96

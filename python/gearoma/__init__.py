@@ -14,7 +14,7 @@ from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
 from .calibration import Calibration, calibrate
-from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
+from .modal import ModalResult, Stabilization, SweepRateWarning, lsce, lsfd, mac, obma, plscf
 from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
 from .order import (
     CleaningReport,
@@ -71,6 +71,7 @@ __all__ = [
     "Stage",
     "StaticState",
     "Study",
+    "SweepRateWarning",
     "__version__",
     "analyze",
     "calibrate",

@@ -194,69 +194,19 @@ fn mac(s: &TargetShapes, i: usize, m: &Multiplet, modes: &Modes) -> f64 {
     (projected / norm2).clamp(0.0, 1.0)
 }
 
-/// Minimum-cost assignment of every row to a distinct column (rows ≤ columns), by shortest augmenting paths with
-/// potentials (the O(n²m) Hungarian algorithm). Returns the column of each row.
+/// Minimum-cost assignment of every row to a distinct column (rows ≤ columns, finite costs): the linear assignment
+/// of `crate::modal` (shortest augmenting paths with potentials, docs/algorithms.md §3.8). Returns the column of each
+/// row.
 pub(crate) fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
     let n = cost.len();
-    if n == 0 {
-        return vec![];
-    }
-    let m = cost[0].len();
+    let m = cost.first().map_or(0, Vec::len);
     debug_assert!(m >= n);
-    // 1-based with a virtual column 0; u, v potentials, way[] the augmenting path, owner[j] the row of column j.
-    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; m + 1]);
-    let (mut owner, mut way) = (vec![0usize; m + 1], vec![0usize; m + 1]);
-    for i in 1..=n {
-        owner[0] = i;
-        let mut j0 = 0;
-        let mut min_to = vec![f64::INFINITY; m + 1];
-        let mut used = vec![false; m + 1];
-        loop {
-            used[j0] = true;
-            let i0 = owner[j0];
-            let (mut delta, mut j1) = (f64::INFINITY, 0);
-            for j in 1..=m {
-                if !used[j] {
-                    let reduced = cost[i0 - 1][j - 1] - u[i0] - v[j];
-                    if reduced < min_to[j] {
-                        min_to[j] = reduced;
-                        way[j] = j0;
-                    }
-                    if min_to[j] < delta {
-                        delta = min_to[j];
-                        j1 = j;
-                    }
-                }
-            }
-            for j in 0..=m {
-                if used[j] {
-                    u[owner[j]] += delta;
-                    v[j] -= delta;
-                } else {
-                    min_to[j] -= delta;
-                }
-            }
-            j0 = j1;
-            if owner[j0] == 0 {
-                break;
-            }
-        }
-        loop {
-            let j1 = way[j0];
-            owner[j0] = owner[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
-            }
-        }
-    }
-    let mut out = vec![0; n];
-    for j in 1..=m {
-        if owner[j] > 0 {
-            out[owner[j] - 1] = j - 1;
-        }
-    }
-    out
+    let flat: Vec<f64> = cost.iter().flatten().copied().collect();
+    crate::modal::linear_assignment(&flat, n, m)
+        .expect("finite costs of n × m")
+        .into_iter()
+        .map(|j| j.expect("every row is paired when rows ≤ columns and costs are finite"))
+        .collect()
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ mod convert;
 mod modal;
 mod model;
 mod order;
+mod selection;
 mod signal;
 mod sim;
 mod updating;
@@ -67,6 +68,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     order::register(m)?;
     modal::register(m)?;
+    selection::register(m)?;
     updating::register(m)?;
     Ok(())
 }

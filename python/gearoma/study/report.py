@@ -10,6 +10,7 @@ import numpy as np
 from .. import _figures
 from .._report import Report
 from . import seed
+from .tracks import plot_tracks
 
 
 def _fig_speed(study, plt):
@@ -70,14 +71,7 @@ def _fig_order_maps(study, sensor_index: int, sensor: str):
 def plot_load_trends(study, axes=None):
     """Frequency, frequency error and damping of the identified modes vs load (the seed's Fig. 14) on three axes
     (created if not given); returns them."""
-    plt = _figures.plt()
-    if axes is None:
-        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), constrained_layout=True)
-    else:
-        axes = np.asarray(axes).ravel()
-        if axes.size != 3:
-            raise ValueError(f"axes: expected 3 axes, got {axes.size}")
-        fig = axes[0].figure
+    fig, axes = _figures.row_of_axes(axes, 3, (14, 4.2))
     loads = np.array(study.loads)
     n = max(len(r.matches) for r in study.results)
     for i in range(n):
@@ -242,7 +236,12 @@ def write_report(study, out_dir) -> Path:
             title=f"Stabilization diagram, {res.load:g} N·m (dotted: model modes)",
         )
         rep.figure(fig, f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
-    rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Frequency, error and damping vs load.")
+    rep.figure(
+        plot_tracks(study)[0].figure,
+        "fig14_tracks",
+        "Modes tracked across loads (MAC and frequency, Hungarian pairing), ±2σ, with the seed's Table 5.",
+    )
+    rep.figure(plot_load_trends(study)[0].figure, "fig14_load_trends", "Identified vs model modes across loads.")
     rep.heading("Run parameters")
     rep.code("\n".join(f"{k} = {v}" for k, v in asdict(cfg).items() if k != "analysis"))
     rep.code("\n".join(f"analysis.{k} = {v}" for k, v in asdict(a).items()))
