@@ -75,22 +75,24 @@ fn axpby(acc: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
     }
 }
 
+/// Frequency lines per block of the moment sums (the unit of parallel work).
+const MOMENT_BLOCK: usize = 64;
+
 fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
     let (nf, no) = (g.n_freq(), g.n_out);
     let dm = nb.max(n);
-    let chunk = (nf / (4 * rayon::current_num_threads()).max(1)).max(16);
-    let sums = (0..nf)
+    // Partial sums over fixed blocks of lines, added in block order: the same rounding whatever the number of
+    // threads or how rayon splits the work (a fold/reduce would sum in the order of its splits).
+    let blocks: Vec<Sums> = (0..nf.div_ceil(MOMENT_BLOCK))
         .into_par_iter()
-        .with_min_len(chunk)
-        .fold(
-            || {
-                (
-                    Sums::zero(no, ni, nb, n),
-                    (vec![0.0; dm + 1], vec![0.0; dm + 1]),
-                    vec![c64::new(0.0, 0.0); ni * ni],
-                )
-            },
-            |(mut acc, (mut zr, mut zi), mut gk), k| {
+        .map(|b| {
+            let lines = b * MOMENT_BLOCK..((b + 1) * MOMENT_BLOCK).min(nf);
+            let init = (
+                Sums::zero(no, ni, nb, n),
+                (vec![0.0; dm + 1], vec![0.0; dm + 1]),
+                vec![c64::new(0.0, 0.0); ni * ni],
+            );
+            lines.fold(init, |(mut acc, (mut zr, mut zi), mut gk), k| {
                 powers(map.angle(g.omega[k]), dm, &mut zr, &mut zi);
                 gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
                 for o in 0..no {
@@ -120,10 +122,11 @@ fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<V
                     axpby(t, gv.re, &zr, -gv.im, &zi);
                 }
                 (acc, (zr, zi), gk)
-            },
-        )
-        .map(|(acc, _, _)| acc)
-        .reduce(|| Sums::zero(no, ni, nb, n), Sums::add);
+            })
+            .0
+        })
+        .collect();
+    let sums = blocks.into_iter().fold(Sums::zero(no, ni, nb, n), Sums::add);
     // Back to the layouts of `Moments`.
     let ns = nb + n + 1;
     let r = sums.r.chunks(nb + 1).map(|c| c.to_vec()).collect();

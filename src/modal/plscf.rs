@@ -232,14 +232,18 @@ fn reduced_normal_equations(
     reduced
 }
 
+/// Runs of warm-started root searches: a fixed number, so that the roots (each polished from its run's previous
+/// order) do not depend on the number of threads.
+const ROOT_RUNS: usize = 4;
+
 /// The roots of every fitted order's denominator (None where the fit failed), each warm-started from the order
-/// below: the orders are cut into one run per thread, of equal Σ (n·n_ref)² cost.
+/// below: the orders are cut into `ROOT_RUNS` runs of equal Σ (n·n_ref)² cost, searched in parallel.
 fn warm_started_roots(
     fits: &[(usize, Option<Fit>)],
     ni: usize,
     constraint: Constraint,
 ) -> Result<Vec<Option<Vec<c64>>>> {
-    let runs = runs_of_equal_cost(fits, rayon::current_num_threads());
+    let runs = runs_of_equal_cost(fits, ROOT_RUNS);
     Ok(runs
         .into_par_iter()
         .map(|run| {
@@ -270,16 +274,16 @@ struct Fit {
     betas: Vec<Vec<f64>>,
 }
 
-/// Contiguous runs of `fits` (ascending orders), one per thread, of about equal Σ (n·n_ref)² (the cost of a
-/// warm-started root search); a run starts cold, so no more runs than threads.
-fn runs_of_equal_cost<T>(fits: &[(usize, T)], threads: usize) -> Vec<&[(usize, T)]> {
+/// At most `n_runs` contiguous runs of `fits` (ascending orders) of about equal Σ (n·n_ref)² (the cost of a
+/// warm-started root search); a run starts cold.
+fn runs_of_equal_cost<T>(fits: &[(usize, T)], n_runs: usize) -> Vec<&[(usize, T)]> {
     let cost = |k: usize| (fits[k].0 as f64).powi(2);
     let total: f64 = (0..fits.len()).map(cost).sum();
-    let per = total / threads.max(1) as f64;
+    let per = total / n_runs.max(1) as f64;
     let (mut runs, mut start, mut acc) = (Vec::new(), 0, 0.0);
     for k in 0..fits.len() {
         acc += cost(k);
-        if acc >= per * (runs.len() + 1) as f64 && runs.len() + 1 < threads {
+        if acc >= per * (runs.len() + 1) as f64 && runs.len() + 1 < n_runs {
             runs.push(&fits[start..=k]);
             start = k + 1;
         }
@@ -525,6 +529,20 @@ mod tests {
                 assert!(best < 1e-6, "{c:?}: {p} missed by {best}");
             }
             assert!(last.poles.iter().all(|q| q.re < 0.0 && q.im > 0.0));
+        }
+    }
+
+    #[test]
+    fn the_diagram_does_not_depend_on_the_number_of_threads() {
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| case(Constraint::A0).1)
+        };
+        let (one, three) = (on(1), on(3));
+        for (a, b) in one.orders.iter().zip(&three.orders) {
+            assert_eq!(a.order, b.order);
+            assert_eq!(a.poles, b.poles, "order {}: poles differ between 1 and 3 threads", a.order);
+            assert_eq!(a.shapes, b.shapes, "order {}: shapes differ between 1 and 3 threads", a.order);
         }
     }
 
