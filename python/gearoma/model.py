@@ -288,6 +288,12 @@ class Bench(_Named[_core.Bench]):
             raise TypeError("Bench: build it with Bench.paper(...)")
         super().__init__(core)
 
+    def __reduce__(self):
+        """A bench pickles as its named parameters and damping model, a few kB (Dask tasks carry benches,
+        docs/distributed.md); unpickling rebuilds the same model."""
+        name, zeta = _core.bench_damping_model(self._core)
+        return (_rebuild_bench, (self._core.params(), list(zeta) if name == "modal" else None))
+
     @classmethod
     def paper(
         cls,
@@ -536,6 +542,12 @@ class Bench(_Named[_core.Bench]):
     def mesh_stiffness_min(self) -> np.ndarray:
         """Per-mesh minimum of k_j over a mesh cycle, N/m (the Woodbury base of the integrator)."""
         return self._core.mesh_stiffness_min()
+
+
+def _rebuild_bench(params: list, zeta: list[float] | None) -> Bench:
+    """The bench of `params` (every named parameter, as ``_core.Bench.params()`` lists them) and modal `zeta`."""
+    core = _core.Bench.paper(200.0, False, "table3", []).with_params(params)
+    return Bench(core if zeta is None else _core.bench_with_damping(core, zeta))
 
 
 class Stage(_Named[_core.Stage]):

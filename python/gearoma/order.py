@@ -94,13 +94,26 @@ class ShaftAngle:
     the last pulse (``span``); it is never extrapolated, and queries outside raise ``ValueError``.
     """
 
-    __slots__ = ("_core", "ppr")
+    __slots__ = ("_core", "_recipe", "ppr")
 
-    def __init__(self, core: _core.ShaftAngle, ppr: int):
+    def __init__(self, core: _core.ShaftAngle, ppr: int, recipe: tuple | None = None):
         if not isinstance(core, _core.ShaftAngle):
             raise TypeError("ShaftAngle: build it with ShaftAngle.from_tacho, from_rpm or from_pulse_times")
         self._core = core
         self.ppr = ppr
+        # (constructor of _core.ShaftAngle, its positional and keyword arguments): a pickle rebuilds the angle by
+        # the same deterministic computation, bit for bit (Dask tasks return analyses, docs/distributed.md).
+        self._recipe = recipe
+
+    @classmethod
+    def _build(cls, constructor: str, args: tuple, kwargs: dict, ppr: int) -> ShaftAngle:
+        core = getattr(_core.ShaftAngle, constructor)(*args, **kwargs)
+        return cls(core, ppr, (constructor, args, kwargs))
+
+    def __reduce__(self):
+        if self._recipe is None:
+            raise TypeError("ShaftAngle: only angles built by from_tacho, from_rpm or from_pulse_times pickle")
+        return (ShaftAngle._build, (*self._recipe, self.ppr))
 
     @classmethod
     def from_tacho(
@@ -150,16 +163,14 @@ class ShaftAngle:
                 raise TypeError(f"levels: expected (low, high), got {levels!r}") from None
             levels = (real_scalar(lo, "levels"), real_scalar(hi, "levels"))
         edge = choice(edge, "edge")
-        core = _core.ShaftAngle.from_tacho(
-            arr,
-            fs,
+        options = dict(
             ppr=ppr,
             levels=levels,
             edge=edge,
             delay=real_scalar(delay, "delay"),
             smoothing=_optional_scalar(smoothing, "smoothing"),
         )
-        return cls(core, ppr)
+        return cls._build("from_tacho", (arr, fs), options, ppr)
 
     @classmethod
     def from_rpm(cls, t, rpm) -> ShaftAngle:
@@ -168,16 +179,14 @@ class ShaftAngle:
         θ(t) is the exact integral of the cubic spline through rpm/60, with θ = 0 at ``t[0]``; the speed of the
         model equals ``rpm`` at every given time.
         """
-        return cls(_core.ShaftAngle.from_rpm(real_array(t, "t"), real_array(rpm, "rpm")), 1)
+        return cls._build("from_rpm", (real_array(t, "t"), real_array(rpm, "rpm")), {}, 1)
 
     @classmethod
     def from_pulse_times(cls, times, ppr: int = 1, *, smoothing: float | None = None) -> ShaftAngle:
         """Shaft angle from clean pulse times [s] (an encoder): pulse k at angle k/ppr rev, no cleaning."""
         ppr = integer(ppr, "ppr", minimum=1)
-        core = _core.ShaftAngle.from_pulse_times(
-            real_array(times, "times"), ppr, smoothing=_optional_scalar(smoothing, "smoothing")
-        )
-        return cls(core, ppr)
+        options = {"smoothing": _optional_scalar(smoothing, "smoothing")}
+        return cls._build("from_pulse_times", (real_array(times, "times"), ppr), options, ppr)
 
     def _eval(self, fn, v, name):
         scalar = np.ndim(v) == 0
