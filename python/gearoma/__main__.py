@@ -35,27 +35,7 @@ def _paper(args: argparse.Namespace) -> int:
 def _read(path: Path, fs: float | None, tacho: str):
     from . import io
 
-    suffix = path.suffix.lower()
-    if suffix in (".uff", ".unv"):
-        rec = io.read_uff(path, tacho=tacho)
-    elif suffix == ".tdms":
-        rec = io.read_tdms(path, tacho=tacho)
-    elif suffix == ".csv":
-        rec = io.read_csv(path, fs=fs, tacho=tacho)
-    elif suffix == ".npz":
-        rec = io.read_npz(path)
-        if tacho not in rec.names:
-            raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(rec.names)}")
-        from dataclasses import replace
-
-        rec = replace(rec, tacho_channel=tacho)
-    else:
-        raise ValueError(f"FILE: {path}: unknown format {suffix!r}; expected .uff/.unv, .tdms, .csv or .npz")
-    from .recording import Recording
-
-    if not isinstance(rec, Recording):
-        raise ValueError(f"FILE: {path} holds FRFs, not time records; analyze needs a run-up recording")
-    return rec
+    return io.read_recording(path, fs=fs, tacho=tacho)
 
 
 def _analyze(args: argparse.Namespace) -> int:

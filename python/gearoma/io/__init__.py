@@ -5,12 +5,14 @@ Reading UFF, writing modes as UFF and TDMS either way need the optional extra ``
 writers write to a temporary file beside the target and rename it, so a failure never leaves a partial file.
 """
 
+from .recording import read_recording
 from .tabular import read_csv, read_npz, read_tdms, write_csv, write_npz, write_tdms
 from .uff import read_uff, write_modes_uff, write_uff
 
 __all__ = [
     "read_csv",
     "read_npz",
+    "read_recording",
     "read_tdms",
     "read_uff",
     "write_csv",
