@@ -104,7 +104,8 @@ def main() -> None:
     print(comparison.text())
     print()
     print("\n".join(f"{g:24s} ×{v:.4g} ± {cal.std[g]:.2g}" for g, v in cal.factors.items()))
-    print(f"\ncost {cal.options['cost']:.3f}, best start {cal.options['best_start']}, {elapsed:.0f} s; wrote {args.out}")
+    best = cal.options["best_start"]
+    print(f"\ncost {cal.options['cost']:.3f}, best start {best}, {elapsed:.0f} s; wrote {args.out}")
 
 
 if __name__ == "__main__":
