@@ -13,7 +13,9 @@ from ._core import NumericalError
 from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
+from .batch import AnalysisBatch, analyze_many
 from .calibration import Calibration, calibrate
+from .distributed import TaskError, TaskFailure
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
 from .order import (
@@ -51,6 +53,7 @@ def get_num_threads() -> int:
 __all__ = [
     "SEED_DAMPING",
     "Analysis",
+    "AnalysisBatch",
     "AnalysisSettings",
     "Bench",
     "Calibration",
@@ -71,8 +74,11 @@ __all__ = [
     "Stage",
     "StaticState",
     "Study",
+    "TaskError",
+    "TaskFailure",
     "__version__",
     "analyze",
+    "analyze_many",
     "calibrate",
     "get_num_threads",
     "lsce",

@@ -355,6 +355,20 @@ def _obma_inputs(
     return out
 
 
+def settings_of(settings: AnalysisSettings | None, options: dict) -> AnalysisSettings:
+    """`settings` (default :class:`AnalysisSettings`) with the fields in `options` replaced, checked."""
+    if settings is not None and not isinstance(settings, AnalysisSettings):
+        raise TypeError(f"settings: expected AnalysisSettings, got {type(settings).__name__}")
+    known = {f.name for f in fields(AnalysisSettings)}
+    for name in options:
+        if name not in known:
+            raise TypeError(f"{name}: not a setting of analyze; settings: {', '.join(sorted(known))}")
+    s = replace(settings or AnalysisSettings(), **options)
+    if s.frame == "carrier" and not s.candidates:
+        raise ValueError("frame: 'carrier' needs candidates (their excitation order in the carrier frame)")
+    return s
+
+
 def analyze(recording: Recording, settings: AnalysisSettings | None = None, **options) -> Analysis:
     """Order-based modal analysis of a recording: tacho → shaft angle, spectrogram, order map, the orders to analyse,
     their order functions, OBMA with automatic selection.
@@ -377,15 +391,7 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording: expected a Recording, got {type(recording).__name__}")
-    if settings is not None and not isinstance(settings, AnalysisSettings):
-        raise TypeError(f"settings: expected AnalysisSettings, got {type(settings).__name__}")
-    known = {f.name for f in fields(AnalysisSettings)}
-    for name in options:
-        if name not in known:
-            raise TypeError(f"{name}: not a setting of analyze; settings: {', '.join(sorted(known))}")
-    s = replace(settings or AnalysisSettings(), **options)
-    if s.frame == "carrier" and not s.candidates:
-        raise ValueError("frame: 'carrier' needs candidates (their excitation order in the carrier frame)")
+    s = settings_of(settings, options)
     chans = tuple(recording.response_channels if s.channels is None else s.channels)
     if not chans:
         raise ValueError("channels: no response channel to analyse")

@@ -539,46 +539,70 @@ def simulate_many(
     noise: float | Mapping[str, float] | None = None,
     seed: int | None = None,
     progress: bool = True,
+    client=None,
 ) -> list[RunUp]:
     """Run-ups of several benches (or paper benches at several loads, N·m) in parallel, in input order.
 
     Every run uses the same settings (see :func:`simulate_runup`); the runs share the worker threads
     (:func:`gearoma.set_num_threads`) with the GIL released, and the results do not depend on the thread count.
     Run i's noise comes from child i of ``seed``.
+
+    With ``client`` (a ``dask.distributed.Client``, the ``gearoma[dask]`` extra) each run is one task on the cluster,
+    carrying its bench's parameters and the options; the runs are the same bit for bit (docs/distributed.md). If
+    some runs fail, :class:`gearoma.distributed.TaskError` is raised after all finished, naming each failed bench
+    (``.failures``) and holding the others' run-ups (``.results``).
     """
+    options = {k: v for k, v in locals().items() if k not in ("benches_or_loads", "seed", "progress", "client")}
     if isinstance(benches_or_loads, (str, bytes)) or not isinstance(benches_or_loads, Sequence):
         kind = type(benches_or_loads).__name__
         raise TypeError(f"benches_or_loads: expected a sequence of benches or loads, got {kind}")
     benches = [_bench(b) for b in benches_or_loads]
     if not benches:
         raise ValueError("benches_or_loads: give at least one bench or load")
-    run, meta = _run_options(
-        rpm,
-        speed,
-        duration,
-        fs,
-        fs_out,
-        solver,
-        stiffness_sampling,
-        hht_alpha,
-        tacho_ppr,
-        tacho_duty,
-        tacho_phase,
-        tacho_rise_time,
-        tacho_levels,
+    children = np.random.SeedSequence(seed).spawn(len(benches))
+    if client is None:
+        return _simulate(benches, children, seed, progress, **options)
+    from . import distributed
+
+    distributed.check_client(client)
+    _options(**options)  # bad arguments raise here, before any task is sent
+    specs = [(b, child, seed, options) for b, child in zip(benches, children)]
+    labels = [f"bench {i} (load {b.params()['load']:g} N·m)" for i, b in enumerate(benches)]
+    results, failures = distributed.map_tasks(
+        _simulate_task, specs, labels, client=client, desc="run-ups", progress=progress
     )
+    return distributed.results_or_raise("simulate_many", results, failures)
+
+
+def _simulate_task(spec) -> RunUp:
+    """One run-up of :func:`simulate_many` on a worker."""
+    bench, child, seed, options = spec
+    return _simulate([bench], [child], seed, False, **options)[0]
+
+
+def _options(
+    outputs=None, sensor_angle=0.0, noise=None, tacho_noise=0.0, **run_options
+) -> tuple[_core.RunSpec, dict[str, Any], list[str], float, dict[str, float], float]:
+    """The checked options of :func:`simulate_many`: run spec, metadata, outputs, sensor angle, noise levels."""
+    run, meta = _run_options(**run_options)
     names = list(DEFAULT_OUTPUTS if outputs is None else outputs)
     if isinstance(outputs, str) or not all(isinstance(n, str) for n in names):
         raise TypeError("outputs: expected a sequence of output names (str)")
-    sim = _core.Simulation.bench(
-        [b._core for b in benches], outputs=names, sensor_angle=real_scalar(sensor_angle, "sensor_angle"), run=run
-    )
-    channel_names = [n for n in names if n != "mesh_force"]
-    levels = _noise_levels(noise, channel_names)
-    tacho_noise = _tacho_noise(tacho_noise)
+    levels = _noise_levels(noise, [n for n in names if n != "mesh_force"])
+    return run, meta, names, real_scalar(sensor_angle, "sensor_angle"), levels, _tacho_noise(tacho_noise)
+
+
+def _simulate(
+    benches: list[Bench], children: list[np.random.SeedSequence], seed, progress: bool, **options
+) -> list[RunUp]:
+    """The run-ups of `benches` in one parallel simulation, run i with the noise of SeedSequence `children[i]`;
+    `options` are those of :func:`simulate_many` (defaults for those not given)."""
+    run, meta, names, sensor_angle, levels, tacho_noise = _options(**{**_DEFAULTS, **options})
+    sim = _core.Simulation.bench([b._core for b in benches], outputs=names, sensor_angle=sensor_angle, run=run)
     records = _advance(sim, progress, f"run-up × {len(benches)}" if len(benches) > 1 else "run-up")
     out = []
-    for bench, rec, rng in zip(benches, records, _rngs(seed, len(benches))):
+    for bench, rec, child in zip(benches, records, children):
+        rng = np.random.default_rng(child)
         p = bench.params()
         run_meta = dict(
             meta,
@@ -661,6 +685,10 @@ def simulate_runup(bench, **kwargs) -> RunUp:
 
 # simulate_runup takes simulate_many's keyword options: show them in its signature (help(), IDEs, docs).
 _many = inspect.signature(simulate_many)
+#: The run options of simulate_many and their defaults.
+_DEFAULTS = {
+    name: p.default for name, p in list(_many.parameters.items())[1:] if name not in ("seed", "progress", "client")
+}
 _bench_parameter = inspect.Parameter("bench", inspect.Parameter.POSITIONAL_OR_KEYWORD)
 simulate_runup.__signature__ = _many.replace(  # type: ignore[attr-defined]
     parameters=[_bench_parameter, *list(_many.parameters.values())[1:]], return_annotation=RunUp

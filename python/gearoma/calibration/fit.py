@@ -6,6 +6,7 @@ builds the :class:`~gearoma.Calibration`."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -65,6 +66,60 @@ def _damping_law(targets: list[inputs.LoadTarget]) -> tuple[float, float] | None
     return float(intercept), float(slope)
 
 
+@dataclass(frozen=True)
+class _Fit:
+    """What the result takes from the best start's run, as NumPy: a cluster task returns it for its start."""
+
+    start: int
+    cost: float
+    theta: np.ndarray
+    status: str
+    evaluations: int
+    uncertainty: tuple[np.ndarray, np.ndarray, np.ndarray, float, bool]  # covariance, singular values, directions, σ
+    after: list[tuple[np.ndarray, np.ndarray]]  # per load: paired model frequencies, unused ones in the band, Hz
+    before: list[np.ndarray] | None  # per load: paired at the nominal factors (None: cannot be paired)
+
+
+def _fit(start: int, run: _core.Calibrator, sigma: float | None) -> _Fit:
+    u = run.uncertainty(sigma)
+    try:
+        before: list[np.ndarray] | None = [l.paired_hz for l in run.loads(np.zeros(len(run.theta)))]
+    except ValueError:  # the nominal model cannot be paired (too few modes above the band)
+        before = None
+    return _Fit(
+        start,
+        run.cost,
+        np.asarray(run.theta),
+        run.status,
+        run.evaluations,
+        (u.covariance, u.singular_values, u.directions, float(u.sigma), bool(u.estimated)),
+        [(l.paired_hz, l.unused_hz) for l in run.loads()],
+        before,
+    )
+
+
+def _iterate(run: _core.Calibrator, bar, start: int, max_evaluations: int) -> None:
+    """Advance `run` to convergence or its budget, 5 evaluations at a time (the bar counts them)."""
+    done = run.evaluations
+    while run.advance(5):
+        bar.update(run.evaluations - done)
+        done = run.evaluations
+        bar.set_postfix(start=start, cost=f"{run.cost:.4g}")
+    bar.update(max_evaluations - done)
+
+
+def _start_task(spec) -> _Fit | ValueError:
+    """One start of :func:`calibrate` on a worker: the fit, or the ValueError that refused its start."""
+    benches, rest, common, theta, start, sigma = spec
+    try:
+        run = _core.Calibrator([b._core for b in benches], *rest, start=theta, **common)
+    except ValueError as exc:
+        return exc
+    with tqdm(total=common["max_evaluations"], disable=True) as bar:
+        _iterate(run, bar, start, common["max_evaluations"])
+    return _fit(start, run, sigma)
+
+
 def calibrate(
     targets,
     parameters,
@@ -82,6 +137,7 @@ def calibrate(
     sigma: float | None = None,
     max_evaluations: int = 200,
     progress: bool = True,
+    client=None,
     **bench_options,
 ) -> Calibration:
     """Calibrate the bench: one log factor per group of parameters, fitted to identified natural frequencies.
@@ -126,7 +182,11 @@ def calibrate(
     max_evaluations : int
         Evaluation budget per start.
     progress : bool
-        A tqdm progress bar over the evaluations.
+        A tqdm progress bar over the evaluations (over the starts with `client`).
+    client : dask.distributed.Client, optional
+        Run each start as one task on the cluster (the ``gearoma[dask]`` extra; the benches travel as their
+        parameters); the calibration is the same bit for bit (docs/distributed.md). A start that fails other than
+        by being refused raises :class:`gearoma.distributed.TaskError` after all finished, naming the start.
     **bench_options
         Passed to `bench`, e.g. ``bearings="hertz"`` or parameter overrides.
 
@@ -176,53 +236,35 @@ def calibrate(
         xtol=1e-10,
         gtol=1e-10,
     )
-    args = (
-        [b._core for b in benches],
+    rest = (
         [list(t.freq_hz) for t in loads],
         bands,
         [_shapes(t, b) for t, b in zip(loads, benches)],
         list(groups.values()),
     )
-    runs, failures = [], []
-    with tqdm(total=n_starts * max_evaluations, desc="calibrate", disable=not progress, leave=False) as bar:
-        for i, start_theta in enumerate(_starts(n_starts, seed, theta0, lo, hi)):
-            try:
-                run = _core.Calibrator(*args, start=start_theta, **common)
-            except ValueError as exc:
-                if i == 0:
-                    raise
-                failures.append(str(exc))
-                bar.update(max_evaluations)
-                continue
-            done = run.evaluations
-            while run.advance(5):
-                bar.update(run.evaluations - done)
-                done = run.evaluations
-                bar.set_postfix(start=i, cost=f"{run.cost:.4g}")
-            bar.update(max_evaluations - done)
-            runs.append((run.cost, i, run))
-    cost, best_start, best = min(runs, key=lambda r: (r[0], r[1]))
-    u = best.uncertainty(sigma)
-    theta = np.asarray(best.theta)
-    std_log = np.sqrt(np.diag(u.covariance))
-    try:
-        before = [l.paired_hz for l in best.loads(np.zeros(len(names)))]
-    except ValueError:  # the nominal model cannot be paired (too few modes above the band)
-        before = [np.full(t.freq_hz.size, np.nan) for t in loads]
+    starts = _starts(n_starts, seed, theta0, lo, hi)
+    if client is None:
+        best, failures = _local_starts(benches, rest, common, starts, sigma, progress)
+    else:
+        best, failures = _cluster_starts(benches, rest, common, starts, sigma, progress, client)
+    covariance, singular_values, weights, sigma_used, estimated = best.uncertainty
+    theta = best.theta
+    std_log = np.sqrt(np.diag(covariance))
+    before = best.before or [np.full(t.freq_hz.size, np.nan) for t in loads]
     fits = tuple(
         LoadFit(
             load=t.load,
             target_hz=tuple(float(x) for x in t.freq_hz),
             before_hz=tuple(float(x) for x in b),
-            after_hz=tuple(float(x) for x in a.paired_hz),
-            unused_hz=tuple(float(x) for x in a.unused_hz),
+            after_hz=tuple(float(x) for x in paired),
+            unused_hz=tuple(float(x) for x in unused),
             band=bd,
         )
-        for t, b, a, bd in zip(loads, before, best.loads(), bands)
+        for t, b, (paired, unused), bd in zip(loads, before, best.after, bands)
     )
     directions = tuple(
-        Direction(float(s), (1.0 / s) if s > 0 else math.inf, {g: float(w) for g, w in zip(names, u.directions[:, i])})
-        for i, s in enumerate(u.singular_values)
+        Direction(float(s), (1.0 / s) if s > 0 else math.inf, {g: float(w) for g, w in zip(names, weights[:, i])})
+        for i, s in enumerate(singular_values)
     )
     options = {
         "bench": "Bench.paper" if bench is Bench.paper else getattr(bench, "__qualname__", repr(bench)),
@@ -234,9 +276,9 @@ def calibrate(
         "prior": prior,
         "n_starts": n_starts,
         "seed": seed,
-        "best_start": best_start,
+        "best_start": best.start,
         "failed_starts": failures,
-        "cost": cost,
+        "cost": best.cost,
         "status": best.status,
         "evaluations": best.evaluations,
         "provenance": "",
@@ -246,12 +288,50 @@ def calibrate(
         factors={g: float(math.exp(t)) for g, t in zip(names, theta)},
         std={g: float(math.exp(t) * s) for g, t, s in zip(names, theta, std_log)},
         std_log={g: float(s) for g, s in zip(names, std_log)},
-        covariance=u.covariance,
-        singular_values=u.singular_values,
+        covariance=covariance,
+        singular_values=singular_values,
         directions=directions,
         fits=fits,
-        sigma=float(u.sigma),
-        sigma_estimated=bool(u.estimated),
+        sigma=sigma_used,
+        sigma_estimated=estimated,
         options=options,
         damping_law=_damping_law(loads),
     )
+
+
+def _local_starts(benches, rest, common, starts, sigma, progress) -> tuple[_Fit, list[str]]:
+    """Every start here, one after the other (each evaluation's loads in parallel): the best fit (least cost, then
+    first start) and the messages of the refused starts. A refused first start raises."""
+    runs, failures = [], []
+    n_eval = common["max_evaluations"]
+    with tqdm(total=len(starts) * n_eval, desc="calibrate", disable=not progress, leave=False) as bar:
+        for i, start_theta in enumerate(starts):
+            try:
+                run = _core.Calibrator([b._core for b in benches], *rest, start=start_theta, **common)
+            except ValueError as exc:
+                if i == 0:
+                    raise
+                failures.append(str(exc))
+                bar.update(n_eval)
+                continue
+            _iterate(run, bar, i, n_eval)
+            runs.append((run.cost, i, run))
+    _, best_start, best = min(runs, key=lambda r: (r[0], r[1]))
+    return _fit(best_start, best, sigma), failures
+
+
+def _cluster_starts(benches, rest, common, starts, sigma, progress, client) -> tuple[_Fit, list[str]]:
+    """Every start as one task on the Dask cluster (the benches travel as their parameters): as
+    :func:`_local_starts`, bit for bit; a task that fails otherwise raises TaskError after all finished."""
+    from .. import distributed
+
+    distributed.check_client(client)
+    specs = [(benches, rest, common, theta, i, sigma) for i, theta in enumerate(starts)]
+    labels = [f"start {i}" for i in range(len(starts))]
+    done, failed = distributed.map_tasks(_start_task, specs, labels, client=client, desc="calibrate", progress=progress)
+    results = distributed.results_or_raise("calibrate", done, failed)
+    if isinstance(results[0], ValueError):
+        raise results[0]
+    fits = [r for r in results if isinstance(r, _Fit)]
+    best = min(fits, key=lambda f: (f.cost, f.start))
+    return best, [str(r) for r in results if isinstance(r, ValueError)]

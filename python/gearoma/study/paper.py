@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from ..analysis import AnalysedOrder, Analysis, FrameOrderFunction, analyze
 from ..model import Bench, Modes
-from ..sim import RunUp, simulate_many
+from ..sim import RunUp, _simulate, simulate_many
 from . import seed, tables
 from .config import StudyConfig
 from .matching import ModeMatch, match_modes
@@ -182,6 +182,7 @@ def paper_study(
     fs: float = 40_000.0,
     orders: Sequence[float] | None = None,
     progress: bool = True,
+    client=None,
     **options,
 ) -> Study:
     """The seed's workflow at each load: simulate, analyse the run-up as a recording, compare with the model.
@@ -198,6 +199,11 @@ def paper_study(
         Orders to analyse in addition to those found in the order map (e.g. the seed's 64.4).
     progress : bool
         Progress bars (simulation and per-load analysis).
+    client : dask.distributed.Client, optional
+        Run each load (simulation, analysis, comparison) as one task on the cluster (the ``gearoma[dask]`` extra);
+        the study is the same bit for bit (docs/distributed.md). Failed loads raise
+        :class:`gearoma.distributed.TaskError` after all finished, naming each load. ``timings`` then has
+        ``tasks_s`` and ``total_s`` only.
     **options
         Any field of :class:`StudyConfig`, e.g. ``sensors`` (default the test and reaction rings' tangential
         accelerometers), ``noise`` (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
@@ -243,18 +249,20 @@ def paper_study(
     timings = {}
     t0 = time.perf_counter()
     benches = [Bench.paper(load, calibration=cfg.calibration, **cfg.bench_overrides) for load in cfg.loads]
-    runs = simulate_many(
-        benches,
-        rpm=cfg.rpm,
-        duration=cfg.duration,
-        fs=cfg.fs,
-        fs_out=cfg.fs_out,
-        outputs=list(cfg.sensors),
-        tacho_ppr=cfg.tacho_ppr,
-        noise=cfg.noise if cfg.noise > 0 else None,
-        seed=cfg.seed,
-        progress=progress,
-    )
+    if client is not None:
+        from .. import distributed
+
+        distributed.check_client(client)
+        children = np.random.SeedSequence(cfg.seed).spawn(len(benches))
+        specs = [(bench, child, cfg) for bench, child in zip(benches, children)]
+        labels = [f"load {load:g} N·m" for load in cfg.loads]
+        done, failures = distributed.map_tasks(
+            _load_task, specs, labels, client=client, desc="paper study", progress=progress
+        )
+        results = distributed.results_or_raise("paper_study", done, failures)
+        timings["tasks_s"] = timings["total_s"] = time.perf_counter() - t0
+        return Study(cfg, tuple(results), timings)
+    runs = simulate_many(benches, seed=cfg.seed, progress=progress, **_simulation(cfg))
     timings["simulation_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     results = []
@@ -265,6 +273,27 @@ def paper_study(
     timings["analysis_s"] = time.perf_counter() - t1
     timings["total_s"] = time.perf_counter() - t0
     return Study(cfg, tuple(results), timings)
+
+
+def _simulation(cfg: StudyConfig) -> dict:
+    """The options of :func:`~gearoma.simulate_many` for the study's run-ups (seed and progress apart)."""
+    return dict(
+        rpm=cfg.rpm,
+        duration=cfg.duration,
+        fs=cfg.fs,
+        fs_out=cfg.fs_out,
+        outputs=list(cfg.sensors),
+        tacho_ppr=cfg.tacho_ppr,
+        noise=cfg.noise if cfg.noise > 0 else None,
+    )
+
+
+def _load_task(spec) -> LoadStudy:
+    """One load of :func:`paper_study` on a worker: its run-up (noise from child i of the study's seed, as in the
+    local batch), the analysis and the comparison."""
+    bench, child, cfg = spec
+    run = _simulate([bench], [child], cfg.seed, False, **_simulation(cfg))[0]
+    return _load_study(bench, run, cfg)
 
 
 def _load_study(bench: Bench, run: RunUp, cfg: StudyConfig) -> LoadStudy:
