@@ -6,7 +6,6 @@
 use crate::modal::data::{FrfSet, Group};
 use crate::modal::zmap::ZMap;
 use faer::c64;
-use rayon::prelude::*;
 
 /// Real parts of the moments up to the highest order.
 pub(crate) struct Moments {
@@ -75,58 +74,68 @@ fn axpby(acc: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
     }
 }
 
-/// Frequency lines per block of the moment sums (the unit of parallel work).
-const MOMENT_BLOCK: usize = 64;
+/// Frequency lines summed one after the other; longer spans are split in two at a multiple of this and the halves'
+/// sums added (a fixed binary tree over the lines: pairwise accuracy, and the same rounding whatever the number of
+/// threads, unlike a rayon fold/reduce whose order follows its work splits).
+const MOMENT_BLOCK: usize = 16;
 
-fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
+/// The moment sums of `lines` of group `g`, by the fixed tree of `MOMENT_BLOCK`s.
+fn tree_sums(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap, lines: std::ops::Range<usize>) -> Sums {
+    let blocks = lines.len().div_ceil(MOMENT_BLOCK);
+    if blocks <= 1 {
+        return line_sums(g, ni, nb, n, map, lines);
+    }
+    let mid = lines.start + blocks / 2 * MOMENT_BLOCK;
+    let (a, b) = rayon::join(
+        || tree_sums(g, ni, nb, n, map, lines.start..mid),
+        || tree_sums(g, ni, nb, n, map, mid..lines.end),
+    );
+    a.add(b)
+}
+
+/// The moment sums of `lines`, one line after the other.
+fn line_sums(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap, lines: std::ops::Range<usize>) -> Sums {
     let (nf, no) = (g.n_freq(), g.n_out);
     let dm = nb.max(n);
-    // Partial sums over fixed blocks of lines, added in block order: the same rounding whatever the number of
-    // threads or how rayon splits the work (a fold/reduce would sum in the order of its splits).
-    let blocks: Vec<Sums> = (0..nf.div_ceil(MOMENT_BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let lines = b * MOMENT_BLOCK..((b + 1) * MOMENT_BLOCK).min(nf);
-            let init = (
-                Sums::zero(no, ni, nb, n),
-                (vec![0.0; dm + 1], vec![0.0; dm + 1]),
-                vec![c64::new(0.0, 0.0); ni * ni],
-            );
-            lines.fold(init, |(mut acc, (mut zr, mut zi), mut gk), k| {
-                powers(map.angle(g.omega[k]), dm, &mut zr, &mut zi);
-                gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
-                for o in 0..no {
-                    let w2 = g.w[o * nf + k].powi(2);
-                    if w2 == 0.0 {
-                        continue;
-                    }
-                    let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
-                    let r = &mut acc.r[o * (nb + 1)..(o + 1) * (nb + 1)];
-                    r.iter_mut().zip(&zr).for_each(|(v, x)| *v += w2 * x);
-                    for (i, hi) in h.iter().enumerate() {
-                        let (a, b) = (w2 * hi.re, w2 * hi.im);
-                        // Re(z^d h) = a Re z^d − b Im z^d; Re(z^{−d} h) = a Re z^d + b Im z^d.
-                        let pos = (o * ni + i) * (n + 1);
-                        axpby(&mut acc.s_pos[pos..pos + n + 1], a, &zr, -b, &zi);
-                        let neg = (o * ni + i) * (nb + 1);
-                        axpby(&mut acc.s_neg[neg + 1..neg + nb + 1], a, &zr[1..], b, &zi[1..]);
-                    }
-                    for i in 0..ni {
-                        for i2 in 0..ni {
-                            gk[i * ni + i2] += w2 * h[i].conj() * h[i2];
-                        }
-                    }
+    let mut acc = Sums::zero(no, ni, nb, n);
+    let (mut zr, mut zi) = (vec![0.0; dm + 1], vec![0.0; dm + 1]);
+    let mut gk = vec![c64::new(0.0, 0.0); ni * ni];
+    for k in lines {
+        powers(map.angle(g.omega[k]), dm, &mut zr, &mut zi);
+        gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+        for o in 0..no {
+            let w2 = g.w[o * nf + k].powi(2);
+            if w2 == 0.0 {
+                continue;
+            }
+            let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
+            let r = &mut acc.r[o * (nb + 1)..(o + 1) * (nb + 1)];
+            r.iter_mut().zip(&zr).for_each(|(v, x)| *v += w2 * x);
+            for (i, hi) in h.iter().enumerate() {
+                let (a, b) = (w2 * hi.re, w2 * hi.im);
+                // Re(z^d h) = a Re z^d − b Im z^d; Re(z^{−d} h) = a Re z^d + b Im z^d.
+                let pos = (o * ni + i) * (n + 1);
+                axpby(&mut acc.s_pos[pos..pos + n + 1], a, &zr, -b, &zi);
+                let neg = (o * ni + i) * (nb + 1);
+                axpby(&mut acc.s_neg[neg + 1..neg + nb + 1], a, &zr[1..], b, &zi[1..]);
+            }
+            for i in 0..ni {
+                for i2 in 0..ni {
+                    gk[i * ni + i2] += w2 * h[i].conj() * h[i2];
                 }
-                for (q, gv) in gk.iter().enumerate() {
-                    let t = &mut acc.t[q * (n + 1)..(q + 1) * (n + 1)];
-                    axpby(t, gv.re, &zr, -gv.im, &zi);
-                }
-                (acc, (zr, zi), gk)
-            })
-            .0
-        })
-        .collect();
-    let sums = blocks.into_iter().fold(Sums::zero(no, ni, nb, n), Sums::add);
+            }
+        }
+        for (q, gv) in gk.iter().enumerate() {
+            let t = &mut acc.t[q * (n + 1)..(q + 1) * (n + 1)];
+            axpby(t, gv.re, &zr, -gv.im, &zi);
+        }
+    }
+    acc
+}
+
+fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
+    let no = g.n_out;
+    let sums = tree_sums(g, ni, nb, n, map, 0..g.n_freq());
     // Back to the layouts of `Moments`.
     let ns = nb + n + 1;
     let r = sums.r.chunks(nb + 1).map(|c| c.to_vec()).collect();

@@ -234,7 +234,7 @@ fn reduced_normal_equations(
 
 /// Runs of warm-started root searches: a fixed number, so that the roots (each polished from its run's previous
 /// order) do not depend on the number of threads.
-const ROOT_RUNS: usize = 4;
+const ROOT_RUNS: usize = 2;
 
 /// The roots of every fitted order's denominator (None where the fit failed), each warm-started from the order
 /// below: the orders are cut into `ROOT_RUNS` runs of equal Σ (n·n_ref)² cost, searched in parallel.
@@ -541,8 +541,16 @@ mod tests {
         let (one, three) = (on(1), on(3));
         for (a, b) in one.orders.iter().zip(&three.orders) {
             assert_eq!(a.order, b.order);
-            assert_eq!(a.poles, b.poles, "order {}: poles differ between 1 and 3 threads", a.order);
-            assert_eq!(a.shapes, b.shapes, "order {}: shapes differ between 1 and 3 threads", a.order);
+            assert_eq!(
+                a.poles, b.poles,
+                "order {}: poles differ between 1 and 3 threads",
+                a.order
+            );
+            assert_eq!(
+                a.shapes, b.shapes,
+                "order {}: shapes differ between 1 and 3 threads",
+                a.order
+            );
         }
     }
 
