@@ -187,7 +187,7 @@ class Calibration:
         import matplotlib.pyplot as plt
 
         if ax is None:
-            _, ax = plt.subplots(figsize=(7, 3.5))
+            _, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
         for i, fit in enumerate(self.fits):
             t = np.array(fit.target_hz, dtype=float)
             colour = f"C{i}"
@@ -279,6 +279,8 @@ class Calibration:
             from importlib.resources import files
 
             return cls.from_json(files("gearoma").joinpath("data", _PRESETS[source]).read_text())
+        if isinstance(source, str) and not source.lstrip().startswith("{") and not Path(source).is_file():
+            raise ValueError(f"calibration: {source!r} is neither a preset {list(_PRESETS)} nor a file")
         if isinstance(source, (str, Path)):
             return cls.from_json(source)
         raise TypeError(
