@@ -10,6 +10,7 @@ mod model;
 mod order;
 mod signal;
 mod sim;
+mod tacholess;
 
 /// `crate::Error` → `ValueError` (bad argument, or a numerical failure on the given input).
 pub(crate) fn to_pyerr(e: crate::Error) -> PyErr {
@@ -59,6 +60,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     model::register(m)?;
     sim::register(m)?;
     order::register(m)?;
+    tacholess::register(m)?;
     modal::register(m)?;
     Ok(())
 }

@@ -113,6 +113,12 @@ impl ShaftAngle {
         self.inner.pulse_angles().to_vec().into_pyarray(py)
     }
 
+    /// Whether θ = 0 is a pulse (tacho, encoder) rather than an arbitrary start (a speed, a ridge).
+    #[getter]
+    fn zero_known(&self) -> bool {
+        self.inner.zero_known()
+    }
+
     /// (n_samples, fs) of the tacho record, or None.
     #[getter]
     fn record(&self) -> Option<(usize, f64)> {

@@ -21,8 +21,10 @@ pub struct ShaftAngle {
     spline: CubicSpline,
     /// t at the knots (the spline's own values; equal to the pulse times unless smoothed).
     knot_t: Vec<f64>,
-    /// Pulse times after cleaning and delay removal, s (empty for `from_rpm`).
+    /// Pulse times after cleaning and delay removal, s (the knot times for a model built from a speed).
     pulse_times: Vec<f64>,
+    /// θ = 0 is a pulse (tacho, encoder), not an arbitrary start.
+    zero_known: bool,
     record: Option<Record>,
     report: Option<CleaningReport>,
 }
@@ -105,7 +107,20 @@ impl ShaftAngle {
         }
         let theta = speed.integral_at_knots();
         let slopes: Vec<f64> = rev_s.iter().map(|r| 1.0 / r).collect();
-        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t)
+        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t, false)
+    }
+
+    /// The same model, tied to a record of `n_samples` at `fs` (signals analysed with it must match).
+    pub(crate) fn with_record(mut self, n_samples: usize, fs: f64) -> Self {
+        self.record = Some(Record { n_samples, fs });
+        self
+    }
+
+    /// Through knots (θ_k [rev], t_k [s]), θ strictly increasing, that are no pulses (the zero is arbitrary).
+    pub(crate) fn from_angle_knots(theta: &[f64], times: &[f64]) -> Result<Self> {
+        let mut angle = Self::from_knots(theta, times, None)?;
+        angle.zero_known = false;
+        Ok(angle)
     }
 
     fn from_knots(theta: &[f64], times: &[f64], smoothing: Option<f64>) -> Result<Self> {
@@ -113,10 +128,10 @@ impl ShaftAngle {
             None => CubicSpline::interpolate(theta, times)?,
             Some(s) => CubicSpline::smoothing(theta, times, s)?,
         };
-        Self::from_spline(spline, times)
+        Self::from_spline(spline, times, true)
     }
 
-    fn from_spline(spline: CubicSpline, times: &[f64]) -> Result<Self> {
+    fn from_spline(spline: CubicSpline, times: &[f64], zero_known: bool) -> Result<Self> {
         let (dmin, at) = spline.min_derivative();
         if dmin.is_nan() || dmin <= 0.0 {
             return Err(Error::arg(
@@ -129,6 +144,7 @@ impl ShaftAngle {
             spline,
             knot_t,
             pulse_times: times.to_vec(),
+            zero_known,
             record: None,
             report: None,
         })
@@ -154,7 +170,13 @@ impl ShaftAngle {
         self.report.as_ref()
     }
 
-    /// Pulse times used as knots, s.
+    /// Whether θ = 0 is a physical mark (a tacho or encoder pulse). Models built from a speed (a trace, a ridge)
+    /// start at θ = 0 at an arbitrary time: phases are then relative, the same offset for every channel.
+    pub fn zero_known(&self) -> bool {
+        self.zero_known
+    }
+
+    /// Pulse times used as knots, s (the knot times when the knots are no pulses).
     pub fn pulse_times(&self) -> &[f64] {
         &self.pulse_times
     }
