@@ -8,6 +8,7 @@ from . import _core
 from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
+from .detect import DetectedOrders, detect_orders
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
 from .model import Bench, Modes, Stage, StaticState
 from .order import (
@@ -46,6 +47,7 @@ __all__ = [
     "AnalysisSettings",
     "Bench",
     "CleaningReport",
+    "DetectedOrders",
     "FrequencyResponse",
     "ModalResult",
     "Modes",
@@ -61,6 +63,7 @@ __all__ = [
     "Study",
     "__version__",
     "analyze",
+    "detect_orders",
     "get_num_threads",
     "lsce",
     "lsfd",

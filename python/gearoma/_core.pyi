@@ -7,11 +7,16 @@ import numpy.typing as npt
 
 __all__ = [
     "Bench",
+    "MapOrders",
+    "OrderFamilyFit",
+    "RidgeTrack",
     "ShaftAngle",
     "Simulation",
     "Stage",
     "__version__",
+    "detect_orders",
     "get_num_threads",
+    "group_orders",
     "lsce",
     "lsfd",
     "order_function",
@@ -20,6 +25,8 @@ __all__ = [
     "resample_to_angle",
     "set_num_threads",
     "spectrogram",
+    "speed_trace_angle",
+    "vibration_angle",
     "vold_kalman",
 ]
 
@@ -206,6 +213,8 @@ class ShaftAngle:
     @property
     def pulse_angles(self) -> npt.NDArray[np.float64]: ...
     @property
+    def zero_known(self) -> bool: ...
+    @property
     def record(self) -> tuple[int, float] | None: ...
     @property
     def report(self) -> tuple[float, float, int, list[float], list[int]] | None: ...
@@ -260,3 +269,90 @@ def vold_kalman(
     bandwidth_orders: float | None,
     decimation: int | None,
 ) -> npt.NDArray[np.complex128]: ...
+
+@final
+class RidgeTrack:
+    """The ridge of a tacholess angle, frame by frame (Rust side of gearoma.tacholess.Ridge)."""
+
+    @property
+    def time(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def rpm(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def quality(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def prominence(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def used(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def at_bound(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def octave(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def members(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def nperseg(self) -> int: ...
+    @property
+    def hop(self) -> int: ...
+    @property
+    def correction_time(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def correction(self) -> npt.NDArray[np.float64]: ...
+
+def vibration_angle(
+    x: npt.NDArray[np.float64],
+    fs: float,
+    order: float,
+    harmonics: list[int],
+    sidebands: list[float],
+    *,
+    rpm_range: tuple[float, float],
+    resolution: float,
+    max_freq: float,
+    max_rate: float,
+    refine_revs: float | None,
+    crossover: float,
+    dynamic_db: float,
+) -> tuple[ShaftAngle, RidgeTrack]: ...
+def speed_trace_angle(
+    trace: npt.NDArray[np.float64], fs: float, *, scale: float, min_speed: float, knot_every: int
+) -> ShaftAngle: ...
+@final
+class MapOrders:
+    """Orders found in an order map (Rust side of gearoma.detect_orders)."""
+
+    @property
+    def order(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def level(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def persistence(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def channel(self) -> npt.NDArray[np.uint64]: ...
+
+@final
+class OrderFamilyFit:
+    """A family l·f0 + s·c of grouped orders."""
+
+    @property
+    def fundamental(self) -> float: ...
+    @property
+    def sideband(self) -> float | None: ...
+    @property
+    def index(self) -> npt.NDArray[np.uint64]: ...
+    @property
+    def harmonic(self) -> npt.NDArray[np.uint64]: ...
+    @property
+    def side(self) -> npt.NDArray[np.int64]: ...
+
+def detect_orders(
+    orders: npt.NDArray[np.float64],
+    values: npt.NDArray[np.float64],
+    rpm: npt.NDArray[np.float64],
+    *,
+    snr_db: float,
+    background: int,
+    persistence: float,
+    level_db: float,
+) -> MapOrders: ...
+def group_orders(orders: list[float], tol: float) -> list[OrderFamilyFit]: ...

@@ -1,10 +1,11 @@
-"""The analysis chain on any recording, measured or simulated: tacho → shaft angle → spectrogram and order map →
-the orders to analyse → their order functions → OBMA with automatic selection.
+"""The analysis chain on any recording, measured or simulated: tacho (or speed trace, or the vibration's own ridge)
+→ shaft angle → spectrogram and order map → the orders to analyse → their order functions → OBMA with automatic
+selection.
 
 ``python -m gearoma analyze FILE`` runs it on a measurement; :func:`gearoma.paper_study` runs the same function on
 each simulated run-up (``run.to_recording()``), with candidate orders that its model predicts
 (:func:`gearoma.study.mesh_candidates`) and OBMA in the carrier frame. Without candidates, the orders come from the
-user or from the order map's strongest lines, and the modes are identified in the housing frame.
+user or from :func:`gearoma.detect_orders`, and the modes are identified in the housing frame.
 """
 
 from __future__ import annotations
@@ -19,9 +20,10 @@ import numpy as np
 
 from ._spectrogram import Spectrogram
 from ._validate import choice, integer, optional, pair, positive, real_scalar
+from .detect import DetectedOrders, detect_orders
 from .modal import ModalResult, Stabilization, obma
 from .order import METHODS, OrderFunction, OrderMap, ShaftAngle, order_function, order_map
-from .recording import Recording
+from .recording import SPEED_UNITS, Recording
 
 __all__ = ["AnalysedOrder", "Analysis", "AnalysisSettings", "FrameOrderFunction", "OrderCandidate", "analyze"]
 
@@ -55,7 +57,7 @@ class AnalysedOrder:
     harmonic: int | None  # mesh-cycle harmonic l (None for an order that is no candidate)
     sideband: int | None  # s: 0 ring rotation, ±1 ring translation seen at l·f_m ± f_c
     level_db: float  # peak of the order cut over rpm and channels, dB re the strongest candidate (or analysed order)
-    source: str  # "mesh harmonic" (a candidate), "user" or "strongest line"
+    source: str  # "mesh harmonic" (a candidate), "user" or "detected"
     excitation: float = math.nan  # order of the excitation in the modes' frame (default: `order`)
 
     def __post_init__(self) -> None:
@@ -99,16 +101,27 @@ class AnalysisSettings:
     channels : tuple of str, optional
         Response channels (default: every channel but the tacho).
     orders : tuple of float, optional
-        Orders to analyse. Without ``candidates``: exactly these (default: the ``n_orders`` strongest lines of the
-        order map, at least 2/``revs_per_block`` apart). With candidates: analysed besides the picked ones.
+        Orders to analyse. Without ``candidates``: exactly these (default: the ``n_orders`` strongest orders that
+        :func:`gearoma.detect_orders` finds). With candidates: analysed besides the picked ones.
     candidates : tuple of OrderCandidate
         Orders the kinematics predicts (:func:`gearoma.study.mesh_candidates`): each is analysed when its order cut
         in the order map peaks within ``order_level_db`` of the strongest candidate and within ``family_level_db``
         of the strongest member of its harmonic family.
     ppr : int
         Tacho pulses per revolution.
+    speed_channel : str, optional
+        Take the shaft angle from this speed-trace channel (unit ``"rpm"`` or ``"Hz"``) instead of the tacho
+        (default: the recording's tacho, else its ``speed_channel``).
+    tacholess : float, optional
+        Take the shaft angle from the ridge of this order in the analysed channels
+        (:meth:`gearoma.ShaftAngle.from_vibration`, with ``rpm_range`` and ``sidebands``); the angle zero is then
+        unknown and order phases are relative.
+    rpm_range : (float, float), optional
+        Speed range of the tacholess ridge, rpm.
+    sidebands : tuple of float
+        Sideband spacings of the tacholess ridge's family, orders (e.g. the carrier order).
     n_orders : int
-        Number of strongest lines analysed without orders or candidates.
+        Number of detected orders analysed without orders or candidates.
     map_revs : float
         Blocks of the order map, revolutions.
     max_order : float, optional
@@ -138,6 +151,10 @@ class AnalysisSettings:
     orders: tuple[float, ...] | None = None
     candidates: tuple[OrderCandidate, ...] = ()
     ppr: int = 1
+    speed_channel: str | None = None
+    tacholess: float | None = None
+    rpm_range: tuple[float, float] | None = None
+    sidebands: tuple[float, ...] = ()
     n_orders: int = 3
     map_revs: float = 16.0
     max_order: float | None = None
@@ -167,6 +184,18 @@ class AnalysisSettings:
             raise TypeError("candidates: expected OrderCandidate objects")
         put("candidates", tuple(self.candidates))
         put("ppr", integer(self.ppr, "ppr", minimum=1))
+        if self.speed_channel is not None and not isinstance(self.speed_channel, str):
+            raise TypeError(f"speed_channel: expected a channel name, got {type(self.speed_channel).__name__}")
+        put("tacholess", optional(positive, self.tacholess, "tacholess"))
+        rpm_range = optional(pair, self.rpm_range, "rpm_range", increasing=True)
+        if rpm_range is not None and rpm_range[0] <= 0:
+            raise ValueError(f"rpm_range: expected (low, high) rpm with 0 < low < high, got {self.rpm_range}")
+        if self.tacholess is not None and rpm_range is None:
+            raise ValueError("rpm_range: a tacholess analysis needs the speed range (low, high) rpm to search")
+        if self.tacholess is not None and self.speed_channel is not None:
+            raise ValueError("tacholess: give either tacholess or speed_channel, not both")
+        put("rpm_range", rpm_range)
+        put("sidebands", tuple(positive(c, "sidebands") for c in _floats(self.sidebands, "sidebands")))
         put("n_orders", integer(self.n_orders, "n_orders", minimum=1))
         put("max_model_order", integer(self.max_model_order, "max_model_order", minimum=2))
         for name in ("map_revs", "revs_per_block", "bandwidth_orders"):
@@ -202,6 +231,7 @@ class Analysis:
     stabilization: Stabilization
     modes: ModalResult
     notes: tuple[str, ...] = field(default=())
+    detection: DetectedOrders | None = None  # what detect_orders found, when it chose the orders
 
     @property
     def shape_rows(self) -> list[tuple[AnalysedOrder, str]]:
@@ -213,8 +243,9 @@ class Analysis:
         """The analysed orders and the identified modes, as printable text."""
         lines = [
             f"{self.recording!r}",
-            f"tacho: {self.angle}",
-            f"cleaning: {self.angle.report}",
+            f"angle: {self.angle}",
+            *([] if self.angle.report is None else [f"cleaning: {self.angle.report}"]),
+            *([] if self.angle.ridge is None else [f"ridge: {self.angle.ridge}"]),
             "orders: " + ", ".join(p.label for p in self.orders),
             self.modes.table(),
         ]
@@ -233,8 +264,11 @@ class Analysis:
         rep.code(self.modes.table())
         self.modes.to_csv(out / "modes.csv")
         rep.paragraph("Also in modes.csv.")
-        rep.heading("Tacho")
-        rep.code(f"{self.angle}\n{self.angle.report}")
+        rep.heading("Shaft angle")
+        rep.code("\n".join(str(v) for v in (self.angle, self.angle.report, self.angle.ridge) if v is not None))
+        if self.detection is not None:
+            rep.heading("Detected orders")
+            rep.code(self.detection.table())
         first = self.settings.channels[0] if self.settings.channels else ""
         unit = self.recording.units[self.recording.index(first)]
         _figures.add_analysis_figures(rep, self, channel=0, unit=unit)
@@ -253,21 +287,11 @@ def _db(level: float, ref: float) -> float:
         return float(20 * np.log10(level / ref))
 
 
-def _strongest_lines(om: OrderMap, n: int, spacing: float) -> list[float]:
-    """The `n` strongest lines of the order map (max over channels of the mean over rpm), at least `spacing` apart."""
-    level = np.nanmean(np.abs(om.values), axis=2).max(axis=0)
-    level[om.orders < spacing] = 0.0  # the DC line and its neighbours carry no order
-    picked: list[float] = []
-    for i in np.argsort(level)[::-1]:
-        if level[i] <= 0 or len(picked) == n:
-            break
-        if all(abs(om.orders[i] - o) >= spacing for o in picked):
-            picked.append(float(om.orders[i]))
-    return sorted(picked)
-
-
-def _pick_orders(om: OrderMap, s: AnalysisSettings, notes: list[str]) -> list[AnalysedOrder]:
-    """The candidates that carry the response in the order map, else the strongest lines; plus the user's orders."""
+def _pick_orders(
+    om: OrderMap, s: AnalysisSettings, notes: list[str], detection: DetectedOrders | None
+) -> list[AnalysedOrder]:
+    """The candidates that carry the response in the order map, else the strongest detected orders; plus the
+    user's orders."""
     top = float(om.orders[-1])
     cands = [c for c in s.candidates if c.order <= top]
     picked: list[AnalysedOrder] = []
@@ -285,9 +309,9 @@ def _pick_orders(om: OrderMap, s: AnalysisSettings, notes: list[str]) -> list[An
             and lv >= family_best[c.harmonic] * 10 ** (-s.family_level_db / 20)
         ]
     own: list[tuple[float, str]] = [(o, "user") for o in s.orders or ()]
-    if not cands and s.orders is None:
-        own = [(o, "strongest line") for o in _strongest_lines(om, s.n_orders, 2.0 / s.revs_per_block)]
-        notes.append("orders picked from the order map's strongest lines")
+    if not cands and s.orders is None and detection is not None:
+        own = [(d.order, "detected") for d in detection.strongest(s.n_orders)]
+        notes.append(f"orders: the {len(own)} strongest of the {len(detection)} that detect_orders found")
     if not (own or picked):
         raise ValueError("orders: none to analyse")
     for o, _ in own:
@@ -362,12 +386,14 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     Parameters
     ----------
     recording : Recording
-        With a tacho channel (``recording.tacho_channel``).
+        With a tacho channel (``recording.tacho_channel``) or a speed trace (``recording.speed_channel``), or
+        analysed tacholess (settings ``tacholess`` and ``rpm_range``).
     settings : AnalysisSettings, optional
         Every setting (defaults: :class:`AnalysisSettings`).
     **options
         Any field of :class:`AnalysisSettings`, overriding `settings`: e.g. ``channels``, ``orders``, ``ppr``,
-        ``revs_per_block``, ``band`` (Hz), ``max_model_order``, ``max_order``, ``method``, ``candidates``.
+        ``speed_channel``, ``tacholess`` and ``rpm_range``, ``revs_per_block``, ``band`` (Hz), ``max_model_order``,
+        ``max_order``, ``method``, ``candidates``.
 
     Returns
     -------
@@ -391,7 +417,8 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
         raise ValueError("channels: no response channel to analyse")
     x = np.vstack([recording.channel(c) for c in chans])
     fs = recording.fs
-    angle = ShaftAngle.from_tacho(recording.tacho, fs, ppr=s.ppr)
+    notes: list[str] = []
+    angle = _shaft_angle(recording, s, x, notes)
     units = {recording.units[recording.index(c)] for c in chans}
     spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **SPECTROGRAM)
     top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
@@ -401,9 +428,38 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
         raise ValueError(f"max_order: must be in (0, {limit:.1f}] (0.4·fs at the top speed of {top_rpm:.0f} rpm)")
     s = replace(s, channels=chans, max_order=max_order)
     om = order_map(x, fs, angle, max_order=max_order, revs_per_block=s.map_revs, channels=chans)
-    notes: list[str] = []
-    picked = _pick_orders(om, s, notes)
+    detection = None
+    if not s.candidates and s.orders is None:
+        detection = detect_orders(x, fs, angle, max_order=max_order, channels=chans)
+    picked = _pick_orders(om, s, notes, detection)
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)
     stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
-    return Analysis(recording, s, angle, spec, om, tuple(picked), tuple(ofs), tuple(inputs), stab, modes, tuple(notes))
+    return Analysis(
+        recording, s, angle, spec, om, tuple(picked), tuple(ofs), tuple(inputs), stab, modes, tuple(notes), detection
+    )
+
+
+def _shaft_angle(recording: Recording, s: AnalysisSettings, x: np.ndarray, notes: list[str]) -> ShaftAngle:
+    """The reference-shaft angle: the tacholess ridge, the speed channel, or the tacho (in this order of choice)."""
+    if s.tacholess is not None:
+        assert s.rpm_range is not None  # checked by AnalysisSettings
+        angle = ShaftAngle.from_vibration(
+            x, recording.fs, order=s.tacholess, rpm_range=s.rpm_range, sidebands=s.sidebands or None
+        )
+        notes.append(f"angle: tacholess, from the ridge of order {s.tacholess:g}; its zero is unknown")
+        return angle
+    speed = s.speed_channel
+    if speed is None and recording.tacho_channel is not None:
+        return ShaftAngle.from_tacho(recording.tacho, recording.fs, ppr=s.ppr)
+    speed = speed or recording.speed_channel
+    if speed is None:
+        raise ValueError(
+            "recording: has neither a tacho nor a speed channel; set tacho_channel or speed_channel, or analyse "
+            "it tacholess (tacholess=ORDER, rpm_range=(LOW, HIGH))"
+        )
+    unit = recording.units[recording.index(speed)]
+    if unit not in SPEED_UNITS:
+        raise ValueError(f"speed_channel: {speed!r} is in {unit!r}; a speed trace is in 'rpm' or 'Hz'")
+    notes.append(f"angle: from the speed trace {speed!r}; its zero is unknown")
+    return ShaftAngle.from_speed(recording.channel(speed), recording.fs, unit=unit)

@@ -89,17 +89,21 @@ def _orders(v, name: str) -> list[float]:
 class ShaftAngle:
     """The angle of the reference shaft vs time: a cubic spline t(θ) pinned at the tacho pulses.
 
-    Build it with :meth:`from_tacho`, :meth:`from_rpm` or :meth:`from_pulse_times`. Valid from the first to
-    the last pulse (``span``); it is never extrapolated, and queries outside raise ``ValueError``.
+    Build it with :meth:`from_tacho`, :meth:`from_rpm` or :meth:`from_pulse_times`; without a tacho, with
+    :meth:`from_speed` (a speed-trace channel) or :meth:`from_vibration` (the ridge of an order family). Valid
+    from the first to the last knot (``span``); it is never extrapolated, and queries outside raise
+    ``ValueError``. Only a pulse fixes the angle zero (``zero_known``).
     """
 
-    __slots__ = ("_core", "ppr")
+    __slots__ = ("_core", "ppr", "ridge")
 
-    def __init__(self, core: _core.ShaftAngle, ppr: int):
+    def __init__(self, core: _core.ShaftAngle, ppr: int, ridge=None):
         if not isinstance(core, _core.ShaftAngle):
             raise TypeError("ShaftAngle: build it with ShaftAngle.from_tacho, from_rpm or from_pulse_times")
         self._core = core
         self.ppr = ppr
+        #: The :class:`~gearoma.tacholess.Ridge` of :meth:`from_vibration` (None otherwise).
+        self.ridge = ridge
 
     @classmethod
     def from_tacho(
@@ -178,6 +182,134 @@ class ShaftAngle:
         )
         return cls(core, ppr)
 
+    @classmethod
+    def from_speed(cls, speed, fs: float, *, unit: str = "rpm", min_rpm: float | None = None) -> ShaftAngle:
+        """Shaft angle from a speed-trace channel (a drive's speed output, a frequency-to-voltage converter).
+
+        θ is the trapezoidal integral of the trace, with knots every 5 ms, from the first sample at or above
+        ``min_rpm`` to the last (``span``); θ = 0 there. A speed trace has no angle mark: ``zero_known`` is False.
+
+        Parameters
+        ----------
+        speed : array_like, shape (n_samples,)
+            The trace, in ``unit``; signals analysed with the angle must have its length.
+        fs : float
+            Sampling rate, Hz.
+        unit : str
+            ``"rpm"`` (rev/min, default) or ``"Hz"`` (rev/s).
+        min_rpm : float, optional
+            Lowest speed the model covers, rpm (default: 2 % of the trace's maximum).
+        """
+        from .tacholess import speed_angle
+
+        return cls(speed_angle(speed, fs, unit=unit, min_rpm=min_rpm), 1)
+
+    @classmethod
+    def from_vibration(
+        cls,
+        x,
+        fs: float,
+        *,
+        order: float | None,
+        rpm_range,
+        channels=None,
+        harmonics=None,
+        sidebands=None,
+        bench=None,
+        resolution: float | None = None,
+        max_freq: float | None = None,
+        max_rate: float | None = None,
+        refine: bool = True,
+        refine_revs: float = 1.0,
+        crossover: float | None = None,
+    ) -> ShaftAngle:
+        """Tacholess shaft angle: the ridge of an order family in the vibration, demodulated and integrated.
+
+        1. Ridge (docs/algorithms.md §1.5): STFT frames (Hann, ``1/resolution`` s, hop a quarter, power summed
+           over the channels) as log spectra; every candidate speed in ``rpm_range`` scores the comb of the
+           family's members (harmonics h·f and sidebands h·f ± c) below ``max_freq``; a Viterbi path whose speed
+           changes by at most ``max_rate`` maximises the summed score, refined off the speed grid. Each frame's
+           energy ratio (``ridge.quality``) says how much of the band the ridge holds.
+        2. The speeds of the frames on the ridge, through a smoothing spline, integrated exactly to θ₀(t).
+        3. With ``refine``: the phase of every member's narrow-band order signal on θ₀ (blocks of ``refine_revs``
+           revolutions), fused over members and channels by a weighted median, corrects θ₀ on time scales
+           shorter than ``crossover`` (speed changes the ridge cannot see; the slow part of the phase is the
+           structural phase of the transfer path and is left to the ridge).
+
+        The angle zero is arbitrary (θ = 0 at the first used frame; ``zero_known`` is False): order phases carry
+        an unknown offset, the same for every channel, so phases between channels are exact.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,) or (n_channels, n)
+            Vibration signal(s), any unit; signals analysed with the angle must have length n.
+        fs : float
+            Sampling rate, Hz.
+        order : float
+            The order to track, cycles per reference revolution (the angle is of that reference shaft), e.g. the
+            gear-mesh order. With ``bench`` it may be None (the bench's gear-mesh order) or any member
+            l·gmf ± carrier of the bench's mesh family.
+        rpm_range : (float, float)
+            Speed range of the reference shaft to search, rpm (0 < low < high). Frames outside it are not used;
+            a ridge that sits on a bound, or whose double or half outside the range fits better, over most of the
+            record is an error.
+        channels : sequence of int, optional
+            Rows of ``x`` to track the ridge on (default: all).
+        harmonics : int or sequence of int, optional
+            Harmonics h of ``order`` in the family (an int H: 1…H; default: all below ``max_freq`` at the lowest
+            speed).
+        sidebands : float or sequence of float, optional
+            Sideband spacings c, orders: each harmonic also contributes h·order ± c (default: the bench's carrier
+            order with ``bench``, else none).
+        bench : gearoma.Bench, optional
+            Makes the default family the bench's mesh family: harmonics of its gear-mesh order with carrier
+            sidebands (on a fixed ring sensor the mesh fundamental is weak and l·gmf ± carrier carry the energy).
+        resolution : float, optional
+            STFT line spacing, Hz (default: half the fundamental's frequency at the lowest speed, within
+            0.5–20 Hz).
+        max_freq : float, optional
+            Highest member frequency used, Hz (default 0.4·fs).
+        max_rate : float, optional
+            Largest speed change of the ridge, rpm/s (default: the width of ``rpm_range`` per 4 s; raise it for
+            faster run-ups: the limit keeps the ridge from jumping to a harmonic's alias).
+        refine : bool
+            Apply the demodulation step (default True).
+        refine_revs : float
+            Block length of the narrow-band order signals, rev.
+        crossover : float, optional
+            Time scale below which the demodulated phase corrects the ridge, s (default: five frames).
+
+        Returns
+        -------
+        ShaftAngle
+            With ``ridge`` (:class:`~gearoma.tacholess.Ridge`) and ``zero_known`` False.
+
+        Raises
+        ------
+        ValueError
+            ``order``: no ridge of the family (too few frames whose lines stand 4× above the power between them);
+            ``rpm_range``: the speed lies outside the range; or any bad argument, named.
+        """
+        from .tacholess import vibration_angle
+
+        core, ridge = vibration_angle(
+            x,
+            fs,
+            order=order,
+            rpm_range=rpm_range,
+            channels=channels,
+            harmonics=harmonics,
+            sidebands=sidebands,
+            bench=bench,
+            resolution=resolution,
+            max_freq=max_freq,
+            max_rate=max_rate,
+            refine=refine,
+            refine_revs=refine_revs,
+            crossover=crossover,
+        )
+        return cls(core, 1, ridge)
+
     def _eval(self, fn, v, name):
         scalar = np.ndim(v) == 0
         a, b = fn(real_array(np.atleast_1d(v), name))
@@ -206,6 +338,13 @@ class ShaftAngle:
         return self._core.revolutions
 
     @property
+    def zero_known(self) -> bool:
+        """Whether θ = 0 is a physical mark (a tacho or encoder pulse). False for angles built from a speed or a
+        ridge: their zero is the start of the model, so order phases are relative (the same offset for every
+        channel)."""
+        return self._core.zero_known
+
+    @property
     def pulse_times(self) -> np.ndarray:
         """Times of the knots (clean pulses, delay removed), s."""
         return self._core.pulse_times
@@ -217,13 +356,14 @@ class ShaftAngle:
 
     @property
     def fs(self) -> float | None:
-        """Sampling rate of the tacho record, Hz (None unless built from a tacho)."""
+        """Sampling rate of the record the angle was derived from (tacho, speed trace, vibration), Hz (None
+        otherwise)."""
         rec = self._core.record
         return None if rec is None else rec[1]
 
     @property
     def n_samples(self) -> int | None:
-        """Length of the tacho record (None unless built from a tacho); signals analysed with it must match."""
+        """Length of the record the angle was derived from (None otherwise); signals analysed with it must match."""
         rec = self._core.record
         return None if rec is None else rec[0]
 
@@ -240,7 +380,12 @@ class ShaftAngle:
 
     def __repr__(self) -> str:
         (t0, t1), (a, b) = self.span, self.revolutions
-        return f"ShaftAngle({b - a:.2f} rev over {t0:.4f}–{t1:.4f} s, ppr={self.ppr}, {len(self.pulse_times)} knots)"
+        source = "" if self.ridge is None else f", from the ridge of order {self.ridge.order:g}"
+        zero = "" if self.zero_known else ", zero unknown"
+        return (
+            f"ShaftAngle({b - a:.2f} rev over {t0:.4f}–{t1:.4f} s, ppr={self.ppr}, {len(self.pulse_times)} knots"
+            f"{source}{zero})"
+        )
 
 
 def _angle(angle) -> _core.ShaftAngle:

@@ -12,6 +12,8 @@ import numpy as np
 __all__ = ["FrequencyResponse", "Recording", "canonical_unit"]
 
 STANDARD_GRAVITY = 9.80665  # m/s² per g
+#: Units of a speed-trace channel (rev/min, rev/s).
+SPEED_UNITS = ("rpm", "Hz")
 
 # Unit spellings seen in DAQ exports → (canonical spelling, factor to the SI unit of that quantity).
 _UNITS: dict[str, tuple[str, str, float]] = {
@@ -38,6 +40,7 @@ _UNITS: dict[str, tuple[str, str, float]] = {
     "rad": ("rad", "rad", 1.0),
     "rad/s^2": ("rad/s^2", "rad/s^2", 1.0),
     "rpm": ("rpm", "rpm", 1.0),
+    "hz": ("Hz", "Hz", 1.0),
     "pa": ("Pa", "Pa", 1.0),
     "": ("", "", 1.0),
     "none": ("", "", 1.0),
@@ -77,6 +80,8 @@ class Recording:
         Informative: ``data`` is already in physical units.
     tacho_channel : str or None
         Name of the channel holding the tachometer pulse signal.
+    speed_channel : str or None
+        Name of a channel holding a speed trace of the reference shaft, unit ``"rpm"`` or ``"Hz"`` (rev/s).
     start_time : float
         Time of the first sample, s.
     metadata : dict
@@ -91,6 +96,7 @@ class Recording:
     tacho_channel: str | None = None
     start_time: float = 0.0
     metadata: Mapping[str, Any] = field(default_factory=dict)
+    speed_channel: str | None = None
 
     def __post_init__(self) -> None:
         data = np.asarray(self.data)
@@ -131,6 +137,16 @@ class Recording:
         object.__setattr__(self, "sensitivity", sens)
         if self.tacho_channel is not None and self.tacho_channel not in names:
             raise ValueError(f"tacho_channel: no channel named {self.tacho_channel!r}; channels: {list(names)}")
+        if self.speed_channel is not None:
+            if self.speed_channel not in names:
+                raise ValueError(f"speed_channel: no channel named {self.speed_channel!r}; channels: {list(names)}")
+            if self.speed_channel == self.tacho_channel:
+                raise ValueError(f"speed_channel: {self.speed_channel!r} is the tacho channel")
+            unit = units[names.index(self.speed_channel)]
+            if unit not in SPEED_UNITS:
+                raise ValueError(
+                    f"speed_channel: {self.speed_channel!r} is in {unit!r}; a speed trace is in 'rpm' or 'Hz'"
+                )
         if not math.isfinite(float(self.start_time)):
             raise ValueError(f"start_time: must be finite, got {self.start_time}")
         object.__setattr__(self, "start_time", float(self.start_time))
@@ -179,13 +195,24 @@ class Recording:
 
     @property
     def response_channels(self) -> tuple[str, ...]:
-        """Every channel except the tacho."""
-        return tuple(n for n in self.names if n != self.tacho_channel)
+        """Every channel except the tacho and the speed trace."""
+        return tuple(n for n in self.names if self.role(n) == "response")
+
+    def role(self, name: str) -> str:
+        """What channel `name` holds: ``"tacho"``, ``"speed"`` (a speed trace) or ``"response"``."""
+        self.index(name)
+        return "tacho" if name == self.tacho_channel else "speed" if name == self.speed_channel else "response"
+
+    @property
+    def roles(self) -> dict[str, str]:
+        """Every channel's :meth:`role`, by name."""
+        return {n: self.role(n) for n in self.names}
 
     def select(self, names: Sequence[str]) -> Recording:
-        """A recording of the named channels only (the tacho is kept if it is among them)."""
+        """A recording of the named channels only (the tacho and speed channels keep their role if among them)."""
         rows = [self.index(n) for n in names]
         tacho = self.tacho_channel if self.tacho_channel in names else None
+        speed = self.speed_channel if self.speed_channel in names else None
         return replace(
             self,
             data=self.data[rows],
@@ -193,6 +220,7 @@ class Recording:
             units=tuple(self.units[i] for i in rows),
             sensitivity=self.sensitivity[rows],
             tacho_channel=tacho,
+            speed_channel=speed,
         )
 
     def to_si(self) -> Recording:
@@ -211,7 +239,8 @@ class Recording:
     # --- display ------------------------------------------------------------------------------------------------
     def __repr__(self) -> str:
         chans = ", ".join(
-            f"{n} [{u}]" + (" (tacho)" if n == self.tacho_channel else "") for n, u in zip(self.names, self.units)
+            f"{n} [{u}]" + ("" if self.role(n) == "response" else f" ({self.role(n)})")
+            for n, u in zip(self.names, self.units)
         )
         size = f"{self.n_channels} channels × {self.n_samples} samples at {self.fs:g} Hz, {self.duration:.3f} s"
         return f"Recording({size}: {chans})"

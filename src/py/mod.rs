@@ -5,6 +5,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod detect;
 mod modal;
 mod model;
 mod order;
@@ -61,6 +62,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     order::register(m)?;
     tacholess::register(m)?;
+    detect::register(m)?;
     modal::register(m)?;
     Ok(())
 }

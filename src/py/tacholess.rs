@@ -17,8 +17,8 @@ pub(crate) struct RidgeTrack {
     rpm: Py<PyArray1<f64>>,
     /// Energy ratio of the members' lines (0–1).
     quality: Py<PyArray1<f64>>,
-    /// Mean power per bin on the lines over that off them (about 1 in noise).
-    contrast: Py<PyArray1<f64>>,
+    /// Comb score of the path over the frame's median score, in robust standard deviations.
+    prominence: Py<PyArray1<f64>>,
     /// Frames whose speed shaped the angle.
     used: Py<PyArray1<bool>>,
     /// Frames on a bound of the speed range.
@@ -78,7 +78,7 @@ fn vibration_angle(
         time: r.time.into_pyarray(py).unbind(),
         rpm: r.rpm.into_pyarray(py).unbind(),
         quality: r.quality.into_pyarray(py).unbind(),
-        contrast: r.contrast.into_pyarray(py).unbind(),
+        prominence: r.prominence.into_pyarray(py).unbind(),
         used: found.used.into_pyarray(py).unbind(),
         at_bound: r.at_bound.into_pyarray(py).unbind(),
         octave: r.octave.into_pyarray(py).unbind(),

@@ -258,13 +258,19 @@ impl ShaftAngle {
             if r.n_samples != n {
                 return Err(Error::arg(
                     "x",
-                    format!("has {n} samples but the tacho that made `angle` has {}", r.n_samples),
+                    format!(
+                        "has {n} samples but the record that made `angle` (its tacho, speed trace or vibration) has {}",
+                        r.n_samples
+                    ),
                 ));
             }
             if (r.fs - fs).abs() > 1e-9 * r.fs {
                 return Err(Error::arg(
                     "fs",
-                    format!("{fs} Hz differs from the tacho's sampling rate {} Hz", r.fs),
+                    format!(
+                        "{fs} Hz differs from the sampling rate {} Hz of the record that made `angle`",
+                        r.fs
+                    ),
                 ));
             }
         }

@@ -5,10 +5,13 @@
 //! (smoothing splines on banded systems) and `angle` (the shaft-angle model t(θ)); `kaiser` (Bessel I₀ and the
 //! Kaiser-windowed sinc), `halfband` (decimation by two) and `resample` (angle-domain resampling); `order`
 //! (blocks, COT order maps), `phasor`, `tvdft` and `vold_kalman` (order estimators), and `tracking` (the order
-//! map and order functions as the bindings call them).
+//! map and order functions as the bindings call them); `ridge` (the STFT ridge of an order family),
+//! `tacholess` (shaft angles from a speed trace or from the vibration) and `detect` (significant orders of an
+//! order map, grouped into families).
 
 mod angle;
 mod banded;
+mod detect;
 mod halfband;
 mod kaiser;
 mod order;
@@ -25,12 +28,13 @@ mod vold_kalman;
 mod window;
 
 pub use angle::{ShaftAngle, TachoOptions};
+pub use detect::{detect as detect_orders, group as group_orders, DetectOptions, Detected, FamilyFit};
 pub use order::{Amplitude, Blocks};
 pub use resample::AnglePlan;
 pub use ridge::{track as track_ridge, Family, Ridge, RidgeOptions};
 pub use spectrogram::{Detrend, Scaling, SpectrogramPlan};
 pub use tacho::{CleaningReport, Edge};
-pub use tacholess::{angle_from_speed_trace, angle_from_vibration, Refinement, Tacholess, MIN_CONTRAST};
+pub use tacholess::{angle_from_speed_trace, angle_from_vibration, Refinement, Tacholess};
 pub use tracking::{order_functions, order_map_of, BlockOptions, Method, OrderFunctions, OrderMap};
 pub use tvdft::SampleAngles;
 pub use vold_kalman::{vold_kalman, Bandwidth, Envelopes};

@@ -10,8 +10,8 @@
 //! `max_rate`·hop between frames, maximises Σ C; each frame's speed is then refined off the grid (parabola through
 //! the best of a fine local scan).
 //!
-//! Per frame the ridge also reports its energy ratio (the power on the members' lines over the power in the band)
-//! and its contrast (mean power per bin on the lines over that off them, about 1 in noise), whether it sits on a bound of the speed range, and
+//! Per frame the ridge also reports its energy ratio (the power on the members' lines over the power in the band),
+//! its prominence (how far its comb score stands out of the scores of every other speed, or of noise), whether it sits on a bound of the speed range, and
 //! whether twice or half its speed, outside the range, would score higher (the true speed lies outside).
 
 use crate::error::{check, Error, Result};
@@ -93,10 +93,12 @@ pub struct Ridge {
     pub rpm: Vec<f64>,
     /// Energy ratio: power on the members' lines over the power in the band (0–1).
     pub quality: Vec<f64>,
-    /// Contrast: mean power per bin on the lines over that off them (about 1 in noise).
-    pub contrast: Vec<f64>,
     /// The path sits on the lowest or highest grid speed.
     pub at_bound: Vec<bool>,
+    /// Prominence, the larger of two detection statistics in robust standard deviations (1.4826 × MAD): how far
+    /// the path's comb score stands out of the frame's scores over the speed grid (above their median), and how
+    /// far it stands out of noise (the comb's M lines over a spectrum without lines sum to 0 ± σ_Q·√M).
+    pub prominence: Vec<f64>,
     /// Twice or half the ridge speed, outside the range, scores higher.
     pub octave: Vec<bool>,
     /// Samples per frame and hop.
@@ -194,9 +196,9 @@ fn comb(q: &[f64], lines: &[f64], s: f64, df: f64, bmax: usize) -> f64 {
         .sum()
 }
 
-/// (energy ratio, contrast) of the members' lines at speed `s`: the power on the lines over the power in the
-/// band, and the mean power per bin on the lines over the mean power per bin off them (1 in white noise).
-fn energy_ratio(p: &[f64], members: &[f64], s: f64, df: f64, bmax: usize) -> (f64, f64) {
+/// The energy ratio of the members' lines at speed `s`: the power within a bin of each line over the power in
+/// the band.
+fn energy_ratio(p: &[f64], members: &[f64], s: f64, df: f64, bmax: usize) -> f64 {
     let mut mask = vec![false; bmax + 1];
     for &o in members {
         let pos = o * s / df;
@@ -207,25 +209,13 @@ fn energy_ratio(p: &[f64], members: &[f64], s: f64, df: f64, bmax: usize) -> (f6
         let hi = ((pos + LINE_HALF_WIDTH).floor() as usize).min(bmax);
         mask[lo..=hi].iter_mut().for_each(|m| *m = true);
     }
-    let (mut on, mut off, mut n_on) = (0.0, 0.0, 0usize);
-    for (v, m) in p[1..].iter().zip(&mask[1..]) {
-        if *m {
-            on += v;
-            n_on += 1;
-        } else {
-            off += v;
-        }
-    }
-    let n_off = bmax - n_on;
-    let ratio = if on + off > 0.0 { on / (on + off) } else { 0.0 };
-    let contrast = if n_on == 0 || on <= 0.0 {
-        0.0
-    } else if n_off == 0 || off <= 0.0 {
-        f64::INFINITY
+    let band: f64 = p[1..].iter().sum();
+    let on: f64 = p[1..].iter().zip(&mask[1..]).filter(|(_, m)| **m).map(|(v, _)| v).sum();
+    if band > 0.0 {
+        on / band
     } else {
-        (on / n_on as f64) / (off / n_off as f64)
-    };
-    (ratio, contrast)
+        0.0
+    }
 }
 
 /// Off-grid refinement with the comb's lines fixed: the best of a fine scan of [s/(1+step), s·(1+step)], then a parabola through it and its
@@ -344,8 +334,9 @@ pub fn track(x: ArrayView2<f64>, fs: f64, family: &Family, opt: RidgeOptions) ->
         })
         .collect();
     let path = viterbi(&scores, &grid, opt.max_rate / 60.0 * hop as f64 / fs);
+    let prominence: Vec<f64> = scores.iter().zip(&path).map(|(row, &j)| prominence(row, j)).collect();
     // Refine, and describe each frame of the path.
-    let per_frame: Vec<(f64, f64, f64, bool)> = path
+    let per_frame: Vec<(f64, f64, bool, f64)> = path
         .par_iter()
         .enumerate()
         .map_init(buffers, |buf, (i, &j)| {
@@ -353,11 +344,15 @@ pub fn track(x: ArrayView2<f64>, fs: f64, family: &Family, opt: RidgeOptions) ->
             let q = frames.log_excess(&p);
             let comb_lines = lines(members, grid[j], df, bmax);
             let s = refine(&q, &comb_lines, grid[j], df, bmax).clamp(s_lo, s_hi);
-            let (ratio, contrast) = energy_ratio(&p, members, s, df, bmax);
-            let own = comb(&q, &lines(members, s, df, bmax), s, df, bmax);
+            let ratio = energy_ratio(&p, members, s, df, bmax);
+            let own_lines = lines(members, s, df, bmax);
+            let own = comb(&q, &own_lines, s, df, bmax);
             let beaten = |alt: f64| comb(&q, &lines(members, alt, df, bmax), alt, df, bmax) > own;
             let octave = (s / 2.0 < s_lo && beaten(s / 2.0)) || (2.0 * s > s_hi && beaten(2.0 * s));
-            (s, ratio, contrast, octave)
+            // Under "no line" the comb sums M values of Q of zero mean, spread σ_Q·√M.
+            let spread = robust_std(&q[..=bmax]) * (own_lines.len() as f64).sqrt();
+            let z = if spread > 0.0 { own / spread } else { 0.0 };
+            (s, ratio, octave, z)
         })
         .collect();
     Ok(Ridge {
@@ -366,12 +361,38 @@ pub fn track(x: ArrayView2<f64>, fs: f64, family: &Family, opt: RidgeOptions) ->
             .collect(),
         rpm: per_frame.iter().map(|f| 60.0 * f.0).collect(),
         quality: per_frame.iter().map(|f| f.1).collect(),
-        contrast: per_frame.iter().map(|f| f.2).collect(),
         at_bound: path.iter().map(|&j| j == 0 || j + 1 == n_grid).collect(),
-        octave: per_frame.iter().map(|f| f.3).collect(),
+        octave: per_frame.iter().map(|f| f.2).collect(),
+        prominence: prominence.iter().zip(&per_frame).map(|(g, f)| g.max(f.3)).collect(),
         nperseg: nper,
         hop,
     })
+}
+
+/// Robust standard deviation 1.4826·MAD of `v[1..]` (the band's bins).
+fn robust_std(v: &[f64]) -> f64 {
+    let mut a = v[1..].to_vec();
+    a.sort_by(f64::total_cmp);
+    let med = a[a.len() / 2];
+    let mut dev: Vec<f64> = a.iter().map(|x| (x - med).abs()).collect();
+    dev.sort_by(f64::total_cmp);
+    1.4826 * dev[dev.len() / 2]
+}
+
+/// How far the path's grid score stands out of the frame's scores over all grid speeds: (row[j] − median) over
+/// their robust standard deviation 1.4826·MAD (0 for a flat row).
+fn prominence(row: &[f64], j: usize) -> f64 {
+    let mut v = row.to_vec();
+    v.sort_by(f64::total_cmp);
+    let med = v[v.len() / 2];
+    let mut dev: Vec<f64> = v.iter().map(|x| (x - med).abs()).collect();
+    dev.sort_by(f64::total_cmp);
+    let mad = 1.4826 * dev[dev.len() / 2];
+    if mad > 0.0 {
+        (row[j] - med) / mad
+    } else {
+        0.0
+    }
 }
 
 /// The grid path maximising the summed scores with |s_{i+1} − s_i| ≤ `max_step` [rev/s] between frames.
@@ -462,7 +483,12 @@ mod tests {
         let rms = (err.iter().map(|e| e * e).sum::<f64>() / err.len() as f64).sqrt();
         assert!(worst < 3e-3 && rms < 5e-4, "worst {worst}, rms {rms}");
         assert!(r.at_bound.iter().all(|b| !b) && r.octave.iter().all(|b| !b));
-        assert!(r.contrast.iter().all(|c| *c > 100.0), "lines stand out of the noise");
+        let weak = r.prominence.iter().filter(|p| **p < 8.0).count();
+        assert!(
+            weak * 20 < r.time.len(),
+            "{weak} frames of {} are not prominent",
+            r.time.len()
+        );
     }
 
     #[test]

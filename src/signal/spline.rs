@@ -30,7 +30,8 @@ impl CubicSpline {
         // Residual sum of squares grows monotonically with λ: bisect on log λ. λ is scaled by the knot
         // spacing so that the bracket is independent of the units of x.
         let h_mean = (x[n - 1] - x[0]) / (n - 1) as f64;
-        let fit = |log_lambda: f64| reinsch(x, y, 10f64.powf(log_lambda) * h_mean.powi(3));
+        let ones = vec![1.0; n];
+        let fit = |log_lambda: f64| reinsch(x, y, 10f64.powf(log_lambda) * h_mean.powi(3), &ones);
         let (mut lo, mut hi) = (-20.0f64, 20.0f64);
         if rss(y, &fit(hi)?.0) <= target {
             lo = hi; // Even the straightest fit leaves less residual than asked: take it.
@@ -42,6 +43,46 @@ impl CubicSpline {
             let mid = 0.5 * (lo + hi);
             let (gm, _) = fit(mid)?;
             if rss(y, &gm) > target {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let (g, m) = fit(lo)?;
+        Ok(Self::from_curvatures(x, &g, &m))
+    }
+
+    /// The smoothing spline for data of unequal noise: the natural spline minimising Σ((yᵢ − g(xᵢ))/σᵢ)² + λ∫g″²
+    /// with λ set so that Σ((yᵢ − gᵢ)/σᵢ)² equals the number of knots (`sigma` > 0, the noise std of each y).
+    pub fn smoothing_weighted(x: &[f64], y: &[f64], sigma: &[f64]) -> Result<Self> {
+        check_knots(x, y)?;
+        if sigma.len() != x.len() {
+            return Err(Error::arg(
+                "sigma",
+                format!("has {} values for {} knots", sigma.len(), x.len()),
+            ));
+        }
+        for &v in sigma {
+            check::positive("sigma", v)?;
+        }
+        let n = x.len();
+        // Var(yᵢ) relative to its mean, so that λ keeps the units of the unweighted fit.
+        let mean_var = sigma.iter().map(|v| v * v).sum::<f64>() / n as f64;
+        let d: Vec<f64> = sigma.iter().map(|v| v * v / mean_var).collect();
+        let target = n as f64 * mean_var;
+        let h_mean = (x[n - 1] - x[0]) / (n - 1) as f64;
+        let fit = |log_lambda: f64| reinsch(x, y, 10f64.powf(log_lambda) * h_mean.powi(3), &d);
+        let chi2 = |g: &[f64]| -> f64 { y.iter().zip(g).zip(&d).map(|((a, b), w)| (a - b) * (a - b) / w).sum() };
+        let (mut lo, mut hi) = (-20.0f64, 20.0f64);
+        if chi2(&fit(hi)?.0) <= target {
+            lo = hi;
+        }
+        for _ in 0..80 {
+            if hi - lo < 1e-6 {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            if chi2(&fit(mid)?.0) > target {
                 hi = mid;
             } else {
                 lo = mid;
@@ -334,9 +375,9 @@ fn not_a_knot_curvatures(x: &[f64], y: &[f64]) -> Vec<f64> {
     m
 }
 
-/// Reinsch's smoothing spline for penalty λ (Green & Silverman's formulation): (R + λQᵀQ)γ = Qᵀy,
-/// g = y − λQγ; returns the knot values g and the second derivatives (natural ends: zero).
-fn reinsch(x: &[f64], y: &[f64], lambda: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+/// Reinsch's smoothing spline for penalty λ and relative data variances `d` (Green & Silverman's formulation):
+/// (R + λQᵀDQ)γ = Qᵀy, g = y − λDQγ; returns the knot values g and the second derivatives (natural ends: zero).
+fn reinsch(x: &[f64], y: &[f64], lambda: f64, d: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
     let n = x.len();
     let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
     let k = n - 2;
@@ -359,7 +400,7 @@ fn reinsch(x: &[f64], y: &[f64], lambda: f64) -> Result<(Vec<f64>, Vec<f64>)> {
                 .iter()
                 .enumerate()
                 .filter(|&(r, _)| j + r >= l)
-                .map(|(r, v)| v * ql[j + r - l])
+                .map(|(r, v)| v * d[j + r] * ql[j + r - l])
                 .sum();
             a.add(l, j, lambda * s);
         }
@@ -368,7 +409,7 @@ fn reinsch(x: &[f64], y: &[f64], lambda: f64) -> Result<(Vec<f64>, Vec<f64>)> {
     let mut g = y.to_vec();
     for j in 0..k {
         for (r, qr) in q(j).iter().enumerate() {
-            g[j + r] -= lambda * qr * gamma[j];
+            g[j + r] -= lambda * d[j + r] * qr * gamma[j];
         }
     }
     let mut m = vec![0.0; n];
@@ -445,5 +486,16 @@ mod tests {
             err(&smooth),
             err(&interp)
         );
+        // Equal weights give the unweighted fit; a knot declared noisier is followed less.
+        let same = CubicSpline::smoothing_weighted(&x, &y, &vec![0.01; n])
+            .unwrap()
+            .knot_values();
+        assert!(same.iter().zip(&g).all(|(a, b)| (a - b).abs() < 1e-9));
+        let mut yb = y.clone();
+        yb[100] += 0.5;
+        let mut sig = vec![0.01; n];
+        sig[100] = 0.5;
+        let w = CubicSpline::smoothing_weighted(&x, &yb, &sig).unwrap().knot_values();
+        assert!((w[100] - truth(x[100])).abs() < 0.02, "{}", w[100] - truth(x[100]));
     }
 }

@@ -2,8 +2,9 @@
 //!
 //! From vibration, three steps:
 //! 1. the ridge of an order family on the STFT ([`crate::signal::ridge`]): a speed per frame, its energy ratio;
-//! 2. a smoothing spline through the speeds of the frames that hold the ridge (the residual rms set to the frames'
-//!    own scatter, from their lag-4 second differences), integrated exactly to the angle θ₀(t);
+//! 2. a smoothing spline through the speeds of the frames that hold the ridge (prominent frames, grown into the
+//!    weaker ones whose speed continues theirs; the residual rms set to the frames' own scatter), integrated
+//!    exactly to the angle θ₀(t);
 //! 3. demodulation: every member's narrow-band order signal on θ₀ (computed order tracking, blocks of `revs`
 //!    revolutions at a quarter-block hop) has the phase ψ = Φ − 2π·o·e, where e = θ₀ − θ is the angle error and Φ
 //!    the structural phase of the transfer path. The phase increments of the members and channels, each turned
@@ -24,9 +25,6 @@ use crate::signal::ridge::{track, Family, Ridge, RidgeOptions};
 use crate::signal::spline::CubicSpline;
 use ndarray::ArrayView2;
 use std::f64::consts::PI;
-
-/// A frame holds the ridge when the mean power per bin on its lines is this many times that off them.
-pub const MIN_CONTRAST: f64 = 4.0;
 
 /// The demodulation step of [`angle_from_vibration`].
 #[derive(Debug, Clone, Copy)]
@@ -80,7 +78,11 @@ pub fn angle_from_vibration(
     })
 }
 
-/// Which frames hold the ridge; errors when the range misses the speed or the family has no ridge.
+/// Which frames hold the ridge, and θ₀; errors when the range misses the speed or the family has no ridge.
+///
+/// Runs of frames of prominence ≥ [`STRONG`] seed the ridge; it then grows frame by frame towards both ends (and into
+/// gaps) over frames of prominence ≥ [`WEAK`] whose speed lies within [`AGREE`] of the line through the nearest
+/// used frames, so a weak but continuous start of a run-up is kept and a path that wanders through noise is not.
 fn check_ridge(r: &Ridge, family: &Family, opt: RidgeOptions) -> Result<Vec<bool>> {
     let n = r.time.len();
     let outside = (0..n).filter(|&i| r.at_bound[i] || r.octave[i]).count();
@@ -95,28 +97,86 @@ fn check_ridge(r: &Ridge, family: &Family, opt: RidgeOptions) -> Result<Vec<bool
             ),
         ));
     }
-    let used: Vec<bool> = (0..n)
-        .map(|i| !r.at_bound[i] && !r.octave[i] && r.contrast[i] >= MIN_CONTRAST)
-        .collect();
-    let n_used = used.iter().filter(|u| **u).count();
-    if n_used < 8 || 4 * n_used < n {
-        let mut contrast = r.contrast.clone();
-        contrast.sort_by(f64::total_cmp);
+    let inside = |i: usize| !r.at_bound[i] && !r.octave[i];
+    // Seeds: runs of at least SEED_RUN consecutive prominent frames (an isolated prominent frame may be an alias).
+    let strong: Vec<bool> = (0..n).map(|i| inside(i) && r.prominence[i] >= STRONG).collect();
+    let mut used = vec![false; n];
+    let mut i = 0;
+    while i < n {
+        let start = i;
+        while i < n && strong[i] {
+            i += 1;
+        }
+        if i - start >= SEED_RUN {
+            used[start..i].iter_mut().for_each(|u| *u = true);
+        }
+        i += 1;
+    }
+    let n_strong = used.iter().filter(|u| **u).count();
+    if n_strong < 8 || 10 * n_strong < n {
+        let mut p = r.prominence.clone();
+        p.sort_by(f64::total_cmp);
         return Err(Error::arg(
             "order",
             format!(
-                "no ridge of order {} (family of {} members) in {lo}–{hi} rpm: only {n_used} of {n} frames hold it; the power on its lines is a median {:.1}× that between them ({MIN_CONTRAST}× needed)",
+                "no ridge of order {} (family of {} members) in {lo}–{hi} rpm: only {n_strong} of {n} frames hold it (comb score {STRONG} robust deviations above the frame's median; the median frame has {:.1})",
                 family.order,
                 family.members.len(),
-                contrast[n / 2]
+                p[n / 2]
             ),
         ));
     }
-    Ok(used)
+    // Grow: each pass accepts the weak frames next to used ones whose speed continues the nearest used frames'
+    // (a least-squares line through the ten closest).
+    loop {
+        let mut grown = false;
+        for i in 0..n {
+            if used[i] || !inside(i) || r.prominence[i] < WEAK {
+                continue;
+            }
+            if !((i > 0 && used[i - 1]) || (i + 1 < n && used[i + 1])) {
+                continue;
+            }
+            let expected = local_line(r, &used, i);
+            if expected > 0.0 && (r.rpm[i] / expected - 1.0).abs() <= AGREE {
+                used[i] = true;
+                grown = true;
+            }
+        }
+        if !grown {
+            return Ok(used);
+        }
+    }
 }
 
-/// θ₀: the smoothing spline of the used frames' speeds, from the first to the last used frame, integrated.
-fn integrate_ridge(r: &Ridge, used: &[bool]) -> Result<ShaftAngle> {
+/// The speed [rpm] at frame `i` of the least-squares line through the ten used frames closest to it.
+fn local_line(r: &Ridge, used: &[bool], i: usize) -> f64 {
+    let mut near: Vec<usize> = (0..used.len()).filter(|&j| used[j]).collect();
+    near.sort_by_key(|&j| j.abs_diff(i));
+    near.truncate(10);
+    let m = near.len() as f64;
+    let tm = near.iter().map(|&j| r.time[j]).sum::<f64>() / m;
+    let vm = near.iter().map(|&j| r.rpm[j]).sum::<f64>() / m;
+    let (sxy, sxx) = near.iter().fold((0.0, 0.0), |(a, b), &j| {
+        let dt = r.time[j] - tm;
+        (a + dt * (r.rpm[j] - vm), b + dt * dt)
+    });
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    vm + slope * (r.time[i] - tm)
+}
+
+/// Frames this prominent, in runs of [`SEED_RUN`], seed the ridge.
+const STRONG: f64 = 8.0;
+const SEED_RUN: usize = 8;
+/// Frames this prominent extend it when their speed agrees.
+const WEAK: f64 = 3.0;
+/// Relative speed agreement with the extrapolated ridge.
+const AGREE: f64 = 0.03;
+
+/// The smoothing spline of the used frames' speeds [rev/s] vs time, each frame weighted by its local scatter:
+/// the robust spread of the second differences four frames apart (frames overlap by 3/4) among its ±20 used
+/// neighbours (the ridge is noisier at low speed, where fewer members carry energy).
+fn speed_spline(r: &Ridge, used: &[bool]) -> Result<CubicSpline> {
     let (t, s): (Vec<f64>, Vec<f64>) = r
         .time
         .iter()
@@ -125,18 +185,27 @@ fn integrate_ridge(r: &Ridge, used: &[bool]) -> Result<ShaftAngle> {
         .filter(|(_, u)| **u)
         .map(|((t, v), _)| (*t, v / 60.0))
         .unzip();
-    // Frames overlap by 3/4: the noise of a frame's speed shows in second differences four frames apart.
-    let mut d2: Vec<f64> = (4..s.len().saturating_sub(4))
-        .map(|i| (s[i + 4] - 2.0 * s[i] + s[i - 4]).abs())
+    let n = s.len();
+    let d2: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(4), (i + 4).min(n - 1));
+            (s[b] - 2.0 * s[i] + s[a]).abs()
+        })
         .collect();
-    let sigma = if d2.is_empty() {
-        0.0
-    } else {
-        d2.sort_by(f64::total_cmp);
-        1.4826 * d2[d2.len() / 2] / 6f64.sqrt()
-    };
-    let spline = CubicSpline::smoothing(&t, &s, sigma)?;
-    let (first, last) = (t[0], t[t.len() - 1]);
+    let sigma: Vec<f64> = (0..n)
+        .map(|i| {
+            let mut w: Vec<f64> = d2[i.saturating_sub(20)..(i + 21).min(n)].to_vec();
+            w.sort_by(f64::total_cmp);
+            (1.4826 * w[w.len() / 2] / 6f64.sqrt()).max(1e-6 * s[i])
+        })
+        .collect();
+    CubicSpline::smoothing_weighted(&t, &s, &sigma)
+}
+
+/// θ₀: the speed spline of the used frames, from the first to the last used frame, integrated exactly.
+fn integrate_ridge(r: &Ridge, used: &[bool]) -> Result<ShaftAngle> {
+    let spline = speed_spline(r, used)?;
+    let (first, last) = spline.domain();
     let grid: Vec<f64> = r.time.iter().copied().filter(|&v| v >= first && v <= last).collect();
     let mut seg = 0;
     let mut rpm = Vec::with_capacity(grid.len());
@@ -220,16 +289,24 @@ fn demodulate(
     let fast: Vec<f64> = (0..nb)
         .map(|b| e[b] - gaussian_mean(t, &e, t[b], r.crossover))
         .collect();
-    let theta: Vec<f64> = (0..nb)
-        .map(|b| blocks.theta_start[b] + 0.5 * blocks.nb as f64 / spr_f - fast[b])
-        .collect();
+    // Knots at the block centres, and at θ₀'s own ends (with the nearest block's correction) to keep its span.
+    let (a0, a1) = angle0.revolutions();
+    let (s0, s1) = angle0.span();
+    let mut theta = vec![a0 - fast[0]];
+    let mut times = vec![s0];
+    for b in 0..nb {
+        theta.push(blocks.theta_start[b] + 0.5 * blocks.nb as f64 / spr_f - fast[b]);
+        times.push(t[b]);
+    }
+    theta.push(a1 - fast[nb - 1]);
+    times.push(s1);
     if let Some(b) = theta.windows(2).position(|w| w[1] <= w[0]) {
         return Err(Error::numerical(format!(
             "the demodulated angle runs backwards near t = {:.3} s; pass refine=False",
-            t[b]
+            times[b]
         )));
     }
-    let angle = ShaftAngle::from_angle_knots(&theta, t)?.with_record(n, fs);
+    let angle = ShaftAngle::from_angle_knots(&theta, &times)?.with_record(n, fs);
     Ok((angle, (t.clone(), fast)))
 }
 
