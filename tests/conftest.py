@@ -3,7 +3,8 @@
 - The synthetic cases with analytic truth live in ``synthetic_runup.py`` (run-ups: speed, angle, tacho pulses,
   order envelopes) and ``synthetic_frf.py`` (modal models, FRFs, order functions of a rotating force); tests build
   custom cases from them, and the benchmarks import them too. The default run-up, which several modules analyse, is
-  built once per session here (``synthetic_run``, ``synthetic_angle``).
+  built once per session here (``synthetic_run``, ``synthetic_angle``), and so is a simulated run-up of the paper
+  bench (``bench_runup``) for the tacholess and order-detection tests.
 - ``slow`` marks the long closed-loop and study tests (``-m "not slow"`` skips them); with ``GEAROMA_FAST`` set
   they run a reduced size (``study_loads``: two loads instead of four) with unchanged tolerances.
 - Every test starts and ends without open matplotlib figures (warnings are errors, and matplotlib warns past 20).
@@ -42,6 +43,15 @@ def synthetic_run() -> synthetic_runup.SyntheticRunUp:
 def synthetic_angle(synthetic_run) -> gearoma.ShaftAngle:
     """The shaft angle from the default run-up's tacho."""
     return gearoma.ShaftAngle.from_tacho(synthetic_run.tacho, synthetic_run.fs)
+
+
+@pytest.fixture(scope="session")
+def bench_runup() -> gearoma.RunUp:
+    """A 10 s, 0 → 1000 rpm run-up of the paper bench at 400 N·m seen by the two ring sensors, with 5 mm/s² rms
+    sensor noise (treat as read-only)."""
+    return gearoma.simulate_runup(
+        400.0, duration=10.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.005, seed=3, progress=False
+    )
 
 
 @pytest.fixture(autouse=True)

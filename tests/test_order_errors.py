@@ -75,8 +75,8 @@ def test_the_angle_model_is_never_extrapolated(case):
 
 
 BAD_ANALYSIS = [
-    (dict(x=np.zeros(100)), ValueError, "x: has 100 samples but the tacho"),
-    (dict(x=np.zeros((2, 100))), ValueError, "x: has 100 samples but the tacho"),
+    (dict(x=np.zeros(100)), ValueError, "x: has 100 samples but the record that made `angle`"),
+    (dict(x=np.zeros((2, 100))), ValueError, "x: has 100 samples but the record that made `angle`"),
     (dict(nan_at=1234), ValueError, "x: .*index 1234"),
     (dict(fs=2 * FS), ValueError, "fs:"),
     (dict(order=300.0, samples_per_rev=512), ValueError, "order: order 300 is above the order-domain limit"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 
@@ -27,7 +28,7 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
-def _read(path: Path, fs: float | None, tacho: str):
+def _read(path: Path, fs: float | None, tacho: str | None):
     from . import io
 
     suffix = path.suffix.lower()
@@ -39,11 +40,10 @@ def _read(path: Path, fs: float | None, tacho: str):
         rec = io.read_csv(path, fs=fs, tacho=tacho)
     elif suffix == ".npz":
         rec = io.read_npz(path)
-        if tacho not in rec.names:
-            raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(rec.names)}")
-        from dataclasses import replace
-
-        rec = replace(rec, tacho_channel=tacho)
+        if tacho is not None:
+            if tacho not in rec.names:
+                raise ValueError(f"tacho: no channel named {tacho!r} in {path}; channels: {list(rec.names)}")
+            rec = replace(rec, tacho_channel=tacho)
     else:
         raise ValueError(f"FILE: {path}: unknown format {suffix!r}; expected .uff/.unv, .tdms, .csv or .npz")
     from .recording import Recording
@@ -53,10 +53,34 @@ def _read(path: Path, fs: float | None, tacho: str):
     return rec
 
 
+def _speed_channel(rec, name: str, unit: str | None):
+    """`rec` with channel `name` marked as its speed trace (its unit relabelled to `unit` if given)."""
+    i = rec.index(name)
+    if unit is not None:
+        units = list(rec.units)
+        units[i] = unit
+        rec = replace(rec, units=tuple(units))
+    if rec.tacho_channel == name:
+        rec = replace(rec, tacho_channel=None)
+    return replace(rec, speed_channel=name)
+
+
 def _analyze(args: argparse.Namespace) -> int:
     from .analysis import analyze
 
+    if args.tacholess is not None and args.rpm_range is None:
+        raise ValueError("--rpm-range: a tacholess analysis needs the speed range LOW HIGH, rpm")
+    if args.rpm_range is not None and args.tacholess is None:
+        raise ValueError("--rpm-range: only used with --tacholess ORDER")
+    if args.rpm_unit is not None and args.rpm_channel is None:
+        raise ValueError("--rpm-unit: only used with --rpm-channel NAME")
     rec = _read(Path(args.file), args.fs, args.tacho)
+    angle: dict = {}
+    if args.rpm_channel is not None:
+        rec = _speed_channel(rec, args.rpm_channel, args.rpm_unit)
+        angle["speed_channel"] = args.rpm_channel
+    elif args.tacholess is not None:
+        angle.update(tacholess=args.tacholess, rpm_range=tuple(args.rpm_range), sidebands=tuple(args.sideband or ()))
     result = analyze(
         rec,
         channels=args.channel,
@@ -64,6 +88,7 @@ def _analyze(args: argparse.Namespace) -> int:
         ppr=args.ppr,
         band=tuple(args.band) if args.band else None,
         max_model_order=args.max_model_order,
+        **angle,
     )
     md = result.report(Path(args.out))
     print(result.summary())
@@ -113,9 +138,23 @@ def main(argv: list[str] | None = None) -> int:
         "map, order functions, OBMA; writes a report",
     )
     an.add_argument("file", metavar="FILE", help="recording: .uff/.unv (dataset 58), .tdms, .csv or .npz")
-    an.add_argument("--tacho", required=True, help="name of the tachometer channel")
+    source = an.add_mutually_exclusive_group()
+    source.add_argument("--tacho", help="name of the tachometer channel (default: the one the file marks)")
+    source.add_argument("--rpm-channel", metavar="NAME", help="take the shaft speed from this channel (rpm or Hz)")
+    source.add_argument(
+        "--tacholess", type=float, metavar="ORDER", help="no tacho: track this order's ridge (needs --rpm-range)"
+    )
+    an.add_argument(
+        "--rpm-range", type=float, nargs=2, metavar=("LOW", "HIGH"), help="speed range of the --tacholess ridge, rpm"
+    )
+    an.add_argument(
+        "--sideband", type=float, action="append", help="sideband spacing of the --tacholess family, orders (repeat)"
+    )
+    an.add_argument("--rpm-unit", choices=("rpm", "Hz"), help="unit of --rpm-channel (default: the file's)")
     an.add_argument("--channel", action="append", help="response channel to analyse (repeat; default: all others)")
-    an.add_argument("--order", type=float, action="append", help="order to analyse (repeat; default: the strongest)")
+    an.add_argument(
+        "--order", type=float, action="append", help="order to analyse (repeat; default: the strongest detected)"
+    )
     an.add_argument("--ppr", type=int, default=1, help="tacho pulses per revolution (default 1)")
     an.add_argument("--fs", type=float, default=None, help="sampling rate, Hz (CSV files without a time column)")
     an.add_argument("--band", type=float, nargs=2, metavar=("LOW", "HIGH"), help="OBMA band, Hz")

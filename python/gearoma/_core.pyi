@@ -317,6 +317,7 @@ def vibration_angle(
 def speed_trace_angle(
     trace: npt.NDArray[np.float64], fs: float, *, scale: float, min_speed: float, knot_every: int
 ) -> ShaftAngle: ...
+
 @final
 class MapOrders:
     """Orders found in an order map (Rust side of gearoma.detect_orders)."""

@@ -25,7 +25,8 @@ class DetectedOrder:
     order : float
         Cycles per reference revolution (the median of its peaks' positions, refined off the map's lines).
     level : float
-        Highest band reading over the blocks and channels, peak amplitude in the unit of x.
+        Highest band reading (three lines) over the blocks and channels, peak amplitude in the unit of x (an order
+        of another shaft crossing it adds to it where it passes).
     level_db : float
         ``level`` in dB re the strongest detected order.
     persistence : float
@@ -110,7 +111,9 @@ class DetectedOrders:
             sb = "" if f.sideband is None else f", sidebands ±{f.sideband:.4f}"
             lines.append(f"F{i}: f0 = {f.fundamental:.4f}{sb}, {len(f.members)} members")
         for p in self.pairs:
-            lines.append(f"pair {self.orders[p.lower].order:.3f} / {self.orders[p.upper].order:.3f} around {p.centre:.3f}")
+            lines.append(
+                f"pair {self.orders[p.lower].order:.3f} / {self.orders[p.upper].order:.3f} around {p.centre:.3f}"
+            )
         return "\n".join(lines)
 
     def plot(self, ax=None, *, channel: int | None = None):
@@ -238,12 +241,9 @@ def detect_orders(
     if max_order is None:
         top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
         max_order = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
-    om = order_map(x, fs, angle, max_order=positive(max_order, "max_order"), revs_per_block=revs_per_block, channels=channels)
-    if om.rpm.size < 4:
-        raise ValueError(
-            f"revs_per_block: blocks of {revs_per_block:g} rev leave {om.rpm.size} block(s) in the record; "
-            "persistence over speed needs at least 4"
-        )
+    om = order_map(
+        x, fs, angle, max_order=positive(max_order, "max_order"), revs_per_block=revs_per_block, channels=channels
+    )
     found = _core.detect_orders(
         om.orders,
         om.values,

@@ -42,8 +42,8 @@ class Ridge:
         Ridge energy ratio: the power on the members' lines over the power in the band up to ``max_freq``, 0–1.
     prominence : ndarray, shape (n_frames,)
         The ridge's comb score above the frame's median score over the speed grid, in robust standard deviations
-        (a few in noise). Frames of 8 or more seed the ridge; frames of 3 or more whose speed continues it within
-        3 % extend it.
+        (a few in noise). Runs of 8 frames of 6 or more seed the ridge; a frame within 4 of a used one joins when its
+        comb, re-scanned within 3 % of the speed that continues the used frames, scores 3 or more.
     used : ndarray of bool
         Frames whose speed shaped the angle (on the ridge, off the bounds of ``rpm_range``).
     at_bound, octave : ndarray of bool
@@ -236,6 +236,4 @@ def speed_angle(speed, fs, *, unit: str, min_rpm) -> _core.ShaftAngle:
         min_rpm = 0.02 * top
     min_rpm = positive(optional(real_scalar, min_rpm, "min_rpm"), "min_rpm")
     knot_every = max(1, round(0.005 * fs))
-    return _core.speed_trace_angle(
-        trace, fs, scale=to_rpm / 60.0, min_speed=min_rpm / 60.0, knot_every=knot_every
-    )
+    return _core.speed_trace_angle(trace, fs, scale=to_rpm / 60.0, min_speed=min_rpm / 60.0, knot_every=knot_every)

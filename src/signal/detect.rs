@@ -14,9 +14,8 @@
 //! opposite s add up to one, so every |oᵢ ± oⱼ|/m (and oᵢ/m) is a candidate f₀; for each, the residuals
 //! rᵢ = oᵢ − round(oᵢ/f₀)·f₀ cluster at 0 and ±c, c is their most popular magnitude, and the candidate scores its
 //! explained members minus a quarter per missing harmonic below its highest (so f₀/2 loses to f₀); c is at most
-//! f₀/4 (sidebands lie near their harmonic). The best
-//! family (at least three members on two harmonics) is refined by least squares, its members removed, and the
-//! search repeats on the rest.
+//! f₀/4 (sidebands lie near their harmonic). The best family (at least three members on two harmonics, scoring
+//! [`MIN_SCORE`] or more) is refined by least squares, its members removed, and the search repeats on the rest.
 
 use crate::error::{check, Error, Result};
 use ndarray::ArrayView3;
@@ -81,6 +80,15 @@ pub fn detect(orders: &[f64], values: ArrayView3<f64>, rpm: &[f64], opt: DetectO
         ));
     }
     let res = orders[1] - orders[0];
+    if nb < 4 {
+        return Err(Error::arg(
+            "revs_per_block",
+            format!(
+                "blocks of {} rev leave {nb} block(s) in the record; persistence over speed needs at least 4",
+                (1e6 / res).round() / 1e6
+            ),
+        ));
+    }
     let db: Vec<f64> = values.iter().map(|&v| 20.0 * (v.max(1e-300)).log10()).collect();
     let level = |c: usize, k: usize, b: usize| db[(c * nl + k) * nb + b];
     // (order, channel, block) of every peak.
@@ -162,6 +170,10 @@ fn cluster(peaks: &[(f64, usize, usize)], nc: usize, nb: usize, persistence: f64
         channel: best.1,
     })
 }
+
+/// A family must score this much (three members on harmonics 1–3, or 1, 3, 5): two free parameters (f₀, c)
+/// explain three scattered orders on far-apart harmonics by chance.
+const MIN_SCORE: f64 = 2.5;
 
 /// A family of orders l·f₀ + s·c.
 #[derive(Debug, Clone, PartialEq)]
@@ -289,7 +301,7 @@ fn best_family(o: &[f64], tol: f64) -> Option<FamilyFit> {
         let (f0, c) = refit(o, &lab, f0, c);
         let lab = labels(o, f0, c, tol);
         let s = score(&lab);
-        if s.1 < 3 || s.2 < 2 {
+        if s.1 < 3 || s.2 < 2 || s.0 < MIN_SCORE {
             continue;
         }
         let better = match &best {
@@ -312,7 +324,8 @@ fn best_family(o: &[f64], tol: f64) -> Option<FamilyFit> {
         .enumerate()
         .filter_map(|(j, m)| m.map(|(l, s)| (j, l, s)))
         .collect::<Vec<_>>();
-    (score(&lab).1 >= 3).then_some(FamilyFit {
+    let s = score(&lab);
+    (s.1 >= 3 && s.0 >= MIN_SCORE).then_some(FamilyFit {
         fundamental: f0,
         sideband: c,
         members,

@@ -11,8 +11,10 @@
 //! the best of a fine local scan).
 //!
 //! Per frame the ridge also reports its energy ratio (the power on the members' lines over the power in the band),
-//! its prominence (how far its comb score stands out of the scores of every other speed, or of noise), whether it sits on a bound of the speed range, and
-//! whether twice or half its speed, outside the range, would score higher (the true speed lies outside).
+//! its prominence (how far its comb score stands out of the scores of every other speed, or of noise), whether it
+//! sits on a bound of the speed range, and whether twice or half its speed, outside the range, would score higher
+//! (the true speed lies outside). [`Rescan`] re-scores single frames near a given speed (the ridge's growth in
+//! [`crate::signal::tacholess`]).
 
 use crate::error::{check, Error, Result};
 use crate::signal::window::Window;
@@ -101,6 +103,9 @@ pub struct Ridge {
     pub prominence: Vec<f64>,
     /// Twice or half the ridge speed, outside the range, scores higher.
     pub octave: Vec<bool>,
+    /// Median and robust standard deviation (1.4826·MAD) of each frame's comb scores over the speed grid.
+    pub score_median: Vec<f64>,
+    pub score_spread: Vec<f64>,
     /// Samples per frame and hop.
     pub nperseg: usize,
     pub hop: usize,
@@ -168,19 +173,22 @@ fn at(q: &[f64], pos: f64) -> f64 {
     p1 + 0.5 * a * (p2 - p0 + a * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + a * (3.0 * (p1 - p2) + p3 - p0)))
 }
 
-/// The members that make the comb at speed `s` [rev/s]: those below the band edge, one per line (members less
-/// than half a bin apart at this speed, sidebands at low speed, share one line and count once).
+/// The lines of the comb at speed `s` [rev/s]: the members below the band edge, with members less than half a bin
+/// apart at this speed (sidebands at low speed) merged into one line at their mean order (counted once).
 fn lines(members: &[f64], s: f64, df: f64, bmax: usize) -> Vec<f64> {
-    let (mut out, mut last) = (Vec::new(), f64::NEG_INFINITY);
+    let (mut out, mut cluster): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for &o in members {
-        let pos = o * s / df;
-        if pos >= bmax as f64 {
+        if o * s / df >= bmax as f64 {
             break;
         }
-        if pos - last >= 0.5 {
-            out.push(o);
-            last = pos;
+        if cluster.first().is_some_and(|&f| (o - f) * s / df >= 0.5) {
+            out.push(cluster.iter().sum::<f64>() / cluster.len() as f64);
+            cluster.clear();
         }
+        cluster.push(o);
+    }
+    if !cluster.is_empty() {
+        out.push(cluster.iter().sum::<f64>() / cluster.len() as f64);
     }
     out
 }
@@ -334,7 +342,13 @@ pub fn track(x: ArrayView2<f64>, fs: f64, family: &Family, opt: RidgeOptions) ->
         })
         .collect();
     let path = viterbi(&scores, &grid, opt.max_rate / 60.0 * hop as f64 / fs);
-    let prominence: Vec<f64> = scores.iter().zip(&path).map(|(row, &j)| prominence(row, j)).collect();
+    let stats: Vec<(f64, f64)> = scores.iter().map(|row| median_spread(row)).collect();
+    let prominence: Vec<f64> = scores
+        .iter()
+        .zip(&path)
+        .zip(&stats)
+        .map(|((row, &j), &(med, spread))| if spread > 0.0 { (row[j] - med) / spread } else { 0.0 })
+        .collect();
     // Refine, and describe each frame of the path.
     let per_frame: Vec<(f64, f64, bool, f64)> = path
         .par_iter()
@@ -364,6 +378,8 @@ pub fn track(x: ArrayView2<f64>, fs: f64, family: &Family, opt: RidgeOptions) ->
         at_bound: path.iter().map(|&j| j == 0 || j + 1 == n_grid).collect(),
         octave: per_frame.iter().map(|f| f.2).collect(),
         prominence: prominence.iter().zip(&per_frame).map(|(g, f)| g.max(f.3)).collect(),
+        score_median: stats.iter().map(|v| v.0).collect(),
+        score_spread: stats.iter().map(|v| v.1).collect(),
         nperseg: nper,
         hop,
     })
@@ -379,19 +395,62 @@ fn robust_std(v: &[f64]) -> f64 {
     1.4826 * dev[dev.len() / 2]
 }
 
-/// How far the path's grid score stands out of the frame's scores over all grid speeds: (row[j] − median) over
-/// their robust standard deviation 1.4826·MAD (0 for a flat row).
-fn prominence(row: &[f64], j: usize) -> f64 {
+/// Median and robust standard deviation 1.4826·MAD of a frame's grid scores.
+fn median_spread(row: &[f64]) -> (f64, f64) {
     let mut v = row.to_vec();
     v.sort_by(f64::total_cmp);
     let med = v[v.len() / 2];
     let mut dev: Vec<f64> = v.iter().map(|x| (x - med).abs()).collect();
     dev.sort_by(f64::total_cmp);
-    let mad = 1.4826 * dev[dev.len() / 2];
-    if mad > 0.0 {
-        (row[j] - med) / mad
-    } else {
-        0.0
+    (med, 1.4826 * dev[dev.len() / 2])
+}
+
+/// Re-scans single frames of a tracked ridge near a given speed (continuity where the global path took an alias).
+pub struct Rescan {
+    frames: Frames,
+    df: f64,
+}
+
+impl Rescan {
+    /// For the frames of `ridge`, tracked on a record at `fs` with `opt`.
+    pub fn new(fs: f64, opt: RidgeOptions, ridge: &Ridge) -> Self {
+        let nfft = 2 * ridge.nperseg;
+        let df = fs / nfft as f64;
+        let frames = Frames {
+            nper: ridge.nperseg,
+            hop: ridge.hop,
+            bmax: ((opt.max_freq / df).floor() as usize).min(nfft / 2),
+            window: Window::Hann.samples(ridge.nperseg),
+            fft: RealFftPlanner::<f64>::new().plan_fft_forward(nfft),
+        };
+        Rescan { frames, df }
+    }
+
+    /// The best speed [rev/s] of frame `i` within a factor (1 ± `rel`) of `s`, and its comb score (the comb's lines
+    /// fixed at `s`).
+    pub fn best_near(&self, x: ArrayView2<f64>, members: &[f64], i: usize, s: f64, rel: f64) -> (f64, f64) {
+        let f = &self.frames;
+        let mut buf = FrameBuffers {
+            input: f.fft.make_input_vec(),
+            spectrum: f.fft.make_output_vec(),
+            scratch: f.fft.make_scratch_vec(),
+        };
+        let q = f.log_excess(&f.power(&x, i, &mut buf));
+        let comb_lines = lines(members, s, self.df, f.bmax);
+        let n = ((1.0 + rel).ln() / GRID_STEP.ln_1p()).ceil() as i32;
+        let h = GRID_STEP.ln_1p();
+        let best = (-n..=n)
+            .map(|k| s * (h * f64::from(k)).exp())
+            .max_by(|a, b| {
+                let (ca, cb) = (
+                    comb(&q, &comb_lines, *a, self.df, f.bmax),
+                    comb(&q, &comb_lines, *b, self.df, f.bmax),
+                );
+                ca.total_cmp(&cb)
+            })
+            .expect("a non-empty scan");
+        let v = refine(&q, &comb_lines, best, self.df, f.bmax);
+        (v, comb(&q, &comb_lines, v, self.df, f.bmax))
     }
 }
 

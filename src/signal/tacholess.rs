@@ -21,7 +21,7 @@ use crate::error::{check, Error, Result};
 use crate::signal::angle::ShaftAngle;
 use crate::signal::order::{cot, Blocks};
 use crate::signal::resample::{default_spr, AnglePlan, PASS};
-use crate::signal::ridge::{track, Family, Ridge, RidgeOptions};
+use crate::signal::ridge::{track, Family, Rescan, Ridge, RidgeOptions};
 use crate::signal::spline::CubicSpline;
 use ndarray::ArrayView2;
 use std::f64::consts::PI;
@@ -63,8 +63,8 @@ pub fn angle_from_vibration(
         check::positive("crossover", r.crossover)?;
         check::positive("dynamic_db", r.dynamic_db)?;
     }
-    let ridge = track(x, fs, family, opt)?;
-    let used = check_ridge(&ridge, family, opt)?;
+    let mut ridge = track(x, fs, family, opt)?;
+    let used = check_ridge(&mut ridge, x, fs, family, opt)?;
     let angle0 = integrate_ridge(&ridge, &used)?.with_record(x.ncols(), fs);
     let (angle, correction) = match refine {
         None => (angle0, (Vec::new(), Vec::new())),
@@ -81,9 +81,10 @@ pub fn angle_from_vibration(
 /// Which frames hold the ridge, and θ₀; errors when the range misses the speed or the family has no ridge.
 ///
 /// Runs of frames of prominence ≥ [`STRONG`] seed the ridge; it then grows frame by frame towards both ends (and into
-/// gaps) over frames of prominence ≥ [`WEAK`] whose speed lies within [`AGREE`] of the line through the nearest
-/// used frames, so a weak but continuous start of a run-up is kept and a path that wanders through noise is not.
-fn check_ridge(r: &Ridge, family: &Family, opt: RidgeOptions) -> Result<Vec<bool>> {
+/// gaps): a frame within [`GAP`] frames of a used one is re-scanned within [`AGREE`] of the speed that continues the
+/// used frames, and joins if its comb there scores [`WEAK`] robust deviations above its median. So a weak but
+/// continuous start of a run-up is kept (even where the global path took an alias), and noise is not.
+fn check_ridge(r: &mut Ridge, x: ArrayView2<f64>, fs: f64, family: &Family, opt: RidgeOptions) -> Result<Vec<bool>> {
     let n = r.time.len();
     let outside = (0..n).filter(|&i| r.at_bound[i] || r.octave[i]).count();
     let (lo, hi) = opt.rpm_range;
@@ -119,26 +120,38 @@ fn check_ridge(r: &Ridge, family: &Family, opt: RidgeOptions) -> Result<Vec<bool
         return Err(Error::arg(
             "order",
             format!(
-                "no ridge of order {} (family of {} members) in {lo}–{hi} rpm: only {n_strong} of {n} frames hold it (comb score {STRONG} robust deviations above the frame's median; the median frame has {:.1})",
+                "no ridge of order {} (family of {} members) in {lo}–{hi} rpm: only {n_strong} of {n} frames hold it (prominence {STRONG} or more in runs of {SEED_RUN}; the median frame has {:.1}); check that x has energy at this order and that rpm_range holds the shaft speed",
                 family.order,
                 family.members.len(),
                 p[n / 2]
             ),
         ));
     }
-    // Grow: each pass accepts the weak frames next to used ones whose speed continues the nearest used frames'
-    // (a least-squares line through the ten closest).
+    // Grow: each pass re-scans the frames near used ones (within GAP) around the speed that continues the nearest
+    // used frames (a least-squares line through the ten closest), within AGREE; a frame whose best comb there stands
+    // WEAK robust deviations above its median joins, with that speed (the global path may have taken an alias).
+    let rescan = Rescan::new(fs, opt, r);
+    let (s_lo, s_hi) = (lo / 60.0, hi / 60.0);
     loop {
         let mut grown = false;
         for i in 0..n {
-            if used[i] || !inside(i) || r.prominence[i] < WEAK {
+            if used[i] || !used[i.saturating_sub(GAP)..(i + GAP + 1).min(n)].iter().any(|u| *u) {
                 continue;
             }
-            if !((i > 0 && used[i - 1]) || (i + 1 < n && used[i + 1])) {
+            let expected = local_line(r, &used, i) / 60.0;
+            if !(expected > s_lo * (1.0 + AGREE) && expected < s_hi / (1.0 + AGREE)) {
                 continue;
             }
-            let expected = local_line(r, &used, i);
-            if expected > 0.0 && (r.rpm[i] / expected - 1.0).abs() <= AGREE {
+            let (s, score) = rescan.best_near(x, &family.members, i, expected, AGREE);
+            let z = if r.score_spread[i] > 0.0 {
+                (score - r.score_median[i]) / r.score_spread[i]
+            } else {
+                0.0
+            };
+            if z >= WEAK {
+                r.rpm[i] = 60.0 * s;
+                r.prominence[i] = z;
+                r.octave[i] = false;
                 used[i] = true;
                 grown = true;
             }
@@ -166,10 +179,12 @@ fn local_line(r: &Ridge, used: &[bool], i: usize) -> f64 {
 }
 
 /// Frames this prominent, in runs of [`SEED_RUN`], seed the ridge.
-const STRONG: f64 = 8.0;
+const STRONG: f64 = 6.0;
 const SEED_RUN: usize = 8;
 /// Frames this prominent extend it when their speed agrees.
 const WEAK: f64 = 3.0;
+/// A frame grows the ridge when a used frame lies within this many frames of it.
+const GAP: usize = 4;
 /// Relative speed agreement with the extrapolated ridge.
 const AGREE: f64 = 0.03;
 
@@ -292,11 +307,15 @@ fn demodulate(
     // Knots at the block centres, and at θ₀'s own ends (with the nearest block's correction) to keep its span.
     let (a0, a1) = angle0.revolutions();
     let (s0, s1) = angle0.span();
+    // Blocks closer than half a hop to an end give way to the end knot (a short last segment would bend the speed).
+    let half_hop = 0.5 * (t[nb - 1] - t[0]) / (nb - 1) as f64;
     let mut theta = vec![a0 - fast[0]];
     let mut times = vec![s0];
     for b in 0..nb {
-        theta.push(blocks.theta_start[b] + 0.5 * blocks.nb as f64 / spr_f - fast[b]);
-        times.push(t[b]);
+        if t[b] - s0 >= half_hop && s1 - t[b] >= half_hop {
+            theta.push(blocks.theta_start[b] + 0.5 * blocks.nb as f64 / spr_f - fast[b]);
+            times.push(t[b]);
+        }
     }
     theta.push(a1 - fast[nb - 1]);
     times.push(s1);
