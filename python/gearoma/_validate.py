@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Callable, TypeVar
 
 import numpy as np
+
+from . import _core
 
 T = TypeVar("T")
 
@@ -42,8 +45,14 @@ def real_scalar(x, name: str) -> float:
     return float(x)
 
 
-def choice(x, name: str, allowed) -> str:
-    """`x` as one of the strings in `allowed`, or an error naming it."""
+def choice(x, name: str, allowed: Sequence[str] | None = None, *, option: str | None = None) -> str:
+    """`x` as one of the names `allowed`, or a TypeError/ValueError naming `name`.
+
+    A core option leaves `allowed` out: its names are the core's list ``_core.OPTIONS[option]`` (`option` defaults to
+    `name`), the one declaration of them, and the message is the core's. `allowed` is for options of the Python
+    layer alone."""
+    if allowed is None:
+        allowed = _core.OPTIONS[name if option is None else option]
     if not isinstance(x, str):
         raise TypeError(f"{name}: expected a string, got {type(x).__name__}")
     if x not in allowed:

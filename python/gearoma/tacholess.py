@@ -81,7 +81,8 @@ class Ridge:
         ax[0].plot(self.time[~u], self.rpm[~u], ".", color="0.7", ms=3, label="frames not used")
         ax[0].plot(self.time[u], self.rpm[u], ".", ms=3, label=f"ridge of order {self.order:g}")
         if angle is not None:
-            t = np.linspace(*angle.span, 1000)
+            lo, hi = angle.span
+            t = np.linspace(lo, hi, 1000)
             ax[0].plot(t, angle.rpm(t), "k", lw=1, label="angle model")
         ax[0].set_ylabel("speed [rpm]")
         ax[0].legend(loc="best", fontsize="small")
@@ -188,7 +189,7 @@ def vibration_angle(
     refine = flag(refine, "refine")
     refine_revs = positive(refine_revs, "refine_revs")
     crossover = 5.0 / resolution if crossover is None else positive(crossover, "crossover")
-    core, track = _core.vibration_angle(
+    track = _core.vibration_angle(
         x2,
         fs,
         fundamental,
@@ -218,7 +219,7 @@ def vibration_angle(
         correction_time=track.correction_time,
         correction=track.correction,
     )
-    return core, ridge
+    return track.angle, ridge
 
 
 def speed_angle(speed, fs, *, unit: str, min_rpm) -> _core.ShaftAngle:

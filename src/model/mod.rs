@@ -31,5 +31,5 @@ pub use modes::{ModalOptions, ModeKind, Modes};
 pub use params::{
     BenchParams, Body, InputMember, ParamValue, ShaftParams, StageParams, StageWave, WaveShape, STAGE_NAMES,
 };
-pub use presets::PaperGeometry;
+pub use presets::{PaperGeometry, PaperStage};
 pub use stage::Stage;

@@ -1,9 +1,10 @@
 //! Bindings of the order detection (`crate::signal::detect`): significant orders of an order map and their
 //! grouping into families, as typed records.
 
+use super::convert::{numpy_to_array3, numpy_to_vec, vec_to_numpy};
 use super::detached;
 use crate::signal::{detect_orders as detect, group_orders as group, DetectOptions};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray3};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::prelude::*;
 
 /// The orders found in a map (Rust side of `gearoma.detect_orders`), by order.
@@ -46,8 +47,8 @@ fn detect_orders(
     persistence: f64,
     level_db: f64,
 ) -> PyResult<MapOrders> {
-    let (orders, rpm) = (orders.as_array().to_vec(), rpm.as_array().to_vec());
-    let values = values.as_array().to_owned();
+    let (orders, rpm) = (numpy_to_vec(&orders), numpy_to_vec(&rpm));
+    let values = numpy_to_array3(&values);
     let opt = DetectOptions {
         snr_db,
         background,
@@ -56,30 +57,10 @@ fn detect_orders(
     };
     let found = detached(py, move || detect(&orders, values.view(), &rpm, opt))?;
     Ok(MapOrders {
-        order: found
-            .iter()
-            .map(|d| d.order)
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-            .unbind(),
-        level: found
-            .iter()
-            .map(|d| d.level)
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-            .unbind(),
-        persistence: found
-            .iter()
-            .map(|d| d.persistence)
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-            .unbind(),
-        channel: found
-            .iter()
-            .map(|d| d.channel as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-            .unbind(),
+        order: vec_to_numpy(py, found.iter().map(|d| d.order).collect()),
+        level: vec_to_numpy(py, found.iter().map(|d| d.level).collect()),
+        persistence: vec_to_numpy(py, found.iter().map(|d| d.persistence).collect()),
+        channel: vec_to_numpy(py, found.iter().map(|d| d.channel as u64).collect()),
     })
 }
 
@@ -92,27 +73,9 @@ fn group_orders(py: Python<'_>, orders: Vec<f64>, tol: f64) -> PyResult<Vec<Orde
         .map(|f| OrderFamilyFit {
             fundamental: f.fundamental,
             sideband: f.sideband,
-            index: f
-                .members
-                .iter()
-                .map(|m| m.0 as u64)
-                .collect::<Vec<_>>()
-                .into_pyarray(py)
-                .unbind(),
-            harmonic: f
-                .members
-                .iter()
-                .map(|m| u64::from(m.1))
-                .collect::<Vec<_>>()
-                .into_pyarray(py)
-                .unbind(),
-            side: f
-                .members
-                .iter()
-                .map(|m| i64::from(m.2))
-                .collect::<Vec<_>>()
-                .into_pyarray(py)
-                .unbind(),
+            index: vec_to_numpy(py, f.members.iter().map(|m| m.0 as u64).collect()),
+            harmonic: vec_to_numpy(py, f.members.iter().map(|m| u64::from(m.1)).collect()),
+            side: vec_to_numpy(py, f.members.iter().map(|m| i64::from(m.2)).collect()),
         })
         .collect())
 }

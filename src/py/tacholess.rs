@@ -1,16 +1,19 @@
 //! Bindings of the tacholess angles (`crate::signal::{ridge, tacholess}`): the shaft angle of a speed trace or of
 //! the vibration itself, with the ridge as a typed record. Inputs are copied before the GIL is released.
 
+use super::convert::{numpy_to_array2, numpy_to_vec, vec_to_numpy};
 use super::detached;
 use super::order::ShaftAngle;
 use crate::signal::{angle_from_speed_trace, angle_from_vibration, Family, Refinement, RidgeOptions};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
-/// The ridge of a tacholess angle, frame by frame (Rust side of `gearoma.Ridge`).
+/// A tacholess angle and the ridge it was built from, frame by frame (Rust side of `gearoma.tacholess.Ridge`).
 #[pyclass(frozen, get_all, module = "gearoma._core")]
 pub(crate) struct RidgeTrack {
+    /// The shaft angle.
+    angle: Py<ShaftAngle>,
     /// Frame centres, s.
     time: Py<PyArray1<f64>>,
     /// Ridge speed, rpm.
@@ -35,7 +38,7 @@ pub(crate) struct RidgeTrack {
     correction: Py<PyArray1<f64>>,
 }
 
-/// Shaft angle from the ridge of an order family: (ShaftAngle, RidgeTrack).
+/// Shaft angle from the ridge of an order family, with its ridge.
 #[pyfunction]
 #[pyo3(signature = (x, fs, order, harmonics, sidebands, *, rpm_range, resolution, max_freq, max_rate, refine_revs, crossover, dynamic_db))]
 #[allow(clippy::too_many_arguments)]
@@ -53,8 +56,8 @@ fn vibration_angle(
     refine_revs: Option<f64>,
     crossover: f64,
     dynamic_db: f64,
-) -> PyResult<(ShaftAngle, RidgeTrack)> {
-    let x = x.as_array().to_owned();
+) -> PyResult<RidgeTrack> {
+    let x = numpy_to_array2(&x);
     let (found, members) = detached(py, move || {
         let family = Family::new(order, &harmonics, &sidebands)?;
         let opt = RidgeOptions {
@@ -74,26 +77,27 @@ fn vibration_angle(
         ))
     })?;
     let r = found.ridge;
-    let track = RidgeTrack {
-        time: r.time.into_pyarray(py).unbind(),
-        rpm: r.rpm.into_pyarray(py).unbind(),
-        quality: r.quality.into_pyarray(py).unbind(),
-        prominence: r.prominence.into_pyarray(py).unbind(),
-        used: found.used.into_pyarray(py).unbind(),
-        at_bound: r.at_bound.into_pyarray(py).unbind(),
-        octave: r.octave.into_pyarray(py).unbind(),
-        members: members.into_pyarray(py).unbind(),
-        nperseg: r.nperseg,
-        hop: r.hop,
-        correction_time: found.correction.0.into_pyarray(py).unbind(),
-        correction: found.correction.1.into_pyarray(py).unbind(),
-    };
-    Ok((
+    let angle = Py::new(
+        py,
         ShaftAngle {
             inner: Arc::new(found.angle),
         },
-        track,
-    ))
+    )?;
+    Ok(RidgeTrack {
+        angle,
+        time: vec_to_numpy(py, r.time),
+        rpm: vec_to_numpy(py, r.rpm),
+        quality: vec_to_numpy(py, r.quality),
+        prominence: vec_to_numpy(py, r.prominence),
+        used: vec_to_numpy(py, found.used),
+        at_bound: vec_to_numpy(py, r.at_bound),
+        octave: vec_to_numpy(py, r.octave),
+        members: vec_to_numpy(py, members),
+        nperseg: r.nperseg,
+        hop: r.hop,
+        correction_time: vec_to_numpy(py, found.correction.0),
+        correction: vec_to_numpy(py, found.correction.1),
+    })
 }
 
 /// Shaft angle of a speed trace: trace × scale in rev/s.
@@ -107,7 +111,7 @@ fn speed_trace_angle(
     min_speed: f64,
     knot_every: usize,
 ) -> PyResult<ShaftAngle> {
-    let trace = trace.as_array().to_vec();
+    let trace = numpy_to_vec(&trace);
     let angle = detached(py, move || {
         angle_from_speed_trace(&trace, fs, scale, min_speed, knot_every)
     })?;

@@ -96,7 +96,7 @@ pub fn detect(orders: &[f64], values: ArrayView3<f64>, rpm: &[f64], opt: DetectO
     let mut window: Vec<f64> = Vec::with_capacity(2 * opt.background + 1);
     for c in 0..nc {
         for b in 0..nb {
-            for k in 1..nl - 1 {
+            for (k, &order) in orders.iter().enumerate().take(nl - 1).skip(1) {
                 let (l0, l1, l2) = (level(c, k - 1, b), level(c, k, b), level(c, k + 1, b));
                 if !(l1 >= l0 && l1 > l2) {
                     continue;
@@ -114,7 +114,7 @@ pub fn detect(orders: &[f64], values: ArrayView3<f64>, rpm: &[f64], opt: DetectO
                 } else {
                     0.0
                 };
-                peaks.push((orders[k] + d * res, c, b));
+                peaks.push((order + d * res, c, b));
             }
         }
     }
@@ -224,8 +224,11 @@ fn labels(o: &[f64], f0: f64, c: Option<f64>, tol: f64) -> Vec<Option<(u32, i32)
         .collect()
 }
 
+/// A labelling's score, members explained and harmonics present (see [`score`]).
+type Score = (f64, usize, usize);
+
 /// Score of a labelling: members minus a quarter per missing harmonic below the highest.
-fn score(lab: &[Option<(u32, i32)>]) -> (f64, usize, usize) {
+fn score(lab: &[Option<(u32, i32)>]) -> Score {
     let mut harmonics: Vec<u32> = lab.iter().flatten().map(|m| m.0).collect();
     harmonics.sort_unstable();
     harmonics.dedup();
@@ -290,7 +293,7 @@ fn best_family(o: &[f64], tol: f64) -> Option<FamilyFit> {
             }
         }
     }
-    let mut best: Option<((f64, usize, usize), f64, Option<f64>)> = None;
+    let mut best: Option<(Score, f64, Option<f64>)> = None;
     for f0 in cands {
         // A fundamental must leave room for its sidebands and not exceed the highest order.
         if f0 < 4.0 * tol || f0 > top + tol {

@@ -35,10 +35,10 @@ pub use ridge::{track as track_ridge, Family, Ridge, RidgeOptions};
 pub use spectrogram::{Detrend, Scaling, SpectrogramPlan};
 pub use tacho::{CleaningReport, Edge};
 pub use tacholess::{angle_from_speed_trace, angle_from_vibration, Refinement, Tacholess};
-pub use tracking::{order_functions, order_map_of, BlockOptions, Method, OrderFunctions, OrderMap};
+pub use tracking::{order_functions, order_map_of, BlockOptions, Method, MethodKind, OrderFunctions, OrderMap};
 pub use tvdft::SampleAngles;
-pub use vold_kalman::{vold_kalman, Bandwidth, Envelopes};
-pub use window::{Window, WINDOW_NAMES};
+pub use vold_kalman::{vold_kalman, vold_kalman_envelopes, Bandwidth, Envelopes};
+pub use window::Window;
 
 /// The Kaiser-windowed low-pass design, for the simulation's decimator.
 pub(crate) use kaiser::lowpass;

@@ -37,6 +37,9 @@ pub struct Refinement {
     pub dynamic_db: f64,
 }
 
+/// Block-centre times [s] and the demodulation's correction there [rev].
+pub type Correction = (Vec<f64>, Vec<f64>);
+
 /// The result of [`angle_from_vibration`].
 #[derive(Debug, Clone)]
 pub struct Tacholess {
@@ -45,7 +48,7 @@ pub struct Tacholess {
     /// The frames whose speed shaped the angle (they hold the ridge, off the range's bounds).
     pub used: Vec<bool>,
     /// Block-centre times [s] and the demodulation's correction there [rev] (empty without refinement).
-    pub correction: (Vec<f64>, Vec<f64>),
+    pub correction: Correction,
 }
 
 /// The shaft angle of the record `x` (channels × samples) from the ridge of `family`.
@@ -244,7 +247,7 @@ fn demodulate(
     fs: f64,
     family: &Family,
     r: Refinement,
-) -> Result<(ShaftAngle, (Vec<f64>, Vec<f64>))> {
+) -> Result<(ShaftAngle, Correction)> {
     let n = x.ncols();
     let probe = AnglePlan::new(angle0, fs, n, 16, None, 0.02)?;
     let top = probe.top_speed();
