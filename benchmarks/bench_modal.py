@@ -4,7 +4,6 @@ strid PolyReferenceLSCF), on one synthetic case: 9 modes 58–575 Hz, 2001 lines
 pol_order_high = 60, i.e. scalar degrees 2…120, the same number of poles). A second case fits the band
 100–500 Hz of the same data (gearoma, its NumPy reference and sdypy: the other peers take no band)."""
 
-import os
 import sys
 import warnings
 from pathlib import Path
@@ -14,6 +13,7 @@ import numpy as np
 import gearoma
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from harness import load_average
 from plscf_numpy import plscf_numpy
 from synthetic_frf import add_noise, frf_case
 
@@ -33,14 +33,6 @@ def accuracy(poles, truth):
         ef.append(abs(abs(p[i]) / abs(t) - 1))
         ez.append(abs((abs(p[i].real) / abs(p[i])) / (-t.real / abs(t)) - 1))
     return max(ef), max(ez)
-
-
-def load() -> str:
-    """The 1-minute load average (the machine is shared), for the notes."""
-    try:
-        return f"{os.getloadavg()[0]:.2f}"
-    except OSError:
-        return "unknown"
 
 
 def sdypy_peer(frf, f, band):
@@ -103,7 +95,7 @@ def run(h):
             band=BAND, truth=model.poles[inside], ref_data=(f[k], frf[..., k]), sdypy_band=BAND
         ),
     }
-    loads = [load()]
+    loads = [load_average()]
     for case, c in cases.items():
         results = {}
 
@@ -121,7 +113,7 @@ def run(h):
             h.time(case, name, ours, baseline=REFERENCE)
             results[name] = (ours, lambda st: st.poles(ORDER))
         gearoma.set_num_threads(0)
-        loads.append(load())
+        loads.append(load_average())
 
         peers = []
         for label, make in (
@@ -168,7 +160,7 @@ def run(h):
         )
     h.note(
         f"1-minute load average of the 2 shared cores at the start, after each case's gearoma timings and at the "
-        f"end: {', '.join([*loads, load()])}."
+        f"end: {', '.join([*loads, load_average()])}."
     )
     h.note(
         "gearoma's order-60 column in the band: its highest orders there are noisy, the monomials z^0…z^60 being "

@@ -8,6 +8,7 @@ figures. ``run.py`` collects the sections into ``RESULTS.md``.
 from __future__ import annotations
 
 import gc
+import os
 import statistics
 import time
 import tracemalloc
@@ -105,3 +106,11 @@ def fmt_time(s: float) -> str:
     if s >= 1e-3:
         return f"{s * 1e3:.3f} ms"
     return f"{s * 1e6:.2f} µs"
+
+
+def load_average() -> str:
+    """The 1-minute load average (the machine is shared), for the notes."""
+    try:
+        return f"{os.getloadavg()[0]:.2f}"
+    except OSError:
+        return "unknown"

@@ -3,8 +3,9 @@
 - The synthetic cases with analytic truth live in ``synthetic_runup.py`` (run-ups: speed, angle, tacho pulses,
   order envelopes) and ``synthetic_frf.py`` (modal models, FRFs, order functions of a rotating force); tests build
   custom cases from them, and the benchmarks import them too. The default run-up, which several modules analyse, is
-  built once per session here (``synthetic_run``, ``synthetic_angle``), and so is a simulated run-up of the paper
-  bench (``bench_runup``) for the tacholess and order-detection tests.
+  built once per session here (``synthetic_run``, ``synthetic_angle``), and so are simulated run-ups of the paper
+  bench (``bench_runup`` 0 → 1000 rpm, ``bench_runup_from_100`` 100 → 1000 rpm) for the tacholess and
+  order-detection tests.
 - ``slow`` marks the long closed-loop and study tests (``-m "not slow"`` skips them); with ``GEAROMA_FAST`` set
   they run a reduced size (``study_loads``: two loads instead of four) with unchanged tolerances.
 - Every test starts and ends without open matplotlib figures (warnings are errors, and matplotlib warns past 20).
@@ -51,6 +52,20 @@ def bench_runup() -> gearoma.RunUp:
     sensor noise (treat as read-only)."""
     return gearoma.simulate_runup(
         400.0, duration=10.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.005, seed=3, progress=False
+    )
+
+
+@pytest.fixture(scope="session")
+def bench_runup_from_100() -> gearoma.RunUp:
+    """As ``bench_runup``, 100 → 1000 rpm (another noise seed)."""
+    return gearoma.simulate_runup(
+        400.0,
+        rpm=(100.0, 1000.0),
+        duration=10.0,
+        outputs=["T.ring.tangential", "R.ring.tangential"],
+        noise=0.005,
+        seed=5,
+        progress=False,
     )
 
 

@@ -1,5 +1,5 @@
 """gearoma.detect_orders: significant orders of a run-up from its order map, grouped into families and sideband
-pairs (docs/algorithms.md §2.4), on synthetic orders with known truth and on the simulated bench against what its
+pairs (docs/algorithms.md §4.4), on synthetic orders with known truth and on the simulated bench against what its
 model predicts."""
 
 import numpy as np
@@ -72,7 +72,7 @@ def test_n_and_level_db_select(crossing):
     assert all(o.level_db >= -12.0 for o in loud.orders) and len(loud) < len(found)
     assert [o.order for o in found.strongest(2)] == [o.order for o in strongest.orders[:2]]
     ax = found.plot()
-    assert ax.get_xlabel() == "order" and "families" in ax.get_title()
+    assert ax.get_xlabel() == "order" and ax.get_title().startswith(f"{len(found)} orders in 1 family")
 
 
 def test_the_bench_shows_what_its_model_predicts(bench_runup):

@@ -1,11 +1,12 @@
 """Tacholess shaft angles: ShaftAngle.from_vibration (ridge, demodulation), from_speed, and the analysis without a
-tacho (docs/algorithms.md §1.5), against the simulated bench's true speed and its tacho-based analysis."""
+tacho (docs/algorithms.md §4), against the simulated bench's true speed and its tacho-based analysis."""
 
 import numpy as np
 import pytest
 from synthetic_runup import Component, make_runup
 
 import gearoma
+from gearoma import io
 
 BENCH = gearoma.Bench.paper(400.0)
 GMF, CARRIER = BENCH.gear_mesh_order(), BENCH.orders()["carrier"]
@@ -16,16 +17,30 @@ def signals(run):
     return np.vstack([run.channels[c] for c in CHANNELS])
 
 
+def tacholess_angle(run):
+    return gearoma.ShaftAngle.from_vibration(signals(run), run.fs, order=None, bench=BENCH, rpm_range=(50, 1100))
+
+
 @pytest.fixture(scope="module")
 def tacholess(bench_runup):
-    return gearoma.ShaftAngle.from_vibration(
-        signals(bench_runup), bench_runup.fs, order=None, bench=BENCH, rpm_range=(50, 1100)
-    )
+    return tacholess_angle(bench_runup)
 
 
 @pytest.fixture(scope="module")
 def tacho(bench_runup):
     return gearoma.ShaftAngle.from_tacho(bench_runup.tacho, bench_runup.fs)
+
+
+@pytest.fixture(scope="module", params=["0-1000 rpm", "100-1000 rpm"])
+def case(request, bench_runup, tacho, tacholess):
+    """(run-up, its tacho angle, its tacholess angle, its exact angle) for both simulated run-ups."""
+    if request.param.startswith("0"):
+        run, by_tacho, by_ridge = bench_runup, tacho, tacholess
+    else:
+        run = request.getfixturevalue("bench_runup_from_100")
+        by_tacho, by_ridge = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs), tacholess_angle(run)
+    k = np.flatnonzero(run.rpm > 20.0)[::50]
+    return run, by_tacho, by_ridge, gearoma.ShaftAngle.from_rpm(run.t[k], run.rpm[k])
 
 
 def between(run, angle, lo=150.0, hi=950.0):
@@ -35,13 +50,14 @@ def between(run, angle, lo=150.0, hi=950.0):
     return t[(rpm >= lo) & (rpm <= hi)]
 
 
-def test_tacholess_speed_follows_the_true_speed_within_half_a_percent(bench_runup, tacholess):
-    t = between(bench_runup, tacholess)
-    true = np.interp(t, bench_runup.t, bench_runup.rpm)
+def test_tacholess_speed_follows_the_true_speed_within_half_a_percent(case):
+    run, _, tacholess, _ = case
+    t = between(run, tacholess)
+    true = np.interp(t, run.t, run.rpm)
     assert true.min() < 155 and true.max() > 945, "the model covers 150-950 rpm"
     err = tacholess.rpm(t) / true - 1
     assert np.sqrt(np.mean(err**2)) < 0.005
-    assert np.sqrt(np.mean(err**2)) < 0.001, "measured 0.04 %: a regression shows long before the spec's 0.5 %"
+    assert np.sqrt(np.mean(err**2)) < 0.001, "measured 0.04-0.05 %: a regression shows long before the spec's 0.5 %"
 
 
 def test_demodulation_recovers_a_speed_fluctuation_the_ridge_cannot_see():
@@ -67,16 +83,23 @@ def test_demodulation_recovers_a_speed_fluctuation_the_ridge_cannot_see():
     assert errors[0] > 0.01 and errors[1] < 0.2 * errors[0], errors
 
 
-def test_order_amplitudes_match_the_tacho_analysis_within_half_a_db(bench_runup, tacho, tacholess):
-    x, fs = signals(bench_runup), bench_runup.fs
+def test_order_amplitudes_match_the_tacho_analysis_within_half_a_db(case):
+    """Order functions (1-rev blocks) over 150–950 rpm on the tacholess angle: within 0.5 dB of those on the exact
+    angle in every block (measured: 0.39 dB at most, median 0.002–0.006 dB), and of those on the 1/rev tacho in 95 %
+    of the blocks (median < 0.01 dB). The rest are the tacho's own error below 200 rpm, where its spline through
+    pulses 0.3–0.4 s apart misses the acceleration by up to 4 % in speed (the exact angle shows it)."""
+    run, tacho, tacholess, exact = case
+    x, fs = signals(run), run.fs
     for order in (4 * GMF + CARRIER, 5 * GMF - CARRIER, 7 * GMF + CARRIER):
-        ref = gearoma.order_function(x, fs, tacho, order, revs_per_block=1.0, channels=CHANNELS)
         got = gearoma.order_function(x, fs, tacholess, order, revs_per_block=1.0, channels=CHANNELS)
-        keep = (ref.rpm > 150) & (ref.rpm < 950) & (ref.time > got.time[0]) & (ref.time < got.time[-1])
-        for c in range(2):
-            amp = np.interp(ref.time[keep], got.time, np.abs(got.values[c]))
-            db = 20 * np.log10(amp / np.abs(ref.values[c, keep]))
-            assert np.median(np.abs(db)) < 0.5 and np.median(np.abs(db)) < 0.05, (order, c, np.median(np.abs(db)))
+        for ref_angle, share in ((exact, 1.0), (tacho, 0.95)):
+            ref = gearoma.order_function(x, fs, ref_angle, order, revs_per_block=1.0, channels=CHANNELS)
+            keep = (ref.rpm > 150) & (ref.rpm < 950) & (ref.time > got.time[0]) & (ref.time < got.time[-1])
+            assert keep.sum() > 100
+            for c in range(2):
+                amp = np.interp(ref.time[keep], got.time, np.abs(got.values[c]))
+                db = np.abs(20 * np.log10(amp / np.abs(ref.values[c, keep])))
+                assert np.mean(db < 0.5) >= share and np.median(db) < 0.02, (order, c, np.sort(db)[-5:])
 
 
 def test_phase_between_channels_is_that_of_the_tacho_analysis(bench_runup, tacho, tacholess):
@@ -116,12 +139,12 @@ def test_results_do_not_depend_on_the_thread_count(bench_runup):
     assert np.array_equal(*angles)
 
 
-def test_obma_frequencies_match_the_tacho_analysis(bench_runup):
-    """The reaction-ring mode (646 Hz, the best-determined) within 0.3 % of the tacho-based analysis, every other
-    mode both find within 0.5 %: over 12 simulated run-ups (benchmarks/bench_tacholess.py) the second mode (810 Hz)
-    differs by 0.00–0.12 % in 10 and by 0.34 % and 0.41 % in two, this one among them; shifting the angle zero of an
-    exact angle alone moves it by ±0.13 % (std)."""
-    rec = bench_runup.to_recording(list(CHANNELS))
+@pytest.mark.parametrize("runup", ["bench_runup", pytest.param("bench_runup_from_100", marks=pytest.mark.slow)])
+def test_obma_frequencies_match_the_tacho_analysis(runup, request):
+    """Every mode of the tacho-based analysis (orders from detect_orders) within 0.3 % of the nearest tacholess one:
+    over six simulated run-ups (benchmarks/bench_tacholess.py, both profiles) the 646 Hz mode differs by at most
+    0.12 % and the 810 Hz mode by at most 0.07 %."""
+    rec = request.getfixturevalue(runup).to_recording(list(CHANNELS))
     with_tacho = gearoma.analyze(rec, band=(300.0, 1100.0))
     orders = [p.order for p in with_tacho.orders]
     without = gearoma.analyze(
@@ -136,7 +159,7 @@ def test_obma_frequencies_match_the_tacho_analysis(bench_runup):
     assert with_tacho.modes.freq_hz.size >= 2
     for f in with_tacho.modes.freq_hz:
         nearest = without.modes.freq_hz[np.argmin(np.abs(without.modes.freq_hz - f))]
-        assert abs(nearest / f - 1) < (0.003 if abs(f - 646) < 5 else 0.005), (f, without.modes.freq_hz)
+        assert abs(nearest / f - 1) < 0.003, (f, without.modes.freq_hz)
 
 
 def test_a_speed_trace_channel_gives_the_angle(bench_runup, tmp_path):
@@ -214,3 +237,72 @@ def test_speed_trace_errors_name_the_argument():
         gearoma.Recording(np.ones((2, 10)), 100.0, ("a", "b"), ("g", "V"), speed_channel="b")
     with pytest.raises(ValueError, match="^rpm_range:"):
         gearoma.AnalysisSettings(tacholess=12.8)
+
+
+def run_cli(*args):
+    from gearoma.__main__ import main
+
+    return main(["analyze", *map(str, args)])
+
+
+@pytest.fixture(scope="module")
+def speed_file(bench_runup, tmp_path_factory):
+    """The 0 → 1000 rpm run-up as an .npz without its tacho, plus the drive's speed in rpm and in Hz."""
+    rec = bench_runup.to_recording(list(CHANNELS)).select(list(CHANNELS))
+    rpm = bench_runup.rpm + np.random.default_rng(2).normal(0.0, 2.0, bench_runup.rpm.size)
+    data = np.vstack([rec.data, rpm, rpm / 60.0])
+    names, units = (*CHANNELS, "drive", "drive_hz"), (*rec.units, "rpm", "Hz")
+    path = tmp_path_factory.mktemp("cli") / "run.npz"
+    return io.write_npz(gearoma.Recording(data, rec.fs, names, units), path)
+
+
+def modes_csv(out):
+    return np.atleast_2d(np.genfromtxt(out / "modes.csv", delimiter=",", names=True)["freq_hz"]).ravel()
+
+
+ORDERS = (4 * GMF + CARRIER, 5 * GMF - CARRIER)
+SETTINGS = dict(band=(300.0, 1100.0), channels=CHANNELS, orders=ORDERS)
+CLI_SETTINGS = ["--band", 300, 1100, "--channel", CHANNELS[0], "--channel", CHANNELS[1]]
+CLI_SETTINGS += ["--order", ORDERS[0], "--order", ORDERS[1]]
+
+
+@pytest.mark.parametrize("channel", ["drive", "drive_hz"])
+def test_cli_rpm_channel(speed_file, tmp_path, capsys, channel):
+    """`--rpm-channel NAME` (a channel in rpm or in Hz, by its unit) is `analyze(speed_channel=NAME)`: the same
+    modes, and the reaction-ring mode (model 644.2 Hz) within 0.5 %."""
+    assert run_cli(speed_file, "--rpm-channel", channel, *CLI_SETTINGS, "--out", tmp_path) == 0
+    assert f"speed trace {channel!r}" in capsys.readouterr().out
+    api = gearoma.analyze(io.read_npz(speed_file), speed_channel=channel, **SETTINGS)
+    np.testing.assert_allclose(modes_csv(tmp_path), api.modes.freq_hz, rtol=1e-12)
+    assert np.min(np.abs(api.modes.freq_hz / 644.2 - 1)) < 0.005, api.modes.freq_hz
+
+
+def test_cli_tacholess(speed_file, tmp_path, capsys):
+    """`--tacholess ORDER --rpm-range LO HI --sideband C` is `analyze(tacholess=..., rpm_range=..., sidebands=...)`
+    (no speed channel used), and finds the reaction-ring mode of the tacho-based analysis within 0.3 %."""
+    args = [speed_file, "--tacholess", GMF, "--rpm-range", 50, 1100, "--sideband", CARRIER, *CLI_SETTINGS]
+    assert run_cli(*args, "--out", tmp_path) == 0
+    out = capsys.readouterr().out
+    assert "angle: tacholess" in out and "zero is unknown" in out
+    rec = io.read_npz(speed_file)
+    api = gearoma.analyze(rec, tacholess=GMF, rpm_range=(50, 1100), sidebands=(CARRIER,), **SETTINGS)
+    np.testing.assert_allclose(modes_csv(tmp_path), api.modes.freq_hz, rtol=1e-12)
+    assert np.min(np.abs(api.modes.freq_hz / 646.2 - 1)) < 0.003, api.modes.freq_hz
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--tacholess", 12.84], "--rpm-range: a tacholess analysis needs"),
+        (["--rpm-range", 50, 1100], "--rpm-range: only used with --tacholess"),
+        (["--rpm-channel", "zebra"], "--rpm-channel: no channel named 'zebra'"),
+        (["--rpm-channel", CHANNELS[0]], f"speed_channel: '{CHANNELS[0]}' is in 'm/s^2'"),
+        (["--rpm-unit", "Hz"], "--rpm-unit: only used with --rpm-channel"),
+        (["--tacholess", 12.84, "--rpm-range", 1500, 3000], "rpm_range: the ridge of order 12.84 sits on a bound"),
+    ],
+)
+def test_cli_speed_errors_name_the_option(speed_file, tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as exc:
+        run_cli(speed_file, *args, "--out", tmp_path / "o")
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

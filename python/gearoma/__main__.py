@@ -55,6 +55,8 @@ def _read(path: Path, fs: float | None, tacho: str | None):
 
 def _speed_channel(rec, name: str, unit: str | None):
     """`rec` with channel `name` marked as its speed trace (its unit relabelled to `unit` if given)."""
+    if name not in rec.names:
+        raise ValueError(f"--rpm-channel: no channel named {name!r}; channels: {list(rec.names)}")
     i = rec.index(name)
     if unit is not None:
         units = list(rec.units)

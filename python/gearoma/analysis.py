@@ -458,6 +458,8 @@ def _shaft_angle(recording: Recording, s: AnalysisSettings, x: np.ndarray, notes
             "recording: has neither a tacho nor a speed channel; set tacho_channel or speed_channel, or analyse "
             "it tacholess (tacholess=ORDER, rpm_range=(LOW, HIGH))"
         )
+    if speed not in recording.names:
+        raise ValueError(f"speed_channel: no channel named {speed!r}; channels: {list(recording.names)}")
     unit = recording.units[recording.index(speed)]
     if unit not in SPEED_UNITS:
         raise ValueError(f"speed_channel: {speed!r} is in {unit!r}; a speed trace is in 'rpm' or 'Hz'")

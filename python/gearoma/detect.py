@@ -1,5 +1,5 @@
 """Automatic order detection: the significant orders of a recording, from its rpm–order map, grouped into harmonic
-families and sideband pairs (docs/algorithms.md §2.4). The numerics are in the Rust core."""
+families and sideband pairs (docs/algorithms.md §4.4). The numerics are in the Rust core."""
 
 from __future__ import annotations
 
@@ -137,7 +137,10 @@ class DetectedOrders:
         ax.set_ylim(-self.level_db - 30, 5)
         ax.set_xlabel("order")
         ax.set_ylabel("dB re the strongest order")
-        ax.set_title(f"{len(self.orders)} orders in {len(self.families)} families (▼, black: no family)")
+        n_fam = len(self.families)
+        ax.set_title(
+            f"{len(self.orders)} orders in {n_fam} famil{'y' if n_fam == 1 else 'ies'} (▼ by family; black: none)"
+        )
         ax.legend(loc="upper right", fontsize="small")
         return ax
 
@@ -197,7 +200,7 @@ def detect_orders(
     An order is a cluster of peaks that, in some channel, shows in at least ``persistence`` of the blocks (a
     resonance, a fixed frequency, moves across orders and does not), kept if its highest band reading is
     within ``level_db`` of the strongest order's. Families l·f₀ + s·c (s = −1, 0, +1) are fitted to the orders
-    (docs/algorithms.md §2.4) within 0.4 lines.
+    (docs/algorithms.md §4.4) within 0.4 lines.
 
     Parameters
     ----------

@@ -226,7 +226,7 @@ class ShaftAngle:
     ) -> ShaftAngle:
         """Tacholess shaft angle: the ridge of an order family in the vibration, demodulated and integrated.
 
-        1. Ridge (docs/algorithms.md §1.5): STFT frames (Hann, ``1/resolution`` s, hop a quarter, power summed
+        1. Ridge (docs/algorithms.md §4): STFT frames (Hann, ``1/resolution`` s, hop a quarter, power summed
            over the channels) as log spectra; every candidate speed in ``rpm_range`` scores the comb of the
            family's members (harmonics h·f and sidebands h·f ± c) below ``max_freq``; a Viterbi path whose speed
            changes by at most ``max_rate`` maximises the summed score, refined off the speed grid. Each frame's

@@ -2,7 +2,7 @@
 
 :meth:`gearoma.ShaftAngle.from_vibration` and :meth:`gearoma.ShaftAngle.from_speed` are the entry points; this
 module holds their argument handling and the :class:`Ridge` they report. The numerics are in the Rust core
-(docs/algorithms.md §1.5). Without a pulse the angle zero is arbitrary: ``ShaftAngle.zero_known`` is False, order
+(docs/algorithms.md §4). Without a pulse the angle zero is arbitrary: ``ShaftAngle.zero_known`` is False, order
 phases are relative to an unknown offset (the same for every channel, so phases between channels are exact).
 """
 

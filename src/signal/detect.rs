@@ -1,4 +1,4 @@
-//! Automatic order detection on an rpm–order map (docs/algorithms.md §2.4).
+//! Automatic order detection on an rpm–order map (docs/algorithms.md §4.4).
 //!
 //! An order is a line that stays at one order while the speed changes; a structural resonance (a fixed frequency
 //! f) moves across orders (f·60/rpm) and noise is nowhere in particular. Per channel and block, a peak is a line

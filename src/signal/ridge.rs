@@ -1,4 +1,4 @@
-//! Tacholess speed, first stage: the ridge of an order family on the STFT (docs/algorithms.md §1.5).
+//! Tacholess speed, first stage: the ridge of an order family on the STFT (docs/algorithms.md §4).
 //!
 //! A family is a set of orders o_k (cycles per reference revolution) whose lines all move with the shaft speed s
 //! (rev/s): harmonics h·o of a named order and their sidebands h·o ± c. Each frame of the STFT (Hann, zero-padded

@@ -1,4 +1,4 @@
-//! Shaft angles without a tacho (docs/algorithms.md §1.5): from a speed trace, or from the vibration itself.
+//! Shaft angles without a tacho (docs/algorithms.md §4): from a speed trace, or from the vibration itself.
 //!
 //! From vibration, three steps:
 //! 1. the ridge of an order family on the STFT ([`crate::signal::ridge`]): a speed per frame, its energy ratio;

@@ -188,6 +188,7 @@ def write_npz(recording: Recording, path) -> Path:
                 units=np.array(recording.units),
                 sensitivity=recording.sensitivity,
                 tacho_channel=np.array(recording.tacho_channel or ""),
+                speed_channel=np.array(recording.speed_channel or ""),
                 start_time=recording.start_time,
                 metadata=np.array(json.dumps(recording.metadata, default=str)),
             )
@@ -196,7 +197,8 @@ def write_npz(recording: Recording, path) -> Path:
 
 def read_npz(path) -> Recording:
     """Read a recording written by :func:`write_npz` (or any ``.npz`` with ``data`` (n_channels, n) and ``fs``;
-    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional)."""
+    ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``speed_channel``, ``start_time``, ``metadata`` are
+    optional)."""
     p = existing(path)
     try:
         z = np.load(p, allow_pickle=False)
@@ -211,6 +213,7 @@ def read_npz(path) -> Recording:
         names = tuple(str(s) for s in z["names"]) if "names" in z.files else tuple(f"ch{i}" for i in range(n))
         units = tuple(str(s) for s in z["units"]) if "units" in z.files else ("",) * n
         tacho = str(z["tacho_channel"]) if "tacho_channel" in z.files else ""
+        speed = str(z["speed_channel"]) if "speed_channel" in z.files else ""
         meta = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
         meta.setdefault("source", str(p))
         return Recording(
@@ -220,6 +223,7 @@ def read_npz(path) -> Recording:
             units,
             z["sensitivity"] if "sensitivity" in z.files else np.full(n, np.nan),
             tacho_channel=tacho or None,
+            speed_channel=speed or None,
             start_time=float(z["start_time"]) if "start_time" in z.files else 0.0,
             metadata=meta,
         )
