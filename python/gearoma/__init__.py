@@ -13,9 +13,10 @@ from ._core import NumericalError
 from ._spectrogram import Spectrogram
 from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
+from .calibration import Calibration, calibrate
 from .detect import DetectedOrders, detect_orders
 from .modal import ModalResult, Stabilization, lsce, lsfd, mac, obma, plscf
-from .model import Bench, Modes, Stage, StaticState
+from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
 from .order import (
     CleaningReport,
     OrderFunction,
@@ -27,6 +28,7 @@ from .order import (
     vold_kalman,
 )
 from .recording import FrequencyResponse, Recording
+from .sensitivity import Sensitivity
 from .sim import RunUp, simulate_many, simulate_runup, simulate_system
 from .spectral import spectrogram
 from .study import Study, paper_study
@@ -48,10 +50,13 @@ def get_num_threads() -> int:
 
 
 __all__ = [
+    "SEED_DAMPING",
     "Analysis",
     "AnalysisSettings",
     "Bench",
+    "Calibration",
     "CleaningReport",
+    "DampingLaw",
     "DetectedOrders",
     "FrequencyResponse",
     "ModalResult",
@@ -61,6 +66,7 @@ __all__ = [
     "OrderMap",
     "Recording",
     "RunUp",
+    "Sensitivity",
     "ShaftAngle",
     "Spectrogram",
     "Stabilization",
@@ -69,6 +75,7 @@ __all__ = [
     "Study",
     "__version__",
     "analyze",
+    "calibrate",
     "detect_orders",
     "get_num_threads",
     "lsce",

@@ -15,6 +15,7 @@ mod order;
 mod signal;
 mod sim;
 mod tacholess;
+mod updating;
 
 /// Run `f` with the GIL released. A panic (a bug, never an expected outcome) becomes a `RuntimeError`
 /// instead of crossing the boundary; a core error becomes its Python exception (see [`convert`]).
@@ -70,5 +71,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     tacholess::register(m)?;
     detect::register(m)?;
     modal::register(m)?;
+    updating::register(m)?;
     Ok(())
 }
