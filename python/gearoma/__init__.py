@@ -15,6 +15,7 @@ from ._validate import integer as _integer
 from .analysis import Analysis, AnalysisSettings, analyze
 from .batch import AnalysisBatch, analyze_many
 from .calibration import Calibration, calibrate
+from .detect import DetectedOrders, detect_orders
 from .distributed import TaskError, TaskFailure
 from .modal import ModalResult, Stabilization, SweepRateWarning, lsce, lsfd, mac, obma, plscf
 from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
@@ -59,6 +60,7 @@ __all__ = [
     "Calibration",
     "CleaningReport",
     "DampingLaw",
+    "DetectedOrders",
     "FrequencyResponse",
     "ModalResult",
     "Modes",
@@ -81,6 +83,7 @@ __all__ = [
     "analyze",
     "analyze_many",
     "calibrate",
+    "detect_orders",
     "get_num_threads",
     "lsce",
     "lsfd",

@@ -19,12 +19,15 @@ __all__ = [
     "Diagram",
     "FrfGroup",
     "LinearOutput",
+    "MapOrders",
     "Modes",
     "NumericalError",
+    "OrderFamilyFit",
     "OrderFunctions",
     "OrderMap",
     "Resampled",
     "Residues",
+    "RidgeTrack",
     "RunRecord",
     "RunSpec",
     "Selection",
@@ -40,7 +43,9 @@ __all__ = [
     "bench_damping_ratios",
     "bench_sensitivity",
     "bench_with_damping",
+    "detect_orders",
     "get_num_threads",
+    "group_orders",
     "linear_assignment",
     "lsce",
     "lsfd",
@@ -51,7 +56,9 @@ __all__ = [
     "select_modes",
     "set_num_threads",
     "spectrogram",
+    "speed_trace_angle",
     "stability_labels",
+    "vibration_angle",
     "vold_kalman",
 ]
 
@@ -526,6 +533,8 @@ class ShaftAngle:
     @property
     def pulse_angles(self) -> _F64: ...
     @property
+    def zero_known(self) -> bool: ...
+    @property
     def n_samples(self) -> int | None: ...
     @property
     def fs(self) -> float | None: ...
@@ -630,3 +639,91 @@ def vold_kalman(
     bandwidth_orders: float | None,
     decimation: int | None,
 ) -> _C128: ...
+
+@final
+class RidgeTrack:
+    """A tacholess angle and its ridge, frame by frame (Rust side of gearoma.tacholess.Ridge)."""
+
+    @property
+    def angle(self) -> ShaftAngle: ...
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def rpm(self) -> _F64: ...
+    @property
+    def quality(self) -> _F64: ...
+    @property
+    def prominence(self) -> _F64: ...
+    @property
+    def used(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def at_bound(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def octave(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def members(self) -> _F64: ...
+    @property
+    def nperseg(self) -> int: ...
+    @property
+    def hop(self) -> int: ...
+    @property
+    def correction_time(self) -> _F64: ...
+    @property
+    def correction(self) -> _F64: ...
+
+def vibration_angle(
+    x: _F64,
+    fs: float,
+    order: float,
+    harmonics: list[int],
+    sidebands: list[float],
+    *,
+    rpm_range: tuple[float, float],
+    resolution: float,
+    max_freq: float,
+    max_rate: float,
+    refine_revs: float | None,
+    crossover: float,
+    dynamic_db: float,
+) -> RidgeTrack: ...
+def speed_trace_angle(trace: _F64, fs: float, *, scale: float, min_speed: float, knot_every: int) -> ShaftAngle: ...
+
+@final
+class MapOrders:
+    """Orders found in an order map (Rust side of gearoma.detect_orders)."""
+
+    @property
+    def order(self) -> _F64: ...
+    @property
+    def level(self) -> _F64: ...
+    @property
+    def persistence(self) -> _F64: ...
+    @property
+    def channel(self) -> npt.NDArray[np.uint64]: ...
+
+@final
+class OrderFamilyFit:
+    """A family l·f0 + s·c of grouped orders."""
+
+    @property
+    def fundamental(self) -> float: ...
+    @property
+    def sideband(self) -> float | None: ...
+    @property
+    def index(self) -> npt.NDArray[np.uint64]: ...
+    @property
+    def harmonic(self) -> npt.NDArray[np.uint64]: ...
+    @property
+    def side(self) -> npt.NDArray[np.int64]: ...
+
+def detect_orders(
+    orders: _F64,
+    values: _F64,
+    rpm: _F64,
+    *,
+    snr_db: float,
+    background: int,
+    persistence: float,
+    level_db: float,
+) -> MapOrders: ...
+def group_orders(orders: list[float], tol: float) -> list[OrderFamilyFit]: ...

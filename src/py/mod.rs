@@ -8,12 +8,14 @@ use pyo3::types::{PyDict, PyMappingProxy, PyTuple};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod convert;
+mod detect;
 mod modal;
 mod model;
 mod order;
 mod selection;
 mod signal;
 mod sim;
+mod tacholess;
 mod updating;
 
 /// Run `f` with the GIL released. A panic (a bug, never an expected outcome) becomes a `RuntimeError`
@@ -67,6 +69,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     model::register(m)?;
     sim::register(m)?;
     order::register(m)?;
+    tacholess::register(m)?;
+    detect::register(m)?;
     modal::register(m)?;
     selection::register(m)?;
     updating::register(m)?;

@@ -120,13 +120,19 @@ impl ShaftAngle {
         vec_to_numpy(py, self.inner.pulse_angles().to_vec())
     }
 
-    /// Length of the tacho record, or None.
+    /// Whether θ = 0 is a pulse (tacho, encoder) rather than an arbitrary start (a speed, a ridge).
+    #[getter]
+    fn zero_known(&self) -> bool {
+        self.inner.zero_known()
+    }
+
+    /// Length of the record the angle was derived from (tacho, speed trace, vibration), or None.
     #[getter]
     fn n_samples(&self) -> Option<usize> {
         self.inner.record().map(|r| r.n_samples)
     }
 
-    /// Sampling rate of the tacho record, Hz, or None.
+    /// Sampling rate of that record, Hz, or None.
     #[getter]
     fn fs(&self) -> Option<f64> {
         self.inner.record().map(|r| r.fs)
