@@ -4,6 +4,7 @@
 //! compiled only with the `python` feature, converts NumPy arrays and maps [`Error`] to Python exceptions.
 
 pub mod error;
+pub mod limits;
 pub mod modal;
 pub mod model;
 pub mod named;

@@ -44,6 +44,20 @@ def synthetic_angle(synthetic_run) -> gearoma.ShaftAngle:
     return gearoma.ShaftAngle.from_tacho(synthetic_run.tacho, synthetic_run.fs)
 
 
+@pytest.fixture(scope="session")
+def reproducer() -> tuple:
+    """``(x, fs, angle, run)``: the hardening reproducers' case (issue 12), a 2 s, 5 kHz, 600 → 1800 rpm run-up with
+    orders 3 and 7.3 and its shaft angle from the tacho."""
+    run = synthetic_runup.make_runup(
+        fs=5000.0,
+        duration=2.0,
+        rpm=(600.0, 1800.0),
+        components=(synthetic_runup.Component(3.0, 1.0), synthetic_runup.Component(7.3, 0.1)),
+        resonance=None,
+    )
+    return run.x, run.fs, gearoma.ShaftAngle.from_tacho(run.tacho, run.fs), run
+
+
 @pytest.fixture(autouse=True)
 def _no_open_figures():
     yield

@@ -79,7 +79,7 @@ BAD_ANALYSIS = [
     (dict(x=np.zeros((2, 100))), ValueError, "x: has 100 samples but the tacho"),
     (dict(nan_at=1234), ValueError, "x: .*index 1234"),
     (dict(fs=2 * FS), ValueError, "fs:"),
-    (dict(order=300.0, samples_per_rev=512), ValueError, "order: order 300 is above the order-domain limit"),
+    (dict(order=60.0, samples_per_rev=128), ValueError, "order: order 60 is above the order-domain limit"),
     (dict(order=30.0, samples_per_rev=64), ValueError, "order: order 30 is above the order-domain limit"),
     (dict(order=120.0, samples_per_rev=2048), ValueError, "order: order 120 reaches"),  # above 0.4 fs at top speed
     (dict(order=-3.0), ValueError, "order:"),
@@ -88,7 +88,8 @@ BAD_ANALYSIS = [
     (dict(revs_per_block=0.0), ValueError, "revs_per_block:"),
     (dict(overlap=1.0), ValueError, "overlap:"),
     (dict(samples_per_rev=2), ValueError, "samples_per_rev:"),
-    (dict(max_order=100.0, samples_per_rev=64), ValueError, "max_order: 100 is above the alias-free limit"),
+    (dict(max_order=50.0, samples_per_rev=64), ValueError, "max_order: 50 is above the alias-free limit"),
+    (dict(max_order=100.0), ValueError, "max_order: order 100 reaches"),  # above 0.4 fs at top speed
     (dict(method="fft"), ValueError, "method:"),
     (dict(amplitude="power"), ValueError, "amplitude: 'power' has no phase"),
     (dict(amplitude="dB"), ValueError, "amplitude:"),

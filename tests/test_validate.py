@@ -53,7 +53,7 @@ def frf():
 @pytest.mark.parametrize(
     "call,name",
     [
-        (lambda frf: gearoma.set_num_threads(2**64), "n"),
+        (lambda frf: gearoma.set_memory_limit(2**64), "bytes"),
         (lambda frf: gearoma.Stage.lin_parker_1999(2**63), "n_planets"),
         (lambda frf: gearoma.ShaftAngle.from_pulse_times(np.arange(5.0), ppr=2**63), "ppr"),
         (lambda frf: gearoma.plscf(*frf, max_order=2**63), "max_order"),

@@ -36,14 +36,28 @@ __version__: str = _core.__version__
 def set_num_threads(n: int) -> None:
     """Use `n` worker threads for gearoma's parallel work; ``n = 0`` restores the default (one per core).
 
-    With ``n > 0`` every call into the core runs on a dedicated pool, which costs a thread hand-off (tens of µs)
-    per call: keep it for long calls and benchmarks of 1 vs 2 cores, not for many tiny calls in a loop."""
-    _core.set_num_threads(_integer(n, "n", minimum=0))
+    `n` is at most ``gearoma._core.MAX_THREADS`` (1024); on an error the pool in use stays. Results do not depend
+    on `n` (docs/api.md, "Threads"). With ``n > 0`` every call into the core runs on a dedicated pool, which costs a
+    thread hand-off (tens of µs) per call: keep it for long calls and benchmarks of 1 vs 2 cores, not for many tiny
+    calls in a loop."""
+    _core.set_num_threads(_integer(n, "n", minimum=0, maximum=_core.MAX_THREADS))
 
 
 def get_num_threads() -> int:
     """Number of worker threads gearoma's next parallel call will use."""
     return _core.get_num_threads()
+
+
+def set_memory_limit(bytes: int) -> None:
+    """Refuse, with a ``ValueError`` naming the argument that drives it, any array an input would make gearoma
+    allocate above `bytes` bytes (default 16 GiB = 2**34; at least 1 MiB). Applies to every later call, in every
+    thread (docs/api.md, "Limits")."""
+    _core.set_memory_limit(_integer(bytes, "bytes", minimum=1 << 20))
+
+
+def get_memory_limit() -> int:
+    """The largest array, in bytes, that an input may make gearoma allocate (see :func:`set_memory_limit`)."""
+    return _core.get_memory_limit()
 
 
 __all__ = [
@@ -67,6 +81,7 @@ __all__ = [
     "Study",
     "__version__",
     "analyze",
+    "get_memory_limit",
     "get_num_threads",
     "lsce",
     "lsfd",
@@ -77,6 +92,7 @@ __all__ = [
     "paper_study",
     "plscf",
     "resample_to_angle",
+    "set_memory_limit",
     "set_num_threads",
     "simulate_many",
     "simulate_runup",

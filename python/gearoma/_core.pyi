@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MAX_THREADS",
     "OPTIONS",
     "Bench",
     "Blocks",
@@ -31,6 +32,8 @@ __all__ = [
     "StaticSolution",
     "Tacho",
     "__version__",
+    "check_alloc",
+    "get_memory_limit",
     "get_num_threads",
     "lsce",
     "lsfd",
@@ -38,6 +41,7 @@ __all__ = [
     "order_map",
     "plscf",
     "resample_to_angle",
+    "set_memory_limit",
     "set_num_threads",
     "spectrogram",
     "vold_kalman",
@@ -55,8 +59,14 @@ OPTIONS: Mapping[str, tuple[str, ...]]
 class NumericalError(ValueError):
     """A numerical stage failed on valid input: a run that diverged, a singular system, no convergence."""
 
+#: The largest pool set_num_threads builds.
+MAX_THREADS: int
+
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
+def set_memory_limit(bytes: int) -> None: ...
+def get_memory_limit() -> int: ...
+def check_alloc(name: str, n_elements: float, elem_bytes: int) -> int: ...
 
 # --- signal (src/py/signal.rs) ---
 
@@ -383,6 +393,8 @@ class ShaftAngle:
     def time_at(self, theta: _F64) -> tuple[_F64, _F64]: ...
     @property
     def span(self) -> tuple[float, float]: ...
+    @property
+    def top_rpm(self) -> float: ...
     @property
     def revolutions(self) -> tuple[float, float]: ...
     @property

@@ -394,7 +394,7 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     angle = ShaftAngle.from_tacho(recording.tacho, fs, ppr=s.ppr)
     units = {recording.units[recording.index(c)] for c in chans}
     spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **SPECTROGRAM)
-    top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
+    top_rpm = angle.top_rpm  # the exact maximum: the order map refuses any order above 0.4·fs at it
     limit = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
     max_order = limit if s.max_order is None else s.max_order
     if not max_order <= limit:

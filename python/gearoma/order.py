@@ -202,6 +202,12 @@ class ShaftAngle:
         return self._core.span
 
     @property
+    def top_rpm(self) -> float:
+        """The highest speed of the model over its span, rev/min (exact for the spline, not sampled): the speed at
+        which the usable band 0.4·fs of a record sets the highest order, 0.4·fs·60/top_rpm."""
+        return self._core.top_rpm
+
+    @property
     def revolutions(self) -> tuple[float, float]:
         """(first, last) angle of the model, rev."""
         return self._core.revolutions

@@ -17,7 +17,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
-from ._validate import choice, integer, real_array, real_scalar
+from ._validate import choice, flag, integer, real_array, real_scalar
 from .model import Bench
 from .recording import Recording
 
@@ -155,7 +155,8 @@ def _speed(rpm, speed, duration, fs_out: float):
         duration = 10.0 if duration is None else duration
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration: must be finite and > 0 s, got {duration}")
-        t = np.arange(math.floor(duration * fs_out * (1 + 1e-12)) + 1) / fs_out
+        n = _core.check_alloc("duration", math.floor(duration * fs_out * (1 + 1e-12)) + 1.0, 8)
+        t = np.arange(n) / fs_out
         try:
             r = np.broadcast_to(np.asarray(speed(t), dtype=float), t.shape)
         except Exception as exc:
@@ -493,7 +494,7 @@ def simulate_system(
         ramp_width=real_scalar(ramp_width, "ramp_width"),
         mesh_order=real_scalar(mesh_order, "mesh_order"),
         outputs=rows,
-        mesh_forces=bool(mesh_forces),
+        mesh_forces=flag(mesh_forces, "mesh_forces"),
         q0=None if q0 is None else real_array(q0, "q0"),
         v0=None if v0 is None else real_array(v0, "v0"),
         run=run,
@@ -509,12 +510,16 @@ def simulate_system(
 # --- the paper bench ------------------------------------------------------------------------------------------
 
 
-def _bench(b) -> Bench:
+def _bench(b, name: str) -> Bench:
+    """A bench, or the paper bench at load `b` N·m; errors name the argument `name`."""
     if isinstance(b, Bench):
         return b
     if isinstance(b, (int, float, np.integer, np.floating)) and not isinstance(b, (bool, np.bool_)):
-        return Bench.paper(float(b))
-    raise TypeError(f"benches: expected gearoma.Bench objects or loads in N·m, got {type(b).__name__}")
+        try:
+            return Bench.paper(float(b))
+        except ValueError as exc:
+            raise ValueError(f"{name}: {b!r} is no bench load ({exc})") from None
+    raise TypeError(f"{name}: expected a gearoma.Bench or a load in N·m, got {type(b).__name__}")
 
 
 def simulate_many(
@@ -549,7 +554,7 @@ def simulate_many(
     if isinstance(benches_or_loads, (str, bytes)) or not isinstance(benches_or_loads, Sequence):
         kind = type(benches_or_loads).__name__
         raise TypeError(f"benches_or_loads: expected a sequence of benches or loads, got {kind}")
-    benches = [_bench(b) for b in benches_or_loads]
+    benches = [_bench(b, f"benches_or_loads[{i}]") for i, b in enumerate(benches_or_loads)]
     if not benches:
         raise ValueError("benches_or_loads: give at least one bench or load")
     run, meta = _run_options(
@@ -656,7 +661,7 @@ def simulate_runup(bench, **kwargs) -> RunUp:
         Bad arguments (naming the argument): a non-monotonic or negative speed profile, duration ≤ 0, a step too
         coarse for the mesh frequency, an unknown output name; or a run that diverged (time and reason).
     """
-    return simulate_many([bench], **kwargs)[0]
+    return simulate_many([_bench(bench, "bench")], **kwargs)[0]
 
 
 # simulate_runup takes simulate_many's keyword options: show them in its signature (help(), IDEs, docs).

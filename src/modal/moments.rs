@@ -2,6 +2,10 @@
 //! depends only on the power difference d = j′ − j, so one pass over the lines accumulates, per output o,
 //! Re Σ_k w² z_k^d (R), Re Σ_k w² z_k^d H_o (S) and, summed over outputs, Re Σ_k w² z_k^d H_oᴴ H_o (T), at the
 //! highest order; every lower order reads leading blocks.
+//!
+//! The sums run over the lines in line order for every moment, so they are the same bit for bit on any number
+//! of threads (docs/api.md, "Threads"): the work is split over blocks of powers d instead, each block a task
+//! that walks every line.
 
 use crate::modal::data::{FrfSet, Group};
 use crate::modal::zmap::ZMap;
@@ -19,52 +23,24 @@ pub(crate) struct Moments {
     pub t: Vec<f64>,
 }
 
-/// z^d = e^{jdθ} for d = 0…m as real and imaginary parts, by recurrence re-anchored on exact values every 32
-/// steps (error ≈ 32 ulp).
-fn powers(theta: f64, m: usize, re: &mut [f64], im: &mut [f64]) {
+/// Powers are re-anchored on exact values every `ANCHOR` steps; a block of powers that starts on a multiple of it
+/// is therefore computed exactly as the whole run would be, and the blocks of the parallel split are multiples.
+const ANCHOR: usize = 32;
+/// Powers per task of the parallel split (a multiple of `ANCHOR`).
+const BLOCK: usize = 2 * ANCHOR;
+
+/// z^d = e^{jdθ} for d = d0…d0 + re.len() − 1 (d0 a multiple of `ANCHOR`) as real and imaginary parts, by
+/// recurrence re-anchored on exact values at every multiple of `ANCHOR` (error ≈ 32 ulp).
+fn powers(theta: f64, d0: usize, re: &mut [f64], im: &mut [f64]) {
     let (sin, cos) = theta.sin_cos();
-    re[0] = 1.0;
-    im[0] = 0.0;
-    for d in 1..=m {
-        (re[d], im[d]) = if d % 32 == 0 {
+    for j in 0..re.len() {
+        let d = d0 + j;
+        (re[j], im[j]) = if d % ANCHOR == 0 {
             let (s, c) = (d as f64 * theta).sin_cos();
             (c, s)
         } else {
-            (re[d - 1] * cos - im[d - 1] * sin, re[d - 1] * sin + im[d - 1] * cos)
+            (re[j - 1] * cos - im[j - 1] * sin, re[j - 1] * sin + im[j - 1] * cos)
         };
-    }
-}
-
-/// Per-thread sums of one group, laid out with the power d innermost so the updates are contiguous loops:
-/// `r[o][d]`, `s_pos[o][i][d]` (d = 0…n), `s_neg[o][i][d]` (power −d, d = 1…n_b; index 0 unused),
-/// `t[i][i′][d]`.
-struct Sums {
-    r: Vec<f64>,
-    s_pos: Vec<f64>,
-    s_neg: Vec<f64>,
-    t: Vec<f64>,
-}
-
-impl Sums {
-    fn zero(no: usize, ni: usize, nb: usize, n: usize) -> Self {
-        Sums {
-            r: vec![0.0; no * (nb + 1)],
-            s_pos: vec![0.0; no * ni * (n + 1)],
-            s_neg: vec![0.0; no * ni * (nb + 1)],
-            t: vec![0.0; ni * ni * (n + 1)],
-        }
-    }
-
-    fn add(mut self, other: Sums) -> Sums {
-        for (a, b) in [
-            (&mut self.r, &other.r),
-            (&mut self.s_pos, &other.s_pos),
-            (&mut self.s_neg, &other.s_neg),
-            (&mut self.t, &other.t),
-        ] {
-            a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
-        }
-        self
     }
 }
 
@@ -75,68 +51,102 @@ fn axpby(acc: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
     }
 }
 
+/// The sums of one group for the powers d = d0…d0 + w − 1, each row of width w with d innermost (contiguous
+/// updates): `r[o][d]` (d ≤ n_b), `s_pos[o][i][d]` (d ≤ n), `s_neg[o][i][d]` (power −d, 1 ≤ d ≤ n_b), `t[i][i′][d]`
+/// (d ≤ n); entries outside those ranges stay zero.
+struct Block {
+    d0: usize,
+    w: usize,
+    r: Vec<f64>,
+    s_pos: Vec<f64>,
+    s_neg: Vec<f64>,
+    t: Vec<f64>,
+}
+
+impl Block {
+    /// Σ over the lines of `g`, in line order, of the moments' terms at powers d0…d0 + w − 1.
+    fn sum(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap, d0: usize, w: usize) -> Self {
+        let (nf, no) = (g.n_freq(), g.n_out);
+        let mut b = Block {
+            d0,
+            w,
+            r: vec![0.0; no * w],
+            s_pos: vec![0.0; no * ni * w],
+            s_neg: vec![0.0; no * ni * w],
+            t: vec![0.0; ni * ni * w],
+        };
+        // Widths of the rows that exist in this block: d ≤ n_b for R, d ≤ n for S⁺ and T, 1 ≤ d ≤ n_b for S⁻.
+        let upto = |top: usize| (top + 1).saturating_sub(d0).min(w);
+        let (wr, wp) = (upto(nb), upto(n));
+        let neg0 = usize::from(d0 == 0);
+        let wn = upto(nb).max(neg0);
+        let (mut zr, mut zi) = (vec![0.0; w], vec![0.0; w]);
+        let mut gk = vec![c64::new(0.0, 0.0); ni * ni];
+        for k in 0..nf {
+            powers(map.angle(g.omega[k]), d0, &mut zr, &mut zi);
+            gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
+            for o in 0..no {
+                let w2 = g.w[o * nf + k].powi(2);
+                if w2 == 0.0 {
+                    continue;
+                }
+                let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
+                let r = &mut b.r[o * w..o * w + wr];
+                r.iter_mut().zip(&zr).for_each(|(v, x)| *v += w2 * x);
+                for (i, hi) in h.iter().enumerate() {
+                    let (a, bb) = (w2 * hi.re, w2 * hi.im);
+                    // Re(z^d h) = a Re z^d − b Im z^d; Re(z^{−d} h) = a Re z^d + b Im z^d.
+                    let row = (o * ni + i) * w;
+                    axpby(&mut b.s_pos[row..row + wp], a, &zr, -bb, &zi);
+                    axpby(&mut b.s_neg[row + neg0..row + wn], a, &zr[neg0..], bb, &zi[neg0..]);
+                }
+                for i in 0..ni {
+                    for i2 in 0..ni {
+                        gk[i * ni + i2] += w2 * h[i].conj() * h[i2];
+                    }
+                }
+            }
+            for (q, gv) in gk.iter().enumerate() {
+                axpby(&mut b.t[q * w..q * w + wp], gv.re, &zr, -gv.im, &zi);
+            }
+        }
+        b
+    }
+}
+
 fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
-    let (nf, no) = (g.n_freq(), g.n_out);
+    let no = g.n_out;
     let dm = nb.max(n);
-    let chunk = (nf / (4 * rayon::current_num_threads()).max(1)).max(16);
-    let sums = (0..nf)
+    let blocks: Vec<Block> = (0..=dm)
+        .step_by(BLOCK)
+        .collect::<Vec<_>>()
         .into_par_iter()
-        .with_min_len(chunk)
-        .fold(
-            || {
-                (
-                    Sums::zero(no, ni, nb, n),
-                    (vec![0.0; dm + 1], vec![0.0; dm + 1]),
-                    vec![c64::new(0.0, 0.0); ni * ni],
-                )
-            },
-            |(mut acc, (mut zr, mut zi), mut gk), k| {
-                powers(map.angle(g.omega[k]), dm, &mut zr, &mut zi);
-                gk.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
-                for o in 0..no {
-                    let w2 = g.w[o * nf + k].powi(2);
-                    if w2 == 0.0 {
-                        continue;
-                    }
-                    let h = &g.h[(o * nf + k) * ni..(o * nf + k + 1) * ni];
-                    let r = &mut acc.r[o * (nb + 1)..(o + 1) * (nb + 1)];
-                    r.iter_mut().zip(&zr).for_each(|(v, x)| *v += w2 * x);
-                    for (i, hi) in h.iter().enumerate() {
-                        let (a, b) = (w2 * hi.re, w2 * hi.im);
-                        // Re(z^d h) = a Re z^d − b Im z^d; Re(z^{−d} h) = a Re z^d + b Im z^d.
-                        let pos = (o * ni + i) * (n + 1);
-                        axpby(&mut acc.s_pos[pos..pos + n + 1], a, &zr, -b, &zi);
-                        let neg = (o * ni + i) * (nb + 1);
-                        axpby(&mut acc.s_neg[neg + 1..neg + nb + 1], a, &zr[1..], b, &zi[1..]);
-                    }
-                    for i in 0..ni {
-                        for i2 in 0..ni {
-                            gk[i * ni + i2] += w2 * h[i].conj() * h[i2];
-                        }
-                    }
-                }
-                for (q, gv) in gk.iter().enumerate() {
-                    let t = &mut acc.t[q * (n + 1)..(q + 1) * (n + 1)];
-                    axpby(t, gv.re, &zr, -gv.im, &zi);
-                }
-                (acc, (zr, zi), gk)
-            },
-        )
-        .map(|(acc, _, _)| acc)
-        .reduce(|| Sums::zero(no, ni, nb, n), Sums::add);
+        .map(|d0| Block::sum(g, ni, nb, n, map, d0, BLOCK.min(dm + 1 - d0)))
+        .collect();
     // Back to the layouts of `Moments`.
+    let at = |d: usize| {
+        let b = &blocks[d / BLOCK];
+        (b, d - b.d0)
+    };
+    let r = (0..no)
+        .map(|o| {
+            (0..=nb)
+                .map(|d| {
+                    let (b, j) = at(d);
+                    b.r[o * b.w + j]
+                })
+                .collect()
+        })
+        .collect();
     let ns = nb + n + 1;
-    let r = sums.r.chunks(nb + 1).map(|c| c.to_vec()).collect();
     let s = (0..no)
         .map(|o| {
             let mut so = vec![0.0; ns * ni];
             for i in 0..ni {
                 for (idx, d) in (-(nb as isize)..=n as isize).enumerate() {
-                    so[idx * ni + i] = if d >= 0 {
-                        sums.s_pos[(o * ni + i) * (n + 1) + d as usize]
-                    } else {
-                        sums.s_neg[(o * ni + i) * (nb + 1) + (-d) as usize]
-                    };
+                    let (b, j) = at(d.unsigned_abs());
+                    let row = (o * ni + i) * b.w + j;
+                    so[idx * ni + i] = if d >= 0 { b.s_pos[row] } else { b.s_neg[row] };
                 }
             }
             so
@@ -145,7 +155,8 @@ fn group_moments(g: &Group, ni: usize, nb: usize, n: usize, map: ZMap) -> (Vec<V
     let mut t = vec![0.0; (n + 1) * ni * ni];
     for q in 0..ni * ni {
         for d in 0..=n {
-            t[d * ni * ni + q] = sums.t[q * (n + 1) + d];
+            let (b, j) = at(d);
+            t[d * ni * ni + q] = b.t[q * b.w + j];
         }
     }
     (r, s, t)

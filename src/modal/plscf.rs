@@ -11,6 +11,7 @@
 //! the sum over the first n_b + 1 rows of the Q_o: one sweep over the rows gives every order.
 
 use crate::error::{Error, Result};
+use crate::limits::check_alloc;
 use crate::modal::data::FrfSet;
 use crate::modal::linalg::{lu_solve, null_vector, SkipCholesky};
 use crate::modal::moments::Moments;
@@ -95,15 +96,28 @@ fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<ZMap> {
     }
     // Each column of α is its own least-squares problem: 2 real equations per line and output, against
     // (n_b + 1) numerator coefficients per output and n·n_ref free denominator coefficients.
-    let (n, ni) = (opts.max_order, data.n_ref);
-    let nb = n + opts.extra_numerator;
-    let equations: usize = data.groups.iter().map(|g| 2 * g.n_freq() * g.n_out).sum();
-    let unknowns = data.n_out() * (nb + 1) + n * ni;
+    // Counted in f64: a max_order near 2^64 must not wrap around.
+    let (n, ni, no) = (opts.max_order as f64, data.n_ref as f64, data.n_out() as f64);
+    let nb = n + opts.extra_numerator as f64;
+    let equations: f64 = data
+        .groups
+        .iter()
+        .map(|g| 2.0 * g.n_freq() as f64 * g.n_out as f64)
+        .sum();
+    let unknowns = no * (nb + 1.0) + n * ni;
     if unknowns > equations {
         return Err(Error::arg(
             "max_order",
-            format!("{n} needs {unknowns} unknowns per reference but the data give only {equations} equations; lower max_order or add lines"),
+            format!("{} needs {unknowns:.0} unknowns per reference but the data give only {equations:.0} equations; lower max_order or add lines", opts.max_order),
         ));
+    }
+    // What is held at once: T and P, (d × d) at d = (n + 1)·n_ref; the numerator factors Q_o, (n_b + 1) × d per
+    // output; the reduced normal matrices of every order, Σ (k + 1)² n_ref² over k = min_order…n.
+    let d = (n + 1.0) * ni;
+    let lo = opts.min_order as f64;
+    let reduced = ni * ni * ((n + 1.0) * (n + 2.0) * (2.0 * n + 3.0) - lo * (lo + 1.0) * (2.0 * lo + 1.0)) / 6.0;
+    for size in [d * d, no * (nb + 1.0) * d, reduced] {
+        check_alloc("max_order", size, 8)?;
     }
     Ok(ZMap::for_span(opts.mapping, data.span()))
 }
@@ -232,14 +246,18 @@ fn reduced_normal_equations(
     reduced
 }
 
+/// Runs of warm-started root searches: the orders are cut into this many runs of equal cost, whatever the number
+/// of threads (a run starts cold, so the cut decides the roots' last bits: it must not depend on the pool).
+const ROOT_RUNS: usize = 8;
+
 /// The roots of every fitted order's denominator (None where the fit failed), each warm-started from the order
-/// below: the orders are cut into one run per thread, of equal Σ (n·n_ref)² cost.
+/// below: the orders are cut into [`ROOT_RUNS`] runs of equal Σ (n·n_ref)² cost, searched in parallel.
 fn warm_started_roots(
     fits: &[(usize, Option<Fit>)],
     ni: usize,
     constraint: Constraint,
 ) -> Result<Vec<Option<Vec<c64>>>> {
-    let runs = runs_of_equal_cost(fits, rayon::current_num_threads());
+    let runs = runs_of_equal_cost(fits, ROOT_RUNS);
     Ok(runs
         .into_par_iter()
         .map(|run| {
@@ -270,16 +288,16 @@ struct Fit {
     betas: Vec<Vec<f64>>,
 }
 
-/// Contiguous runs of `fits` (ascending orders), one per thread, of about equal Σ (n·n_ref)² (the cost of a
-/// warm-started root search); a run starts cold, so no more runs than threads.
-fn runs_of_equal_cost<T>(fits: &[(usize, T)], threads: usize) -> Vec<&[(usize, T)]> {
+/// Contiguous runs of `fits` (ascending orders), at most `n_runs`, of about equal Σ (n·n_ref)² (the cost of a
+/// warm-started root search).
+fn runs_of_equal_cost<T>(fits: &[(usize, T)], n_runs: usize) -> Vec<&[(usize, T)]> {
     let cost = |k: usize| (fits[k].0 as f64).powi(2);
     let total: f64 = (0..fits.len()).map(cost).sum();
-    let per = total / threads.max(1) as f64;
+    let per = total / n_runs.max(1) as f64;
     let (mut runs, mut start, mut acc) = (Vec::new(), 0, 0.0);
     for k in 0..fits.len() {
         acc += cost(k);
-        if acc >= per * (runs.len() + 1) as f64 && runs.len() + 1 < threads {
+        if acc >= per * (runs.len() + 1) as f64 && runs.len() + 1 < n_runs {
             runs.push(&fits[start..=k]);
             start = k + 1;
         }

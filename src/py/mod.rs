@@ -36,7 +36,8 @@ where
     }
 }
 
-/// Use `n` threads for gearoma's parallel work (0: one per core, the default).
+/// Use `n` threads for gearoma's parallel work (0: one per core, the default; at most
+/// `crate::parallel::MAX_THREADS`).
 #[pyfunction]
 fn set_num_threads(n: usize) -> PyResult<()> {
     Ok(crate::parallel::set_num_threads(n)?)
@@ -46,6 +47,25 @@ fn set_num_threads(n: usize) -> PyResult<()> {
 #[pyfunction]
 fn get_num_threads() -> usize {
     crate::parallel::num_threads()
+}
+
+/// Refuse any input-driven array above `bytes` (see `crate::limits`).
+#[pyfunction]
+fn set_memory_limit(bytes: u64) -> PyResult<()> {
+    Ok(crate::limits::set_memory_limit(bytes)?)
+}
+
+/// The memory limit per array, bytes.
+#[pyfunction]
+fn get_memory_limit() -> u64 {
+    crate::limits::memory_limit()
+}
+
+/// `n_elements` of `elem_bytes` each, checked against the memory limit (for arrays the Python layer makes from
+/// an input's size); returns the count.
+#[pyfunction]
+fn check_alloc(name: &str, n_elements: f64, elem_bytes: usize) -> PyResult<usize> {
+    Ok(crate::limits::check_alloc(name, n_elements, elem_bytes)?)
 }
 
 #[pymodule]
@@ -61,6 +81,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OPTIONS", PyMappingProxy::new(py, options.as_mapping()))?;
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
+    m.add("MAX_THREADS", crate::parallel::MAX_THREADS)?;
+    m.add_function(wrap_pyfunction!(set_memory_limit, m)?)?;
+    m.add_function(wrap_pyfunction!(get_memory_limit, m)?)?;
+    m.add_function(wrap_pyfunction!(check_alloc, m)?)?;
     signal::register(m)?;
     model::register(m)?;
     sim::register(m)?;

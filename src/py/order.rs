@@ -102,6 +102,12 @@ impl ShaftAngle {
         self.inner.span()
     }
 
+    /// The highest speed over the span, rpm (exact for the spline).
+    #[getter]
+    fn top_rpm(&self) -> f64 {
+        60.0 * self.inner.top_speed()
+    }
+
     /// (first, last) angle, rev.
     #[getter]
     fn revolutions(&self) -> (f64, f64) {

@@ -139,6 +139,11 @@ impl ShaftAngle {
         (self.knot_t[0], self.knot_t[self.knot_t.len() - 1])
     }
 
+    /// The highest speed of the model over its span, rev/s: 1 / min t′(θ), exact for the cubic pieces.
+    pub fn top_speed(&self) -> f64 {
+        1.0 / self.spline.min_derivative().0
+    }
+
     /// Angle span, rev.
     pub fn revolutions(&self) -> (f64, f64) {
         self.spline.domain()

@@ -129,27 +129,50 @@ impl Blocks {
     }
 }
 
-/// Every order must be inside the plan's alias-free band and below the usable band of the record at the
-/// top speed (the interpolation kernel's passband, PASS · fs).
-pub fn check_orders(name: &str, orders: &[f64], plan: &AnglePlan, fs: f64) -> Result<()> {
-    for &o in orders {
+/// The argument names of a list of orders: the first order's and the others' (`("order", "compensate")` for order
+/// functions, the same name twice for a map or the Vold–Kalman filter).
+pub type OrderNames<'a> = (&'a str, &'a str);
+
+fn order_name<'a>(names: OrderNames<'a>, i: usize) -> &'a str {
+    if i == 0 {
+        names.0
+    } else {
+        names.1
+    }
+}
+
+/// Every order finite, > 0 and below the usable band of the record at the angle's top speed (the interpolation
+/// kernel's passband, PASS · fs), checked before any angle grid is planned: so no order, however large, sizes one.
+pub fn check_order_band(names: OrderNames, orders: &[f64], angle: &ShaftAngle, fs: f64) -> Result<()> {
+    check::positive("fs", fs)?;
+    let top = angle.top_speed();
+    for (i, &o) in orders.iter().enumerate() {
+        let name = order_name(names, i);
         check::positive(name, o)?;
-        if o > plan.max_order() * (1.0 + 1e-12) {
+        let f = o * top;
+        if f > PASS * fs * (1.0 + 1e-12) {
             return Err(Error::arg(
                 name,
+                format!("order {o} reaches {f:.1} Hz at the top speed, above the usable band {:.1} Hz (0.4 fs) of the record", PASS * fs),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every order must be inside the plan's alias-free band (and, as [`check_order_band`] checked, below the usable
+/// band of the record at the top speed).
+pub fn check_orders(names: OrderNames, orders: &[f64], plan: &AnglePlan) -> Result<()> {
+    for (i, &o) in orders.iter().enumerate() {
+        if o > plan.max_order() * (1.0 + 1e-12) {
+            return Err(Error::arg(
+                order_name(names, i),
                 format!(
                     "order {o} is above the order-domain limit {:.4} (samples_per_rev = {}: Nyquist order {}, alias-free up to max_order); raise samples_per_rev or max_order",
                     plan.max_order(),
                     plan.spr(),
                     plan.spr() / 2
                 ),
-            ));
-        }
-        let f = o * plan.top_speed();
-        if f > PASS * fs {
-            return Err(Error::arg(
-                name,
-                format!("order {o} reaches {f:.1} Hz at the top speed, above the usable band {:.1} Hz (0.4 fs) of the record", PASS * fs),
             ));
         }
     }

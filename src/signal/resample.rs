@@ -12,6 +12,7 @@
 //! and orders there may alias (documented to the user).
 
 use crate::error::{check, Error, Result};
+use crate::limits::check_alloc;
 use crate::signal::angle::ShaftAngle;
 use crate::signal::halfband;
 use crate::signal::kaiser::WindowedSinc;
@@ -182,6 +183,8 @@ impl AnglePlan {
             }
         };
         let (a, b) = angle.revolutions();
+        // samples_per_rev × revolutions outputs (times, speeds and rates of each), sized before any is made.
+        check_alloc("samples_per_rev", ((b - a) * spr as f64).floor() + 1.0, 8)?;
         let (jlo, jhi) = ((a * spr as f64).ceil() as i64, (b * spr as f64).floor() as i64);
         let theta: Vec<f64> = (jlo..=jhi).map(|j| j as f64 / spr as f64).collect();
         // In parallel chunks: each walks the spline segments in order.
@@ -318,6 +321,7 @@ impl AnglePlan {
         let flat = x.as_slice().expect("standard layout");
         check::all_finite("x", flat)?;
         let n = self.len();
+        check_alloc("samples_per_rev", nc as f64 * n as f64, 8)?;
         let mut out = vec![0.0; nc * n];
         out.par_chunks_mut(n)
             .zip(flat.par_chunks(ns))

@@ -3,6 +3,7 @@
 //! detrended, windowed and transformed with a real FFT; frames run in parallel.
 
 use crate::error::{check, Error, Result};
+use crate::limits::check_alloc;
 use crate::named::Named;
 use crate::signal::window::Window;
 use ndarray::{Array2, Array3, ArrayView2};
@@ -262,6 +263,7 @@ impl SpectrogramPlan {
         self.check_length(x.len())?;
         check::all_finite("x", x)?;
         let (nt, nf) = (self.n_frames(x.len()), self.n_freq());
+        check_alloc("overlap", nt as f64 * nf as f64, 8)?;
         let mut out = vec![0.0; nt * nf];
         self.frames_into(x, &mut out);
         Ok(Array2::from_shape_vec((nt, nf), out)
@@ -286,6 +288,7 @@ impl SpectrogramPlan {
         let flat = x.as_slice().expect("standard layout");
         check::all_finite("x", flat)?;
         let (nt, nf) = (self.n_frames(ns), self.n_freq());
+        check_alloc("overlap", nc as f64 * nt as f64 * nf as f64, 8)?;
         let mut out = vec![0.0; nc * nt * nf];
         out.par_chunks_mut(nt * nf)
             .zip(flat.par_chunks(ns))

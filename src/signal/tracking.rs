@@ -1,9 +1,10 @@
 //! The order-tracking pipelines a user calls: angle plan → blocks → method, for order functions and maps.
 
 use crate::error::{Error, Result};
+use crate::limits::check_alloc;
 use crate::named::Named;
 use crate::signal::angle::ShaftAngle;
-use crate::signal::order::{check_orders, cot, order_map, Amplitude, Blocks};
+use crate::signal::order::{check_order_band, check_orders, cot, order_map, Amplitude, Blocks, OrderNames};
 use crate::signal::resample::{default_spr, AnglePlan};
 use crate::signal::tvdft::{tvdft, SampleAngles};
 use crate::signal::vold_kalman::{vold_kalman, Bandwidth};
@@ -63,6 +64,15 @@ impl Method {
         bandwidth_orders: Option<f64>,
         decimation: Option<usize>,
     ) -> Result<Self> {
+        // An option the method does not read is still checked: a bad value is never silently ignored.
+        for (name, v) in [("bandwidth_hz", bandwidth_hz), ("bandwidth_orders", bandwidth_orders)] {
+            if let Some(v) = v {
+                crate::error::check::positive(name, v)?;
+            }
+        }
+        if decimation == Some(0) {
+            return Err(Error::arg("decimation", "must be >= 1"));
+        }
         Ok(match kind {
             MethodKind::Cot => Method::Cot,
             MethodKind::Tvdft => Method::Tvdft { compensate },
@@ -84,6 +94,7 @@ pub struct OrderFunctions {
     pub max_order: f64,
 }
 
+/// The angle grid for orders up to `top_order` (already checked against the usable band).
 fn plan_for(angle: &ShaftAngle, fs: f64, n: usize, top_order: f64, opt: &BlockOptions) -> Result<AnglePlan> {
     let spr = opt
         .spr
@@ -108,10 +119,21 @@ pub fn order_functions(
         return Err(Error::arg("x", "has no channels"));
     }
     crate::error::check::all_finite("x", x.as_standard_layout().as_slice().expect("standard layout"))?;
+    let names: OrderNames = ("order", "compensate");
+    check_order_band(names, orders, angle, fs)?;
+    if let Some(m) = opt.max_order {
+        check_order_band(("max_order", "max_order"), &[m], angle, fs)?;
+    }
     let top = orders.iter().copied().fold(0.0, f64::max);
     let plan = plan_for(angle, fs, ns, top, &opt)?;
-    check_orders("order", orders, &plan, fs)?;
+    check_orders(names, orders, &plan)?;
     let blocks = Blocks::new(&plan, angle, opt.revs_per_block, opt.overlap)?;
+    // The result, (channels, orders, blocks) complex; the TVDFT also holds a phasor per order and sample.
+    let size_name = if orders.len() > 1 { "compensate" } else { "overlap" };
+    check_alloc(size_name, (nc * orders.len()) as f64 * blocks.len() as f64, 16)?;
+    if let Method::Tvdft { .. } = method {
+        check_alloc(size_name, orders.len() as f64 * ns as f64, 16)?;
+    }
     let values = match method {
         Method::Cot => {
             let y = plan.resample(x)?;
@@ -165,9 +187,14 @@ pub fn order_map_of(
         max_order: Some(opt.max_order.unwrap_or(map_order)),
         ..opt
     };
+    let names: OrderNames = ("max_order", "max_order");
+    check_order_band(names, &[map_order], angle, fs)?;
     let plan = plan_for(angle, fs, ns, map_order, &opt)?;
-    check_orders("max_order", &[map_order], &plan, fs)?;
+    check_orders(names, &[map_order], &plan)?;
     let blocks = Blocks::new(&plan, angle, opt.revs_per_block, opt.overlap)?;
+    // The map, (channels, orders, blocks) (and a block-major scratch of the same size).
+    let lines = (map_order * blocks.nb as f64 / plan.spr() as f64).floor() + 1.0;
+    check_alloc("max_order", nc as f64 * lines * blocks.len() as f64, 8)?;
     let y = plan.resample(x)?;
     let (orders, values) = order_map(&plan, y.view(), &blocks, map_order, amplitude);
     let revs_per_block = blocks.nb as f64 / plan.spr() as f64;

@@ -15,6 +15,7 @@
 //! low-pass response at B_m Hz, B_m either constant or proportional to the speed (a bandwidth in orders).
 
 use crate::error::{check, Error, Result};
+use crate::limits::check_alloc;
 use crate::signal::angle::ShaftAngle;
 use crate::signal::banded::SymBand;
 use crate::signal::phasor::{frac, turns};
@@ -136,12 +137,19 @@ impl Grid {
                 d.min(((len - 1) / 2).max(1))
             }
         };
-        Ok(Grid {
+        let g = Grid {
             d,
             len,
             nm: (len - 1).div_ceil(d) + 1,
             k2: 2 * n_orders,
-        })
+        };
+        // The banded normal matrix (nodes × k2 rows, 2·k2 + 1 diagonals) and the interval moments (3 triangles
+        // per interval), counted before either is made.
+        let name = if decimation.is_some() { "decimation" } else { "orders" };
+        let (nm, k2) = (g.nm as f64, g.k2 as f64);
+        check_alloc(name, nm * k2 * (2.0 * k2 + 1.0), 8)?;
+        check_alloc(name, nm * 1.5 * k2 * (k2 + 1.0), 8)?;
+        Ok(g)
     }
 
     /// Entries of a k2 × k2 lower triangle.
@@ -337,6 +345,8 @@ pub fn vold_kalman_envelopes(
             ),
         ));
     }
+    // The envelopes at every sample: (channels, orders, samples) complex.
+    check_alloc("orders", (x.nrows() * orders.len()) as f64 * x.ncols() as f64, 16)?;
     Ok(vold_kalman(&s, x, fs, orders, bandwidth, decimation)?.at_samples(x.ncols()))
 }
 

@@ -41,6 +41,8 @@ impl DecimationPlan {
                 format!("fs / fs_out must be a whole number, got {fs} / {fs_out} = {ratio}"),
             ));
         }
+        // The low-pass has about 23 taps per unit of the factor (100 dB over a transition of 0.2 fs_out).
+        crate::limits::check_alloc("fs_out", 32.0 * factor, 8)?;
         let factor = factor as usize;
         Ok(DecimationPlan {
             factor,

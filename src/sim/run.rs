@@ -6,6 +6,7 @@
 //! [`SpeedProfile`]). Step n+1 uses k(t_{n+1}), point-sampled or averaged over the step-centred interval.
 
 use crate::error::{check, Error, Result};
+use crate::limits::check_alloc;
 use crate::sim::decimate::{DecimationPlan, Decimator};
 use crate::sim::dense::{max_abs, Factor};
 use crate::sim::newmark::{Newmark, Scheme, StepFailure};
@@ -165,8 +166,16 @@ impl Simulation {
         check_unique(&channels)?;
         let s = &settings;
         let plan = DecimationPlan::new(s.fs, s.fs_out)?;
-        let n_out = (s.duration * s.fs_out * (1.0 + 1e-12)).floor() as usize + 1;
-        let n_steps = (n_out - 1) * plan.factor() + plan.lookahead();
+        let n_out = output_samples(s)?;
+        let n_steps = (n_out - 1)
+            .checked_mul(plan.factor())
+            .and_then(|n| n.checked_add(plan.lookahead()))
+            .ok_or_else(|| {
+                Error::arg(
+                    "duration",
+                    format!("{} s at fs = {} Hz is too many steps", s.duration, s.fs),
+                )
+            })?;
         let dt = 1.0 / s.fs;
         let scheme = Scheme::new(dt, s.hht_alpha)?;
         let mut k_min = vec![0.0; waves.n_mesh()];
@@ -343,6 +352,12 @@ pub fn advance_all(runs: &mut [Simulation], max_steps: usize) -> Result<()> {
     Ok(())
 }
 
+/// Samples of each output (and of the time, speed, angle and tacho records): duration × fs_out + 1, checked
+/// against the memory limit (docs/api.md, "Limits") before anything is made.
+fn output_samples(s: &Settings) -> Result<usize> {
+    check_alloc("duration", (s.duration * s.fs_out * (1.0 + 1e-12)).floor() + 1.0, 8)
+}
+
 /// The checks of [`Simulation::new`] before any work: rates, run length, the drive, the waves against the
 /// system, the solver against the sampling, and a step short enough for the mesh frequency at top speed.
 fn check_run(
@@ -392,6 +407,10 @@ fn check_run(
             "\"cached\" needs point-sampled rectangular waves (stiffness_sampling=\"point\" and no ramps); use \"woodbury\"",
         ));
     }
+    output_samples(s)?;
+    // The tacho's edges, two per stripe (time and angle each), are listed up front.
+    let name = if s.tacho.ppr > 1 { "tacho_ppr" } else { "rpm" };
+    check_alloc(name, 2.0 * (profile.angle(s.duration) + 1.0) * s.tacho.ppr as f64, 16)?;
     let top = profile.max_rpm(s.duration);
     let f_mesh = drive.mesh_order * top / 60.0;
     let fs_min = MIN_STEPS_PER_MESH_CYCLE * f_mesh;

@@ -39,10 +39,7 @@ impl LinearSystem {
         mesh_vectors: DMatrix<f64>,
         load: DVector<f64>,
     ) -> Result<Self> {
-        let n = mass.nrows();
-        if n == 0 {
-            return Err(Error::arg("mass", "is empty"));
-        }
+        let n = check_shapes(&mass, &stiffness, &mesh_vectors)?;
         for (name, a) in [("mass", &mass), ("damping", &damping), ("stiffness", &stiffness)] {
             if a.shape() != (n, n) {
                 return Err(Error::arg(
@@ -57,12 +54,6 @@ impl LinearSystem {
             if (a - a.transpose()).amax() > 1e-12 * scale {
                 return Err(Error::arg(name, "must be symmetric"));
             }
-        }
-        if mesh_vectors.nrows() != n {
-            return Err(Error::arg(
-                "mesh_vectors",
-                format!("expected {n} rows (one per DOF), got shape {:?}", mesh_vectors.shape()),
-            ));
         }
         if mesh_vectors.iter().any(|v| !v.is_finite()) {
             return Err(Error::arg("mesh_vectors", "contains non-finite values"));
@@ -104,6 +95,7 @@ impl LinearSystem {
                 ));
             }
         }
+        check_shapes(&mass, &stiffness, &mesh_vectors)?;
         if k_mean.len() != mesh_vectors.ncols() {
             return Err(Error::arg(
                 "damping",
@@ -141,4 +133,27 @@ impl LinearSystem {
         }
         a
     }
+}
+
+/// M and K₀ square of one size n ≥ 1 and V with n rows, checked before any product of them: returns n.
+fn check_shapes(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>, mesh_vectors: &DMatrix<f64>) -> Result<usize> {
+    let n = mass.nrows();
+    if n == 0 {
+        return Err(Error::arg("mass", "is empty"));
+    }
+    for (name, a) in [("mass", mass), ("stiffness", stiffness)] {
+        if a.shape() != (n, n) {
+            return Err(Error::arg(
+                name,
+                format!("expected shape ({n}, {n}), got {:?}", a.shape()),
+            ));
+        }
+    }
+    if mesh_vectors.nrows() != n {
+        return Err(Error::arg(
+            "mesh_vectors",
+            format!("expected {n} rows (one per DOF), got shape {:?}", mesh_vectors.shape()),
+        ));
+    }
+    Ok(n)
 }
