@@ -8,10 +8,9 @@ use crate::error::{Error, Result};
 pub trait Named: Copy + PartialEq + 'static {
     /// Every variant once, with its name, in the order the documentation lists them.
     const NAMES: &'static [(&'static str, Self)];
-    /// Other spellings accepted on input (scipy's aliases of a window, say); never listed nor printed.
+    /// Other spellings accepted on input (scipy's aliases of a window, say); never listed nor printed. Names and
+    /// aliases match exactly (case included), as everywhere in the API.
     const ALIASES: &'static [(&'static str, Self)] = &[];
-    /// Whether input matches a name regardless of ASCII case.
-    const IGNORE_CASE: bool = false;
 
     /// The name of this variant, as [`Named::NAMES`] spells it.
     fn name(self) -> &'static str {
@@ -29,17 +28,10 @@ pub trait Named: Copy + PartialEq + 'static {
 
     /// The variant called `value` (a name or an alias), if any.
     fn lookup(value: &str) -> Option<Self> {
-        let same = |n: &&str| {
-            if Self::IGNORE_CASE {
-                n.eq_ignore_ascii_case(value)
-            } else {
-                *n == value
-            }
-        };
         Self::NAMES
             .iter()
             .chain(Self::ALIASES)
-            .find(|(n, _)| same(n))
+            .find(|(n, _)| *n == value)
             .map(|(_, v)| *v)
     }
 }
@@ -82,7 +74,7 @@ mod tests {
         }
         assert_eq!(parse::<Colour>("colour", "vert").unwrap(), Colour::Green);
         assert_eq!(Colour::names(), ["red", "green"]);
-        // Case matters unless the enum says otherwise.
+        // Case matters.
         assert!(parse::<Colour>("colour", "Red").is_err());
     }
 

@@ -33,6 +33,14 @@ def numeric_array(x, name: str, *, ndim: tuple[int, ...] = (1,), complex_ok: boo
     return np.ascontiguousarray(arr, dtype=np.complex128 if complex_ok else np.float64)
 
 
+def finite(x: np.ndarray, name: str) -> np.ndarray:
+    """`x` if every entry is finite, else a ValueError naming it and the first bad index (never a NaN result)."""
+    bad = np.argwhere(~np.isfinite(x))
+    if bad.size:
+        raise ValueError(f"{name}: contains a non-finite value at index {tuple(int(i) for i in bad[0])}")
+    return x
+
+
 def real_array(x, name: str, *, ndim: tuple[int, ...] = (1,)) -> np.ndarray:
     """`x` as a C-contiguous float64 array of one of the allowed dimensions, or a TypeError/ValueError naming it."""
     return numeric_array(x, name, ndim=ndim)

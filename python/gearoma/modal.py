@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validate import choice, integer, numeric_array, real_array, real_scalar
+from ._validate import choice, finite, flag, integer, numeric_array, pair, real_array, real_scalar
 
 __all__ = ["Lsfd", "ModalResult", "Stabilization", "lsce", "lsfd", "mac", "obma", "plscf"]
 
@@ -25,14 +25,14 @@ def _complex_array(x, name: str, ndim: tuple[int, ...]) -> np.ndarray:
     return numeric_array(x, name, ndim=ndim, complex_ok=True)
 
 
-def _band(band):
+def _band(band, name: str = "band"):
+    """(low, high) Hz, finite with 0 <= low < high, or None; errors name `name`."""
     if band is None:
         return None
-    try:
-        lo, hi = band
-    except (TypeError, ValueError):
-        raise TypeError(f"band: expected (low, high) in Hz, got {band!r}") from None
-    return real_scalar(lo, "band"), real_scalar(hi, "band")
+    lo, hi = pair(band, name, increasing=True)
+    if lo < 0:
+        raise ValueError(f"{name}: expected (low, high) Hz with 0 <= low < high, got {band!r}")
+    return lo, hi
 
 
 def _frf3(freq_hz, frf):
@@ -52,8 +52,8 @@ def mac(a, b=None) -> np.ndarray:
 
     MAC_ij = |a_iᴴ b_j|² / ((a_iᴴ a_i)(b_jᴴ b_j)); `b` defaults to `a`. 1-D inputs are single vectors.
     """
-    a = _complex_array(a, "a", (1, 2))
-    b = a if b is None else _complex_array(b, "b", (1, 2))
+    a = finite(_complex_array(a, "a", (1, 2)), "a")
+    b = a if b is None else finite(_complex_array(b, "b", (1, 2)), "b")
     a2, b2 = (a[:, None] if a.ndim == 1 else a), (b[:, None] if b.ndim == 1 else b)
     if a2.shape[0] != b2.shape[0]:
         raise ValueError(f"b: has {b2.shape[0]} degrees of freedom, a has {a2.shape[0]}")
@@ -137,7 +137,7 @@ def lsfd(freq_hz, frf, poles, *, residuals: bool = True, conjugate: str = "real"
     choice(conjugate, "conjugate")
     w = None if weights is None else real_array(weights, "weights")
     no, ni, nf = h.shape
-    r = _core.lsfd(f, h.reshape(no * ni, nf), p, conjugate=conjugate, residuals=bool(residuals), weights=w)
+    r = _core.lsfd(f, h.reshape(no * ni, nf), p, conjugate=conjugate, residuals=flag(residuals, "residuals"), weights=w)
     nm = p.size
     return Lsfd(p, r.a.reshape(no, ni, nm), r.b.reshape(no, ni, nm), r.lower.reshape(no, ni), r.upper.reshape(no, ni))
 
@@ -680,20 +680,30 @@ def obma(
         The diagram, and the selected modes with shapes (n_order_functions·n_channels, n_modes) from an LSFD
         with independent complex residues of the λ and λ* terms.
     """
-    ofs = [order_functions] if hasattr(order_functions, "values") else list(order_functions)
+    if hasattr(order_functions, "values"):
+        ofs = [order_functions]
+    elif isinstance(order_functions, (list, tuple)):
+        ofs = list(order_functions)
+    else:
+        raise TypeError(
+            f"order_functions: expected an OrderFunction or a sequence of them, got {type(order_functions).__name__}"
+        )
     if not ofs:
         raise ValueError("order_functions: is empty")
     if not (0 <= real_scalar(mask_ends, "mask_ends") < 0.5):
         raise ValueError(f"mask_ends: must be in [0, 0.5), got {mask_ends}")
     band = _band(band)
+    if isinstance(mask_hz, (str, bytes)) or not isinstance(mask_hz, (list, tuple, np.ndarray)):
+        raise TypeError(f"mask_hz: expected a sequence of (low, high) bands in Hz, got {type(mask_hz).__name__}")
+    masks = [_band(m, "mask_hz") for m in mask_hz]
+    compensate = flag(compensate, "compensate")
     groups = []
     for i, of in enumerate(ofs):
         name, f, v, rpm = _order_function_arrays(of, i)
         axis = rpm if rpm is not None else f
         lo, hi = axis.min(), axis.max()
         keep = (axis >= lo + mask_ends * (hi - lo)) & (axis <= hi - mask_ends * (hi - lo)) & (f > 0)
-        for m in mask_hz:
-            mlo, mhi = _band(m)
+        for mlo, mhi in masks:
             keep &= ~((f >= mlo) & (f <= mhi))
         if band is not None:
             keep &= (f >= band[0]) & (f <= band[1])

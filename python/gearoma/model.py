@@ -31,8 +31,8 @@ def _overrides(overrides: dict | None, kw: dict) -> list[tuple[str, int | float 
             raise TypeError(f"parameter names must be strings, got {name!r}")
         if isinstance(value, (bool, np.bool_)):
             raise TypeError(f"{name}: expected a number or a string, got a bool")
-        if isinstance(value, np.integer):
-            value = int(value)
+        if isinstance(value, (int, np.integer)):
+            value = integer(value, name)  # a Python int beyond 64 bits is refused here, by name
         elif isinstance(value, np.floating):
             value = float(value)
         elif not isinstance(value, (int, float, str)):

@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from ._validate import finite, numeric_array
+
 __all__ = ["FrequencyResponse", "Recording", "canonical_unit"]
 
 STANDARD_GRAVITY = 9.80665  # m/s² per g
@@ -265,12 +267,12 @@ class FrequencyResponse:
     metadata: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        f = np.asarray(self.freq_hz, dtype=float)
-        h = np.asarray(self.frf, dtype=complex)
-        if f.ndim != 1 or h.ndim != 3 or h.shape[2] != f.size:
+        f = finite(numeric_array(self.freq_hz, "freq_hz"), "freq_hz")
+        h = finite(numeric_array(self.frf, "frf", ndim=(3,), complex_ok=True), "frf")
+        if h.shape[2] != f.size:
             raise ValueError(f"frf: expected shape (n_out, n_ref, {f.size}), got {h.shape}")
-        if np.any(np.diff(f) <= 0):
-            raise ValueError("freq_hz: must be strictly increasing")
+        if f.size == 0 or f[0] < 0 or np.any(np.diff(f) <= 0):
+            raise ValueError("freq_hz: must be non-empty, >= 0 Hz and strictly increasing")
         if len(self.outputs) != h.shape[0] or len(self.references) != h.shape[1]:
             raise ValueError(
                 f"outputs/references: {len(self.outputs)} × {len(self.references)} names for frf of shape {h.shape}"

@@ -5,6 +5,7 @@
 //! and each order solves its leading block.
 
 use crate::error::{Error, Result};
+use crate::limits::check_alloc;
 use crate::modal::data::{FrfSet, Group};
 use crate::modal::linalg::lu_solve;
 use crate::modal::plscf::{check_order_range, denominator_roots, Constraint, Diagram, OrderPoles};
@@ -30,10 +31,21 @@ pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_sa
     let len = 2 * (lines - 1);
     let irf_half = len / 2;
     let used = if n_samples == 0 { irf_half } else { n_samples.min(len) };
-    if used <= skip + max_order + 1 {
+    if skip >= used {
         return Err(Error::arg(
-            "max_order",
-            format!("{max_order} needs more than {used} − {skip} IRF samples"),
+            "skip",
+            format!("{skip} leaves none of the {used} IRF samples used (n_samples = {n_samples}, 0: half the IRF)"),
+        ));
+    }
+    if used <= skip.saturating_add(max_order).saturating_add(1) {
+        let name = if n_samples != 0 && n_samples < irf_half {
+            "n_samples"
+        } else {
+            "max_order"
+        };
+        return Err(Error::arg(
+            name,
+            format!("order {max_order} needs more than the {used} − {skip} IRF samples left after skip = {skip}"),
         ));
     }
     let rows_t = used - skip - max_order;
@@ -47,6 +59,11 @@ pub fn lsce(data: &FrfSet, max_order: usize, min_order: usize, skip: usize, n_sa
             ),
         ));
     }
+    check_alloc(
+        "max_order",
+        ((max_order + 1) * ni) as f64 * ((max_order + 1) * ni) as f64,
+        8,
+    )?;
     let irf = impulse_responses(g, ni, k0, len);
     let gram = Gram::new(&irf, no, ni, max_order, skip..skip + rows_t);
     let map = ZMap::Sampled {
@@ -275,7 +292,8 @@ mod tests {
         assert!(msg(lsce(&set, 0, 1, 1, 0)).starts_with("max_order: "));
         assert!(msg(lsce(&set, 4, 5, 1, 0)).starts_with("min_order: "));
         assert!(msg(lsce(&set, 600, 1, 1, 0)).starts_with("max_order: "));
-        assert!(msg(lsce(&set, 8, 1, 1, 9)).starts_with("max_order: "));
+        assert!(msg(lsce(&set, 8, 1, 1, 9)).starts_with("n_samples: "));
+        assert!(msg(lsce(&set, 8, 1, 600, 0)).starts_with("skip: "));
         let mut uneven = FrfSet::new(1).unwrap();
         uneven
             .push(&[0.0, 1.0, 2.5, 3.0], &[c64::new(1.0, 0.0); 4], 1, None)

@@ -66,7 +66,10 @@ pub fn lsfd(
     }
 }
 
-/// Shapes, finiteness, a strictly increasing non-negative grid, poles in the upper half-plane.
+/// Poles closer than this (relative) are one pole given twice.
+const SAME_POLE: f64 = 1e-9;
+
+/// Shapes, finiteness, a strictly increasing non-negative grid, distinct poles in the upper half-plane.
 fn check_inputs(freq_hz: &[f64], data: &[c64], n_rows: usize, poles: &[c64], weights: Option<&[f64]>) -> Result<()> {
     let nf = freq_hz.len();
     if n_rows == 0 || data.len() != n_rows * nf {
@@ -94,6 +97,16 @@ fn check_inputs(freq_hz: &[f64], data: &[c64], n_rows: usize, poles: &[c64], wei
             format!("must be finite with Im λ > 0 (one per mode), got {p}"),
         ));
     }
+    // Each mode needs its own pole: a repeated pole makes two basis columns equal (to the relative distance of the
+    // poles), and the least squares then splits one residue into two huge opposite ones.
+    for (i, p) in poles.iter().enumerate() {
+        if let Some(j) = poles[..i].iter().position(|q| (p - q).norm() <= SAME_POLE * p.norm()) {
+            return Err(Error::arg(
+                "poles",
+                format!("poles {j} and {i} coincide ({p}, within {SAME_POLE:e} of each other); give each mode once"),
+            ));
+        }
+    }
     if let Some(w) = weights {
         if w.len() != nf {
             return Err(Error::arg(
@@ -102,6 +115,9 @@ fn check_inputs(freq_hz: &[f64], data: &[c64], n_rows: usize, poles: &[c64], wei
             ));
         }
         check::all_finite("weights", w)?;
+        if let Some(v) = w.iter().find(|v| **v < 0.0) {
+            return Err(Error::arg("weights", format!("must be >= 0, got {v}")));
+        }
     }
     Ok(())
 }
@@ -386,5 +402,30 @@ mod tests {
         ))
         .starts_with("freq_hz: "));
         assert!(msg(lsfd(&f, &data, 1, &poles[..1], Conjugate::Real, false, Some(&[1.0; 2]))).starts_with("weights: "));
+        assert!(msg(lsfd(
+            &f,
+            &data,
+            1,
+            &poles[..1],
+            Conjugate::Real,
+            false,
+            Some(&[1.0, -1.0, 1.0])
+        ))
+        .starts_with("weights: "));
+    }
+
+    #[test]
+    fn repeated_poles_are_refused_not_fitted_to_huge_opposite_residues() {
+        let f: Vec<f64> = (1..=400).map(|k| k as f64 * 0.5).collect();
+        let (poles, data, _) = synthesis(&f, false, true);
+        for conj in [Conjugate::Real, Conjugate::Independent] {
+            // The same pole twice, and two poles 1e-11 apart (distinct numbers, but no line separates them).
+            for twin in [poles[0], poles[0] * c64::new(1.0 + 1e-11, 0.0)] {
+                let e = lsfd(&f, &data, 3, &[poles[0], poles[1], twin], conj, true, None)
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.starts_with("poles: poles 0 and 2 coincide"), "{e}");
+            }
+        }
     }
 }

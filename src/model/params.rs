@@ -454,7 +454,7 @@ pub struct BenchParams {
     pub ramp_width: f64,
     /// k_hi/k_lo of the wave, ≥ 1.
     pub stiffness_ratio: f64,
-    /// γ_rs: ring-mesh delay after the sun mesh of the same planet, mesh cycles.
+    /// γ_rs: ring-mesh delay after the sun mesh of the same planet, mesh cycles, in [0, 1).
     pub gamma_rs: f64,
     /// Rayleigh damping C = αM + βK̄: α [1/s], β [s].
     pub rayleigh_alpha: f64,
@@ -536,7 +536,13 @@ impl BenchParams {
                 format!("must be finite and >= 1, got {}", self.stiffness_ratio),
             ));
         }
-        check::finite("gamma_rs", self.gamma_rs)?;
+        // A delay in mesh cycles: its domain is one cycle (a whole cycle more is the same phase).
+        if !(self.gamma_rs.is_finite() && (0.0..1.0).contains(&self.gamma_rs)) {
+            return Err(Error::arg(
+                "gamma_rs",
+                format!("must be in [0, 1) mesh cycles, got {}", self.gamma_rs),
+            ));
+        }
         check::non_negative("rayleigh_alpha", self.rayleigh_alpha)?;
         check::non_negative("rayleigh_beta", self.rayleigh_beta)?;
         Ok(())

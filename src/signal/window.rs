@@ -14,7 +14,8 @@ pub enum Window {
     Flattop,
 }
 
-/// scipy's window names, in any case; `"hanning"`, `"rectangular"`, `"rect"` and `"ones"` are aliases.
+/// scipy's window names, lower case as every option; `"hanning"`, `"rectangular"`, `"rect"` and `"ones"` are
+/// aliases.
 impl Named for Window {
     const NAMES: &'static [(&'static str, Self)] = &[
         ("hann", Window::Hann),
@@ -29,7 +30,6 @@ impl Named for Window {
         ("rect", Window::Boxcar),
         ("ones", Window::Boxcar),
     ];
-    const IGNORE_CASE: bool = true;
 }
 
 impl Window {
@@ -80,8 +80,9 @@ mod tests {
     }
 
     #[test]
-    fn window_names_ignore_case_and_take_scipy_aliases() {
-        assert_eq!(parse::<Window>("window", "Hann").unwrap(), Window::Hann);
+    fn window_names_are_lower_case_and_take_scipy_aliases() {
+        assert_eq!(parse::<Window>("window", "hann").unwrap(), Window::Hann);
+        assert!(parse::<Window>("window", "HAMMING").is_err());
         assert_eq!(parse::<Window>("window", "rectangular").unwrap(), Window::Boxcar);
         let e = parse::<Window>("window", "kaiserr").unwrap_err();
         assert!(e.to_string().starts_with("window: unknown value 'kaiserr'"), "{e}");
