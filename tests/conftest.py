@@ -7,6 +7,7 @@
 - ``slow`` marks the long closed-loop and study tests (``-m "not slow"`` skips them); with ``GEAROMA_FAST`` set
   they run a reduced size (``study_loads``: two loads instead of four) with unchanged tolerances.
 - Every test starts and ends without open matplotlib figures (warnings are errors, and matplotlib warns past 20).
+- Hypothesis runs the ``ci`` profile: derandomized and without a database, so CI sees the same examples each run.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 sys.path.insert(0, str(Path(__file__).parent))  # the helpers import by name under any --import-mode
 
@@ -24,6 +26,11 @@ import synthetic_runup
 import gearoma
 
 FAST = bool(os.environ.get("GEAROMA_FAST"))
+
+# Hypothesis under pytest is reproducible: derandomized, no example database, no deadline (a first call compiles
+# caches). ``make fuzz`` (tests/fuzzing/run.py) draws with random seeds instead.
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture(scope="session")

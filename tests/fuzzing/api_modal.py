@@ -1,0 +1,321 @@
+"""Strategy-table entries of modal analysis: mac, lsfd, plscf, lsce, obma, Stabilization, ModalResult."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+
+import gearoma
+from gearoma import _core
+
+from .cases import Modal, modal, rotating_force_functions
+from .core import Array, Bad, Entry, Flag, Int, Option, Pair, Real, calls
+
+FRF = Array(ndim=(2, 3), complex_ok=True)
+FREQ = Array()
+CONSTRAINT = Option(_core.OPTIONS["constraint"])
+TOLERANCE = Real(0.0)
+
+
+def check_diagram(s: gearoma.Stabilization) -> None:
+    assert np.all(np.diff(s.orders) == 1)
+    for n in s.orders:
+        p = s.poles(n)
+        assert np.all(p.real < 0) and np.all(p.imag > 0), f"order {n}: a pole outside the open upper-left quadrant"
+        assert np.all(np.diff(np.abs(p)) >= 0), f"order {n}: poles not by ascending frequency"
+        assert s.shapes(n).shape[1] in (0, p.size) and s.participation(n).shape[1] == p.size
+
+
+def check_modes(m: gearoma.ModalResult) -> None:
+    n = len(m)
+    assert m.damping.shape == m.spread_freq_hz.shape == m.cluster_size.shape == (n,)
+    assert np.all(np.diff(m.freq_hz) >= 0) and np.all(m.freq_hz > 0)
+    assert m.shapes.shape[1] == n or n == 0
+    assert m.table().count("\n") == n
+
+
+# --- mac --------------------------------------------------------------------------------------------------------
+
+
+@st.composite
+def mac_args(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n_dof = draw(st.integers(1, 8))
+
+    def vectors():
+        shape = (n_dof,) if draw(st.booleans()) else (n_dof, draw(st.integers(1, 5)))
+        v = rng.standard_normal(shape) + (1j * rng.standard_normal(shape) if draw(st.booleans()) else 0.0)
+        return v
+
+    args = {"a": vectors()}
+    if draw(st.booleans()):
+        args["b"] = vectors()
+    return args
+
+
+def check_mac(m) -> None:
+    m = np.asarray(m)
+    assert np.all((m >= 0) & (m <= 1 + 1e-12)), "MAC outside [0, 1]"
+
+
+# --- lsfd, plscf, lsce ------------------------------------------------------------------------------------------
+
+
+def frf_of(m: Modal, draw):
+    """The FRFs as (n_out, n_ref, n) or, for one reference, sometimes as (n_out, n)."""
+    return m.frf[:, 0, :] if m.frf.shape[1] == 1 and draw(st.booleans()) else m.frf
+
+
+@st.composite
+def lsfd_args(draw):
+    m = draw(modal())
+    args = {"freq_hz": m.freq_hz, "frf": frf_of(m, draw), "poles": m.poles}
+    if draw(st.booleans()):
+        args["residuals"] = draw(st.booleans())
+    if draw(st.booleans()):
+        args["conjugate"] = draw(st.sampled_from(_core.OPTIONS["conjugate"]))
+    if draw(st.booleans()):
+        args["weights"] = np.random.default_rng(1).uniform(0.5, 1.0, m.freq_hz.size)
+    h = m.frf
+
+    def check(fit):
+        # The data are an exact sum of the modes (plus 1e-6 noise): the fit with the true poles reproduces them.
+        err = np.abs(fit.synthesize(m.freq_hz) - h).max() / np.abs(h).max()
+        assert err < 1e-3, f"LSFD with the true poles leaves a relative misfit {err:.2e}"
+
+    args["_check"] = check
+    return args
+
+
+@st.composite
+def duplicate_poles(draw):
+    m = draw(modal(max_modes=2))
+    return gearoma.lsfd, (m.freq_hz, m.frf, np.concatenate([m.poles, m.poles[:1]])), {}, ("poles",)
+
+
+@st.composite
+def plscf_args(draw):
+    m = draw(modal())
+    lo = draw(st.integers(1, 4))
+    args = {"freq_hz": m.freq_hz, "frf": frf_of(m, draw), "max_order": draw(st.integers(lo, 16))}
+    if lo > 1 or draw(st.booleans()):
+        args["min_order"] = lo
+    if draw(st.booleans()):
+        a, b = m.freq_hz[0], m.freq_hz[-1]
+        w = b - a
+        args["band"] = (a + draw(st.floats(0.0, 0.3)) * w, b - draw(st.floats(0.0, 0.3)) * w)
+    if draw(st.booleans()):
+        args["constraint"] = draw(st.sampled_from(_core.OPTIONS["constraint"]))
+    if draw(st.booleans()):
+        n_out = m.frf.shape[0]
+        shape = (m.freq_hz.size,) if draw(st.booleans()) else (n_out, m.freq_hz.size)
+        args["weights"] = np.random.default_rng(2).uniform(0.1, 1.0, shape)
+    return args
+
+
+@st.composite
+def band_outside(draw):
+    m = draw(modal())
+    f0, f1 = m.freq_hz[0], m.freq_hz[-1]
+    band = draw(st.sampled_from([(f1 + 1.0, f1 + 10.0), (0.0, f0 * 0.5), (f0 - 100.0, f0 - 50.0)]))
+    return gearoma.plscf, (m.freq_hz, m.frf), {"max_order": 4, "band": band}, ("band",)
+
+
+@st.composite
+def lsce_args(draw):
+    m = draw(modal())
+    args = {"freq_hz": m.freq_hz, "frf": frf_of(m, draw), "max_order": draw(st.integers(1, 12))}
+    if draw(st.booleans()):
+        args["min_order"] = draw(st.integers(1, args["max_order"]))
+    if draw(st.booleans()):
+        args["skip"] = draw(st.integers(0, 3))
+    return args
+
+
+MODAL_KINDS = {"freq_hz": FREQ, "frf": FRF, "max_order": Int(1), "min_order": Int(1)}
+
+LSFD = (
+    Entry(
+        "lsfd",
+        gearoma.lsfd,
+        lsfd_args(),
+        {
+            "freq_hz": FREQ,
+            "frf": FRF,
+            "poles": Bad((np.array([-1.0 - 5j]), np.array([1.0 + 5j]), np.array([np.nan + 1j]), "ab", None, [[1j]])),
+            "residuals": Flag(),
+            "conjugate": Option(_core.OPTIONS["conjugate"]),
+            "weights": Array(optional=True),
+        },
+        positional=("freq_hz", "frf", "poles"),
+        extra_invalid=(calls(duplicate_poles(), "lsfd"),),
+    ),
+)
+
+PLSCF = (
+    Entry(
+        "plscf",
+        gearoma.plscf,
+        plscf_args(),
+        {
+            **MODAL_KINDS,
+            "band": Pair(lo=0.0, optional=True),
+            "constraint": CONSTRAINT,
+            "weights": Array(ndim=(1, 2), optional=True),
+        },
+        positional=("freq_hz", "frf"),
+        extra_invalid=(calls(band_outside(), "plscf"),),
+        check=check_diagram,
+    ),
+)
+
+LSCE = (
+    Entry(
+        "lsce",
+        gearoma.lsce,
+        lsce_args(),
+        {**MODAL_KINDS, "skip": Int(0), "n_samples": Int(0)},
+        positional=("freq_hz", "frf"),
+        check=check_diagram,
+    ),
+)
+
+MAC = (
+    Entry(
+        "mac",
+        gearoma.mac,
+        mac_args(),
+        {"a": Array(ndim=(1, 2), complex_ok=True), "b": Array(ndim=(1, 2), complex_ok=True, optional=True)},
+        positional=("a",),
+        aliases={"b": ("a",)},
+        check=check_mac,
+    ),
+)
+
+
+# --- obma -------------------------------------------------------------------------------------------------------
+
+
+@st.composite
+def obma_args(draw):
+    m = draw(modal(max_ref=2))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    ofs = rotating_force_functions(m, draw(st.integers(1, 3)), rng)
+    args = {"order_functions": ofs[0] if len(ofs) == 1 and draw(st.booleans()) else ofs}
+    args["max_order"] = draw(st.integers(2, 14))
+    f0, f1 = m.freq_hz[0], m.freq_hz[-1]
+    if draw(st.booleans()):
+        args["band"] = (f0 + 0.1 * (f1 - f0), f1)
+    if draw(st.booleans()):
+        args["compensate"] = draw(st.booleans())
+    if draw(st.booleans()):
+        args["cap_hz"] = draw(st.floats(0.5 * f0, f1))
+    if draw(st.booleans()):
+        args["mask_ends"] = draw(st.floats(0.0, 0.2))
+    if draw(st.booleans()):
+        c = draw(st.floats(f0, f1))
+        args["mask_hz"] = [(c, c + 0.02 * (f1 - f0))]
+    if draw(st.booleans()):
+        args["constraint"] = draw(st.sampled_from(_core.OPTIONS["constraint"]))
+    if draw(st.booleans()):
+        args["tol_mac"] = draw(st.floats(0.01, 0.2))
+    return args
+
+
+def check_obma(out) -> None:
+    diagram, modes = out
+    check_diagram(diagram)
+    check_modes(modes)
+
+
+OBMA = (
+    Entry(
+        "obma",
+        gearoma.obma,
+        obma_args(),
+        {
+            "order_functions": Bad((None, [], "ab", 3.0, [None], [object()], {"a": 1})),
+            "max_order": Int(1),
+            "min_order": Int(1),
+            "band": Pair(lo=0.0, optional=True),
+            "compensate": Flag(),
+            "cap_hz": Real(0.0, optional=True),
+            "mask_ends": Real(0.0, 0.5, lo_closed=True),
+            "mask_hz": Bad(([(np.nan, 1.0)], [(50.0, 10.0)], [(1.0,)], "ab", [5.0], [(1.0, np.inf)], None)),
+            "constraint": CONSTRAINT,
+            "tol_mac": TOLERANCE,
+            "freqs": Bad(([], [-1.0], [np.nan], "ab", [[1.0]])),
+        },
+        positional=("order_functions",),
+        check=check_obma,
+        cost=2.0,
+    ),
+)
+
+
+# --- Stabilization, ModalResult ---------------------------------------------------------------------------------
+
+
+@st.composite
+def diagram_methods(draw):
+    args = {k: v for k, v in draw(plscf_args()).items() if not k.startswith("_")}
+    s = gearoma.plscf(**args)
+    what = draw(st.sampled_from(["select", "labels", "poles", "freq_hz", "damping", "shapes", "participation"]))
+    out = {"diagram": s, "what": what}
+    if what in ("select", "labels"):
+        for name, lo, hi in (("tol_freq", 0.001, 0.05), ("tol_damping", 0.01, 0.3), ("tol_mac", 0.001, 0.1)):
+            if draw(st.booleans()):
+                out[name] = draw(st.floats(lo, hi))
+        if draw(st.booleans()):
+            out["levels"] = draw(st.integers(1, 3))
+    if what == "select":
+        if draw(st.booleans()):
+            out["min_fraction"] = draw(st.floats(0.05, 1.0))
+    elif what != "labels":
+        out["order"] = int(draw(st.sampled_from(list(s.orders))))
+    return out
+
+
+def diagram_method(diagram, what, **kw):
+    return getattr(diagram, what)(**kw)
+
+
+STABILIZATION = (
+    Entry(
+        "Stabilization",
+        diagram_method,
+        diagram_methods(),
+        {
+            "order": Bad((0, -1, 10**6, 2**63, 1.5, "3", None)),
+            "tol_freq": TOLERANCE,
+            "tol_damping": TOLERANCE,
+            "tol_mac": TOLERANCE,
+            "levels": Int(1),
+            "min_fraction": Real(0.0, 1.0, hi_closed=True),
+        },
+        positional=("diagram", "what"),
+    ),
+)
+
+
+@st.composite
+def modal_result_args(draw):
+    args = {k: v for k, v in draw(obma_args()).items() if not k.startswith("_")}
+    return {"modes": gearoma.obma(**args)[1]}
+
+
+def modal_result_views(modes):
+    return modes.poles, modes.spread, modes.table(), repr(modes), len(modes)
+
+
+MODAL_RESULT = (Entry("ModalResult", modal_result_views, modal_result_args(), positional=("modes",), cost=2.0),)
+
+ENTRIES = {
+    "mac": MAC,
+    "lsfd": LSFD,
+    "plscf": PLSCF,
+    "lsce": LSCE,
+    "obma": OBMA,
+    "Stabilization": STABILIZATION,
+    "ModalResult": MODAL_RESULT,
+}
