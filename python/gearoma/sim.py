@@ -156,6 +156,8 @@ def _speed(rpm, speed, duration, fs_out: float):
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration: must be finite and > 0 s, got {duration}")
         t = np.arange(math.floor(duration * fs_out * (1 + 1e-12)) + 1) / fs_out
+        if t[-1] < duration:  # a duration between output samples: the profile must still cover it
+            t = np.append(t, duration)
         try:
             r = np.broadcast_to(np.asarray(speed(t), dtype=float), t.shape)
         except Exception as exc:
