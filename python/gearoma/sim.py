@@ -157,6 +157,8 @@ def _speed(rpm, speed, duration, fs_out: float):
             raise ValueError(f"duration: must be finite and > 0 s, got {duration}")
         n = _core.check_alloc("duration", math.floor(duration * fs_out * (1 + 1e-12)) + 1.0, 8)
         t = np.arange(n) / fs_out
+        if t[-1] < duration:  # a duration between output samples: the profile must still cover it
+            t = np.append(t, duration)
         try:
             r = np.broadcast_to(np.asarray(speed(t), dtype=float), t.shape)
         except Exception as exc:
