@@ -128,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError, ImportError) as exc:
+    except (ValueError, TypeError, OSError, ImportError) as exc:  # OSError: files (missing, unwritable --out)
         parser.exit(2, f"{parser.prog} {args.command}: error: {exc}\n")
 
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import _core
-from ._validate import choice, integer, real_array, real_scalar
+from ._validate import choice, integer, positive, real_array, real_scalar
 
 __all__ = [
     "CleaningReport",
@@ -254,6 +254,8 @@ def _angle(angle) -> _core.ShaftAngle:
 
 def _signal(x):
     arr = real_array(x, "x", ndim=(1, 2))
+    if arr.size == 0:
+        raise ValueError(f"x: has no samples (shape {arr.shape})")
     return arr, (arr.reshape(1, -1) if arr.ndim == 1 else arr)
 
 
@@ -358,12 +360,10 @@ class OrderMap:
         """
         order = real_scalar(order, "order")
         res = 1.0 / self.revs_per_block
-        width = 5.0 * res if width is None else real_scalar(width, "width")
-        if width <= 0:
-            raise ValueError(f"width: must be > 0, got {width}")
+        width = 5.0 * res if width is None else positive(width, "width")
         sel = np.abs(self.orders - order) <= width / 2 + 1e-9 * res
         if not sel.any():
-            raise ValueError(f"order: no line of the map lies within ±{width / 2} of {order}")
+            raise ValueError(f"order: no line of the map lies within ±width/2 = ±{width / 2} of {order}")
         power = {"peak": self.values**2 / 2, "rms": self.values**2, "power": self.values}[self.amplitude]
         band = power[:, sel, :].sum(axis=1) / 1.5
         return {"peak": np.sqrt(2 * band), "rms": np.sqrt(band), "power": band}[self.amplitude]
@@ -490,8 +490,19 @@ class OrderFunction:
     def select(self, mask) -> OrderFunction:
         """The blocks where boolean ``mask`` (shape (n,)) is true, or at the given block indices."""
         idx = np.asarray(mask)
-        if idx.dtype == bool and idx.shape != self.rpm.shape:
-            raise ValueError(f"mask: expected shape {self.rpm.shape}, got {idx.shape}")
+        if idx.size == 0:
+            idx = idx.astype(int)  # select([]): no blocks
+        if idx.dtype == bool:
+            if idx.shape != self.rpm.shape:
+                raise ValueError(f"mask: expected shape {self.rpm.shape}, got {idx.shape}")
+        elif idx.dtype.kind not in "iu" or idx.ndim != 1:
+            raise TypeError(
+                f"mask: expected a boolean mask or a 1-D array of block indices, got {idx.dtype} {idx.shape}"
+            )
+        elif idx.size and not (-self.rpm.size <= idx.min() and idx.max() < self.rpm.size):
+            raise ValueError(
+                f"mask: block indices must be in [-{self.rpm.size}, {self.rpm.size}), got {idx.min()}…{idx.max()}"
+            )
 
         def pick(a):
             return None if a is None else a[idx]

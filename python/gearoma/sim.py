@@ -17,7 +17,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
-from ._validate import choice, flag, integer, real_array, real_scalar
+from ._validate import choice, flag, integer, optional, pair, real_array, real_scalar
 from .model import Bench
 from .recording import Recording
 
@@ -175,16 +175,21 @@ def _speed(rpm, speed, duration, fs_out: float):
 def _tacho(fs_out: float, ppr, duty, phase, rise_time, levels) -> _core.Tacho:
     ppr = integer(ppr, "tacho_ppr", minimum=1)
     rise = 2.0 / fs_out if rise_time is None else real_scalar(rise_time, "tacho_rise_time")
-    if len(levels) != 2:
-        raise ValueError(f"tacho_levels: expected (low, high) volts, got {levels!r}")
+    low, high = pair(levels, "tacho_levels")
     return _core.Tacho(
         ppr=int(ppr),
         duty=real_scalar(duty, "tacho_duty"),
         phase=real_scalar(phase, "tacho_phase"),
         rise_time=rise,
-        low=real_scalar(levels[0], "tacho_levels"),
-        high=real_scalar(levels[1], "tacho_levels"),
+        low=low,
+        high=high,
     )
+
+
+def _flags(seed, progress) -> None:
+    """The options every simulate_* takes besides the run's, checked before any work."""
+    optional(integer, seed, "seed", minimum=0)
+    flag(progress, "progress")
 
 
 def _tacho_noise(sigma) -> float:
@@ -445,6 +450,7 @@ def simulate_system(
         Shapes or values out of range (naming the argument), a step too coarse for the mesh frequency (with the
         smallest admissible fs), or a run that diverged (with the time and the reason).
     """
+    _flags(seed, progress)
     run, meta = _run_options(
         rpm,
         speed,
@@ -559,6 +565,7 @@ def simulate_many(
     benches = [_bench(b, f"benches_or_loads[{i}]") for i, b in enumerate(benches_or_loads)]
     if not benches:
         raise ValueError("benches_or_loads: give at least one bench or load")
+    _flags(seed, progress)
     run, meta = _run_options(
         rpm,
         speed,

@@ -47,7 +47,7 @@ impl ShaftAngle {
         let pulses = pulses_from_tacho(tacho, fs, opt.levels, opt.edge)?;
         let theta: Vec<f64> = pulses.index.iter().map(|&k| k as f64 / opt.ppr as f64).collect();
         let times: Vec<f64> = pulses.times.iter().map(|t| t - opt.delay).collect();
-        let mut angle = Self::from_knots(&theta, &times, opt.smoothing)?;
+        let mut angle = Self::from_knots(&theta, &times, opt.smoothing, "tacho")?;
         angle.record = Some(Record {
             n_samples: tacho.len(),
             fs,
@@ -67,7 +67,7 @@ impl ShaftAngle {
         }
         check::strictly_increasing("times", times)?;
         let theta: Vec<f64> = (0..times.len()).map(|k| k as f64 / ppr as f64).collect();
-        Self::from_knots(&theta, times, smoothing)
+        Self::from_knots(&theta, times, smoothing, "times")
     }
 
     /// From a known speed rpm(t) (> 0) at times t: θ(t) is the exact integral of the not-a-knot cubic spline
@@ -104,27 +104,41 @@ impl ShaftAngle {
             ));
         }
         let theta = speed.integral_at_knots();
+        if theta.iter().any(|v| !v.is_finite()) {
+            return Err(Error::arg(
+                "t",
+                "the angle ∫ rpm dt over these times is not finite in f64 (time steps at the limits of floating point)",
+            ));
+        }
         let slopes: Vec<f64> = rev_s.iter().map(|r| 1.0 / r).collect();
-        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t)
+        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t, "rpm")
     }
 
-    fn from_knots(theta: &[f64], times: &[f64], smoothing: Option<f64>) -> Result<Self> {
+    fn from_knots(theta: &[f64], times: &[f64], smoothing: Option<f64>, name: &str) -> Result<Self> {
         let spline = match smoothing {
             None => CubicSpline::interpolate(theta, times)?,
             Some(s) => CubicSpline::smoothing(theta, times, s)?,
         };
-        Self::from_spline(spline, times)
+        Self::from_spline(spline, times, name)
     }
 
-    fn from_spline(spline: CubicSpline, times: &[f64]) -> Result<Self> {
+    /// The model t(θ) of `spline`, or an error naming `name` (the argument the knots came from) if it runs
+    /// backwards or is not finite in f64.
+    fn from_spline(spline: CubicSpline, times: &[f64], name: &str) -> Result<Self> {
         let (dmin, at) = spline.min_derivative();
         if dmin.is_nan() || dmin <= 0.0 {
             return Err(Error::arg(
-                "tacho",
+                name,
                 format!("the angle model runs backwards near θ = {at:.3} rev (t′(θ) = {dmin:.3e} s/rev): pulses are inconsistent"),
             ));
         }
         let knot_t = spline.knot_values();
+        if !dmin.is_finite() || knot_t.iter().any(|v| !v.is_finite()) {
+            return Err(Error::arg(
+                name,
+                format!("the angle model is not finite in f64 (t′(θ) reaches {dmin:.3e} s/rev): speeds at the limits of floating point"),
+            ));
+        }
         Ok(ShaftAngle {
             spline,
             knot_t,

@@ -224,7 +224,9 @@ impl AnglePlan {
             _ => {
                 return Err(Error::arg(
                     "x",
-                    "the record is too short around the angle span for the resampling kernel",
+                    format!(
+                        "the record is too short around the angle span for the resampling kernel, which spans ±{ZEROS} / (max_order / {PASS} × speed) s (max_order = {max_order}, speed_floor = {speed_floor}): a longer record, a higher max_order or speed_floor"
+                    ),
                 ))
             }
         };

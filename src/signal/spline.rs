@@ -243,7 +243,8 @@ impl CubicSpline {
             let step = if d > 0.0 { f / d } else { f64::INFINITY };
             let next = v - step;
             let next = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
-            if (next - v).abs() <= 1e-15 * (1.0 + v.abs()) {
+            // Converged to ~1e-15 of the segment or of |x| (relative: a segment of 1e-9 rev keeps its digits).
+            if (next - v).abs() <= 1e-15 * ((b - a) + v.abs()) {
                 v = next;
                 break;
             }
@@ -268,7 +269,7 @@ impl CubicSpline {
             v -= (y - target) / d;
         }
         let (y, d) = self.eval_in(seg, v);
-        let ok = v >= a && v <= b && ((y - target) / d).abs() <= 1e-14 * (1.0 + v.abs());
+        let ok = v >= a && v <= b && ((y - target) / d).abs() <= 1e-14 * ((b - a) + v.abs());
         ok.then_some(v)
     }
 }

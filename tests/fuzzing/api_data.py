@@ -23,7 +23,11 @@ UNITS = ("m/s^2", "g", "V", "N", "m/s²", "mm/s", "")
 def recording_of(r: Run) -> gearoma.Recording:
     n = r.x.shape[0]
     return gearoma.Recording(
-        np.vstack([r.x, r.tacho]), r.fs, (*[f"acc{i}" for i in range(n)], "tacho"), ("m/s^2",) * n + ("V",), tacho_channel="tacho"
+        np.vstack([r.x, r.tacho]),
+        r.fs,
+        (*[f"acc{i}" for i in range(n)], "tacho"),
+        ("m/s^2",) * n + ("V",),
+        tacho_channel="tacho",
     )
 
 
@@ -356,7 +360,9 @@ STUDY = (
     Entry(
         "Study",
         study_view,
-        st.fixed_dictionaries({"what": st.sampled_from(["table", "paper_table", "summary", "table_rows", "status_rows"])}),
+        st.fixed_dictionaries(
+            {"what": st.sampled_from(["table", "paper_table", "summary", "table_rows", "status_rows"])}
+        ),
         cost=2.0,
     ),
 )

@@ -1,5 +1,5 @@
-"""Strategy-table entries of the module-level names: set_num_threads, get_num_threads, NumericalError,
-__version__."""
+"""Strategy-table entries of the module-level names: set_num_threads, get_num_threads, set_memory_limit,
+get_memory_limit, NumericalError, __version__."""
 
 from __future__ import annotations
 
@@ -58,6 +58,51 @@ GET_NUM_THREADS = (
 )
 
 
+def memory_limit(n):
+    """set_memory_limit(n), then what get_memory_limit says (the limit in use before is restored after)."""
+    before = gearoma.get_memory_limit()
+    try:
+        gearoma.set_memory_limit(n)
+        got = gearoma.get_memory_limit()
+        assert got == n, f"set_memory_limit({n}) then get_memory_limit() = {got}"
+        return got
+    finally:
+        gearoma.set_memory_limit(before)
+
+
+SET_MEMORY_LIMIT = (
+    Entry(
+        "set_memory_limit",
+        memory_limit,
+        st.fixed_dictionaries({"n": st.integers(2**20, 2**50)}),
+        {"n": Int(2**20)},
+        positional=("n",),
+        aliases={"n": ("bytes",)},
+    ),
+)
+
+
+def get_memory(*args, **kw):
+    n = gearoma.get_memory_limit(*args, **kw)
+    assert isinstance(n, int) and n >= 2**20
+    return n
+
+
+GET_MEMORY_LIMIT = (
+    Entry(
+        "get_memory_limit",
+        get_memory,
+        st.just({}),
+        extra_invalid=(
+            calls(
+                extra_arguments().map(lambda c: (get_memory, *c[1:3], ("get_memory_limit", "n", "argument"))),
+                "get_memory_limit",
+            ),
+        ),
+    ),
+)
+
+
 def numerical_error(message):
     """NumericalError is a ValueError that keeps its message; raising and catching it as ValueError works."""
     try:
@@ -81,6 +126,8 @@ VERSION = (Entry("__version__", version, st.just({})),)
 ENTRIES = {
     "set_num_threads": SET_NUM_THREADS,
     "get_num_threads": GET_NUM_THREADS,
+    "set_memory_limit": SET_MEMORY_LIMIT,
+    "get_memory_limit": GET_MEMORY_LIMIT,
     "NumericalError": NUMERICAL_ERROR,
     "__version__": VERSION,
 }

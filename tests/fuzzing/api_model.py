@@ -18,7 +18,9 @@ SCALABLE = ("mass", "inertia", "k_")
 
 
 def scalable(params: dict) -> list[str]:
-    return sorted(n for n, v in params.items() if isinstance(v, float) and any(s in n.rsplit(".", 1)[-1] for s in SCALABLE))
+    return sorted(
+        n for n, v in params.items() if isinstance(v, float) and any(s in n.rsplit(".", 1)[-1] for s in SCALABLE)
+    )
 
 
 def valid_overrides(params: dict):
@@ -52,6 +54,12 @@ def edge_override(params: dict) -> st.SearchStrategy:
         st.tuples(st.sampled_from(reals), st.sampled_from([0.0, 1e-300, 1e300, -1.0, 1e15, -1e15])),
         st.tuples(st.sampled_from(ints), st.sampled_from([1, 2, 5, 64, 65, 10**4, 10**5, 2**62])),
     )
+
+
+def coupled(name: str) -> tuple[str, ...]:
+    """A parameter checked against another (z_ring > z_sun) may be named by its last component in the other's
+    message ("T.z_ring: must exceed z_sun")."""
+    return (name, name.rsplit(".", 1)[-1])
 
 
 def check_modes(m: gearoma.Modes) -> None:
@@ -114,7 +122,7 @@ def bench_args(draw):
 @st.composite
 def bench_bad_override(draw, edge: bool = False):
     name, value = draw(edge_override(BENCH_PARAMS) if edge else bad_override(BENCH_PARAMS))
-    return bench, (), {"overrides": {name: value}, "method": "modes"}, (name,)
+    return bench, (), {"overrides": {name: value}, "method": "modes"}, coupled(name)
 
 
 @st.composite
@@ -155,7 +163,9 @@ def stage(*, make="paper", overrides=None, method="modes", **kw):
     if make == "lin_parker_1999":
         s = gearoma.Stage.lin_parker_1999(**({"n_planets": kw.pop("n_planets")} if "n_planets" in kw else {}))
     elif make == "paper":
-        s = gearoma.Stage.paper(**{k: kw.pop(k) for k in ("stage", "load", "extrapolate") if k in kw}, **(overrides or {}))
+        s = gearoma.Stage.paper(
+            **{k: kw.pop(k) for k in ("stage", "load", "extrapolate") if k in kw}, **(overrides or {})
+        )
     else:
         s = gearoma.Stage(**(overrides or {}))
     return getattr(s, method)(**kw)
@@ -185,7 +195,7 @@ def stage_args(draw):
 def stage_bad_override(draw, edge: bool = False):
     name, value = draw(edge_override(STAGE_PARAMS) if edge else bad_override(STAGE_PARAMS))
     make = draw(st.sampled_from(["paper", "params"]))
-    return stage, (), {"make": make, "overrides": {name: value}}, (name,)
+    return stage, (), {"make": make, "overrides": {name: value}}, coupled(name)
 
 
 STAGE = (

@@ -265,7 +265,9 @@ RESAMPLE = (
         },
         positional=("x", "fs", "angle"),
         aliases=SIGNAL_ALIASES,
-        extra_invalid=(mismatched_signal(gearoma.resample_to_angle, "resample_to_angle", lambda r, d: {"samples_per_rev": 32}),),
+        extra_invalid=(
+            mismatched_signal(gearoma.resample_to_angle, "resample_to_angle", lambda r, d: {"samples_per_rev": 32}),
+        ),
     ),
 )
 
@@ -392,8 +394,9 @@ def order_function_args(draw, *, monotonic: bool = False):
     if draw(st.booleans()):
         spr = default_spr(top) * draw(st.sampled_from([1, 2]))
         args["samples_per_rev"] = spr
-        if draw(st.booleans()):
-            args["max_order"] = draw(st.floats(max(top, 6.4), 0.4 * spr))
+        lo, hi = max(top, 6.4), min(0.4 * spr, r.order_limit)
+        if lo <= hi and draw(st.booleans()):
+            args["max_order"] = draw(st.floats(lo, hi))
     elif draw(st.booleans()):
         args["max_order"] = draw(st.floats(max(top, 10.0), r.order_limit))
     if draw(st.booleans()):
@@ -543,7 +546,11 @@ VOLD_KALMAN = (
         positional=("x", "fs", "angle", "orders"),
         aliases=SIGNAL_ALIASES,
         nan_ok=("result",),  # NaN outside the angle span (documented); check() tests the inside
-        extra_invalid=(mismatched_signal(gearoma.vold_kalman, "vold_kalman", lambda r, d: {"orders": [r.orders[0]], "bandwidth_hz": 2.0}),),
+        extra_invalid=(
+            mismatched_signal(
+                gearoma.vold_kalman, "vold_kalman", lambda r, d: {"orders": [r.orders[0]], "bandwidth_hz": 2.0}
+            ),
+        ),
         cost=1.5,
     ),
 )

@@ -219,13 +219,20 @@ def mismatched_system(draw):
     """Matrices or mesh arrays whose sizes disagree."""
     args = dict(draw(system_args()))
     n, m = args["mass"].shape[0], args["mesh_vectors"].shape[1]
-    name = draw(st.sampled_from(["mass", "stiffness", "damping", "mesh_vectors", "load", "k_mean", "contact_ratio", "offset", "q0"]))
+    name = draw(
+        st.sampled_from(
+            ["mass", "stiffness", "damping", "mesh_vectors", "load", "k_mean", "contact_ratio", "offset", "q0"]
+        )
+    )
     grow = {"mass": np.eye(n + 1), "stiffness": np.eye(n + 1) * 1e4, "damping": np.eye(n + 1), "load": np.zeros(n + 1)}
     grow |= {"mesh_vectors": np.ones((n + 1, m)), "k_mean": np.ones(m + 1) * 1e3, "contact_ratio": np.ones(m + 1) * 1.5}
     grow |= {"offset": np.zeros(m + 1), "q0": np.zeros(n + 1)}
     args[name] = grow[name]
     # The sizes are checked against each other: the message may name either side of the mismatch.
-    by_dof, by_mesh = ("mass", "stiffness", "damping", "mesh_vectors", "load", "q0"), ("mesh_vectors", "k_mean", "contact_ratio", "offset")
+    by_dof, by_mesh = (
+        ("mass", "stiffness", "damping", "mesh_vectors", "load", "q0"),
+        ("mesh_vectors", "k_mean", "contact_ratio", "offset"),
+    )
     return gearoma.simulate_system, (), args, by_dof if name in by_dof else by_mesh
 
 
@@ -242,7 +249,9 @@ SYSTEM_ARRAYS = {
     "stiffness_ratio": Real(1.0, lo_closed=True),
     "mesh_wave": Option(_core.OPTIONS["mesh_wave"]),
     "ramp_width": Real(0.0, 1.0),
-    "outputs": Bad(({"y": ("jerk", [1.0])}, {"y": ("displacement",)}, {"y": "displacement"}, ["y"], {"y": ("velocity", "ab")})),
+    "outputs": Bad(
+        ({"y": ("jerk", [1.0])}, {"y": ("displacement",)}, {"y": "displacement"}, ["y"], {"y": ("velocity", "ab")})
+    ),
     "mesh_forces": Flag(),
     "q0": Array(optional=True),
     "v0": Array(optional=True),

@@ -70,11 +70,20 @@ def _angle(source: str, t, tacho, rpm, times, fs, ppr) -> gearoma.ShaftAngle:
 
 
 @st.composite
-def runs(draw, *, sources=("tacho", "rpm", "pulses"), max_channels: int = 3, monotonic: bool = False) -> Run:
-    """A Run (see the class); `monotonic` keeps the speed strictly changing (order functions for OBMA)."""
+def runs(
+    draw,
+    *,
+    sources=("tacho", "rpm", "pulses"),
+    max_channels: int = 3,
+    monotonic: bool = False,
+    durations: tuple[float, float] = (1.5, 3.0),
+    lowest: tuple[float, float] = (300.0, 900.0),
+) -> Run:
+    """A Run (see the class); `monotonic` keeps the speed strictly changing (order functions for OBMA); the
+    duration and the lower speed of the ramp are drawn from `durations` (s) and `lowest` (rpm)."""
     fs = draw(st.floats(1000.0, 5000.0))
-    duration = draw(st.floats(1.5, 3.0))
-    lo = draw(st.floats(300.0, 900.0))
+    duration = draw(st.floats(*durations))
+    lo = draw(st.floats(*lowest))
     top = min(lo + 1500.0, 1.2 * fs)  # keeps order_limit >= 15
     hi = draw(st.floats(lo + 300.0, top)) if monotonic else draw(st.floats(lo, top))
     rpm0, rpm1 = (hi, lo) if draw(st.booleans()) else (lo, hi)

@@ -35,13 +35,17 @@ class CliDefect(RuntimeError):
 def judge(code, out: str, err: str):
     """What the status and output of one command mean (see the module docstring)."""
     if "Traceback" in err or "Traceback" in out:
-        raise CliDefect(f"status {code} with a traceback: {err.strip().splitlines()[-1] if err.strip() else out[-200:]}")
+        raise CliDefect(
+            f"status {code} with a traceback: {err.strip().splitlines()[-1] if err.strip() else out[-200:]}"
+        )
     lines = [line for line in err.strip().splitlines() if line]
     if code == 0:
         return out
     if code != 2 or not lines or ": error: " not in lines[-1] or not lines[-1].startswith(PROG):
         raise CliDefect(f"status {code}, stderr {err.strip()[-300:]!r}")
-    if any(": error: " in line for line in lines[:-1]) or not all(line.startswith(("usage:", " ")) for line in lines[:-1]):
+    if any(": error: " in line for line in lines[:-1]) or not all(
+        line.startswith(("usage:", " ")) for line in lines[:-1]
+    ):
         raise CliDefect(f"more than one error line: {err.strip()[-300:]!r}")
     raise CliError(lines[-1])
 
@@ -66,8 +70,9 @@ def run_subprocess(*argv: str):
 
 @st.composite
 def recording_file(draw, fmt: str | None = None):
-    """A run-up recording with a tacho, written in a random format: (path, channel names, the run)."""
-    r = draw(runs(sources=("rpm",), monotonic=True, max_channels=2))
+    """A run-up recording with a tacho, written in a random format: (path, channel names, the run). Long enough
+    (over 25 revolutions) for the 16-revolution blocks of analyze's order map, which the command line keeps."""
+    r = draw(runs(sources=("rpm",), monotonic=True, max_channels=2, durations=(3.0, 4.0), lowest=(600.0, 900.0)))
     fmt = fmt or draw(st.sampled_from(sorted(FORMATS)))
     from .api_data import recording_of
 
@@ -141,7 +146,9 @@ def _frf(m):
     from gearoma import FrequencyResponse
 
     n_out, n_ref = m.frf.shape[:2]
-    return FrequencyResponse(m.freq_hz, m.frf, tuple(f"o{i}" for i in range(n_out)), tuple(f"r{i}" for i in range(n_ref)))
+    return FrequencyResponse(
+        m.freq_hz, m.frf, tuple(f"o{i}" for i in range(n_out)), tuple(f"r{i}" for i in range(n_ref))
+    )
 
 
 @st.composite
@@ -196,7 +203,10 @@ CLI = (
         "cli",
         analyze_report,
         valid_analyze().map(lambda a: {"argv": a}),
-        extra_invalid=(cli_calls(bad_analyze(), run_in_process, "cli"), cli_calls(bad_command(), run_in_process, "cli")),
+        extra_invalid=(
+            cli_calls(bad_analyze(), run_in_process, "cli"),
+            cli_calls(bad_command(), run_in_process, "cli"),
+        ),
         cost=10.0,
     ),
     Entry(

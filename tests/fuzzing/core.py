@@ -251,8 +251,8 @@ class Int(Kind):
 
     def edge(self, valid):
         pool = [2**31, 2**40, 2**62, 10**9]
-        if valid is not None:
-            pool += [np.int32(valid), np.int64(valid), np.uint16(valid)]
+        if valid is not None:  # the valid value as a NumPy integer of each width that holds it
+            pool += [t(valid) for t in (np.int64, np.int32, np.uint16) if np.iinfo(t).min <= valid <= np.iinfo(t).max]
         return st.sampled_from([v for v in pool if self.hi is None or v <= self.hi])
 
 

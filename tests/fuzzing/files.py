@@ -105,6 +105,7 @@ def read_bytes(fmt: str, content: bytes, path: Path, like: gearoma.Recording | N
     out = FORMATS[fmt][1](path, **kw)
     if like is not None:
         assert out.names == like.names, f"channels {like.names} read as {out.names}"
+        assert out.units == like.units, f"units {like.units} read as {out.units}"
         n = out.n_samples
         assert np.array_equal(out.data, like.data[:, :n]), "the data read differ from the data written"
         assert n == like.n_samples or fmt == "csv", f"{n} of {like.n_samples} samples read without an error"
@@ -123,10 +124,14 @@ def broken(draw, fmt: str, how: str):
     like = None
     if how == "random":
         content = rng.integers(0, 256, draw(st.integers(0, 4000)), dtype=np.uint8).tobytes()
-        if draw(st.booleans()) and fmt in ("uff", "csv"):  # starts like the format
-            content = good[: len(good) // 3] + content
+    elif how == "spliced":  # the start of a good file, then random bytes (which may be a well-formed payload)
+        content = good[: draw(st.integers(0, len(good)))] + rng.bytes(draw(st.integers(0, 4000)))
     elif how == "truncated":
         cut = draw(st.integers(1, max(1, len(good) - 1)))
+        if fmt == "uff":  # a cut between two datasets leaves a well-formed file with fewer channels: cut inside one
+            starts = [i for i in range(len(good)) if good.startswith(b"    -1\n    58", i)]
+            if any(abs(cut - i) < 16 for i in starts[1:]):
+                cut = max(1, cut - 32)
         content, like = good[:cut], rec
     elif how == "junk":
         junk = draw(st.sampled_from([b"\n", b"\x00" * 7, b"garbage\n", b"    -1\n", b"1,2,3\n", rng.bytes(64)]))
@@ -136,10 +141,12 @@ def broken(draw, fmt: str, how: str):
         for i in rng.integers(0, len(b), draw(st.integers(1, 8))):
             b[i] ^= 1 << int(rng.integers(0, 8))
         content = bytes(b)
-    else:  # another text encoding of a text format, or the empty file
+    elif fmt == "uff":  # a header from another writer: the unit label in Latin-1 (m/s², same width)
+        content, like = good.replace(b"m/s^2", b"m/s\xb2 "), rec
+    else:  # another text encoding, or the empty file
         enc = draw(st.sampled_from(["utf-16", "latin-1", "empty"]))
-        content = b"" if enc == "empty" else good.decode("utf-8", "replace").replace("m/s^2", "m/s²").encode(enc, "replace")
-        like = None
+        text = good.decode("utf-8", "replace").replace("m/s^2", "m/s²")
+        content = b"" if enc == "empty" else text.encode(enc, "replace")
     path = fresh(FORMATS[fmt][2])
     kw = _csv_kw(fmt, rec)
     if fmt == "csv" and rec.n_samples == 1:
@@ -148,12 +155,15 @@ def broken(draw, fmt: str, how: str):
     return Call(read_bytes, (fmt, content, path), {"like": like, **kw}, names, f"read_{fmt}[{how}]", nan_ok=NAN_OK)
 
 
-# How each kind of damage must end: an error (INVALID), or an error or the unchanged content (EDGE).
+# How each kind of damage must end: an error (invalid), or an error or the unchanged content (edge). A TDMS or NPZ
+# file is binary with declared sizes: any cut or foreign encoding is detectable. A CSV cut at a line end is a valid
+# shorter file, and random bytes after a good UFF header may be a well-formed payload.
+_EDGE = {"junk": "edge", "flipped": "edge", "spliced": "edge"}
 DAMAGE = {
-    "uff": {"random": "invalid", "truncated": "invalid", "junk": "edge", "flipped": "edge", "encoding": "edge"},
-    "tdms": {"random": "invalid", "truncated": "invalid", "junk": "edge", "flipped": "edge", "encoding": "invalid"},
-    "csv": {"random": "edge", "truncated": "edge", "junk": "edge", "flipped": "edge", "encoding": "edge"},
-    "npz": {"random": "invalid", "truncated": "invalid", "junk": "edge", "flipped": "edge", "encoding": "invalid"},
+    "uff": {"random": "invalid", "truncated": "invalid", "encoding": "edge", **_EDGE},
+    "tdms": {"random": "invalid", "truncated": "invalid", "encoding": "invalid", **_EDGE},
+    "csv": {"random": "edge", "truncated": "edge", "encoding": "edge", **_EDGE},
+    "npz": {"random": "invalid", "truncated": "invalid", "encoding": "invalid", **_EDGE},
 }
 
 
@@ -215,8 +225,13 @@ def entries(fmt: str) -> tuple[Entry, ...]:
             extra_edge=(
                 *edge,
                 st.fixed_dictionaries(
-                    {"fmt": st.just(fmt), "recording": recordings(names=st.text(min_size=1, max_size=90), units=st.text(max_size=30))}
-                ).map(lambda a: Call(round_trip, (a["fmt"], a["recording"]), {}, WRITER_NAMES, f"io.{fmt}", nan_ok=NAN_OK)),
+                    {
+                        "fmt": st.just(fmt),
+                        "recording": recordings(names=st.text(min_size=1, max_size=90), units=st.text(max_size=30)),
+                    }
+                ).map(
+                    lambda a: Call(round_trip, (a["fmt"], a["recording"]), {}, WRITER_NAMES, f"io.{fmt}", nan_ok=NAN_OK)
+                ),
             ),
             nan_ok=NAN_OK,
         ),
@@ -231,12 +246,22 @@ def frf_round_trip_args(draw):
     from .cases import modal
 
     m = draw(modal())
-    return {"fr": gearoma.FrequencyResponse(m.freq_hz, m.frf, tuple(f"o{i}" for i in range(m.frf.shape[0])), tuple(f"r{i}" for i in range(m.frf.shape[1])), "m/s^2/N")}
+    return {
+        "fr": gearoma.FrequencyResponse(
+            m.freq_hz,
+            m.frf,
+            tuple(f"o{i}" for i in range(m.frf.shape[0])),
+            tuple(f"r{i}" for i in range(m.frf.shape[1])),
+            "m/s^2/N",
+        )
+    }
 
 
 def frf_round_trip(fr):
     back = io.read_uff(io.write_uff(fr, fresh(".uff")))
-    assert isinstance(back, gearoma.FrequencyResponse) and back.outputs == fr.outputs and back.references == fr.references
+    assert (
+        isinstance(back, gearoma.FrequencyResponse) and back.outputs == fr.outputs and back.references == fr.references
+    )
     assert np.array_equal(back.frf, fr.frf) and np.allclose(back.freq_hz, fr.freq_hz, rtol=1e-12, atol=0)
     return back
 

@@ -2,13 +2,29 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import pytest
 from hypothesis import HealthCheck, given, settings
+
+import gearoma
 
 from .core import EDGE, INVALID, VALID, Entry, assert_expected
 from .tally import budget
 
 MODES = (VALID, INVALID, EDGE)
+#: The array limit the properties run under: an edge input may ask for any size below it, and gets it.
+ARRAY_LIMIT = 1 << 30
+
+
+@contextmanager
+def memory_limit(n: int):
+    before = gearoma.get_memory_limit()
+    gearoma.set_memory_limit(n)
+    try:
+        yield
+    finally:
+        gearoma.set_memory_limit(before)
 
 
 def cases(families: dict[str, tuple[Entry, ...]]) -> list:
@@ -31,4 +47,5 @@ def check(entry: Entry, mode: str) -> None:
     def prop(call):
         assert_expected(call, mode)
 
-    prop()
+    with memory_limit(ARRAY_LIMIT):
+        prop()

@@ -6,7 +6,8 @@ findings of each kind, to ``--out``.
     python tests/fuzzing/run.py [--scale 10] [--only NAME ...] [--seed S] [--hang 120] [--out results/fuzz.md]
 
 Children run under an address-space limit (``--memory`` GiB) so that a runaway allocation aborts the child instead
-of exhausting the machine, single-threaded BLAS and the Agg backend.
+of exhausting the machine, with gearoma's own array limit lower still (``--array-limit`` MiB, so that an input the
+library sizes right is refused well before), single-threaded BLAS and the Agg backend.
 """
 
 from __future__ import annotations
@@ -36,12 +37,14 @@ KEEP = 3  # findings kept per family and kind
 # --- the child: one family, every (entry, mode), one JSON line per input -------------------------------------
 
 
-def child(family: str, scale: float, seed: int, skip: int, log: Path) -> None:
+def child(family: str, scale: float, seed: int, skip: int, log: Path, array_limit: int) -> None:
     """Run `family`, skipping its first `skip` inputs' (entry, mode) budget (a restart after an abort or hang)."""
+    import gearoma
     from fuzzing import files
     from fuzzing.table import FAMILIES
     from fuzzing.tally import budget, tally
 
+    gearoma.set_memory_limit(array_limit)
     done = 0
     with open(log, "a", buffering=1) as fh:
         for entry in FAMILIES[family]:
@@ -116,7 +119,7 @@ def run_family(family: str, args, counts: Counter, findings: list[str]) -> float
     while True:
         seed = args.seed + 7919 * restarts
         cmd = [sys.executable, __file__, "--child", family, "--scale", str(args.scale), "--seed", str(seed)]
-        cmd += ["--skip", str(skip), "--log", str(log)]
+        cmd += ["--skip", str(skip), "--log", str(log), "--array-limit", str(args.array_limit)]
         err = open(log.with_suffix(".stderr"), "w")
         proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=err, preexec_fn=limits(args.memory))
         last, size = time.monotonic(), -1
@@ -148,7 +151,9 @@ def run_family(family: str, args, counts: Counter, findings: list[str]) -> float
         kind = "hang" if hung else "abort"
         counts[kind] += 1
         counts["inputs"] += 1
-        signame = "" if hung else f" (signal {-proc.returncode})" if proc.returncode < 0 else f" (status {proc.returncode})"
+        signame = (
+            "" if hung else f" (signal {-proc.returncode})" if proc.returncode < 0 else f" (status {proc.returncode})"
+        )
         keep(kind, pending["mode"], pending["call"], f"{kind}{signame}")
         # Go on from the next input: the slot it was in continues (with a new seed) after the inputs it has run.
         where = (pending["entry"], pending["mode"])
@@ -186,6 +191,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=None, help="base seed (default: random)")
     ap.add_argument("--hang", type=float, default=120.0, help="seconds without progress that count as a hang")
     ap.add_argument("--memory", type=float, default=4.0, help="address-space limit of a child, GiB")
+    ap.add_argument("--array-limit", type=float, default=512.0, help="gearoma.set_memory_limit of a child, MiB")
     ap.add_argument("--max-restarts", type=int, default=50)
     ap.add_argument("--out", default="results/fuzz.md", help="where the table and findings go")
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -193,7 +199,7 @@ def main(argv=None) -> int:
     ap.add_argument("--log", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        child(args.child, args.scale, args.seed, args.skip, Path(args.log))
+        child(args.child, args.scale, args.seed, args.skip, Path(args.log), int(args.array_limit * (1 << 20)))
         return 0
     from fuzzing.table import FAMILIES
 
@@ -223,7 +229,9 @@ def main(argv=None) -> int:
     total = Counter()
     for c in rows.values():
         total.update(c)
-    bad = sum(total[k] for k in ("unnamed", "accepted", "refused", "nonfinite", "panic", "other", "abort", "hang", "harness"))
+    bad = sum(
+        total[k] for k in ("unnamed", "accepted", "refused", "nonfinite", "panic", "other", "abort", "hang", "harness")
+    )
     return 1 if bad else 0
 
 

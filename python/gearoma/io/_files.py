@@ -23,17 +23,53 @@ def require(module: str, func: str):
         raise ImportError(f"{func} needs the optional package {module!r}: pip install 'gearoma[io]'") from None
 
 
+def as_path(path) -> Path:
+    """`path` as a Path, or a TypeError naming it."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path: expected a file name (str or os.PathLike), got {type(path).__name__}")
+    return Path(path)
+
+
 def existing(path) -> Path:
-    p = Path(path)
+    p = as_path(path)
     if not p.is_file():
         raise FileNotFoundError(f"{p}: no such file")
     return p
 
 
+def recording_arg(recording) -> Recording:
+    """`recording` if it is a Recording, else a TypeError naming it (what every writer of recordings takes)."""
+    if not isinstance(recording, Recording):
+        raise TypeError(f"recording: expected a gearoma.Recording, got {type(recording).__name__}")
+    return recording
+
+
+def storable_names(
+    recording: Recording, fmt: str, *, name_bytes: int | None = None, unit_bytes: int | None = None, forbidden: str = ""
+) -> None:
+    """A ValueError naming the first channel name or unit that a `fmt` file cannot store as it is: control
+    characters, surrounding blanks (readers strip them), characters in `forbidden`, more UTF-8 bytes than its
+    field holds."""
+    for what, labels, limit in (("names", recording.names, name_bytes), ("units", recording.units, unit_bytes)):
+        for label in labels:
+            if (
+                any(not c.isprintable() for c in label)
+                or label != label.strip()
+                or any(c in forbidden for c in label)
+                or (limit is not None and len(label.encode()) > limit)
+            ):
+                rules = ["printable", "without leading or trailing blanks"]
+                rules += [f"without {' or '.join(forbidden)}"] if forbidden else []
+                rules += [f"at most {limit} bytes"] if limit else []
+                raise ValueError(
+                    f"{what}: {label!r} cannot be stored in a {fmt} file (labels must be {', '.join(rules)})"
+                )
+
+
 @contextmanager
 def atomic(path) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds."""
-    target = Path(path)
+    target = as_path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
     os.close(fd)

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import csv
 import json
+import logging
 import math
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._validate import optional, positive
 from ..recording import Recording
-from ._files import atomic, channels_recording, existing, pick_tacho, require
+from ._files import atomic, channels_recording, existing, pick_tacho, recording_arg, require, storable_names
 
 
 # --- TDMS -----------------------------------------------------------------------------------------------------------
@@ -32,9 +36,12 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
     nptdms = require("nptdms", "read_tdms")
     p = existing(path)
     try:
-        f = nptdms.TdmsFile.read(str(p))
+        with _logged("nptdms") as warnings:
+            f = nptdms.TdmsFile.read(str(p))
     except Exception as exc:
         raise ValueError(f"{p}: not a readable TDMS file ({exc})") from None
+    if warnings:  # npTDMS reads what it can of a truncated segment and says so: the file cannot be read fully
+        raise ValueError(f"{p}: not a readable TDMS file ({'; '.join(warnings)})")
     groups = [g.name for g in f.groups()]
     if group is None:
         if len(groups) != 1:
@@ -58,6 +65,8 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
         if bool(props.get("gearoma_tacho", False)):
             marked = c.name
         y = np.asarray(c[:], dtype=float)
+        if "wf_samples" in props and int(props["wf_samples"]) != y.size:
+            raise ValueError(f"{p}: channel {c.name!r} holds {y.size} of its {int(props['wf_samples'])} samples")
         data.append(y)
     t0 = float(chans[0].properties.get("wf_start_offset", 0.0))
     return channels_recording(
@@ -74,9 +83,36 @@ def read_tdms(path, group: str | None = None, *, tacho: str | None = None) -> Re
     )
 
 
+@contextmanager
+def _logged(package: str) -> Iterator[list[str]]:
+    """The warnings the loggers of `package` emit inside the block, collected instead of printed (npTDMS gives each
+    module's logger its own console handler)."""
+
+    class Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            messages.append(record.getMessage())
+
+    messages: list[str] = []
+    loggers = [
+        lg
+        for name, lg in logging.Logger.manager.loggerDict.items()
+        if isinstance(lg, logging.Logger) and (name == package or name.startswith(package + "."))
+    ]
+    saved = [(lg, lg.handlers[:], lg.propagate) for lg in loggers]
+    for lg in loggers:
+        lg.handlers, lg.propagate = [Collect(logging.WARNING)], False
+    try:
+        yield messages
+    finally:
+        for lg, handlers, propagate in saved:
+            lg.handlers, lg.propagate = handlers, propagate
+
+
 def write_tdms(recording: Recording, path, group: str = "gearoma") -> Path:
     """Write `recording` as one TDMS group of waveform channels (float64); returns the path."""
     nptdms = require("nptdms", "write_tdms")
+    recording = recording_arg(recording)
+    storable_names(recording, "TDMS")
     with atomic(path) as tmp:
         with nptdms.TdmsWriter(str(tmp)) as w:
             objs = []
@@ -116,8 +152,8 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
         Field separator.
     """
     p = existing(path)
-    with open(p, newline="") as fh:
-        rows = list(csv.reader(fh, delimiter=delimiter))
+    fs = optional(positive, fs, "fs")
+    rows = list(csv.reader(_text(p).splitlines(), delimiter=delimiter))
     if len(rows) < 2:
         raise ValueError(f"{p}: needs a header row and at least one data row")
     header = []
@@ -141,9 +177,11 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
     if time_col:
         t = values[:, 0]
         dt = np.diff(t)
-        if dt.size == 0 or np.any(dt <= 0) or np.ptp(dt) > 1e-6 * np.mean(dt):
+        if dt.size == 0 and fs is None:
+            raise ValueError(f"fs: {p} holds a single sample, whose time column gives no rate; pass fs= (Hz)")
+        if np.any(dt <= 0) or (dt.size and np.ptp(dt) > 1e-6 * np.mean(dt)):
             raise ValueError(f"{p}: the time column is not uniformly increasing")
-        fs_file = 1.0 / np.mean(dt)
+        fs_file = 1.0 / np.mean(dt) if dt.size else fs
         if fs is not None and not math.isclose(fs, fs_file, rel_tol=1e-6):
             raise ValueError(f"fs: {fs} Hz given but the time column of {p} says {fs_file:.6g} Hz")
         rate = float(fs if fs is not None else fs_file)
@@ -164,8 +202,22 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
     )
 
 
+def _text(p: Path) -> str:
+    """The text of `p`: UTF-8 (with or without a byte-order mark), else Latin-1 (what spreadsheet exports on
+    Windows often are, e.g. ``m/s\xb2``). A NUL byte means the file is not text at all."""
+    raw = p.read_bytes()
+    if b"\x00" in raw:
+        raise ValueError(f"{p}: not a text file (it holds NUL bytes; UTF-16 or binary data)")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        return raw.decode("latin-1")
+
+
 def write_csv(recording: Recording, path) -> Path:
     """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel."""
+    recording = recording_arg(recording)
+    storable_names(recording, "CSV", forbidden="[]")
     with atomic(path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -178,6 +230,8 @@ def write_csv(recording: Recording, path) -> Path:
 # --- NPZ ------------------------------------------------------------------------------------------------------------
 def write_npz(recording: Recording, path) -> Path:
     """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path."""
+    recording = recording_arg(recording)
+    storable_names(recording, "NPZ")
     with atomic(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(
@@ -199,27 +253,43 @@ def read_npz(path) -> Recording:
     ``names``, ``units``, ``sensitivity``, ``tacho_channel``, ``start_time``, ``metadata`` are optional)."""
     p = existing(path)
     try:
-        z = np.load(p, allow_pickle=False)
-    except Exception as exc:
-        raise ValueError(f"{p}: not a readable .npz file ({exc})") from None
-    with z:
-        for key in ("data", "fs"):
-            if key not in z.files:
-                raise ValueError(f"{p}: has no {key!r} array (has {z.files})")
-        data = np.atleast_2d(z["data"])
-        n = data.shape[0]
-        names = tuple(str(s) for s in z["names"]) if "names" in z.files else tuple(f"ch{i}" for i in range(n))
-        units = tuple(str(s) for s in z["units"]) if "units" in z.files else ("",) * n
-        tacho = str(z["tacho_channel"]) if "tacho_channel" in z.files else ""
-        meta = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
-        meta.setdefault("source", str(p))
-        return Recording(
-            data,
-            float(z["fs"]),
-            names,
-            units,
-            z["sensitivity"] if "sensitivity" in z.files else np.full(n, np.nan),
-            tacho_channel=tacho or None,
-            start_time=float(z["start_time"]) if "start_time" in z.files else 0.0,
-            metadata=meta,
+        with open(p, "rb") as fh, np.load(fh, allow_pickle=False) as z:  # our handle: closed if np.load fails
+            return _npz_recording(p, z)
+    except (ValueError, TypeError) as exc:  # what the file holds is wrong, not how the function was called
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(f"{p}:") else f"{p}: {msg}") from None
+    except Exception as exc:  # zipfile.BadZipFile, a bad CRC, zlib.error, EOFError, an unpickling refusal, ...
+        raise ValueError(f"{p}: not a readable .npz file ({type(exc).__name__}: {exc})") from None
+
+
+def _npz_recording(p: Path, z) -> Recording:
+    for key in ("data", "fs"):
+        if key not in z.files:
+            raise ValueError(f"{p}: has no {key!r} array (has {z.files})")
+    data = np.atleast_2d(z["data"])
+    fs = z["fs"]
+    if fs.shape != () or fs.dtype.kind not in "iuf":
+        raise ValueError(f"{p}: 'fs' must be a real number (Hz), got a {fs.dtype} array of shape {fs.shape}")
+    n = data.shape[0]
+    names = tuple(str(s) for s in z["names"]) if "names" in z.files else tuple(f"ch{i}" for i in range(n))
+    units = tuple(str(s) for s in z["units"]) if "units" in z.files else ("",) * n
+    tacho = str(z["tacho_channel"]) if "tacho_channel" in z.files else ""
+    meta = json.loads(str(z["metadata"])) if "metadata" in z.files else {}
+    if not isinstance(meta, dict):
+        raise ValueError(f"{p}: 'metadata' must hold a JSON object, got {type(meta).__name__}")
+    meta.setdefault("source", str(p))
+    start = z["start_time"] if "start_time" in z.files else np.float64(0.0)
+    if start.shape != () or start.dtype.kind not in "iuf":
+        raise ValueError(
+            f"{p}: 'start_time' must be a real number (s), got a {start.dtype} array of shape {start.shape}"
         )
+    return Recording(
+        data,
+        float(fs),
+        names,
+        units,
+        z["sensitivity"] if "sensitivity" in z.files else np.full(n, np.nan),
+        tacho_channel=tacho or None,
+        start_time=float(start),
+        metadata=meta,
+    )

@@ -15,7 +15,7 @@ from typing import BinaryIO
 import numpy as np
 
 from ..recording import FrequencyResponse, Recording
-from ._files import atomic, channels_recording, existing, require
+from ._files import atomic, channels_recording, existing, require, storable_names
 
 # UFF 58 ordinate specific data types (universal file format, record 8) for the units we write.
 _UFF_DATA_TYPE = {
@@ -46,7 +46,56 @@ def _uff_sets(path: Path) -> list[dict]:
     except Exception as exc:  # pyuff raises bare Exceptions on malformed files
         raise ValueError(f"{path}: not a readable universal file ({exc})") from None
     sets = [sets] if isinstance(sets, dict) else list(sets)
-    return [s for s in sets if s.get("type") == 58]
+    raw = path.read_bytes()
+    _check_complete(path, raw, [(int(a), int(b)) for a, b in getattr(uff, "_block_ind", [])])
+    out = []
+    for s, (start, _) in zip(sets, getattr(uff, "_block_ind", [])):
+        if s.get("type") != 58:
+            continue
+        n, got = int(s.get("num_pts", -1)), np.asarray(s.get("data", [])).size
+        if n != got:
+            raise ValueError(f"{path}: dataset 58 at byte {start} declares {n} points but holds {got}")
+        out.append(_latin1_labels(s, raw[start : start + 2000]))
+    return out
+
+
+def _check_complete(path: Path, raw: bytes, blocks: list[tuple[int, int]]) -> None:
+    """Between and after the datasets pyuff found there may be only delimiter lines (``-1``): anything else is a
+    dataset pyuff dropped without a word (a truncated last dataset, a damaged delimiter)."""
+    ends = [-1] + [b for _, b in blocks]
+    starts = [a for a, _ in blocks] + [len(raw)]
+    for end, start in zip(ends, starts):
+        gap = raw[end + 1 : start].split()
+        if any(tok != b"-1" for tok in gap):
+            raise ValueError(
+                f"{path}: a truncated or unreadable dataset at byte {end + 1}: the file cannot be read fully"
+            )
+
+
+def _latin1_labels(s: dict, head: bytes) -> dict:
+    """`s` with its text fields decoded as Latin-1 where pyuff's UTF-8 decoding replaced bytes (a header written
+    by software that uses Latin-1, e.g. ``m/s\xb2``). Each invalid byte became one U+FFFD, so the Latin-1 text
+    of the same header line holds the field at the same position."""
+    lines = head.splitlines()[:14]
+    if all(_is_utf8(line) for line in lines):
+        return s
+    pairs = [(line.decode("utf-8", errors="replace"), line.decode("latin-1")) for line in lines]
+    for key, value in s.items():
+        if isinstance(value, str) and "\ufffd" in value:
+            for replaced, latin in pairs:
+                i = replaced.find(value)
+                if i >= 0 and len(replaced) == len(latin):
+                    s[key] = latin[i : i + len(value)]
+                    break
+    return s
+
+
+def _is_utf8(b: bytes) -> bool:
+    try:
+        b.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return True
 
 
 def read_uff(path, *, tacho: str | None = None) -> Recording | FrequencyResponse:
@@ -147,10 +196,12 @@ def _uff58_set(
     abscissa: tuple[int, str, str],
     unit: str,
     even: bool,
+    inc: float | None = None,
 ) -> dict:
     """One dataset-58 dict in double precision with every field pyuff's writer requires.
 
-    `abscissa` is (specific data type, axis label, unit label): (17, "Time", "s") or (18, "Frequency", "Hz")."""
+    `abscissa` is (specific data type, axis label, unit label): (17, "Time", "s") or (18, "Frequency", "Hz");
+    `inc` the abscissa increment of an even axis (default: the first step of `x`, 0 for a single point)."""
     none: dict[str, int | str] = {
         f"{axis}_{k}": v
         for axis in ("orddenom", "z_axis")
@@ -181,7 +232,7 @@ def _uff58_set(
         "num_pts": x.size,
         "abscissa_spacing": int(even),
         "abscissa_min": float(x[0]),
-        "abscissa_inc": float(x[1] - x[0]) if x.size > 1 else 0.0,
+        "abscissa_inc": inc if inc is not None else float(x[1] - x[0]) if x.size > 1 else 0.0,
         "z_axis_value": 0.0,
         "x": x,
         "data": data,
@@ -221,6 +272,7 @@ def _uff58_time_set(rec: Recording, i: int) -> dict:
         abscissa=(17, "Time", "s"),
         unit=unit,
         even=True,
+        inc=1.0 / rec.fs,  # also for a single sample
     )
 
 
@@ -257,6 +309,7 @@ def write_uff(obj: Recording | FrequencyResponse, path) -> Path:
     if isinstance(obj, FrequencyResponse):
         sets = _uff58_frf_sets(obj)
     elif isinstance(obj, Recording):
+        storable_names(obj, "UFF", name_bytes=80, unit_bytes=20)  # ID line 1 and the ordinate unit label
         sets = [_uff58_time_set(obj, i) for i in range(obj.n_channels)]
     else:
         raise TypeError(f"obj: expected a Recording or a FrequencyResponse, got {type(obj).__name__}")
@@ -279,7 +332,7 @@ def _write_uff58(fh: BinaryIO, ds: dict) -> None:
         parts.insert(0, x)
     payload = np.column_stack(parts).astype("=f8").tobytes()  # C order: the parts interleaved per point
     byte_order = 1 if sys.byteorder == "little" else 2
-    dx = x[1] - x[0] if x.size > 1 else 0.0
+    dx = ds["abscissa_inc"]
     axes = [
         f"{ds[f'{a}_spec_data_type']:10d}{ds[f'{a}_len_unit_exp']:5d}{ds[f'{a}_force_unit_exp']:5d}"
         f"{ds[f'{a}_temp_unit_exp']:5d} {ds[f'{a}_axis_lab']:<20s} {ds[f'{a}_axis_units_lab']:<20s}"
@@ -301,6 +354,13 @@ def _write_uff58(fh: BinaryIO, ds: dict) -> None:
     fh.write(f"{-1:6d}\n".encode())
 
 
+def _integers(v, name: str) -> np.ndarray:
+    a = np.asarray(v)
+    if a.dtype.kind not in "iu" or a.ndim != 1:
+        raise TypeError(f"{name}: expected a sequence of integers, got {v!r}")
+    return a.astype(int)
+
+
 def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
     """Write identified modes as UFF: dataset 164 (SI units) and one complex-mode dataset 55 per mode.
 
@@ -318,15 +378,21 @@ def write_modes_uff(modal_result, path, *, nodes=None, directions=None) -> Path:
     the exact frequency and damping also go in ID line 4. Returns the path.
     """
     pyuff = require("pyuff", "write_modes_uff")
+    if not all(hasattr(modal_result, a) for a in ("freq_hz", "damping")):
+        raise TypeError(
+            f"modal_result: expected a ModalResult (freq_hz, damping, shapes), got {type(modal_result).__name__}"
+        )
     f = np.atleast_1d(np.asarray(modal_result.freq_hz, dtype=float))
     z = np.atleast_1d(np.asarray(modal_result.damping, dtype=float))
     if f.shape != z.shape:
         raise ValueError(f"modal_result: {f.size} frequencies but {z.size} damping ratios")
     shapes = getattr(modal_result, "shapes", None)
-    shapes = np.ones((1, f.size), complex) if shapes is None else np.asarray(shapes, dtype=complex).reshape(-1, f.size)
+    shapes = np.ones((1, f.size), complex) if shapes is None else np.asarray(shapes, dtype=complex)
+    if shapes.ndim != 2 or shapes.shape[1] != f.size:
+        raise ValueError(f"modal_result: shapes of shape {shapes.shape} for {f.size} modes; expected (n_dof, {f.size})")
     n_dof = shapes.shape[0]
-    nodes = np.arange(1, n_dof + 1) if nodes is None else np.asarray(nodes, dtype=int)
-    dirs = np.ones(n_dof, int) if directions is None else np.asarray(directions, dtype=int)
+    nodes = np.arange(1, n_dof + 1) if nodes is None else _integers(nodes, "nodes")
+    dirs = np.ones(n_dof, int) if directions is None else _integers(directions, "directions")
     if nodes.shape != (n_dof,) or dirs.shape != (n_dof,) or np.any((dirs < 1) | (dirs > 3)):
         raise ValueError(f"nodes/directions: expected {n_dof} node numbers and directions in 1..3")
     uniq = np.unique(nodes)

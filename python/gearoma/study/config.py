@@ -8,7 +8,7 @@ import warnings
 from dataclasses import MISSING, dataclass, field, fields, replace
 from typing import Any
 
-from .._validate import integer, positive
+from .._validate import integer, pair, positive
 from ..analysis import AnalysisSettings
 from ..model import Bench
 from . import seed as _seed
@@ -121,12 +121,19 @@ class StudyConfig:
         for name in ("duration", "fs", "fs_out", "freq_tol", "damping_tol", "match_tol", "max_sweep_rate"):
             positive(getattr(self, name), name)
         positive(self.noise, "noise", allow_zero=True)
-        if self.rpm[1] <= self.rpm[0] or self.rpm[0] < 0:
+        start, end = pair(self.rpm, "rpm")
+        if end <= start or start < 0:
             raise ValueError(f"rpm: expected a run-up (start, end) with 0 <= start < end, got {self.rpm}")
         integer(self.max_harmonic, "max_harmonic", minimum=1)
         integer(self.seed, "seed", minimum=0)
+        if isinstance(self.sensors, str) or not all(isinstance(s, str) for s in self.sensors):
+            raise TypeError(f"sensors: expected a sequence of output names, got {self.sensors!r}")
         if not self.sensors:
             raise ValueError("sensors: at least one sensor is needed")
+        if not isinstance(self.bench_overrides, dict):
+            raise TypeError(
+                f"bench_overrides: expected a dict of parameter names, got {type(self.bench_overrides).__name__}"
+            )
 
     def analysis_for(self, bench: Bench) -> AnalysisSettings:
         """The settings :func:`~gearoma.analyze` gets for a run-up of `bench`: :attr:`analysis` with the model's

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from .._validate import flag, real_scalar
 from ..analysis import AnalysedOrder, Analysis, FrameOrderFunction, analyze
 from ..model import Bench, Modes
 from ..sim import RunUp, simulate_many
@@ -233,7 +234,15 @@ def paper_study(
     """
     if orders is not None:
         options["orders"] = orders
-    cfg = StudyConfig(loads=tuple(float(v) for v in loads), duration=float(duration), fs=float(fs), **options)
+    if isinstance(loads, (str, bytes)) or not isinstance(loads, (Sequence, np.ndarray)):
+        raise TypeError(f"loads: expected a sequence of loads in N·m, got {type(loads).__name__}")
+    progress = flag(progress, "progress")
+    cfg = StudyConfig(
+        loads=tuple(real_scalar(v, "loads") for v in loads),
+        duration=real_scalar(duration, "duration"),
+        fs=real_scalar(fs, "fs"),
+        **options,
+    )
     timings = {}
     t0 = time.perf_counter()
     benches = [Bench.paper(load, **cfg.bench_overrides) for load in cfg.loads]
