@@ -1,5 +1,5 @@
-# gearoma: `make demo`, `make test`, `make lint`, `make fmt`, `make bench`, `make wheel`. Everything runs in the
-# virtual environment .venv, created on first use from the machine's python3.
+# gearoma: `make demo`, `make test`, `make lint`, `make fmt`, `make fuzz`, `make bench`, `make wheel`. Everything runs
+# in the virtual environment .venv, created on first use from the machine's python3.
 
 PYTHON ?= python3
 VENV   := .venv
@@ -18,7 +18,7 @@ CARGO_ENV = PYO3_PYTHON=$(abspath $(PY)) PYTHON_SYS_EXECUTABLE=$(abspath $(PY)) 
 	print(f"{sys.implementation.name}-{v[0]}.{v[1]}-{platform.architecture()[0]}")')
 PY_SOURCES := python tests benchmarks examples notebooks
 
-.PHONY: demo test test-rust test-python lint fmt bench wheel develop develop-test clean
+.PHONY: demo test test-rust test-python lint fmt fuzz bench wheel develop develop-test clean
 
 $(VENV)/.created:
 	$(PYTHON) -m venv $(VENV)
@@ -57,6 +57,11 @@ fmt: $(VENV)/.created
 	cargo fmt
 	$(VENV)/bin/ruff check --fix $(PY_SOURCES)
 	$(VENV)/bin/ruff format $(PY_SOURCES)
+
+# The property-based suite (tests/fuzzing) ten times longer than in `make test`, each family in a child process
+# so that an abort or a hang is counted; prints the totals table and writes it with the findings to results/.
+fuzz: develop-test
+	GEAROMA_FAST=1 $(PY) tests/fuzzing/run.py --scale 10 --out results/fuzz.md
 
 bench: $(VENV)/.created
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras io,test,dev,bench

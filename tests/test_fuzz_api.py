@@ -4,10 +4,10 @@ raises ValueError/TypeError naming that argument; an input with one argument at 
 aborts, panics or raises anything else. ``make fuzz`` runs the same strategies ten times longer."""
 
 import pytest
-
-import gearoma
 from fuzzing.properties import cases, check
 from fuzzing.table import TABLE
+
+import gearoma
 
 
 @pytest.mark.parametrize("name", sorted(gearoma.__all__))

@@ -3,7 +3,6 @@ naming it, never a traceback (in this process and, for a few, through a real int
 format is analysed and its report written."""
 
 import pytest
-
 from fuzzing import cli, files
 from fuzzing.properties import cases, check
 

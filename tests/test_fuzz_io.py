@@ -5,7 +5,6 @@ unchanged; bad reader and writer arguments are a ValueError/TypeError naming the
 file)."""
 
 import pytest
-
 from fuzzing import files
 from fuzzing.properties import cases, check
 

@@ -158,7 +158,7 @@ def test_bad_input_is_refused_naming_the_argument(case, call, exc, match):
 def test_the_refused_inputs_have_working_neighbours(reproducer, frf, order_functions):
     """The same calls with valid values work, so each refusal above is about the value, not the call."""
     x, fs, a, _ = reproducer
-    f, h = frf
+    f, _ = frf
     of = gearoma.order_function(x, fs, a, 3.0, method="tvdft", compensate=[7.3])
     assert np.abs(of.values).mean() == pytest.approx(1.0, rel=0.02)  # order 3 has unit amplitude
     _, r = gearoma.obma(order_functions, max_order=60, mask_hz=[(200.0, 210.0)])

@@ -44,7 +44,11 @@ def test_cleaning_recovers_dropped_and_glitch_pulses_exactly():
     assert rep.n_edges == run.edge_times.size - 3 + 2
     t = np.linspace(1.0, angle.span[1], 4000)
     assert np.median(np.abs(angle.rpm(t) / run.rpm(t) - 1)) < 1e-4
-    assert "dropped 2 glitch" in str(rep) and "inserted 3 missing" in str(rep)
+    assert "dropped 2:" in str(rep) and "inserted 3 missing" in str(rep)
+    # The kept pulses are on a smooth timing (a clean tacho: ~1 % of a period at worst, from the cubic's fit).
+    assert (
+        rep.max_period_deviation < 0.03 and rep.rms_period_deviation < 0.005 and rep.duty == pytest.approx(0.25, 0.02)
+    )
 
 
 @pytest.mark.parametrize("ppr", [2, 5])

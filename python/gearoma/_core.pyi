@@ -358,17 +358,26 @@ class Stage:
 
 @final
 class CleaningReport:
-    """What the tacho cleaning did: Schmitt-trigger levels (low, high), edges found, times [s] of the edges dropped
-    as glitches, angle indices of the pulses inserted as missing."""
+    """What the tacho cleaning did: Schmitt-trigger levels (low, high; their median if they follow the baseline),
+    the baseline drift, edges found, times [s] of the edges dropped, angle indices of the pulses inserted as
+    missing, the worst and rms deviation of the kept pulses from a smooth timing (pulse periods), the duty cycle."""
 
     @property
     def levels(self) -> tuple[float, float]: ...
+    @property
+    def baseline_drift(self) -> float: ...
     @property
     def n_edges(self) -> int: ...
     @property
     def dropped(self) -> _F64: ...
     @property
     def inserted(self) -> _I64: ...
+    @property
+    def max_deviation(self) -> float: ...
+    @property
+    def rms_deviation(self) -> float: ...
+    @property
+    def duty(self) -> float: ...
 
 @final
 class ShaftAngle:

@@ -10,6 +10,7 @@ user or from the order map's strongest lines, and the modes are identified in th
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
@@ -393,7 +394,9 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     fs = recording.fs
     angle = ShaftAngle.from_tacho(recording.tacho, fs, ppr=s.ppr)
     units = {recording.units[recording.index(c)] for c in chans}
-    spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **SPECTROGRAM)
+    # The report's spectrogram: 2 Hz lines, coarser on a record shorter than 8 frames of them (4 s).
+    view = {**SPECTROGRAM, "resolution": max(SPECTROGRAM["resolution"], 8 * fs / x.shape[1])}
+    spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **view)
     top_rpm = angle.top_rpm  # the exact maximum: the order map refuses any order above 0.4·fs at it
     limit = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
     max_order = limit if s.max_order is None else s.max_order
@@ -406,4 +409,12 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)
     stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+    if modes.freq_hz.size == 0:
+        lo, hi = s.band or (min(i.freq_hz.min() for i in inputs), max(i.freq_hz.max() for i in inputs))
+        msg = (
+            f"no stable mode in {lo:.1f}–{hi:.1f} Hz: no pole of the diagram stabilizes across model orders, so the "
+            "result has no modes (result.stabilization.plot() shows the poles)"
+        )
+        notes.append(msg)
+        warnings.warn(msg, UserWarning, stacklevel=2)
     return Analysis(recording, s, angle, spec, om, tuple(picked), tuple(ofs), tuple(inputs), stab, modes, tuple(notes))

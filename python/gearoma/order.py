@@ -15,6 +15,7 @@ Conventions
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -38,22 +39,39 @@ AMPLITUDES: tuple[str, ...] = _core.OPTIONS["amplitude"]
 METHODS: tuple[str, ...] = _core.OPTIONS["method"]
 
 
+#: A tacho whose worst kept pulse sits further than this from a smooth timing (pulse periods) gets a warning.
+TIMING_WARNING = 0.05
+
+
 @dataclass(frozen=True)
 class CleaningReport:
-    """What :meth:`ShaftAngle.from_tacho` did to the raw edges.
+    """What :meth:`ShaftAngle.from_tacho` did to the raw edges, and how far the angle can be trusted.
 
     Attributes
     ----------
     levels : (float, float)
-        Schmitt-trigger levels (low, high), unit of the tacho signal; the edge time is the mid-level crossing.
+        Schmitt-trigger levels (low, high), unit of the tacho signal; the edge time is the mid-level crossing. With
+        the default levels, which follow the baseline, their median over the record.
     n_edges : int
         Edges found before cleaning.
     dropped_times : ndarray
-        Times of the edges dropped as glitches, s.
+        Times of the edges dropped, s: spikes, glitches and edges off the timing of the others.
     inserted_indices : ndarray of int
         Angle indices k (angle k/ppr) of the pulses found missing.
     inserted_times : ndarray
         Where the angle model puts those missing pulses, s.
+    max_period_deviation : float
+        The largest distance of a kept pulse from where its neighbours put it (a quadratic in angle through three
+        pulses each side), in pulse periods. A clean tacho: under 0.01; a noisy one: 0.05 and more.
+    rms_period_deviation : float
+        The rms of those distances, pulse periods.
+    duty : float
+        Median fraction of a pulse period the signal stays past the mid level after an edge (NaN if unmeasured).
+        Near 1 − the sensor's duty cycle, the tacho is inverted (or ``edge`` is the other one).
+    baseline_drift : float
+        How far the low level moves over the record (max − min), unit of the tacho signal; 0 for given levels.
+    ppr : int
+        Pulses per revolution.
     """
 
     levels: tuple[float, float]
@@ -61,14 +79,34 @@ class CleaningReport:
     dropped_times: np.ndarray
     inserted_indices: np.ndarray
     inserted_times: np.ndarray
+    max_period_deviation: float = 0.0
+    rms_period_deviation: float = 0.0
+    duty: float = float("nan")
+    baseline_drift: float = 0.0
+    ppr: int = 1
+
+    @property
+    def n_dropped(self) -> int:
+        """Edges dropped (spikes, glitches, off the timing)."""
+        return len(self.dropped_times)
+
+    @property
+    def angle_jitter_deg(self) -> float:
+        """The rms timing deviation as shaft angle, degrees (360 · rms_period_deviation / ppr): about how far a
+        knot of the angle model may sit from the true angle; order o's phase is o times as uncertain."""
+        return 360.0 * self.rms_period_deviation / self.ppr
 
     def __str__(self) -> str:
-        drop = ", ".join(f"{t:.6f} s" for t in self.dropped_times) or "none"
-        ins = ", ".join(f"#{k} at {t:.6f} s" for k, t in zip(self.inserted_indices, self.inserted_times)) or "none"
+        drop = ", ".join(f"{t:.6f} s" for t in self.dropped_times[:10]) or "none"
+        drop += ", ..." if self.n_dropped > 10 else ""
+        ins = ", ".join(f"#{k} at {t:.6f} s" for k, t in zip(self.inserted_indices[:10], self.inserted_times)) or "none"
+        ins += ", ..." if len(self.inserted_indices) > 10 else ""
         return (
-            f"{self.n_edges} edges between levels {self.levels[0]:.4g} / {self.levels[1]:.4g}; "
-            f"dropped {len(self.dropped_times)} glitch(es): {drop}; "
-            f"inserted {len(self.inserted_indices)} missing: {ins}"
+            f"{self.n_edges} edges between levels {self.levels[0]:.4g} / {self.levels[1]:.4g}"
+            f" (baseline drift {self.baseline_drift:.3g}); "
+            f"dropped {self.n_dropped}: {drop}; inserted {len(self.inserted_indices)} missing: {ins}; "
+            f"timing deviation max {100 * self.max_period_deviation:.2g} % / rms {100 * self.rms_period_deviation:.2g} %"
+            f" of a period (angle jitter ≈ {self.angle_jitter_deg:.2g}°), duty {self.duty:.2f}"
         )
 
 
@@ -116,11 +154,15 @@ class ShaftAngle:
     ) -> ShaftAngle:
         """Shaft angle from a tachometer pulse signal (zebra tape, LED/laser, TTL; any unit).
 
-        Edges: Schmitt trigger between ``levels`` (default: 30 % and 70 % of the range between the 1st and
-        99th percentiles), with the mid-level crossing of each armed transition interpolated between samples.
-        Cleaning against the local expected pulse interval m: an interval under m/1.5 holds a glitch (the
-        pulse whose removal leaves the merged interval closest to m is dropped); an interval of about j·m
-        means j − 1 missing pulses (the angle index advances by j; no knot is invented). See :attr:`report`.
+        Edges: Schmitt trigger between ``levels``, with the mid-level crossing of each armed transition
+        interpolated between samples. The default levels follow the signal's slow baseline: 30 % and 70 % of the
+        way from its low to its high state, measured in blocks of two pulse periods (docs/algorithms.md §1).
+        Cleaning against the local expected pulse interval m: a pulse high for under 30 % of the typical duty
+        cycle is a spike; an interval under m/1.5 holds a glitch (the pulse whose removal leaves the intervals
+        around it closest to m is dropped); an interval of about j·m means j − 1 missing pulses (the angle index
+        advances by j; no knot is invented); a pulse more than 10 % of a period from where its neighbours put it
+        is dropped. :attr:`report` says what was done and how consistent the kept pulses are; a warning is given
+        when the worst of them is more than 5 % of a period off (the angle is then uncertain).
 
         Parameters
         ----------
@@ -159,7 +201,18 @@ class ShaftAngle:
             delay=real_scalar(delay, "delay"),
             smoothing=_optional_scalar(smoothing, "smoothing"),
         )
-        return cls(core, ppr)
+        angle = cls(core, ppr)
+        rep = angle.report
+        if rep is not None and rep.max_period_deviation > TIMING_WARNING:
+            warnings.warn(
+                f"tacho: the pulse timing is inconsistent: a kept pulse sits {100 * rep.max_period_deviation:.0f} % "
+                f"of a period from where its neighbours put it (rms {100 * rep.rms_period_deviation:.1f} %, "
+                f"{rep.n_dropped} of {rep.n_edges} edges dropped); the shaft angle is uncertain by about "
+                f"{rep.angle_jitter_deg:.2g}° rms (order o: o times that in phase). See ShaftAngle.report.",
+                UserWarning,
+                stacklevel=2,
+            )
+        return angle
 
     @classmethod
     def from_rpm(cls, t, rpm) -> ShaftAngle:
@@ -239,7 +292,18 @@ class ShaftAngle:
         if rep is None:
             return None
         times = self.time_at(rep.inserted / self.ppr) if rep.inserted.size else np.empty(0)
-        return CleaningReport(rep.levels, rep.n_edges, rep.dropped, rep.inserted, np.atleast_1d(times))
+        return CleaningReport(
+            rep.levels,
+            rep.n_edges,
+            rep.dropped,
+            rep.inserted,
+            np.atleast_1d(times),
+            rep.max_deviation,
+            rep.rms_deviation,
+            rep.duty,
+            rep.baseline_drift,
+            self.ppr,
+        )
 
     def __repr__(self) -> str:
         (t0, t1), (a, b) = self.span, self.revolutions

@@ -20,14 +20,20 @@ pub(crate) struct ShaftAngle {
 
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// What the tacho cleaning did: Schmitt-trigger `levels` (low, high), `n_edges` found, the times [s] of the
-/// edges `dropped` as glitches and the angle indices of the pulses `inserted` as missing.
+/// What the tacho cleaning did: Schmitt-trigger `levels` (low, high; their median if they follow the baseline)
+/// and the `baseline_drift` of the low level, `n_edges` found, the times [s] of the edges `dropped`, the angle
+/// indices of the pulses `inserted` as missing, the `max_deviation`/`rms_deviation` of the kept pulses from a
+/// smooth timing (pulse periods) and the `duty` cycle.
 #[pyclass(frozen, get_all, name = "CleaningReport", module = "gearoma._core")]
 pub(crate) struct PyCleaningReport {
     levels: (f64, f64),
+    baseline_drift: f64,
     n_edges: usize,
     dropped: Py<PyArray1<f64>>,
     inserted: Py<PyArray1<i64>>,
+    max_deviation: f64,
+    rms_deviation: f64,
+    duty: f64,
 }
 
 #[pymethods]
@@ -143,9 +149,13 @@ impl ShaftAngle {
     fn report(&self, py: Python<'_>) -> Option<PyCleaningReport> {
         self.inner.report().map(|r| PyCleaningReport {
             levels: r.levels,
+            baseline_drift: r.baseline_drift,
             n_edges: r.n_edges,
             dropped: vec_to_numpy(py, r.dropped.clone()),
             inserted: vec_to_numpy(py, r.inserted.clone()),
+            max_deviation: r.max_deviation,
+            rms_deviation: r.rms_deviation,
+            duty: r.duty,
         })
     }
 }

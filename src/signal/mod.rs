@@ -1,8 +1,9 @@
 //! Signal processing on measured or simulated records: spectral windows and the STFT spectrogram; order
 //! tracking (tacho → shaft angle, angle-domain resampling, order maps, order functions, Vold–Kalman).
 //!
-//! Layout: `window` and `spectrogram` (spectral analysis); `tacho` (edges, cleaning), `spline` and `banded`
-//! (smoothing splines on banded systems) and `angle` (the shaft-angle model t(θ)); `kaiser` (Bessel I₀ and the
+//! Layout: `window` and `spectrogram` (spectral analysis); `pulse_levels` (trigger levels that follow a
+//! baseline), `tacho` (edges, cleaning) and `pulse_timing` (its timing tests), `spline` and `banded` (smoothing
+//! splines on banded systems) and `angle` (the shaft-angle model t(θ)); `kaiser` (Bessel I₀ and the
 //! Kaiser-windowed sinc), `halfband` (decimation by two) and `resample` (angle-domain resampling); `order`
 //! (blocks, COT order maps), `phasor`, `tvdft` and `vold_kalman` (order estimators), and `tracking` (the order
 //! map and order functions as the bindings call them).
@@ -13,6 +14,8 @@ mod halfband;
 mod kaiser;
 mod order;
 mod phasor;
+mod pulse_levels;
+mod pulse_timing;
 mod resample;
 mod spectrogram;
 mod spline;

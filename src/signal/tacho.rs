@@ -2,16 +2,31 @@
 //!
 //! Edges: a Schmitt trigger (arm below the low level, fire above the high level) and, inside each armed
 //! transition, the mid-level crossing interpolated between samples, t = (i + (L − x[i])/(x[i+1] − x[i]))/fs.
-//! One edge polarity is used, never the pulse centre (not a fixed angle while the shaft accelerates).
+//! One edge polarity is used, never the pulse centre (not a fixed angle while the shaft accelerates). By default
+//! the levels follow the tacho's slow baseline ([`pulse_levels`](super::pulse_levels)), in blocks of two of the
+//! longest pulse periods a first pass finds.
 //!
 //! Cleaning, against the expected interval m at each pulse (a robust local trend of the intervals, see
-//! [`expected_intervals`]): an interval shorter than m/1.5 holds a glitch, and the pulse whose removal leaves
-//! the merged interval closest to m is dropped; an interval of about j·m (j ≥ 2) hides j − 1 missing pulses,
-//! which advance the angle index by j. Missing pulses are not invented as knots: the angle model is pinned at
-//! the real pulses only, each at its true angle index.
+//! [`pulse_timing`](super::pulse_timing)):
+//! 1. spikes: an edge whose pulse stays high for under 30 % of the typical duty cycle (measured where a pulse is
+//!    at least 4 samples high) is a glitch or a noise edge, not a pulse;
+//! 2. glitches: an interval shorter than m/1.5 holds an extra pulse, and the pulse whose removal leaves the
+//!    intervals around it closest to m is dropped;
+//! 3. gaps: an interval of about j·m (j ≥ 2) hides j − 1 missing pulses, which advance the angle index by j;
+//! 4. timing: a pulse further than 10 % of a period (or 8 robust standard deviations) from where its neighbours
+//!    put it (a cubic in the angle index through the four nearest pulses) is dropped (a noise edge that passed
+//!    1–3).
+//!
+//! Missing pulses are not invented as knots: the angle model is pinned at the real pulses only, each at its true
+//! angle index. The [`CleaningReport`] says how far the kept pulses sit from a smooth timing (the worst and rms
+//! deviation, in pulse periods), which tells a good tacho from a poor one.
 
 use crate::error::{check, Error, Result};
 use crate::named::Named;
+use crate::signal::pulse_levels::{check_not_flat, median, tracking_levels, Levels};
+use crate::signal::pulse_timing::{
+    assign_indices, drop_glitches, drop_off_timing, drop_spikes, timing_residuals, Crossing,
+};
 
 /// Which edge of the pulse marks the angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,14 +42,23 @@ impl Named for Edge {
 /// What the cleaning did, for the user to audit.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CleaningReport {
-    /// Schmitt-trigger levels (low, high) in the tacho's unit.
+    /// Schmitt-trigger levels (low, high) in the tacho's unit; for levels that follow the baseline, their median.
     pub levels: (f64, f64),
+    /// How far the low level moves over the record (max − min), tacho unit (0 for fixed levels).
+    pub baseline_drift: f64,
     /// Edges found before cleaning.
     pub n_edges: usize,
-    /// Times of the edges dropped as glitches, s.
+    /// Times of the edges dropped (spikes, glitches, edges off the pulse timing), s.
     pub dropped: Vec<f64>,
     /// Angle indices (pulse k is at angle k/ppr) of the pulses found missing.
     pub inserted: Vec<i64>,
+    /// Largest distance of a kept pulse (with neighbours on both sides) from where its neighbours put it, in
+    /// pulse periods.
+    pub max_deviation: f64,
+    /// Rms of those distances, pulse periods.
+    pub rms_deviation: f64,
+    /// Median fraction of a pulse period the signal spends past the mid level after an edge (NaN if unmeasured).
+    pub duty: f64,
 }
 
 /// Clean pulses: edge times (s, delay not yet removed) and the angle index of each.
@@ -45,56 +69,67 @@ pub struct Pulses {
     pub report: CleaningReport,
 }
 
-/// Glitch threshold: an interval below m/GLITCH_RATIO holds an extra pulse.
-const GLITCH_RATIO: f64 = 1.5;
-/// Intervals in the window of the local trend (odd).
-const TREND_WINDOW: usize = 11;
+/// A channel where more than this fraction of the edges is dropped, or whose kept pulses deviate from a smooth
+/// timing by more than this rms (pulse periods), is not a pulse train.
+const MAX_DROPPED_FRACTION: f64 = 0.5;
+const MAX_RMS_DEVIATION: f64 = 0.15;
+/// Samples per pulse period below which edges cannot be timed (the fastest clean pulses may come 2.5 % closer).
+const MIN_SAMPLES_PER_PULSE: f64 = 4.0;
 
-/// Levels from the 1st and 99th percentiles: hysteresis band between 30 % and 70 % of that range.
-pub fn default_levels(tacho: &[f64]) -> Result<(f64, f64)> {
-    let mut v = tacho.to_vec();
-    let n = v.len();
-    let k1 = ((n - 1) as f64 * 0.01).round() as usize;
-    let k99 = ((n - 1) as f64 * 0.99).round() as usize;
-    let p1 = *v.select_nth_unstable_by(k1, f64::total_cmp).1;
-    let p99 = *v.select_nth_unstable_by(k99, f64::total_cmp).1;
-    if p99 <= p1 {
-        return Err(Error::arg(
-            "tacho",
-            format!("is flat between its 1st and 99th percentiles ({p1}): no pulses, or pulses high for under 1 % of the record (then pass levels=(low, high))"),
-        ));
-    }
-    Ok((p1 + 0.3 * (p99 - p1), p1 + 0.7 * (p99 - p1)))
-}
-
-/// Sub-sample edge times, s: one per armed low → high transition (or high → low for falling edges).
-pub fn detect_edges(tacho: &[f64], fs: f64, levels: (f64, f64), edge: Edge) -> Vec<f64> {
+/// Sub-sample edge times: one per armed low → high transition (or high → low for falling edges).
+fn detect_edges(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Vec<Crossing> {
     let sign = if edge == Edge::Rising { 1.0 } else { -1.0 };
-    let (lo, hi) = if edge == Edge::Rising {
-        levels
-    } else {
-        (-levels.1, -levels.0)
+    let at = |i: usize| {
+        let (l, h) = levels.at(i);
+        if edge == Edge::Rising {
+            (l, h)
+        } else {
+            (-h, -l)
+        }
     };
-    let mid = 0.5 * (lo + hi);
-    let mut edges = Vec::new();
+    let mut edges: Vec<Crossing> = Vec::new();
     let mut armed_at: Option<usize> = None;
+    let mut high_since: Option<f64> = None;
+    let mut below = false; // the previous sample was below the mid level
     for (i, &raw) in tacho.iter().enumerate() {
         let v = sign * raw;
+        let (lo, hi) = at(i);
+        if let Some(t0) = high_since {
+            // The pulse ends at the first of two samples in a row below the mid level (one is a noise dip).
+            let now_below = v < 0.5 * (lo + hi);
+            if now_below && below {
+                if let Some(e) = edges.last_mut() {
+                    e.width = (i - 1) as f64 / fs - t0;
+                }
+                high_since = None;
+            }
+            below = now_below;
+        }
         match armed_at {
             None if v < lo => armed_at = Some(i),
             Some(a) if v > hi => {
                 // The last mid-level crossing of this transition, between samples j and j + 1.
+                let mid = |k: usize| {
+                    let (l, h) = at(k);
+                    0.5 * (l + h)
+                };
                 let mut j = i - 1;
-                while j > a && sign * tacho[j] >= mid {
+                while j > a && sign * tacho[j] >= mid(j) {
                     j -= 1;
                 }
-                let (x0, x1) = (sign * tacho[j], sign * tacho[j + 1]);
+                let (x0, x1) = (sign * tacho[j] - mid(j), sign * tacho[j + 1] - mid(j + 1));
                 let frac = if x1 > x0 {
-                    ((mid - x0) / (x1 - x0)).clamp(0.0, 1.0)
+                    (-x0 / (x1 - x0)).clamp(0.0, 1.0)
                 } else {
                     1.0
                 };
-                edges.push((j as f64 + frac) / fs);
+                let t = (j as f64 + frac) / fs;
+                edges.push(Crossing {
+                    t,
+                    width: f64::INFINITY,
+                });
+                high_since = Some(t);
+                below = false;
                 armed_at = None;
             }
             Some(_) if v < lo => armed_at = Some(i),
@@ -104,132 +139,54 @@ pub fn detect_edges(tacho: &[f64], fs: f64, levels: (f64, f64), edge: Edge) -> V
     edges
 }
 
-/// The expected interval at each interval: a robust straight-line trend (Theil–Sen) of log-interval against
-/// interval mid-time over the nearest `TREND_WINDOW` intervals. Robust to isolated glitches and gaps (up to
-/// 3 outliers in 11), and follows a run-up's changing speed, which a plain running median would not at the
-/// start of a ramp (there the intervals shrink by half within nine revolutions).
-fn expected_intervals(times: &[f64]) -> Vec<f64> {
-    let n = times.len() - 1;
-    let iv: Vec<f64> = times.windows(2).map(|w| (w[1] - w[0]).ln()).collect();
-    let tm: Vec<f64> = times.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let w = TREND_WINDOW.min(n);
-    let mut slopes = Vec::with_capacity(w * w / 2);
-    let mut inter = Vec::with_capacity(w);
-    (0..n)
-        .map(|j| {
-            let start = j.saturating_sub(w / 2).min(n - w);
-            let r = start..start + w;
-            slopes.clear();
-            for a in r.clone() {
-                for b in a + 1..r.end {
-                    slopes.push((iv[b] - iv[a]) / (tm[b] - tm[a]));
-                }
-            }
-            let slope = if slopes.is_empty() { 0.0 } else { median(&mut slopes) };
-            inter.clear();
-            inter.extend(r.map(|i| iv[i] - slope * (tm[i] - tm[j])));
-            median(&mut inter).exp()
-        })
-        .collect()
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    let n = v.len();
-    let k = n / 2;
-    let upper = *v.select_nth_unstable_by(k, f64::total_cmp).1;
-    if n % 2 == 1 {
-        upper
-    } else {
-        let lower = v[..k].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        0.5 * (lower + upper)
-    }
-}
-
-/// Drop glitch pulses: returns the kept times and the dropped ones.
-fn drop_glitches(times: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let m = expected_intervals(times);
-    let mut keep = vec![true; times.len()];
-    let mut dropped = Vec::new();
-    // Walk the intervals between kept pulses; `prev` is the previous kept pulse.
-    let mut prev = 0usize;
-    let mut i = 1usize;
-    while i < times.len() {
-        let expect = m[(i - 1).min(m.len() - 1)];
-        if times[i] - times[prev] < expect / GLITCH_RATIO {
-            // Either `prev` or `i` is the glitch: keep the pair whose merged interval is closest to m.
-            let before = (0..prev).rev().find(|&k| keep[k]);
-            let after = i + 1 < times.len();
-            let cost = |a: f64, b: f64| ((b - a) / expect).ln().abs();
-            let drop_prev = before.map(|b| cost(times[b], times[i]));
-            let drop_this = if after {
-                Some(cost(times[prev], times[i + 1]))
-            } else {
-                None
-            };
-            let drop_i = match (drop_prev, drop_this) {
-                (Some(p), Some(t)) => t <= p,
-                (None, _) => true,
-                (Some(_), None) => false,
-            };
-            if drop_i {
-                keep[i] = false;
-                dropped.push(times[i]);
-                i += 1;
-            } else {
-                keep[prev] = false;
-                dropped.push(times[prev]);
-                prev = i;
-                i += 1;
-            }
-            continue;
-        }
-        prev = i;
-        i += 1;
-    }
-    let kept = times.iter().zip(&keep).filter(|(_, &k)| k).map(|(&t, _)| t).collect();
-    dropped.sort_by(f64::total_cmp);
-    (kept, dropped)
-}
-
-/// Angle indices of clean pulses: an interval of about j·m advances the index by j (j − 1 pulses missing).
-fn assign_indices(times: &[f64]) -> (Vec<i64>, Vec<i64>) {
-    let m = expected_intervals(times);
-    let mut index = Vec::with_capacity(times.len());
-    let mut missing = Vec::new();
-    let mut k = 0i64;
-    index.push(0);
-    for (j, w) in times.windows(2).enumerate() {
-        let ratio = (w[1] - w[0]) / m[j];
-        let step = if ratio >= GLITCH_RATIO {
-            ratio.round().max(2.0) as i64
-        } else {
-            1
-        };
-        missing.extend(k + 1..k + step);
-        k += step;
-        index.push(k);
-    }
-    (index, missing)
-}
-
-/// Pulses of a tacho record: edges, glitch removal, missing-pulse indexing. Needs at least 3 clean pulses.
+/// Pulses of a tacho record: edges, cleaning, indexing. Needs at least 3 clean pulses.
 pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edge: Edge) -> Result<Pulses> {
     check::positive("fs", fs)?;
     if tacho.is_empty() {
         return Err(Error::arg("tacho", "is empty"));
     }
     check::all_finite("tacho", tacho)?;
-    let levels = match levels {
-        Some((lo, hi)) => {
-            check::finite("levels", lo)?;
-            check::finite("levels", hi)?;
-            if lo >= hi {
-                return Err(Error::arg("levels", format!("need low < high, got ({lo}, {hi})")));
-            }
-            (lo, hi)
+    if let Some((lo, hi)) = levels {
+        check::finite("levels", lo)?;
+        check::finite("levels", hi)?;
+        if lo >= hi {
+            return Err(Error::arg("levels", format!("need low < high, got ({lo}, {hi})")));
         }
-        None => default_levels(tacho)?,
+        return clean(tacho, fs, &Levels::Fixed(lo, hi), edge);
+    }
+    check_not_flat(tacho)?;
+    // First pass with blocks of an eighth of the record (a block that sees a single state borrows its
+    // neighbour's levels), then blocks of two of the longest pulse periods found.
+    let n = tacho.len();
+    let p = match clean(tacho, fs, &tracking_levels(tacho, n / 8), edge) {
+        Ok(p) => p,
+        Err(e) => return clean(tacho, fs, &tracking_levels(tacho, n), edge).map_err(|_| e),
     };
+    let longest = p
+        .times
+        .windows(2)
+        .zip(p.index.windows(2))
+        .map(|(t, k)| (t[1] - t[0]) / (k[1] - k[0]) as f64)
+        .fold(0.0, f64::max);
+    let block = ((2.0 * longest * fs).ceil() as usize).clamp(16, n);
+    Ok(clean(tacho, fs, &tracking_levels(tacho, block), edge).unwrap_or(p))
+}
+
+/// The error for pulses closer than `MIN_SAMPLES_PER_PULSE` samples (`samples` apart).
+fn undersampled(samples: f64, fs: f64) -> Error {
+    Error::arg(
+        "tacho",
+        format!(
+            "its pulses come {samples:.2} samples apart (at fs = {fs} Hz): the edges need at least \
+             {MIN_SAMPLES_PER_PULSE} samples per pulse period to be timed; record at a higher rate or use fewer \
+             pulses per revolution"
+        ),
+    )
+}
+
+/// Edges with `levels`, then the cleaning of the module notes.
+fn clean(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Result<Pulses> {
+    let (summary, baseline_drift) = levels.summary(tacho.len());
     let edges = detect_edges(tacho, fs, levels, edge);
     if edges.is_empty() {
         let (mn, mx) = tacho
@@ -239,7 +196,7 @@ pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edg
             "tacho",
             format!(
                 "no pulse crosses the levels ({}, {}) (the signal spans [{mn}, {mx}])",
-                levels.0, levels.1
+                summary.0, summary.1
             ),
         ));
     }
@@ -250,33 +207,74 @@ pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edg
         ));
     }
     let n_edges = edges.len();
-    let (times, dropped) = if edges.len() > 3 {
-        drop_glitches(&edges)
+    let mut gaps: Vec<f64> = edges.windows(2).map(|w| (w[1].t - w[0].t) * fs).collect();
+    if median(&mut gaps) < MIN_SAMPLES_PER_PULSE {
+        return Err(undersampled(median(&mut gaps), fs));
+    }
+    let (edges, mut dropped, duty) = drop_spikes(&edges, fs);
+    let times: Vec<f64> = edges.iter().map(|e| e.t).collect();
+    let (times, glitches) = if times.len() > 3 {
+        drop_glitches(&times)
     } else {
-        (edges, Vec::new())
+        (times, Vec::new())
     };
+    dropped.extend(glitches);
     if times.len() < 3 {
         return Err(Error::arg(
             "tacho",
             format!(
-                "has only {} pulse(s) left after removing glitches; at least 3 are needed",
-                times.len()
+                "has only {} pulse(s) left after removing {} glitch(es) of {n_edges} edges; at least 3 are needed",
+                times.len(),
+                dropped.len()
             ),
         ));
     }
-    let (index, inserted) = if times.len() > 3 {
-        assign_indices(&times)
+    let index = assign_indices(&times);
+    let (times, index, off) = drop_off_timing(times, index);
+    dropped.extend(off);
+    dropped.sort_by(f64::total_cmp);
+    // The report's deviations: of the pulses with neighbours on both sides (at the ends the cubic extrapolates).
+    let (e, inside) = timing_residuals(&times, &index, &vec![true; times.len()]);
+    let inner: Vec<f64> = e.iter().zip(&inside).filter(|(_, &i)| i).map(|(v, _)| *v).collect();
+    let max_deviation = inner.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let rms_deviation = if inner.is_empty() {
+        0.0
     } else {
-        ((0..times.len() as i64).collect(), Vec::new())
+        (inner.iter().map(|v| v * v).sum::<f64>() / inner.len() as f64).sqrt()
     };
+    if dropped.len() as f64 > MAX_DROPPED_FRACTION * n_edges as f64 || rms_deviation > MAX_RMS_DEVIATION {
+        return Err(Error::arg(
+            "tacho",
+            format!(
+                "does not look like a pulse train: {} of its {n_edges} edges are spikes, glitches or off the \
+                 timing of the others, and the rest deviate from a smooth timing by {:.0} % of a period rms; is \
+                 it the tachometer channel? (a pulse train sits at two levels with brief transitions)",
+                dropped.len(),
+                100.0 * rms_deviation
+            ),
+        ));
+    }
+    let fastest = times
+        .windows(2)
+        .zip(index.windows(2))
+        .map(|(t, k)| (t[1] - t[0]) * fs / (k[1] - k[0]) as f64)
+        .fold(f64::INFINITY, f64::min);
+    if fastest < 0.975 * MIN_SAMPLES_PER_PULSE {
+        return Err(undersampled(fastest, fs));
+    }
+    let inserted: Vec<i64> = index.windows(2).flat_map(|w| w[0] + 1..w[1]).collect();
     Ok(Pulses {
         times,
         index,
         report: CleaningReport {
-            levels,
+            levels: summary,
+            baseline_drift,
             n_edges,
             dropped,
             inserted,
+            max_deviation,
+            rms_deviation,
+            duty,
         },
     })
 }
@@ -370,5 +368,60 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("levels:"), "{e}");
+    }
+
+    #[test]
+    fn the_levels_follow_a_baseline_drifting_by_twice_the_pulse_height() {
+        let fs = 10_000.0;
+        let (x, truth) = runup_tacho(fs, 5.0, 1e-4);
+        let n = x.len() as f64;
+        let drifting: Vec<f64> = x.iter().enumerate().map(|(i, v)| v + 2.0 * i as f64 / n).collect();
+        let p = pulses_from_tacho(&drifting, fs, None, Edge::Rising).unwrap();
+        assert_eq!(p.times.len(), truth.len());
+        for (a, b) in p.times.iter().zip(&truth) {
+            assert!((a - b).abs() < 0.1 / fs, "{a} vs {b}");
+        }
+        assert!((p.report.baseline_drift - 2.0).abs() < 0.2, "{:?}", p.report);
+        assert!(p.report.max_deviation < 0.01, "{:?}", p.report);
+    }
+
+    #[test]
+    fn a_spike_before_the_first_pulse_does_not_become_the_angle_zero() {
+        // A 3-sample spike 0.8 of a period before the first edge: neither a glitch (the interval is not short)
+        // nor a pulse (it is high for 3 samples, not a quarter period).
+        let fs = 10_000.0;
+        let (mut x, truth) = runup_tacho(fs, 5.0, 1e-4);
+        let ts = truth[0] - 0.8 * (truth[1] - truth[0]);
+        let i = (ts * fs) as usize;
+        x[i..i + 3].iter_mut().for_each(|v| *v = 1.0);
+        let p = pulses_from_tacho(&x, fs, None, Edge::Rising).unwrap();
+        assert!(
+            (p.times[0] - truth[0]).abs() < 0.1 / fs,
+            "{} vs {}",
+            p.times[0],
+            truth[0]
+        );
+        assert_eq!(p.index, (0..truth.len() as i64).collect::<Vec<_>>());
+        assert_eq!(p.report.dropped.len(), 1);
+        assert!((p.report.dropped[0] - ts).abs() < 2.0 / fs);
+    }
+
+    #[test]
+    fn a_channel_that_is_no_pulse_train_is_named_as_such() {
+        // Broadband vibration (a deterministic pseudo-random sequence through a short moving average).
+        let mut state = 12345u64;
+        let white: Vec<f64> = (0..50_000)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect();
+        let x: Vec<f64> = white.windows(4).map(|w| w.iter().sum()).collect();
+        let e = pulses_from_tacho(&x, 10_000.0, None, Edge::Rising)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("tacho: does not look like a pulse train"), "{e}");
     }
 }

@@ -12,7 +12,7 @@ import gearoma
 from gearoma import _core
 
 from .cases import Run, modal, runs
-from .core import Array, Bad, Entry, Flag, Int, Option, Pair, Real, calls
+from .core import Array, Bad, Entry, Flag, Int, Option, Pair, Real
 
 UNITS = ("m/s^2", "g", "V", "N", "m/s²", "mm/s", "")
 
@@ -176,7 +176,7 @@ def spectrogram_object_args(draw):
 
 def spectrogram_object(x, fs, channel=0, **kw):
     s = gearoma.Spectrogram.compute(x, fs, **kw)
-    f, t, v = s
+    _, _, v = s
     assert len(s) == 3 and s[0] is s.freq_hz and v is s.values and repr(s)
     return s.channel(channel)
 

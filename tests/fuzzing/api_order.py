@@ -105,10 +105,10 @@ def query(angle, what, value):
     return getattr(angle, what)(value)
 
 
-def outside_span(draw_run=runs(max_channels=1)):
+def outside_span():
     @st.composite
     def s(draw):
-        r = draw(draw_run)
+        r = draw(runs(max_channels=1))
         t0, t1 = r.angle.span
         what = draw(st.sampled_from(["angle", "rpm"]))
         value = draw(st.sampled_from([t0 - 1.0, t1 + 1.0, np.array([t0, t1 + 0.5]), -1e300]))
@@ -350,7 +350,7 @@ def _assert(cond: bool, what: str) -> None:
     assert cond, what
 
 
-def order_cut(map, order, width=None):  # noqa: A002 - the map under test
+def order_cut(map, order, width=None):
     return map.order_cut(order, width=width)
 
 

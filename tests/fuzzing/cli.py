@@ -19,7 +19,7 @@ from gearoma.__main__ import main
 
 from .cases import runs
 from .core import Call, Entry
-from .files import FORMATS, fresh, recordings, workdir
+from .files import FORMATS, fresh, workdir
 
 PROG = "python -m gearoma"
 

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 import gearoma
 from gearoma import io
 
-from .core import Bad, Call, Entry, Real
+from .core import Bad, Call, Entry
 
 FORMATS = {
     "uff": (io.write_uff, io.read_uff, ".uff"),
@@ -50,7 +50,7 @@ names_plain = st.from_regex(r"[A-Za-z][A-Za-z0-9_.\-]{0,15}", fullmatch=True)
 
 
 @st.composite
-def recordings(draw, names=names_plain, units=st.sampled_from(UNITS)) -> gearoma.Recording:
+def recordings(draw, names=names_plain, units=None) -> gearoma.Recording:
     """A small random Recording: 1–4 channels of 1–300 samples, random rate, units, sensitivities, a tacho."""
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     n_ch, n = draw(st.integers(1, 4)), draw(st.integers(1, 300))
@@ -62,7 +62,7 @@ def recordings(draw, names=names_plain, units=st.sampled_from(UNITS)) -> gearoma
         data,
         draw(st.floats(1.0, 1e6)),
         chans,
-        tuple(draw(units) for _ in range(n_ch)),
+        tuple(draw(units or st.sampled_from(UNITS)) for _ in range(n_ch)),
         sens,
         tacho_channel=draw(st.none() | st.sampled_from(chans)),
         start_time=draw(st.sampled_from([0.0, 0.25, -3.5])),

@@ -27,7 +27,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/: `fuzzing` imports by name
 
-from fuzzing.core import EXPECTED, OUTCOMES  # noqa: E402
+from fuzzing.core import EXPECTED, OUTCOMES
 
 MODES = ("valid", "invalid", "edge")
 COLUMNS = ("inputs", *OUTCOMES, "abort", "hang")

@@ -16,7 +16,6 @@ from hypothesis import HealthCheck, Phase, given, seed, settings
 
 from .core import EXPECTED, Call, Entry, Outcome, classify
 
-
 #: Examples per (entry, mode) under pytest (``make test``); ``make fuzz`` runs ``scale`` = 10 times more.
 BASE_EXAMPLES = 12
 
