@@ -22,7 +22,7 @@ import gearoma
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-from synthetic_runup import make_runup  # noqa: E402
+from synthetic_runup import make_runup
 
 FS, DURATION, RPM, VOLTS = 5000.0, 2.0, (600.0, 1800.0), 5.0
 N_PULSES = 40  # 600 → 1800 rpm over 2 s: 40 revolutions
@@ -95,7 +95,8 @@ def main(argv=None) -> int:
             rng_of([p.n_edges for p in reps], "{}"),
             rng_of([p.n_dropped for p in reps], "{}"),
             rng_of([len(p.inserted_indices) for p in reps], "{}"),
-            f"{100 * max(p.max_period_deviation for p in reps):.2g} / {100 * max(p.rms_period_deviation for p in reps):.2g}",
+            f"{100 * max(p.max_period_deviation for p in reps):.2g} / "
+            f"{100 * max(p.rms_period_deviation for p in reps):.2g}",
             rng_of([p.duty for p in reps], "{:.2f}"),
             rng_of([p.baseline_drift for p in reps], "{:.2g}"),
             f"{sum(r['warned'] for r in ok)} of {len(ok)}" + (f"; {len(errors)} errors" if errors else ""),

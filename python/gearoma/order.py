@@ -105,8 +105,9 @@ class CleaningReport:
             f"{self.n_edges} edges between levels {self.levels[0]:.4g} / {self.levels[1]:.4g}"
             f" (baseline drift {self.baseline_drift:.3g}); "
             f"dropped {self.n_dropped}: {drop}; inserted {len(self.inserted_indices)} missing: {ins}; "
-            f"timing deviation max {100 * self.max_period_deviation:.2g} % / rms {100 * self.rms_period_deviation:.2g} %"
-            f" of a period (angle jitter ≈ {self.angle_jitter_deg:.2g}°), duty {self.duty:.2f}"
+            f"timing deviation max {100 * self.max_period_deviation:.2g} %"
+            f" / rms {100 * self.rms_period_deviation:.2g} % of a period"
+            f" (angle jitter ≈ {self.angle_jitter_deg:.2g}°), duty {self.duty:.2f}"
         )
 
 

@@ -177,14 +177,17 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
     if time_col:
         t = values[:, 0]
         dt = np.diff(t)
-        if dt.size == 0 and fs is None:
-            raise ValueError(f"fs: {p} holds a single sample, whose time column gives no rate; pass fs= (Hz)")
         if np.any(dt <= 0) or (dt.size and np.ptp(dt) > 1e-6 * np.mean(dt)):
             raise ValueError(f"{p}: the time column is not uniformly increasing")
-        fs_file = 1.0 / np.mean(dt) if dt.size else fs
-        if fs is not None and not math.isclose(fs, fs_file, rel_tol=1e-6):
-            raise ValueError(f"fs: {fs} Hz given but the time column of {p} says {fs_file:.6g} Hz")
-        rate = float(fs if fs is not None else fs_file)
+        if dt.size == 0:
+            if fs is None:
+                raise ValueError(f"fs: {p} holds a single sample, whose time column gives no rate; pass fs= (Hz)")
+            rate = float(fs)
+        else:
+            fs_file = float(1.0 / np.mean(dt))
+            if fs is not None and not math.isclose(fs, fs_file, rel_tol=1e-6):
+                raise ValueError(f"fs: {fs} Hz given but the time column of {p} says {fs_file:.6g} Hz")
+            rate = float(fs if fs is not None else fs_file)
         t0 = float(t[0])
         names, units, values = names[1:], units[1:], values[:, 1:]
     else:
