@@ -136,7 +136,11 @@ def test_tables_and_the_seed_comparison(study):
     for load in study.loads:
         assert f"{load:g} N·m model Hz" in text
     paper = study.paper_table()
-    assert paper.count("mean |model − seed num|") == len(study.loads)
+    # One to one per load (gearoma.study.table5): counts within 3 % of Num and Exp, then the identified modes.
+    assert paper.count(" within 3 %: ") == len(study.loads)
+    for load in study.loads:
+        assert f"== {load:g} N·m" in paper and f"identified at {load:g} N·m" in paper
+        assert f"/{np.sum(~np.isnan(seed.table5(load)[:, 0]))} Num, " in paper
     # Seed oracle: Table 5's mean damping is what docs/model.md §3.5 fits Rayleigh to.
     assert [round(100 * seed.mean_damping(L), 2) for L in seed.LOADS] == [3.36, 4.38, 5.29, 6.38]
 
@@ -187,6 +191,7 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
         (dict(max_model_order=1), "max_model_order"),
         (dict(tacho_ppr=2**63), "ppr"),
         (dict(max_harmonic=True), "max_harmonic"),
+        (dict(calibration="table6"), "calibration"),
     ],
 )
 def test_bad_settings_name_the_setting(options, name):
@@ -200,6 +205,8 @@ def test_cli_help_and_bad_arguments():
     assert helped.returncode == 0 and "paper" in helped.stdout and "demo" in helped.stdout
     bad = run("paper", "--loads", "-5", "--out", "unused")
     assert bad.returncode == 2 and "loads:" in bad.stderr
+    bad = run("paper", "--calibration", "table6", "--out", "unused")
+    assert bad.returncode == 2 and "calibration: 'table6' is neither a preset" in bad.stderr
     bad = run("paper", "--duration", "soon")
     assert bad.returncode == 2 and "--duration" in bad.stderr
 

@@ -13,6 +13,7 @@ mod model;
 mod order;
 mod signal;
 mod sim;
+mod updating;
 
 /// Run `f` with the GIL released. A panic (a bug, never an expected outcome) becomes a `RuntimeError`
 /// instead of crossing the boundary; a core error becomes its Python exception (see [`convert`]).
@@ -90,5 +91,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     order::register(m)?;
     modal::register(m)?;
+    updating::register(m)?;
     Ok(())
 }
