@@ -105,3 +105,33 @@ def test_from_rpm_follows_a_known_speed():
     np.testing.assert_allclose(angle.angle(q), 5 * q + q**2, atol=1e-7)
     np.testing.assert_allclose(angle.rpm(q), 300 + 120 * q, rtol=1e-6)
     assert angle.report is None and angle.n_samples is None
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_noise_edges_and_a_drifting_baseline_leave_the_angle_zero_on_the_first_pulse(seed):
+    """Issue 12: with σ = 1 V on 5 V pulses the zero landed on a noise edge (every order ~48° off, no warning);
+    a 0 → 10 V drift under the pulses gave "only 1 pulse(s)"."""
+    run = make_runup(fs=5000.0, duration=2.0, rpm=(600.0, 1800.0), resonance=None, tacho_noise=0.2, seed=seed)
+    for tacho in (run.tacho, run.tacho + 10.0 * run.t / run.duration):
+        angle = gearoma.ShaftAngle.from_tacho(tacho, run.fs)
+        rep = angle.report
+        assert angle.pulse_times[0] == pytest.approx(run.edge_times[0], abs=2 / run.fs)
+        np.testing.assert_array_equal(np.round(run.theta(angle.pulse_times)), angle.pulse_angles)
+        t = np.linspace(*angle.span, 2000)
+        assert np.max(np.abs(angle.angle(t) - run.theta(t))) * 360 < 3.0  # degrees of shaft
+        assert rep.max_period_deviation < 0.02 and rep.n_dropped == rep.n_edges - run.edge_times.size
+    assert rep.baseline_drift == pytest.approx(10.0, rel=0.05)
+
+
+def test_an_inconsistent_tacho_warns_and_a_non_pulse_channel_is_named():
+    """A speed fluctuation of 120 rpm at 9 Hz seen by 10–30 pulses a second: the knots cannot follow it, and the
+    warning says so; noise given as the tacho, and 60 pulses per revolution at 2.8 samples each, are refused."""
+    jittered = make_runup(fs=5000.0, duration=2.0, rpm=(600.0, 1800.0), resonance=None, fluctuation=(120.0, 9.0))
+    with pytest.warns(UserWarning, match=r"^tacho: the pulse timing is inconsistent"):
+        angle = gearoma.ShaftAngle.from_tacho(jittered.tacho, jittered.fs)
+    assert angle.report.max_period_deviation > 0.05
+    with pytest.raises(ValueError, match=r"^tacho: does not look like a pulse train"):
+        gearoma.ShaftAngle.from_tacho(np.random.default_rng(1).standard_normal(10_000), 5000.0)
+    with pytest.raises(ValueError, match=r"^tacho: its pulses come [0-9.]+ samples apart"):
+        fast = make_runup(fs=5000.0, duration=1.0, rpm=(1800.0, 1800.0), ppr=60, theta0=-0.4 / 60, resonance=None)
+        gearoma.ShaftAngle.from_tacho(fast.tacho, fast.fs, ppr=60)
