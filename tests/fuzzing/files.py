@@ -62,7 +62,7 @@ def recordings(draw, names=names_plain, units=None) -> gearoma.Recording:
         data,
         draw(st.floats(1.0, 1e6)),
         chans,
-        tuple(draw(units or st.sampled_from(UNITS)) for _ in range(n_ch)),
+        tuple(draw(st.sampled_from(UNITS) if units is None else units) for _ in range(n_ch)),
         sens,
         tacho_channel=draw(st.none() | st.sampled_from(chans)),
         start_time=draw(st.sampled_from([0.0, 0.25, -3.5])),

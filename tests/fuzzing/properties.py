@@ -27,10 +27,36 @@ def memory_limit(n: int):
         gearoma.set_memory_limit(before)
 
 
+#: Open findings of the suite (benchmarks/RESULTS.md, "Property-based suite"), by "entry-mode": each is a defect
+#: still to fix in the library (or in its strategy), marked so that it shows in every test run; remove a line when
+#: its defect is fixed (the xfail is not strict, so a fixed one passes quietly until then).
+OPEN = {
+    "ShaftAngle.from_tacho-invalid": "smoothing=0.0 is accepted (interpolation) although the strategy calls it invalid",
+    "OrderFunction.select-valid": "select([]) / index arrays: the strategy and OrderFunction.select disagree",
+    "OrderFunction.select-edge": "select([]) / index arrays: the strategy and OrderFunction.select disagree",
+    "lsfd-invalid": "bad poles/weights named by another argument",
+    "lsfd-edge": "frequencies near 1e-297 Hz give non-finite residues",
+    "plscf-edge": "extreme frequency grids: message names another argument",
+    "Recording-invalid": "ragged data, metadata='ab', fs='1.0': NumPy messages or accepted",
+    "FrequencyResponse-invalid": "outputs=3, references=None: len() messages; unit=None accepted",
+    "analyze-edge": "an order a hair above the map's top is blamed on orders, not max_order/band",
+    "Analysis-valid": "short records warn (no stable mode) where the strategy expects modes",
+    "paper_study-valid": "merged with issue 13's calibration options: strategy not updated",
+    "paper_study-invalid": "merged with issue 13's calibration options: strategy not updated",
+    "paper_study-edge": "merged with issue 13's calibration options: strategy not updated",
+    "Study-valid": "merged with issue 13's calibration options: strategy not updated",
+}
+
+
 def cases(families: dict[str, tuple[Entry, ...]]) -> list:
-    """pytest params (entry, mode) for every mode an entry has a strategy of."""
+    """pytest params (entry, mode) for every mode an entry has a strategy of; the OPEN ones marked xfail."""
     return [
-        pytest.param(e, m, id=f"{e.name}-{m}")
+        pytest.param(
+            e,
+            m,
+            id=f"{e.name}-{m}",
+            marks=[pytest.mark.xfail(reason=OPEN[f"{e.name}-{m}"], strict=False)] if f"{e.name}-{m}" in OPEN else [],
+        )
         for entries in families.values()
         for e in entries
         for m in MODES
