@@ -5,6 +5,7 @@
 
 pub mod calibrate;
 pub mod error;
+pub mod limits;
 pub mod modal;
 pub mod model;
 pub mod named;

@@ -9,6 +9,7 @@
 - ``slow`` marks the long closed-loop and study tests (``-m "not slow"`` skips them); with ``GEAROMA_FAST`` set
   they run a reduced size (``study_loads``: two loads instead of four) with unchanged tolerances.
 - Every test starts and ends without open matplotlib figures (warnings are errors, and matplotlib warns past 20).
+- Hypothesis runs the ``ci`` profile: derandomized and without a database, so CI sees the same examples each run.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 sys.path.insert(0, str(Path(__file__).parent))  # the helpers import by name under any --import-mode
 
@@ -26,6 +28,11 @@ import synthetic_runup
 import gearoma
 
 FAST = bool(os.environ.get("GEAROMA_FAST"))
+
+# Hypothesis under pytest is reproducible: derandomized, no example database, no deadline (a first call compiles
+# caches). ``make fuzz`` (tests/fuzzing/run.py) draws with random seeds instead.
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture(scope="session")
@@ -67,6 +74,20 @@ def bench_runup_from_100() -> gearoma.RunUp:
         seed=5,
         progress=False,
     )
+
+
+@pytest.fixture(scope="session")
+def reproducer() -> tuple:
+    """``(x, fs, angle, run)``: the hardening reproducers' case (issue 12), a 2 s, 5 kHz, 600 → 1800 rpm run-up with
+    orders 3 and 7.3 and its shaft angle from the tacho."""
+    run = synthetic_runup.make_runup(
+        fs=5000.0,
+        duration=2.0,
+        rpm=(600.0, 1800.0),
+        components=(synthetic_runup.Component(3.0, 1.0), synthetic_runup.Component(7.3, 0.1)),
+        resonance=None,
+    )
+    return run.x, run.fs, gearoma.ShaftAngle.from_tacho(run.tacho, run.fs), run
 
 
 @pytest.fixture(autouse=True)

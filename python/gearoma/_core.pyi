@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "MAX_THREADS",
     "OPTIONS",
     "Bench",
     "Blocks",
@@ -43,7 +44,9 @@ __all__ = [
     "bench_damping_ratios",
     "bench_sensitivity",
     "bench_with_damping",
+    "check_alloc",
     "detect_orders",
+    "get_memory_limit",
     "get_num_threads",
     "group_orders",
     "linear_assignment",
@@ -54,6 +57,7 @@ __all__ = [
     "plscf",
     "resample_to_angle",
     "select_modes",
+    "set_memory_limit",
     "set_num_threads",
     "spectrogram",
     "speed_trace_angle",
@@ -74,8 +78,14 @@ OPTIONS: Mapping[str, tuple[str, ...]]
 class NumericalError(ValueError):
     """A numerical stage failed on valid input: a run that diverged, a singular system, no convergence."""
 
+#: The largest pool set_num_threads builds.
+MAX_THREADS: int
+
 def set_num_threads(n: int) -> None: ...
 def get_num_threads() -> int: ...
+def set_memory_limit(bytes: int) -> None: ...
+def get_memory_limit() -> int: ...
+def check_alloc(name: str, n_elements: float, elem_bytes: int) -> int: ...
 
 # --- signal (src/py/signal.rs) ---
 
@@ -491,17 +501,26 @@ class Stage:
 
 @final
 class CleaningReport:
-    """What the tacho cleaning did: Schmitt-trigger levels (low, high), edges found, times [s] of the edges dropped
-    as glitches, angle indices of the pulses inserted as missing."""
+    """What the tacho cleaning did: Schmitt-trigger levels (low, high; their median if they follow the baseline),
+    the baseline drift, edges found, times [s] of the edges dropped, angle indices of the pulses inserted as
+    missing, the worst and rms deviation of the kept pulses from a smooth timing (pulse periods), the duty cycle."""
 
     @property
     def levels(self) -> tuple[float, float]: ...
+    @property
+    def baseline_drift(self) -> float: ...
     @property
     def n_edges(self) -> int: ...
     @property
     def dropped(self) -> _F64: ...
     @property
     def inserted(self) -> _I64: ...
+    @property
+    def max_deviation(self) -> float: ...
+    @property
+    def rms_deviation(self) -> float: ...
+    @property
+    def duty(self) -> float: ...
 
 @final
 class ShaftAngle:
@@ -526,6 +545,8 @@ class ShaftAngle:
     def time_at(self, theta: _F64) -> tuple[_F64, _F64]: ...
     @property
     def span(self) -> tuple[float, float]: ...
+    @property
+    def top_rpm(self) -> float: ...
     @property
     def revolutions(self) -> tuple[float, float]: ...
     @property

@@ -428,8 +428,10 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     notes: list[str] = []
     angle = _shaft_angle(recording, s, x, notes)
     units = {recording.units[recording.index(c)] for c in chans}
-    spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **SPECTROGRAM)
-    top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
+    # The report's spectrogram: 2 Hz lines, coarser on a record shorter than 8 frames of them (4 s).
+    view = {**SPECTROGRAM, "resolution": max(SPECTROGRAM["resolution"], 8 * fs / x.shape[1])}
+    spec = Spectrogram.compute(x, fs, channels=chans, unit=units.pop() if len(units) == 1 else "", **view)
+    top_rpm = angle.top_rpm  # the exact maximum: the order map refuses any order above 0.4·fs at it
     limit = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
     max_order = limit if s.max_order is None else s.max_order
     if not max_order <= limit:
@@ -450,6 +452,14 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
             notes.append(f"OBMA: {w.message}")
         else:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if modes.freq_hz.size == 0:
+        lo, hi = s.band or (min(i.freq_hz.min() for i in inputs), max(i.freq_hz.max() for i in inputs))
+        msg = (
+            f"no stable mode in {lo:.1f}–{hi:.1f} Hz: no pole of the diagram stabilizes across model orders, so the "
+            "result has no modes (result.stabilization.plot() shows the poles)"
+        )
+        notes.append(msg)
+        warnings.warn(msg, UserWarning, stacklevel=2)
     return Analysis(
         recording, s, angle, spec, om, tuple(picked), tuple(ofs), tuple(inputs), stab, modes, tuple(notes), detection
     )

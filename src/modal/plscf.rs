@@ -11,6 +11,7 @@
 //! the sum over the first n_b + 1 rows of the Q_o: one sweep over the rows gives every order.
 
 use crate::error::{Error, Result};
+use crate::limits::check_alloc;
 use crate::modal::data::FrfSet;
 use crate::modal::linalg::{lu_solve, null_vector, SkipCholesky};
 use crate::modal::moments::Moments;
@@ -147,15 +148,28 @@ fn prepare(data: &FrfSet, opts: &PlscfOptions) -> Result<ZMap> {
     }
     // Each column of α is its own least-squares problem: 2 real equations per line and output, against
     // (n_b + 1) numerator coefficients per output and n·n_ref free denominator coefficients.
-    let (n, ni) = (opts.max_order, data.n_ref);
-    let nb = n + opts.extra_numerator;
-    let equations: usize = data.groups.iter().map(|g| 2 * g.n_freq() * g.n_out).sum();
-    let unknowns = data.n_out() * (nb + 1) + n * ni;
+    // Counted in f64: a max_order near 2^64 must not wrap around.
+    let (n, ni, no) = (opts.max_order as f64, data.n_ref as f64, data.n_out() as f64);
+    let nb = n + opts.extra_numerator as f64;
+    let equations: f64 = data
+        .groups
+        .iter()
+        .map(|g| 2.0 * g.n_freq() as f64 * g.n_out as f64)
+        .sum();
+    let unknowns = no * (nb + 1.0) + n * ni;
     if unknowns > equations {
         return Err(Error::arg(
             "max_order",
-            format!("{n} needs {unknowns} unknowns per reference but the data give only {equations} equations; lower max_order or add lines"),
+            format!("{} needs {unknowns:.0} unknowns per reference but the data give only {equations:.0} equations; lower max_order or add lines", opts.max_order),
         ));
+    }
+    // What is held at once: T and P, (d × d) at d = (n + 1)·n_ref; the numerator factors Q_o, (n_b + 1) × d per
+    // output; the reduced normal matrices of every order, Σ (k + 1)² n_ref² over k = min_order…n.
+    let d = (n + 1.0) * ni;
+    let lo = opts.min_order as f64;
+    let reduced = ni * ni * ((n + 1.0) * (n + 2.0) * (2.0 * n + 3.0) - lo * (lo + 1.0) * (2.0 * lo + 1.0)) / 6.0;
+    for size in [d * d, no * (nb + 1.0) * d, reduced] {
+        check_alloc("max_order", size, 8)?;
     }
     Ok(ZMap::for_span(opts.mapping, data.span()))
 }

@@ -49,7 +49,7 @@ impl ShaftAngle {
         let pulses = pulses_from_tacho(tacho, fs, opt.levels, opt.edge)?;
         let theta: Vec<f64> = pulses.index.iter().map(|&k| k as f64 / opt.ppr as f64).collect();
         let times: Vec<f64> = pulses.times.iter().map(|t| t - opt.delay).collect();
-        let mut angle = Self::from_knots(&theta, &times, opt.smoothing)?;
+        let mut angle = Self::from_knots(&theta, &times, opt.smoothing, "tacho")?;
         angle.record = Some(Record {
             n_samples: tacho.len(),
             fs,
@@ -69,7 +69,7 @@ impl ShaftAngle {
         }
         check::strictly_increasing("times", times)?;
         let theta: Vec<f64> = (0..times.len()).map(|k| k as f64 / ppr as f64).collect();
-        Self::from_knots(&theta, times, smoothing)
+        Self::from_knots(&theta, times, smoothing, "times")
     }
 
     /// From a known speed rpm(t) (> 0) at times t: θ(t) is the exact integral of the not-a-knot cubic spline
@@ -106,8 +106,14 @@ impl ShaftAngle {
             ));
         }
         let theta = speed.integral_at_knots();
+        if theta.iter().any(|v| !v.is_finite()) {
+            return Err(Error::arg(
+                "t",
+                "the angle ∫ rpm dt over these times is not finite in f64 (time steps at the limits of floating point)",
+            ));
+        }
         let slopes: Vec<f64> = rev_s.iter().map(|r| 1.0 / r).collect();
-        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t, false)
+        Self::from_spline(CubicSpline::hermite(&theta, t, &slopes)?, t, false, "rpm")
     }
 
     /// The same model, tied to a record of `n_samples` at `fs` (signals analysed with it must match).
@@ -118,28 +124,36 @@ impl ShaftAngle {
 
     /// Through knots (θ_k [rev], t_k [s]), θ strictly increasing, that are no pulses (the zero is arbitrary).
     pub(crate) fn from_angle_knots(theta: &[f64], times: &[f64]) -> Result<Self> {
-        let mut angle = Self::from_knots(theta, times, None)?;
+        let mut angle = Self::from_knots(theta, times, None, "times")?;
         angle.zero_known = false;
         Ok(angle)
     }
 
-    fn from_knots(theta: &[f64], times: &[f64], smoothing: Option<f64>) -> Result<Self> {
+    fn from_knots(theta: &[f64], times: &[f64], smoothing: Option<f64>, name: &str) -> Result<Self> {
         let spline = match smoothing {
             None => CubicSpline::interpolate(theta, times)?,
             Some(s) => CubicSpline::smoothing(theta, times, s)?,
         };
-        Self::from_spline(spline, times, true)
+        Self::from_spline(spline, times, true, name)
     }
 
-    fn from_spline(spline: CubicSpline, times: &[f64], zero_known: bool) -> Result<Self> {
+    /// The model t(θ) of `spline`, or an error naming `name` (the argument the knots came from) if it runs
+    /// backwards or is not finite in f64; `zero_known` says whether θ = 0 is a pulse.
+    fn from_spline(spline: CubicSpline, times: &[f64], zero_known: bool, name: &str) -> Result<Self> {
         let (dmin, at) = spline.min_derivative();
         if dmin.is_nan() || dmin <= 0.0 {
             return Err(Error::arg(
-                "tacho",
+                name,
                 format!("the angle model runs backwards near θ = {at:.3} rev (t′(θ) = {dmin:.3e} s/rev): pulses are inconsistent"),
             ));
         }
         let knot_t = spline.knot_values();
+        if !dmin.is_finite() || knot_t.iter().any(|v| !v.is_finite()) {
+            return Err(Error::arg(
+                name,
+                format!("the angle model is not finite in f64 (t′(θ) reaches {dmin:.3e} s/rev): speeds at the limits of floating point"),
+            ));
+        }
         Ok(ShaftAngle {
             spline,
             knot_t,
@@ -153,6 +167,11 @@ impl ShaftAngle {
     /// Time span (first pulse, last pulse), s.
     pub fn span(&self) -> (f64, f64) {
         (self.knot_t[0], self.knot_t[self.knot_t.len() - 1])
+    }
+
+    /// The highest speed of the model over its span, rev/s: 1 / min t′(θ), exact for the cubic pieces.
+    pub fn top_speed(&self) -> f64 {
+        1.0 / self.spline.min_derivative().0
     }
 
     /// Angle span, rev.

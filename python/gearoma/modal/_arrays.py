@@ -4,22 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import numeric_array, real_array, real_scalar
+from .._validate import finite, numeric_array, pair, real_array
 
 
 def complex_array(x, name: str, ndim: tuple[int, ...]) -> np.ndarray:
     return numeric_array(x, name, ndim=ndim, complex_ok=True)
 
 
-def band_of(band):
-    """`band` as (low, high) Hz floats, or None."""
+def band_of(band, name: str = "band"):
+    """(low, high) Hz, finite with 0 <= low < high, or None; errors name `name`."""
     if band is None:
         return None
-    try:
-        lo, hi = band
-    except (TypeError, ValueError):
-        raise TypeError(f"band: expected (low, high) in Hz, got {band!r}") from None
-    return real_scalar(lo, "band"), real_scalar(hi, "band")
+    lo, hi = pair(band, name, increasing=True)
+    if lo < 0:
+        raise ValueError(f"{name}: expected (low, high) Hz with 0 <= low < high, got {band!r}")
+    return lo, hi
 
 
 def frf3(freq_hz, frf):
@@ -40,8 +39,8 @@ def mac(a, b=None) -> np.ndarray:
 
     MAC_ij = |a_iᴴ b_j|² / ((a_iᴴ a_i)(b_jᴴ b_j)); `b` defaults to `a`. 1-D inputs are single vectors.
     """
-    a = complex_array(a, "a", (1, 2))
-    b = a if b is None else complex_array(b, "b", (1, 2))
+    a = finite(complex_array(a, "a", (1, 2)), "a")
+    b = a if b is None else finite(complex_array(b, "b", (1, 2)), "b")
     a2, b2 = (a[:, None] if a.ndim == 1 else a), (b[:, None] if b.ndim == 1 else b)
     if a2.shape[0] != b2.shape[0]:
         raise ValueError(f"b: has {b2.shape[0]} degrees of freedom, a has {a2.shape[0]}")

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import _core
-from .._validate import choice, integer, real_array, real_scalar
+from .._validate import choice, flag, integer, real_array, real_scalar
 from ._arrays import band_of, complex_array
 from .diagram import diagram_of
 from .estimators import auto_order, ceiling, model_order
@@ -127,21 +127,31 @@ def obma(
         with independent complex residues of the λ and λ* terms, noise standard deviations, and the sweep rate η
         of each mode with the run-up length it needs (a :class:`SweepRateWarning` when some η exceeds 0.1).
     """
-    ofs = [order_functions] if hasattr(order_functions, "values") else list(order_functions)
+    if hasattr(order_functions, "values"):
+        ofs = [order_functions]
+    elif isinstance(order_functions, (list, tuple)):
+        ofs = list(order_functions)
+    else:
+        raise TypeError(
+            f"order_functions: expected an OrderFunction or a sequence of them, got {type(order_functions).__name__}"
+        )
     if not ofs:
         raise ValueError("order_functions: is empty")
     if not (0 <= real_scalar(mask_ends, "mask_ends") < 0.5):
         raise ValueError(f"mask_ends: must be in [0, 0.5), got {mask_ends}")
     max_order = model_order(max_order)
     band = band_of(band)
+    if isinstance(mask_hz, (str, bytes)) or not isinstance(mask_hz, (list, tuple, np.ndarray)):
+        raise TypeError(f"mask_hz: expected a sequence of (low, high) bands in Hz, got {type(mask_hz).__name__}")
+    masks = [band_of(m, "mask_hz") for m in mask_hz]
+    compensate = flag(compensate, "compensate")
     groups = []
     for i, of in enumerate(ofs):
         name, f, v, rpm, time = _order_function_arrays(of, i)
         axis = rpm if rpm is not None else f
         lo, hi = axis.min(), axis.max()
         keep = (axis >= lo + mask_ends * (hi - lo)) & (axis <= hi - mask_ends * (hi - lo)) & (f > 0)
-        for m in mask_hz:
-            mlo, mhi = band_of(m)
+        for mlo, mhi in masks:
             keep &= ~((f >= mlo) & (f <= mhi))
         if band is not None:
             keep &= (f >= band[0]) & (f <= band[1])

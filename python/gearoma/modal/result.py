@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
-from .._validate import choice, real_array
+from .._validate import choice, flag, real_array
 from ._arrays import complex_array, frf3, unit_max
 
 
@@ -72,7 +72,7 @@ def lsfd(freq_hz, frf, poles, *, residuals: bool = True, conjugate: str = "real"
     choice(conjugate, "conjugate")
     w = None if weights is None else real_array(weights, "weights")
     no, ni, nf = h.shape
-    r = _core.lsfd(f, h.reshape(no * ni, nf), p, conjugate=conjugate, residuals=bool(residuals), weights=w)
+    r = _core.lsfd(f, h.reshape(no * ni, nf), p, conjugate=conjugate, residuals=flag(residuals, "residuals"), weights=w)
     nm = p.size
     return Lsfd(p, r.a.reshape(no, ni, nm), r.b.reshape(no, ni, nm), r.lower.reshape(no, ni), r.upper.reshape(no, ni))
 

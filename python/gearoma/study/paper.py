@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from .._validate import flag, real_scalar
 from ..analysis import AnalysedOrder, Analysis, FrameOrderFunction, analyze
 from ..model import Bench, Modes
 from ..sim import RunUp, _simulate, simulate_many
@@ -256,11 +257,19 @@ def paper_study(
     """
     if orders is not None:
         options["orders"] = orders
+    if isinstance(loads, (str, bytes)) or not isinstance(loads, (Sequence, np.ndarray)):
+        raise TypeError(f"loads: expected a sequence of loads in N·m, got {type(loads).__name__}")
+    progress = flag(progress, "progress")
     if options.get("calibration") is not None and "table5_family" not in options:
         from ..calibration import Calibration
 
         options["table5_family"] = Calibration.load(options["calibration"]).options.get("family", "all")
-    cfg = StudyConfig(loads=tuple(float(v) for v in loads), duration=float(duration), fs=float(fs), **options)
+    cfg = StudyConfig(
+        loads=tuple(real_scalar(v, "loads") for v in loads),
+        duration=real_scalar(duration, "duration"),
+        fs=real_scalar(fs, "fs"),
+        **options,
+    )
     timings = {}
     t0 = time.perf_counter()
     benches = [Bench.paper(load, calibration=cfg.calibration, **cfg.bench_overrides) for load in cfg.loads]

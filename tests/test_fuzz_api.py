@@ -1,0 +1,37 @@
+"""Property-based tests of every public name of gearoma (the strategy table of tests/fuzzing/): valid inputs give
+finite results (or NaN where documented) that pass their structural checks; an input with one argument made wrong
+raises ValueError/TypeError naming that argument; an input with one argument at an extreme does either, and never
+aborts, panics or raises anything else. ``make fuzz`` runs the same strategies ten times longer."""
+
+import pytest
+from fuzzing.properties import cases, check
+from fuzzing.table import TABLE
+
+import gearoma
+
+#: Public names merged from issue 13 (calibration) after the table was written: entries still to add.
+NO_ENTRY_YET = {"Calibration", "DampingLaw", "SEED_DAMPING", "Sensitivity", "calibrate"}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(reason="no strategy-table entry yet (issue 13 name)", strict=False))
+        if n in NO_ENTRY_YET
+        else n
+        for n in sorted(gearoma.__all__)
+    ],
+)
+def test_every_public_name_has_an_entry(name):
+    """A new public name must come with its strategies: see tests/fuzzing/table.py for how to add an entry."""
+    assert name in TABLE, f"gearoma.{name} has no entry in the strategy table (tests/fuzzing/table.py)"
+    assert TABLE[name], f"gearoma.{name} has an empty entry"
+
+
+def test_the_table_names_only_public_names():
+    assert set(TABLE) <= set(gearoma.__all__), sorted(set(TABLE) - set(gearoma.__all__))
+
+
+@pytest.mark.parametrize("entry,mode", cases(TABLE))
+def test_public_name(entry, mode):
+    check(entry, mode)
