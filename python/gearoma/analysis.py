@@ -289,6 +289,19 @@ def _db(level: float, ref: float) -> float:
         return float(20 * np.log10(level / ref))
 
 
+def _strongest_lines(om: OrderMap, n: int, spacing: float) -> list[float]:
+    """The `n` strongest lines of the order map (max over channels of the mean over rpm), at least `spacing` apart."""
+    level = np.nanmean(np.abs(om.values), axis=2).max(axis=0)
+    level[om.orders < spacing] = 0.0  # the DC line and its neighbours carry no order
+    picked: list[float] = []
+    for i in np.argsort(level)[::-1]:
+        if level[i] <= 0 or len(picked) == n:
+            break
+        if all(abs(om.orders[i] - o) >= spacing for o in picked):
+            picked.append(float(om.orders[i]))
+    return sorted(picked)
+
+
 def _pick_orders(
     om: OrderMap, s: AnalysisSettings, notes: list[str], detection: DetectedOrders | None
 ) -> list[AnalysedOrder]:
@@ -314,6 +327,8 @@ def _pick_orders(
     if not cands and s.orders is None and detection is not None:
         own = [(d.order, "detected") for d in detection.strongest(s.n_orders)]
         notes.append(f"orders: the {len(own)} strongest of the {len(detection)} that detect_orders found")
+    elif not cands and s.orders is None:
+        own = [(o, "strongest line") for o in _strongest_lines(om, s.n_orders, 2.0 / s.revs_per_block)]
     if not (own or picked):
         raise ValueError("orders: none to analyse")
     for o, _ in own:
@@ -440,7 +455,13 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     om = order_map(x, fs, angle, max_order=max_order, revs_per_block=s.map_revs, channels=chans)
     detection = None
     if not s.candidates and s.orders is None:
-        detection = detect_orders(x, fs, angle, max_order=max_order, channels=chans)
+        try:
+            detection = detect_orders(x, fs, angle, max_order=max_order, channels=chans)
+        except ValueError as exc:
+            if not str(exc).startswith("revs_per_block:"):
+                raise
+            # Too few revolutions for the detector's 0.05-order lines: the strongest lines of the map instead.
+            notes.append(f"orders: the order map's strongest lines, the record is too short to detect them ({exc})")
     picked = _pick_orders(om, s, notes, detection)
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)

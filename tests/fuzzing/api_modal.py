@@ -228,6 +228,10 @@ def check_obma(out) -> None:
     check_modes(modes)
 
 
+# NaN where a figure is unknown (documented on ModalResult): the sweep rate of FRF modes or of order functions
+# without times, and the noise standard deviations of LSCE modes.
+MODAL_NAN = ("*.sweep_rate", "*.min_duration_s", "*.freq_std", "*.damping_std")
+
 OBMA = (
     Entry(
         "obma",
@@ -248,6 +252,7 @@ OBMA = (
         },
         positional=("order_functions",),
         check=check_obma,
+        nan_ok=MODAL_NAN,
         cost=2.0,
     ),
 )
@@ -294,6 +299,7 @@ STABILIZATION = (
             "min_fraction": Real(0.0, 1.0, hi_closed=True),
         },
         positional=("diagram", "what"),
+        nan_ok=MODAL_NAN,
     ),
 )
 

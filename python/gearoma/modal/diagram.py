@@ -53,6 +53,15 @@ class Stabilization:
     _data: tuple = field(default=(), repr=False)  # ((freq_hz, frf (n_out, n_ref, n)), ...) groups
     _lsfd_conjugate: str = "real"
     _raw: Any = field(default=None, repr=False)  # the _core.Diagram
+    # How the core diagram was computed: (estimator, groups, keywords, truncation order). A pickle (a Dask task's
+    # result, docs/distributed.md) carries this instead of the core's fits and recomputes them, bit for bit.
+    _recipe: Any = field(default=None, repr=False, compare=False)
+
+    def __reduce__(self):
+        if self._recipe is None:
+            raise TypeError("Stabilization: only diagrams made by plscf, lsce or obma pickle")
+        fields = (self.orders, self.dt, self.method, self._poles, self._shapes, self._participation, self._data)
+        return (_unpickled, (*fields, self._lsfd_conjugate, self._recipe))
 
     def __repr__(self) -> str:
         n = sum(p.size for p in self._poles)
@@ -99,6 +108,7 @@ class Stabilization:
             self._data,
             self._lsfd_conjugate,
             self._raw.truncated(max_order),
+            None if self._recipe is None else (*self._recipe[:3], max_order),
         )
 
     def labels(
@@ -264,8 +274,23 @@ class Stabilization:
         return ax
 
 
-def diagram_of(raw, method: str, data=(), conjugate: str = "real") -> Stabilization:
-    """The :class:`Stabilization` of a core diagram."""
+def core_diagram(recipe):
+    """The core diagram of a recipe (estimator, groups, keywords, truncation order) of :func:`diagram_of`."""
+    estimator, groups, kwargs, top = recipe
+    if estimator == "plscf":
+        raw = _core.plscf([_core.FrfGroup(*g) for g in groups], **kwargs)
+    else:
+        raw = _core.lsce(*groups[0], **kwargs)
+    return raw if top is None else raw.truncated(top)
+
+
+def _unpickled(orders, dt, method, poles, shapes, participation, data, conjugate, recipe) -> Stabilization:
+    raw = core_diagram(recipe)
+    return Stabilization(orders, dt, method, poles, shapes, participation, data, conjugate, raw, recipe)
+
+
+def diagram_of(raw, method: str, data=(), conjugate: str = "real", recipe=None) -> Stabilization:
+    """The :class:`Stabilization` of a core diagram; `recipe` (see :func:`core_diagram`) makes it picklable."""
     idx = np.concatenate([[0], np.cumsum(raw.counts)]).astype(int)
     sl = [slice(idx[i], idx[i + 1]) for i in range(len(raw.orders))]
     return Stabilization(
@@ -278,4 +303,5 @@ def diagram_of(raw, method: str, data=(), conjugate: str = "real") -> Stabilizat
         tuple(data),
         conjugate,
         raw,
+        recipe,
     )

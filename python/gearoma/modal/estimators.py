@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _core
 from .._validate import choice, integer, real_array
 from ._arrays import band_of, frf3
-from .diagram import Stabilization, diagram_of
+from .diagram import Stabilization, core_diagram, diagram_of
 
 #: ``max_order="auto"``: the diagram is computed up to this order (or what the data allow), and the model order is
 #: the lowest order of :data:`AUTO_LADDER` at which the number of selected modes reaches its maximum.
@@ -94,16 +93,11 @@ def plscf(
         keep = (f >= band[0]) & (f <= band[1])
         kept_f, kept_h = f[keep], h[..., keep]
     top = ceiling([(kept_f, kept_h)], h.shape[1], 0) if max_order == "auto" else max_order
-    raw = _core.plscf(
-        [_core.FrfGroup(f, h, w)],
-        max_order=top,
-        min_order=min_order,
-        constraint=constraint,
-        extra_numerator=0,
-        mapping="bilinear",
-        band=band,
+    kwargs = dict(
+        max_order=top, min_order=min_order, constraint=constraint, extra_numerator=0, mapping="bilinear", band=band
     )
-    st = diagram_of(raw, "plscf", [(kept_f, kept_h)])
+    recipe = ("plscf", [(f, h, w)], kwargs, None)
+    st = diagram_of(core_diagram(recipe), "plscf", [(kept_f, kept_h)], recipe=recipe)
     return auto_order(st) if max_order == "auto" else st
 
 
@@ -117,12 +111,11 @@ def lsce(freq_hz, frf, *, max_order: int, min_order: int = 1, skip: int = 1, n_s
     no noise standard deviations (``freq_std`` is NaN).
     """
     f, h = frf3(freq_hz, frf)
-    raw = _core.lsce(
-        f,
-        h,
+    kwargs = dict(
         max_order=integer(max_order, "max_order", minimum=1),
         min_order=integer(min_order, "min_order", minimum=1),
         skip=integer(skip, "skip", minimum=0),
         n_samples=integer(n_samples, "n_samples", minimum=0),
     )
-    return diagram_of(raw, "lsce", [(f, h)])
+    recipe = ("lsce", [(f, h)], kwargs, None)
+    return diagram_of(core_diagram(recipe), "lsce", [(f, h)], recipe=recipe)

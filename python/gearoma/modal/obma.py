@@ -8,10 +8,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import _core
 from .._validate import choice, flag, integer, real_array, real_scalar
 from ._arrays import band_of, complex_array
-from .diagram import diagram_of
+from .diagram import core_diagram, diagram_of
 from .estimators import auto_order, ceiling, model_order
 from .result import ModalResult
 
@@ -164,22 +163,22 @@ def obma(
     cap = fall.min() if cap_hz is None else real_scalar(cap_hz, "cap_hz")
     if not cap > 0:
         raise ValueError(f"cap_hz: must be > 0, got {cap_hz}")
-    fit_groups, lsfd_data = [], []
+    fit_groups: list[tuple] = []
+    lsfd_data = []
     for _, f, v, _ in groups:
         jw2 = (2j * np.pi * f) ** 2
         comp = v / jw2
         lsfd_data.append((f, comp[:, None, :]))
         if compensate:
             w = np.broadcast_to(np.minimum(1.0, (f / cap) ** 2), v.shape).copy()
-            fit_groups.append(_core.FrfGroup(f, np.ascontiguousarray(comp[:, None, :]), w))
+            fit_groups.append((f, np.ascontiguousarray(comp[:, None, :]), w))
         else:
-            fit_groups.append(_core.FrfGroup(f, np.ascontiguousarray(v[:, None, :])))
+            fit_groups.append((f, np.ascontiguousarray(v[:, None, :])))
     extra = 0 if compensate else 2
     top = ceiling(lsfd_data, 1, extra) if max_order == "auto" else max_order
     # The sampled map z = e^{jωΔt}: order functions have independent λ and λ* residues, so the bilinear map's
     # exactness for a real H(s) does not apply to them, and measured it let spare poles into the span.
-    raw = _core.plscf(
-        fit_groups,
+    kwargs = dict(
         max_order=top,
         min_order=integer(min_order, "min_order", minimum=1),
         constraint=choice(constraint, "constraint"),
@@ -187,7 +186,8 @@ def obma(
         mapping="sampled",
         band=None,
     )
-    diagram = diagram_of(raw, "plscf", lsfd_data, conjugate="independent")
+    recipe = ("plscf", fit_groups, kwargs, None)
+    diagram = diagram_of(core_diagram(recipe), "plscf", lsfd_data, conjugate="independent", recipe=recipe)
     if max_order == "auto":
         diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
     modes = diagram.select(freqs, **select_options)

@@ -102,6 +102,7 @@ class ModalResult:
         up to 0.1). NaN for FRFs and for order functions without times.
     min_duration_s : ndarray (n_modes,)
         Run-up length at which η would be 0.1 with the same speed profile, stretched: duration × η/0.1, s.
+        The last four default to NaN (unknown) when a result is built by hand.
     """
 
     freq_hz: np.ndarray
@@ -111,10 +112,16 @@ class ModalResult:
     cluster_size: np.ndarray
     shapes: np.ndarray
     participation: np.ndarray
-    freq_std: np.ndarray
-    damping_std: np.ndarray
-    sweep_rate: np.ndarray
-    min_duration_s: np.ndarray
+    freq_std: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
+    damping_std: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
+    sweep_rate: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
+    min_duration_s: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
+
+    def __post_init__(self) -> None:
+        # Results built by hand (as before these fields existed) get NaN: not known, not zero.
+        for name in ("freq_std", "damping_std", "sweep_rate", "min_duration_s"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.full(np.shape(self.freq_hz), np.nan))
 
     @property
     def spread(self) -> np.ndarray:
