@@ -168,3 +168,17 @@ def test_every_result_is_the_same_bit_for_bit_on_one_two_or_three_threads(reprod
         for other in runs[1:]:
             assert other[name].shape == ref.shape, name
             assert np.array_equal(other[name], ref, equal_nan=True), name
+
+
+def test_a_spectrogram_frame_past_the_memory_limit_names_its_argument():
+    """fs = 1e12 Hz at the default 1 Hz lines asks for a 1e12-sample frame: refused before the window is built
+    (it aborted the interpreter in `make fuzz`)."""
+    x = np.zeros(64)
+    with pytest.raises(ValueError, match=r"^resolution: needs an array of"):
+        gearoma.spectrogram(x, 1e12, resolution=1.0)
+
+
+def test_a_tacho_rise_time_longer_than_the_run_is_refused_before_the_edges_are_counted():
+    """A 1e9 s ramp made the simulated tacho count edges over 1e9 s (an abort in `make fuzz`)."""
+    with pytest.raises(ValueError, match=r"^tacho_rise_time: .* not shorter than the run"):
+        gearoma.simulate_runup(200.0, duration=0.2, fs=20_000.0, tacho_rise_time=1e9, progress=False)

@@ -111,6 +111,8 @@ impl SpectrogramPlan {
                 format!("must be < nperseg ({nperseg}), got {noverlap}"),
             ));
         }
+        // The window, the FFT plan's twiddles and scratch and a frame buffer: about four f64 arrays of a frame.
+        check_alloc("nperseg", 4.0 * nperseg as f64, 8)?;
         let w = window.samples(nperseg);
         let scale = match scaling {
             Scaling::Spectrum => 1.0 / w.iter().sum::<f64>().powi(2),
@@ -160,6 +162,7 @@ impl SpectrogramPlan {
                 format!("{resolution} Hz/line needs an unreasonably long frame ({n} samples)"),
             ));
         }
+        check_alloc("resolution", 4.0 * n, 8)?;
         let nperseg = n as usize;
         let noverlap = (overlap * nperseg as f64).round() as usize;
         if noverlap >= nperseg {

@@ -98,6 +98,16 @@ impl Tacho {
     /// shortest stripe or gap of the run (the ramps of two edges would overlap).
     pub fn signal(&self, profile: &SpeedProfile, fs: f64, n: usize) -> Result<Vec<f64>> {
         let t_end = (n as f64 - 1.0) / fs;
+        // Every stripe is shorter than the run: a longer ramp cannot fit (and must not drive the edge count).
+        if self.rise_time > 0.0 && self.rise_time >= t_end {
+            return Err(Error::arg(
+                "tacho_rise_time",
+                format!(
+                    "{} s is not shorter than the run ({t_end} s): the ramps of two edges would overlap",
+                    self.rise_time
+                ),
+            ));
+        }
         let horizon = t_end + self.rise_time;
         let rising = self.edges(profile, horizon, 0.0);
         let falling = self.edges(profile, horizon, self.duty);
