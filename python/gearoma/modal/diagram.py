@@ -289,8 +289,10 @@ def _unpickled(orders, dt, method, poles, shapes, participation, data, conjugate
     return Stabilization(orders, dt, method, poles, shapes, participation, data, conjugate, raw, recipe)
 
 
-def diagram_of(raw, method: str, data=(), conjugate: str = "real", recipe=None) -> Stabilization:
-    """The :class:`Stabilization` of a core diagram; `recipe` (see :func:`core_diagram`) makes it picklable."""
+def diagram_of(recipe, method: str, data=(), conjugate: str = "real") -> Stabilization:
+    """The :class:`Stabilization` of the core diagram that `recipe` (see :func:`core_diagram`) computes; the recipe
+    stays with it, which makes it picklable."""
+    raw = core_diagram(recipe)
     idx = np.concatenate([[0], np.cumsum(raw.counts)]).astype(int)
     sl = [slice(idx[i], idx[i + 1]) for i in range(len(raw.orders))]
     return Stabilization(

@@ -6,7 +6,7 @@ import numpy as np
 
 from .._validate import choice, integer, real_array
 from ._arrays import band_of, frf3
-from .diagram import Stabilization, core_diagram, diagram_of
+from .diagram import Stabilization, diagram_of
 
 #: ``max_order="auto"``: the diagram is computed up to this order (or what the data allow), and the model order is
 #: the lowest order of :data:`AUTO_LADDER` at which the number of selected modes reaches its maximum.
@@ -97,7 +97,7 @@ def plscf(
         max_order=top, min_order=min_order, constraint=constraint, extra_numerator=0, mapping="bilinear", band=band
     )
     recipe = ("plscf", [(f, h, w)], kwargs, None)
-    st = diagram_of(core_diagram(recipe), "plscf", [(kept_f, kept_h)], recipe=recipe)
+    st = diagram_of(recipe, "plscf", [(kept_f, kept_h)])
     return auto_order(st) if max_order == "auto" else st
 
 
@@ -118,4 +118,4 @@ def lsce(freq_hz, frf, *, max_order: int, min_order: int = 1, skip: int = 1, n_s
         n_samples=integer(n_samples, "n_samples", minimum=0),
     )
     recipe = ("lsce", [(f, h)], kwargs, None)
-    return diagram_of(core_diagram(recipe), "lsce", [(f, h)], recipe=recipe)
+    return diagram_of(recipe, "lsce", [(f, h)])

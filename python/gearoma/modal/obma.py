@@ -10,7 +10,7 @@ import numpy as np
 
 from .._validate import choice, flag, integer, real_array, real_scalar
 from ._arrays import band_of, complex_array
-from .diagram import core_diagram, diagram_of
+from .diagram import diagram_of
 from .estimators import auto_order, ceiling, model_order
 from .result import ModalResult
 
@@ -187,7 +187,7 @@ def obma(
         band=None,
     )
     recipe = ("plscf", fit_groups, kwargs, None)
-    diagram = diagram_of(core_diagram(recipe), "plscf", lsfd_data, conjugate="independent", recipe=recipe)
+    diagram = diagram_of(recipe, "plscf", lsfd_data, conjugate="independent")
     if max_order == "auto":
         diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
     modes = diagram.select(freqs, **select_options)
