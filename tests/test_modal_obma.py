@@ -43,6 +43,28 @@ def test_complex_participation_needs_independent_residues():
     assert e_indep < 1e-3 * np.abs(data).max() < e_real
 
 
+def test_the_modes_do_not_depend_on_the_phase_of_each_order_function():
+    """An order function's phase moves with the angle's zero (e^{-j2πo} per revolution): OBMA fits each order
+    function in a phase reference taken from its data, so the poles and the selected modes stay put, to the rounding
+    the order-60 normal equations amplify, and the shapes keep the phases between orders (docs/algorithms.md §3.3).
+    Fitted as tracked, the same turn moved the frequencies by up to 0.5 %."""
+    ofs = [runup_order_function(M, o, noise=0.01, seed=i) for i, o in enumerate((6.0, 10.0))]
+    turns = (2.1, -0.7)
+    turned = [type(of)(of.order, of.freq_hz, of.values * np.exp(1j * phi), of.rpm) for of, phi in zip(ofs, turns)]
+    st, r = gearoma.obma(ofs, max_order=60)
+    st2, r2 = gearoma.obma(turned, max_order=60)
+    assert len(r) >= 7
+    np.testing.assert_allclose(st2.poles(60), st.poles(60), rtol=1e-6)
+    np.testing.assert_allclose(r2.freq_hz, r.freq_hz, rtol=1e-6)
+    np.testing.assert_allclose(r2.damping, r.damping, rtol=1e-3)
+    # The diagram's shapes: each order function's rows turned by its own phase (up to one sign per mode, which the
+    # fit does not fix); the LSFD shapes are scaled per order function, so they do not change.
+    expect = st.shapes(60) * np.exp(1j * np.repeat(turns, ofs[0].values.shape[0]))[:, None]
+    sign = np.sign(np.real(np.sum(np.conj(expect) * st2.shapes(60), axis=0)))
+    np.testing.assert_allclose(st2.shapes(60), expect * sign, atol=1e-3)
+    np.testing.assert_allclose(r2.shapes, r.shapes, atol=1e-4)
+
+
 def test_run_down_order_is_sorted_and_duplicates_are_rejected():
     of = runup_order_function(M, 10.0)
     down = type(of)(of.order, of.freq_hz[::-1].copy(), of.values[:, ::-1].copy(), of.rpm[::-1].copy())

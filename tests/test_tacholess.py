@@ -139,20 +139,15 @@ def test_results_do_not_depend_on_the_thread_count(bench_runup):
     assert np.array_equal(*angles)
 
 
-# After the merge of issues 12 and 14 (the new tacho cleaning, pLSCF moment tree and selection in the core) the
-# tacho-based 810 Hz mode reads 806.5 Hz and the tacholess one 809.3 Hz on the 0 -> 1000 rpm run: 0.35 %, above the
-# 0.3 % bar. Not yet understood; kept visible as an expected failure until it is.
-MERGED_BIAS = pytest.mark.xfail(reason="0.35 % between tacho and tacholess 810 Hz modes since the merge", strict=False)
-
-
 @pytest.mark.parametrize(
     "runup",
-    [pytest.param("bench_runup", marks=MERGED_BIAS), pytest.param("bench_runup_from_100", marks=pytest.mark.slow)],
+    ["bench_runup", pytest.param("bench_runup_from_100", marks=pytest.mark.slow)],
 )
 def test_obma_frequencies_match_the_tacho_analysis(runup, request):
-    """Every mode of the tacho-based analysis (orders from detect_orders) within 0.3 % of the nearest tacholess one:
-    over six simulated run-ups (benchmarks/bench_tacholess.py, both profiles) the 646 Hz mode differs by at most
-    0.12 % and the 810 Hz mode by at most 0.07 %."""
+    """Every mode that the tacho-based analysis (orders from detect_orders) determines to within the bar (its
+    reported σ_f under 0.3 %: the 646 and 810 Hz modes) within 0.3 % of the nearest tacholess one; the ~905 Hz mode
+    (ζ ≈ 9 %, σ_f ≈ 0.6 %) is found with the tacho only. Over six simulated run-ups (benchmarks/bench_tacholess.py,
+    both profiles) see benchmarks/RESULTS.md for the differences."""
     rec = request.getfixturevalue(runup).to_recording(list(CHANNELS))
     with_tacho = gearoma.analyze(rec, band=(300.0, 1100.0))
     orders = [p.order for p in with_tacho.orders]
@@ -165,8 +160,10 @@ def test_obma_frequencies_match_the_tacho_analysis(runup, request):
         sidebands=(CARRIER,),
     )
     assert not without.angle.zero_known and "tacholess" in without.summary()
-    assert with_tacho.modes.freq_hz.size >= 2
-    for f in with_tacho.modes.freq_hz:
+    m = with_tacho.modes
+    sharp = m.freq_hz[m.freq_std < 0.003 * m.freq_hz]
+    assert [any(abs(f / f0 - 1) < 0.005 for f in sharp) for f0 in (646.0, 810.0)] == [True, True], m
+    for f in sharp:
         nearest = without.modes.freq_hz[np.argmin(np.abs(without.modes.freq_hz - f))]
         assert abs(nearest / f - 1) < 0.003, (f, without.modes.freq_hz)
 

@@ -71,6 +71,16 @@ def sweep_rates(modes: ModalResult, sweeps) -> tuple[np.ndarray, np.ndarray]:
     return eta, need
 
 
+def _canonical_turn(values: np.ndarray) -> complex:
+    """The unit factor e^{−jφ} that makes Σ |O|²·O² over the channels and lines of one order function `values`
+    (n_channels, n) real and positive: a phase reference taken from the data, chiefly from its strongest
+    response. An order function's phase moves with the angle's zero (by e^{−j2πo} when the zero moves one
+    revolution), and the real-coefficient pLSCF numerators cannot absorb that (docs/algorithms.md §3.3); turned by
+    this factor, ``values·e^{jψ}`` gives the same data for any ψ (up to the sign, which the fit ignores)."""
+    s = np.sum(np.abs(values) ** 2 * values**2)
+    return complex(np.exp(-0.5j * np.angle(s))) if s != 0 else 1.0 + 0j
+
+
 def obma(
     order_functions,
     *,
@@ -165,10 +175,15 @@ def obma(
         raise ValueError(f"cap_hz: must be > 0, got {cap_hz}")
     fit_groups: list[tuple] = []
     lsfd_data = []
+    turns = []
     for _, f, v, _ in groups:
         jw2 = (2j * np.pi * f) ** 2
+        lsfd_data.append((f, (v / jw2)[:, None, :]))
+        # The fit sees each order function in its own phase reference, so the poles do not depend on the angle's
+        # zero; the LSFD shapes (and the diagram's shapes, turned back below) keep the phases between orders.
+        turns.append(_canonical_turn(v))
+        v = v * turns[-1]
         comp = v / jw2
-        lsfd_data.append((f, comp[:, None, :]))
         if compensate:
             w = np.broadcast_to(np.minimum(1.0, (f / cap) ** 2), v.shape).copy()
             fit_groups.append((f, np.ascontiguousarray(comp[:, None, :]), w))
@@ -188,6 +203,8 @@ def obma(
     )
     recipe = ("plscf", fit_groups, kwargs, None)
     diagram = diagram_of(recipe, "plscf", lsfd_data, conjugate="independent")
+    back = np.concatenate([np.full(g[2].shape[0], 1 / t) for g, t in zip(groups, turns)])[:, None]
+    diagram = replace(diagram, _shapes=tuple(s * back if s.size else s for s in diagram._shapes))
     if max_order == "auto":
         diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
     modes = diagram.select(freqs, **select_options)
