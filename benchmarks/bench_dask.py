@@ -29,6 +29,17 @@ def _noop(x):
     return x
 
 
+def _warm(path: str | None = None) -> int:
+    """On every worker (``client.run``), before the timing, as a long-lived cluster's workers are warm: gearoma
+    imported, the pool a task uses started (``distributed._run_task``), one short run-up and, given a file, its
+    analysis done (the readers imported, first-call tables built). Returns the process id."""
+    if path is None:
+        distributed._run_task(lambda b: gearoma.simulate_runup(b, **{**RUN, "duration": 0.5}), gearoma.Bench.paper(400))
+    else:
+        distributed._run_task(lambda p: gearoma.analyze(io.read_recording(p), band=ANALYSIS["band"]), path)
+    return os.getpid()
+
+
 def _peak_rss_mb() -> float:
     """Peak resident memory of this process since it started, MB (on a worker: the worker's)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -78,9 +89,10 @@ def run(h) -> None:
         benches = [gearoma.Bench.paper(load) for load in LOADS]
         gearoma.set_num_threads(2)
         try:
-            # Warm-up: imports on the workers, the pools.
+            # Warm-up: here and on every worker (client.run reaches each one, unlike two tasks, which the scheduler
+            # may give to one worker), so that neither side's first-call costs fall in the timing.
             gearoma.simulate_many(benches[:2], **{**RUN, "duration": 0.5})
-            gearoma.simulate_many(benches[:2], client=client, **{**RUN, "duration": 0.5})
+            client.run(_warm)
             t_cluster = _side_by_side(
                 h,
                 "8 run-ups (10 s at 40 kHz)",
@@ -90,7 +102,8 @@ def run(h) -> None:
             runs = gearoma.simulate_many(benches[:4], **RUN)
             paths = [str(io.write_npz(r.to_recording(), tmp / f"load{i}.npz")) for i, r in enumerate(runs)]
             eight = paths * 2
-            gearoma.analyze_many(paths[:2], client=client, **ANALYSIS)
+            gearoma.analyze(io.read_recording(paths[0]), band=ANALYSIS["band"])  # the same first call here
+            client.run(_warm, paths[0])
             a_cluster = _side_by_side(
                 h,
                 "8 analyses of NPZ files (10 s run-ups), results written under out_dir",

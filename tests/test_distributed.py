@@ -126,6 +126,8 @@ def test_analyze_many_on_the_cluster_equals_local_and_reports_bad_files(client, 
         for fa, fb in zip(a.order_functions, b.order_functions):
             np.testing.assert_array_equal(fa.values, fb.values)
         np.testing.assert_array_equal(a.angle.pulse_times, b.angle.pulse_times)
+        # The returned diagram recomputes its core fit only when asked (here a new selection): the same, bit for bit.
+        assert_modes_equal(a.stabilization.select(tol_mac=0.2), b.stabilization.select(tol_mac=0.2))
     assert local.entries == remote.entries
     with pytest.raises(ValueError, match="missing.npz"):
         remote.modes(1)

@@ -78,9 +78,23 @@ def check_client(client) -> None:
         raise TypeError(f"client: expected a dask.distributed.Client, got {type(client).__name__}")
 
 
+def _worker_threads() -> int:
+    """The number of threads of the Dask worker this runs on (1 outside a worker)."""
+    try:
+        from distributed import get_worker
+
+        return max(1, int(get_worker().state.nthreads))
+    except (ImportError, ValueError, AttributeError):
+        return 1
+
+
 def _run_task(func: Callable[[Any], Any], spec: Any) -> Any:
-    """On the worker: the core on one thread (the worker's threads are the parallelism), then the task."""
-    _core.set_num_threads(1)
+    """On the worker: the core on a pool of as many threads as the worker has (the worker's threads are the
+    parallelism: with one, each task runs the core on one thread; with several, their tasks share the pool), then
+    the task. The pool is started by a worker's first task and kept, not restarted per task."""
+    n = _worker_threads()
+    if _core.get_num_threads() != n:
+        _core.set_num_threads(n)
     return func(spec)
 
 

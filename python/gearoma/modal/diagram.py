@@ -52,10 +52,18 @@ class Stabilization:
     _participation: tuple
     _data: tuple = field(default=(), repr=False)  # ((freq_hz, frf (n_out, n_ref, n)), ...) groups
     _lsfd_conjugate: str = "real"
-    _raw: Any = field(default=None, repr=False)  # the _core.Diagram
+    _raw: Any = field(default=None, repr=False)  # the _core.Diagram (None after unpickling until it is needed)
     # How the core diagram was computed: (estimator, groups, keywords, truncation order). A pickle (a Dask task's
-    # result, docs/distributed.md) carries this instead of the core's fits and recomputes them, bit for bit.
+    # result, docs/distributed.md) carries this instead of the core's fits and recomputes them, bit for bit, when
+    # they are first needed (labels, select, truncated): a result that is only read costs its receiver nothing.
     _recipe: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def _diagram(self):
+        """The core diagram: kept, or recomputed from the recipe on first use after unpickling."""
+        if self._raw is None:
+            object.__setattr__(self, "_raw", core_diagram(self._recipe))
+        return self._raw
 
     def __reduce__(self):
         if self._recipe is None:
@@ -107,7 +115,7 @@ class Stabilization:
             self._participation[:k],
             self._data,
             self._lsfd_conjugate,
-            self._raw.truncated(max_order),
+            self._diagram.truncated(max_order),
             None if self._recipe is None else (*self._recipe[:3], max_order),
         )
 
@@ -122,7 +130,7 @@ class Stabilization:
         vectors for LSCE), over the outputs whose data reach the pole's frequency. Returns a list with one array of
         letters per order.
         """
-        flat = _core.stability_labels(self._raw, **_tolerances(tol_freq, tol_damping, tol_mac, levels))
+        flat = _core.stability_labels(self._diagram, **_tolerances(tol_freq, tol_damping, tol_mac, levels))
         letters = flat.view("S1").astype("<U1")
         return np.split(letters, np.cumsum([p.size for p in self._poles])[:-1])
 
@@ -156,7 +164,7 @@ class Stabilization:
         if freqs is not None:
             freqs = real_array(freqs, "freqs")
         sel = _core.select_modes(
-            self._raw,
+            self._diagram,
             **_tolerances(tol_freq, tol_damping, tol_mac, levels),
             min_fraction=float(min_fraction),
             pick_tol=real_scalar(pick_tol, "pick_tol"),
@@ -285,8 +293,7 @@ def core_diagram(recipe):
 
 
 def _unpickled(orders, dt, method, poles, shapes, participation, data, conjugate, recipe) -> Stabilization:
-    raw = core_diagram(recipe)
-    return Stabilization(orders, dt, method, poles, shapes, participation, data, conjugate, raw, recipe)
+    return Stabilization(orders, dt, method, poles, shapes, participation, data, conjugate, None, recipe)
 
 
 def diagram_of(recipe, method: str, data=(), conjugate: str = "real") -> Stabilization:
