@@ -72,6 +72,25 @@ class CleaningReport:
         How far the low level moves over the record (max − min), unit of the tacho signal; 0 for given levels.
     ppr : int
         Pulses per revolution.
+
+    Examples
+    --------
+    A one-pulse-per-revolution tacho (V) of a 600 → 3000 rpm run-up with one pulse missing and one spike: the
+    spike's edge is dropped, the missing pulse is counted (its angle index advances by two):
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)
+    >>> tacho[(theta > 100) & (theta < 101)] = 0.0  # a pulse the sensor missed
+    >>> tacho[(theta > 150.7) & (theta < 150.71)] = 5.0  # a spike
+    >>> report = gearoma.ShaftAngle.from_tacho(tacho, fs).report
+    >>> report.n_edges, report.n_dropped, report.inserted_indices.tolist()
+    (239, 1, [99])
+    >>> round(float(report.dropped_times[0]), 3)  # s
+    6.017
     """
 
     levels: tuple[float, float]
@@ -137,6 +156,29 @@ class ShaftAngle:
     :meth:`from_speed` (a speed-trace channel) or :meth:`from_vibration` (the ridge of an order family). Valid
     from the first to the last knot (``span``); it is never extrapolated, and queries outside raise
     ``ValueError``. Only a pulse fixes the angle zero (``zero_known``).
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> angle
+    ShaftAngle(238.00 rev over 0.0976–7.9800 s, ppr=1, 239 knots)
+    >>> round(float(angle.rpm(4.0)), 1), angle.zero_known  # rev/min at 4 s
+    (1800.0, True)
+
+    The same angle from the known speed, with θ = 0 at t = 0 (rev):
+
+    >>> exact = gearoma.ShaftAngle.from_rpm(t, 60 * (10 + 5 * t))
+    >>> round(float(exact.angle(4.0)), 6), round(float(exact.time_at(80.0)), 6)  # rev at 4 s, s at 80 rev
+    (80.0, 4.0)
     """
 
     __slots__ = ("_core", "_recipe", "ppr", "ridge")
@@ -529,6 +571,29 @@ def resample_to_angle(
         Output angles, rev (the span where the angle model and the kernel both have data).
     y : ndarray, shape (m,) or (n_channels, m)
         Resampled signal, unit of x.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> theta_j, y = gearoma.resample_to_angle(x, fs, angle, samples_per_rev=64)
+    >>> float(theta_j[1] - theta_j[0])  # rev
+    0.015625
+
+    In the angle domain the orders are plain cosines of θ (the tacho's zero is a pulse, whole revolutions from the
+    true one):
+
+    >>> truth = np.cos(20 * np.pi * theta_j) + 0.5 * np.cos(40 * np.pi * theta_j)
+    >>> bool(np.abs(y - truth).max() < 0.01)
+    True
     """
     arr, x2 = _signal(x)
     r = _core.resample_to_angle(
@@ -563,6 +628,26 @@ class OrderMap:
         Magnitudes in the ``amplitude`` convention: a tone of peak A on a line reads A ("peak"), A/√2
         ("rms") or A²/2 ("power"), unit of x (squared for power). Off a line the Hann window reads up to
         1.42 dB low: use :meth:`order_cut` for a band reading.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> om = gearoma.order_map(x, fs, angle, max_order=25.0)
+    >>> om.values.shape  # (channels, order lines, blocks)
+    (1, 101, 235)
+    >>> om.values[0, [40, 80]].mean(axis=1).round(4).tolist()  # lines 10 and 20, m/s² peak
+    [1.0, 0.5]
+    >>> om.order_cut(20.0).mean().round(4)
+    np.float64(0.5)
     """
 
     orders: np.ndarray
@@ -645,6 +730,24 @@ def order_map(
         Angle grid (default: the next power of two >= 2.5 × max_order).
     speed_floor : float
         See :func:`resample_to_angle`.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> om = gearoma.order_map(x, fs, angle, max_order=25.0, revs_per_block=4.0)
+    >>> om.orders[[40, 80]].tolist(), om.values[0, [40, 80]].mean(axis=1).round(4).tolist()  # m/s² peak
+    ([10.0, 20.0], [1.0, 0.5])
+    >>> om.rpm[[0, -1]].round(0).tolist()  # first and last block, rev/min
+    [684.0, 2982.0]
     """
     _arr, x2 = _signal(x)
     amplitude = choice(amplitude, "amplitude")
@@ -694,6 +797,27 @@ class OrderFunction:
 
     ``freq_hz = order·rpm/60`` ascends with rpm in a run-up; in a run-down it descends: :meth:`sorted` returns
     the blocks in ascending frequency, as the modal estimators need.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> of = gearoma.order_function(x, fs, angle, 20.0)
+    >>> of
+    OrderFunction(order=20, 235 blocks 684–2982 rpm, channels=('ch0',), method='cot', amplitude='peak', reference='tacho')
+    >>> of.values.shape, of.freq_hz[[0, -1]].round(1).tolist()  # Hz
+    ((1, 235), [227.9, 994.0])
+    >>> fast = of.select(of.rpm > 2000)  # the blocks above 2000 rpm
+    >>> fast.values.shape
+    (1, 136)
     """
 
     order: float
@@ -849,6 +973,29 @@ def order_function(
     Returns
     -------
     OrderFunction
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> of = gearoma.order_function(x, fs, angle, 20.0)
+    >>> a = of.values[0]  # complex peak amplitude, m/s², phase re the tacho
+    >>> round(float(np.abs(a).min()), 4), round(float(np.abs(a).max()), 4), bool(np.abs(np.angle(a)).max() < 1e-3)
+    (0.5, 0.5, True)
+
+    Order 20 estimated jointly with order 10 on the original samples:
+
+    >>> tv = gearoma.order_function(x, fs, angle, 20.0, method="tvdft", compensate=[10.0])
+    >>> round(float(np.abs(tv.values).mean()), 4)
+    0.5
     """
     _arr, x2 = _signal(x)
     method = choice(method, "method")
@@ -939,6 +1086,24 @@ def vold_kalman(
     -------
     ndarray of complex128, shape (n_orders, n) or (n_channels, n_orders, n)
         Envelopes c_k (peak convention, unit of x, phase at θ = 0) at every sample; NaN outside the angle span.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> env = gearoma.vold_kalman(x, fs, angle, [10.0, 20.0], bandwidth_orders=0.5)
+    >>> env.shape
+    (2, 32000)
+    >>> np.nanmedian(np.abs(env), axis=1).round(3).tolist()  # m/s² peak
+    [1.0, 0.5]
     """
     arr, x2 = _signal(x)
     ords = _orders(orders, "orders")

@@ -38,6 +38,18 @@ def mac(a, b=None) -> np.ndarray:
     """Modal assurance criterion between the columns of `a` (n_dof, n_a) and `b` (n_dof, n_b), in [0, 1].
 
     MAC_ij = |a_iᴴ b_j|² / ((a_iᴴ a_i)(b_jᴴ b_j)); `b` defaults to `a`. 1-D inputs are single vectors.
+
+    Examples
+    --------
+    MAC is 1 for proportional shapes (whatever the complex scale) and 0 for orthogonal ones:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> a = np.array([[1.0, 1.0], [1.0, -1.0], [0.0, 0.5]])  # two orthogonal shapes at three outputs
+    >>> gearoma.mac(a, 2j * a).round(3).tolist()
+    [[1.0, 0.0], [0.0, 1.0]]
+    >>> round(float(gearoma.mac([1.0, 0.5, 0.0], [1.0, 0.6, 0.1])), 3)  # two close shapes
+    0.987
     """
     a = finite(complex_array(a, "a", (1, 2)), "a")
     b = a if b is None else finite(complex_array(b, "b", (1, 2)), "b")

@@ -42,6 +42,26 @@ class Stabilization:
     (rad/s, Re λ < 0), `.freq_hz(n)`, `.damping(n)`, `.shapes(n)` (n_out, n_poles) and `.participation(n)`
     (n_ref, n_poles). Keeps the data it came from for `.plot()` and for LSFD shapes in `.select()`, and the core's
     diagram for the selection.
+
+    Examples
+    --------
+    The diagram of receptances (m/N) of two modes (100 Hz at 2 %, 180 Hz at 1 %) at two outputs: the poles of one
+    model order, their stability letters, and the modes selected from all orders:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 250.0, 401)
+    >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
+    >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
+    >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> stab = gearoma.plscf(f, frf, max_order=8)
+    >>> stab.orders.tolist()
+    [1, 2, 3, 4, 5, 6, 7, 8]
+    >>> stab.freq_hz(4).round(3).tolist(), stab.labels()[4].tolist()
+    ([100.0, 180.0], ['s', 's'])
+    >>> stab.select().freq_hz.round(3).tolist()
+    [100.0, 180.0]
     """
 
     orders: np.ndarray

@@ -76,6 +76,25 @@ def plscf(
     -------
     Stabilization
         Per-order poles (rad/s), shapes and participation factors; `.select()` gives the modes.
+
+    Examples
+    --------
+    Receptances (m/N) of two modes, 100 Hz at 2 % and 180 Hz at 1 % damping, at two outputs, on 401 lines from
+    50 to 250 Hz; the diagram up to model order 8 gives both back:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 250.0, 401)
+    >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
+    >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
+    >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> stab = gearoma.plscf(f, frf, max_order=8)
+    >>> stab
+    Stabilization(plscf, orders 1…8, 10 poles)
+    >>> modes = stab.select()
+    >>> modes.freq_hz.round(3).tolist(), (100 * modes.damping).round(3).tolist()
+    ([100.0, 180.0], [2.0, 1.0])
     """
     f, h = frf3(freq_hz, frf)
     max_order = model_order(max_order)
@@ -109,6 +128,19 @@ def lsce(freq_hz, frf, *, max_order: int, min_order: int = 1, skip: int = 1, n_s
     Δt = 1/(2 f_max). `skip` leading IRF samples are left out (the t = 0 impulse of accelerance); `n_samples`
     IRF samples are used (0: half of them). Shapes are empty: labels use participation vectors. Its modes have
     no noise standard deviations (``freq_std`` is NaN).
+
+    Examples
+    --------
+    Receptance (m/N) of a 100 Hz mode with 2 % damping on the uniform grid 0.5, 1, …, 400 Hz:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = 0.5 * np.arange(1, 801)
+    >>> wn, w = 2 * np.pi * 100.0, 2 * np.pi * f
+    >>> frf = (1 / (wn**2 - w**2 + 0.04j * wn * w))[None, :]  # (1 output, 800 lines)
+    >>> modes = gearoma.lsce(f, frf, max_order=6).select()
+    >>> modes.freq_hz.round(1).tolist(), (100 * modes.damping).round(1).tolist()
+    ([100.0], [2.0])
     """
     f, h = frf3(freq_hz, frf)
     kwargs = dict(

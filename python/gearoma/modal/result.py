@@ -19,6 +19,27 @@ class Lsfd:
     `residues` A (n_out, n_ref, n_modes), `residues_conj` B (A* for a real structure), `lower`/`upper`
     (n_out, n_ref), all in the data's unit × rad/s (residues) or the data's unit × (rad/s)² (`lower`).
     `shapes` (n_out, n_modes): the residue column of the reference that sees each mode best, largest entry 1.
+
+    Examples
+    --------
+    The residues of two known modes (100 Hz at 2 %, 180 Hz at 1 %) in receptances (m/N) at two outputs: the
+    shapes come back, and the fitted model reproduces the data:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 250.0, 401)
+    >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
+    >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
+    >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> lam = -2 * np.pi * fn * zeta + 2j * np.pi * fn * np.sqrt(1 - zeta**2)  # poles, rad/s
+    >>> fit = gearoma.lsfd(f, frf, lam)
+    >>> fit.residues.shape  # (n_out, n_ref, n_modes)
+    (2, 1, 2)
+    >>> fit.shapes.real.round(3).tolist()
+    [[1.0, -1.0], [0.5, 1.0]]
+    >>> bool(np.allclose(fit.synthesize(f)[:, 0, :], frf))
+    True
     """
 
     poles: np.ndarray
@@ -66,6 +87,26 @@ def lsfd(freq_hz, frf, poles, *, residuals: bool = True, conjugate: str = "real"
         residuals are independent complex numbers (order functions of a rotating force, seed eq. 6).
     weights : array_like (n_freq,), optional
         Weight per line (≥ 0).
+
+    Returns
+    -------
+    Lsfd
+        Residues (the data's unit × rad/s) and the lower and upper residuals.
+
+    Examples
+    --------
+    Residues of a 100 Hz mode with 2 % damping in a receptance of unit modal mass (m/N): A = 1/(2jω_d),
+    so |A|·2ω_d = 1:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 150.0, 201)
+    >>> wn, w = 2 * np.pi * 100.0, 2 * np.pi * f
+    >>> frf = (1 / (wn**2 - w**2 + 0.04j * wn * w))[None, :]
+    >>> lam = wn * (-0.02 + 1j * np.sqrt(1 - 0.02**2))
+    >>> a = gearoma.lsfd(f, frf, [lam]).residues[0, 0, 0]
+    >>> round(float(abs(a) * 2 * lam.imag), 6)
+    1.0
     """
     f, h = frf3(freq_hz, frf)
     p = complex_array(poles, "poles", (1,))
@@ -103,6 +144,26 @@ class ModalResult:
     min_duration_s : ndarray (n_modes,)
         Run-up length at which η would be 0.1 with the same speed profile, stretched: duration × η/0.1, s.
         The last four default to NaN (unknown) when a result is built by hand.
+
+    Examples
+    --------
+    The modes a stabilization diagram selects from receptances (m/N) of two modes at two outputs:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 250.0, 401)
+    >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
+    >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
+    >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> modes = gearoma.plscf(f, frf, max_order=8).select()
+    >>> len(modes), modes.freq_hz.round(2).tolist(), (100 * modes.damping).round(2).tolist()
+    (2, [100.0, 180.0], [2.0, 1.0])
+    >>> modes.cluster_size.tolist()  # model orders that agree on each mode
+    [4, 4]
+    >>> np.abs(modes.shapes).round(3).tolist()  # largest entry 1
+    [[1.0, 1.0], [0.5, 1.0]]
+    >>> modes.to_csv("modes.csv")
     """
 
     freq_hz: np.ndarray
