@@ -88,6 +88,25 @@ class Recording:
         Time of the first sample, s.
     metadata : dict
         Free-form information (source file, test conditions, simulation parameters).
+
+    Examples
+    --------
+    Two seconds at 1 kHz of an accelerometer in g (10.2 V/g) and a 1 Hz tacho in V: the tacho channel is marked,
+    the others are responses, and ``to_si()`` converts g to m/s²:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], sensitivity=[10.2, np.nan], tacho_channel="tacho")
+    >>> rec
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: ring [g], tacho [V] (tacho))
+    >>> rec.response_channels, rec.duration  # names, s
+    (('ring',), 2.0)
+    >>> si = rec.to_si()
+    >>> si.units, round(float(si.channel("ring").max()), 4)  # 0.01 g peak in m/s²
+    (('m/s^2', 'V'), 0.0981)
     """
 
     data: np.ndarray
@@ -286,6 +305,22 @@ class FrequencyResponse:
         Unit label of the FRF ordinate (e.g. ``"m/s^2/N"``).
     metadata : dict
         Free-form information.
+
+    Examples
+    --------
+    The receptance (m/N) of a 100 Hz mode with 2 % damping at one output for one force, and the mode fitted from it:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 150.0, 201)
+    >>> wn, w = 2 * np.pi * 100.0, 2 * np.pi * f
+    >>> h = 1 / (wn**2 - w**2 + 0.04j * wn * w)
+    >>> fr = gearoma.FrequencyResponse(f, h[None, None, :], ["x"], ["F"], unit="m/N")
+    >>> fr
+    FrequencyResponse(1 outputs × 1 references, 201 lines 50–150 Hz, unit 'm/N')
+    >>> modes = gearoma.plscf(fr.freq_hz, fr.frf, max_order=8).select()
+    >>> modes.freq_hz.round(2).tolist(), (100 * modes.damping).round(2).tolist()
+    ([100.0], [2.0])
     """
 
     freq_hz: np.ndarray

@@ -29,6 +29,24 @@ def read_recording(path, *, fs: float | None = None, tacho: str | None = "tacho"
     ValueError
         An unknown suffix, a file that cannot be read fully, a file of FRFs instead of time records, or no
         channel named `tacho` (the message starts with the path or the argument).
+
+    Examples
+    --------
+    A recording written as CSV and as NPZ reads back the same way, whichever the format; the tacho is found by its
+    name:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho")
+    >>> for path in (io.write_csv(rec, "run.csv"), io.write_npz(rec, "run.npz")):
+    ...     back = io.read_recording(path)
+    ...     print(path, back.tacho_channel, bool(np.allclose(back.data, rec.data)))
+    run.csv tacho True
+    run.npz tacho True
     """
     p = Path(path)
     suffix = p.suffix.lower()

@@ -264,7 +264,26 @@ def _text(p: Path) -> str:
 
 
 def write_csv(recording: Recording, path) -> Path:
-    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel."""
+    """Write `recording` as CSV: a ``time [s]`` column, then one ``name [unit]`` column per channel.
+
+    Examples
+    --------
+    An accelerometer in g and a tacho in V, two seconds at 1 kHz: the header carries the names and units, and the
+    file reads back with its rate from the time column:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho")
+    >>> path = io.write_csv(rec, "run.csv")
+    >>> path.read_text().splitlines()[:2]
+    ['time [s],ring [g],tacho [V]', '0.0,0.0,0.0']
+    >>> io.read_csv(path, tacho="tacho")
+    Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: ring [g], tacho [V] (tacho))
+    """
     recording = recording_arg(recording)
     storable_names(recording, "CSV", forbidden="[]")
     with atomic(path) as tmp:
@@ -278,7 +297,24 @@ def write_csv(recording: Recording, path) -> Path:
 
 # --- NPZ ------------------------------------------------------------------------------------------------------------
 def write_npz(recording: Recording, path) -> Path:
-    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path."""
+    """Write `recording` losslessly as a NumPy ``.npz`` (metadata as JSON); returns the path.
+
+    Examples
+    --------
+    The samples, rate, units, tacho mark and metadata survive bit for bit:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma import io
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho")
+    >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho", metadata={"load": 200})
+    >>> back = io.read_npz(io.write_npz(rec, "run.npz"))
+    >>> bool(np.array_equal(back.data, rec.data)), back.fs, back.tacho_channel, back.metadata["load"]
+    (True, 1000.0, 'tacho', 200)
+    """
     recording = recording_arg(recording)
     storable_names(recording, "NPZ")
     with atomic(path) as tmp:

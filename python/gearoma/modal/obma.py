@@ -20,7 +20,31 @@ MAX_SWEEP_RATE = 0.1
 
 class SweepRateWarning(UserWarning):
     """An identified mode was swept faster than quasi-stationary identification allows (η > 0.1): its damping
-    and frequency carry a sweep bias; ``ModalResult.min_duration_s`` says how long a run-up would do."""
+    and frequency carry a sweep bias; ``ModalResult.min_duration_s`` says how long a run-up would do.
+
+    Examples
+    --------
+    Order 10 of a 600 → 3000 rpm run-up in 8 s sweeps a 300 Hz mode with 1 % damping at 50 Hz/s: η ≈ 1.4, far
+    above 0.1. The warning names the mode and the run-up length that would do:
+
+    >>> import warnings
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev
+    >>> r = 10 * (10 + 5 * t) / 300.0
+    >>> x = np.real(r**2 / (1 - r**2 + 0.02j * r) * np.exp(20j * np.pi * theta))  # ζ = 1 %
+    >>> angle = gearoma.ShaftAngle.from_rpm(t, 60 * (10 + 5 * t))
+    >>> of = gearoma.order_function(x, fs, angle, 10.0)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _, modes = gearoma.obma(of, max_order=16)
+    >>> caught[0].category.__name__, bool(modes.sweep_rate[0] > 1)
+    ('SweepRateWarning', True)
+    >>> print(caught[0].message)  # doctest: +ELLIPSIS
+    swept too fast for quasi-stationary identification (η > 0.1): ... Hz (η 1..., needs a ... s run-up)
+    """
 
 
 def _order_function_arrays(of, i):
@@ -125,6 +149,27 @@ def obma(
         The diagram, and the selected modes with shapes (n_order_functions·n_channels, n_modes) from an LSFD
         with independent complex residues of the λ and λ* terms, noise standard deviations, and the sweep rate η
         of each mode with the run-up length it needs (a :class:`SweepRateWarning` when some η exceeds 0.1).
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s whose order 10 drives a 300 Hz mode with 5 % damping (the steady response
+    of a single-mode accelerance, m/s²), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> of = gearoma.order_function(x, fs, angle, 10.0)
+    >>> stab, modes = gearoma.obma(of, max_order=16)
+    >>> modes.freq_hz.round(0).tolist(), (100 * modes.damping).round(1).tolist()  # Hz, %
+    ([300.0], [5.0])
+    >>> bool(modes.sweep_rate[0] < 0.1)  # η = (df/dt)/(2ζf)² = 50/30² ≈ 0.055: quasi-stationary
+    True
     """
     if hasattr(order_functions, "values"):
         ofs = [order_functions]
