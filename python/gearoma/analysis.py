@@ -52,7 +52,34 @@ class OrderCandidate:
 
 @dataclass(frozen=True)
 class AnalysedOrder:
-    """An order the chain analysed: its value, where it comes from and how strongly it shows in the order map."""
+    """An order the chain analysed: its value, where it comes from and how strongly it shows in the order map.
+
+    Examples
+    --------
+    A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
+    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> first = gearoma.analyze(rec, orders=[10.0], max_model_order=16).orders[0]
+    >>> first
+    AnalysedOrder(order=10.0, harmonic=None, sideband=None, level_db=0.0, source='user', excitation=10.0)
+    >>> first.label
+    '10.000'
+
+    A mesh harmonic of the paper bench, as :func:`gearoma.study.mesh_candidates` names it:
+
+    >>> from gearoma.study import AnalysedOrder
+    >>> AnalysedOrder(64.197, 5, 0, -3.0, "mesh harmonic").label
+    '64.197 (5×GMF)'
+    """
 
     order: float
     harmonic: int | None  # mesh-cycle harmonic l (None for an order that is no candidate)
@@ -78,7 +105,28 @@ class FrameOrderFunction:
     """An order function on the frequency axis of the frame where its excitation lives (what OBMA fits).
 
     A mesh harmonic l seen through a carrier sideband s (order l·gmf + s·c) is excited at the carrier-frame
-    frequency l·f_m, where the model's modes are; its housing-frame frequency is (l·gmf + s·c)·rpm/60."""
+    frequency l·f_m, where the model's modes are; its housing-frame frequency is (l·gmf + s·c)·rpm/60.
+
+    Examples
+    --------
+    A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
+    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> fitted = gearoma.analyze(rec, orders=[10.0], max_model_order=16).obma_inputs[0]
+    >>> fitted.order, fitted.channels, fitted.values.shape
+    (10.0, ('acc',), (1, 949))
+    >>> bool(np.allclose(fitted.freq_hz, fitted.order * fitted.rpm / 60))  # fixed frame: order·rpm/60, Hz
+    True
+    """
 
     order: float
     freq_hz: np.ndarray
@@ -147,6 +195,19 @@ class AnalysisSettings:
         OBMA band, Hz (default: the span of the order functions).
     max_model_order : int
         Highest pLSCF model order.
+
+    Examples
+    --------
+    >>> import gearoma
+    >>> s = gearoma.AnalysisSettings(orders=[64.0], band=(300.0, 1100.0), max_model_order=24)
+    >>> s.orders, s.band, s.method
+    ((64.0,), (300.0, 1100.0), 'cot')
+
+    A bad setting raises at once, naming it:
+
+    >>> gearoma.AnalysisSettings(overlap=1.5)
+    Traceback (most recent call last):
+    ValueError: overlap: must be in [0, 1), got 1.5
     """
 
     channels: tuple[str, ...] | None = None
@@ -220,7 +281,34 @@ class AnalysisSettings:
 
 @dataclass(frozen=True, eq=False)
 class Analysis:
-    """Everything :func:`analyze` computed on one recording."""
+    """Everything :func:`analyze` computed on one recording.
+
+    Examples
+    --------
+    A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
+    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> a = gearoma.analyze(rec, orders=[10.0], max_model_order=16)
+    >>> a.angle
+    ShaftAngle(238.00 rev over 0.0976–7.9800 s, ppr=1, 239 knots)
+    >>> [p.label for p in a.orders], a.order_functions[0].values.shape
+    (['10.000'], (1, 949))
+    >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()  # Hz, %
+    ([300.0], [5.0])
+    >>> a.shape_rows  # the (order, channel) of each row of the mode shapes
+    [(AnalysedOrder(order=10.0, harmonic=None, sideband=None, level_db=0.0, source='user', excitation=10.0), 'acc')]
+    >>> print(a.summary().splitlines()[0])
+    Recording(2 channels × 32000 samples at 4000 Hz, 8.000 s: acc [m/s^2], tacho [V] (tacho))
+    """
 
     recording: Recording
     settings: AnalysisSettings  # as used: channels and max_order resolved
@@ -431,6 +519,32 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     Analysis
         With ``settings`` as used (channels and max_order resolved): ``analyze(recording, result.settings)``
         repeats the analysis bit for bit.
+
+    Examples
+    --------
+    A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
+    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> a = gearoma.analyze(rec, orders=[10.0], max_model_order=16)
+    >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()  # Hz, %
+    ([300.0], [5.0])
+
+    Without ``orders`` the chain finds them (:func:`gearoma.detect_orders`) and says so in its notes:
+
+    >>> auto = gearoma.analyze(rec, max_model_order=16)
+    >>> [round(p.order, 2) for p in auto.orders], auto.notes
+    ([10.0], ('orders: the 1 strongest of the 1 that detect_orders found',))
+    >>> auto.modes.freq_hz.round(0).tolist()
+    [300.0]
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording: expected a Recording, got {type(recording).__name__}")

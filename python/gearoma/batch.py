@@ -43,6 +43,33 @@ class AnalysisBatch:
         under ``out_dir`` or None), ``freq_hz`` (Hz) and ``damping`` (ratios) of the identified modes, ``error``.
     out_dir : Path or None
         Where the per-input results and ``manifest.json`` are.
+
+    Examples
+    --------
+    Two recordings of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
+    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho, the second without its tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> no_tacho = gearoma.Recording(x, fs, ["acc"], ["m/s^2"])
+    >>> batch = gearoma.analyze_many([rec, no_tacho], orders=[10.0], max_model_order=16, progress=False)
+    >>> batch
+    AnalysisBatch(2 inputs, 1 failed)
+    >>> [e["status"] for e in batch.entries], batch.modes(0).freq_hz.round(0).tolist()
+    (['ok', 'failed'], [300.0])
+
+    Written under a folder, the batch reads back from its manifest:
+
+    >>> on_disk = gearoma.analyze_many([rec], orders=[10.0], max_model_order=16, out_dir="batch", progress=False)
+    >>> on_disk.manifest.name, gearoma.AnalysisBatch.load("batch").modes(0).freq_hz.round(0).tolist()
+    ('manifest.json', [300.0])
     """
 
     inputs: tuple[str, ...]
@@ -191,6 +218,28 @@ def analyze_many(
     AnalysisBatch
         Every input's result or failure: a failed input (unreadable file, no tacho, no order to analyse...) does not
         stop the others; ``failures`` names it with its exception, and the manifest records it.
+
+    Examples
+    --------
+    A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
+    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho, written to a file, and the same signal without its tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs  # 8 s
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
+    >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
+    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> no_tacho = gearoma.Recording(x, fs, ["acc"], ["m/s^2"])
+    >>> path = gearoma.io.write_npz(rec, "run.npz")
+    >>> batch = gearoma.analyze_many([path, no_tacho], orders=[10.0], max_model_order=16, progress=False)
+    >>> batch.inputs, batch.modes(0).freq_hz.round(0).tolist()
+    (('run.npz', 'recording 1'), [300.0])
+    >>> print(batch.failures[0])  # doctest: +ELLIPSIS
+    recording 1: ValueError: recording: has neither a tacho nor a speed channel; ...
     """
     if isinstance(recordings_or_paths, (str, bytes, os.PathLike)) or not isinstance(recordings_or_paths, Sequence):
         kind = type(recordings_or_paths).__name__
