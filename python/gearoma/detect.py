@@ -82,7 +82,30 @@ class SidebandPair:
 
 @dataclass(frozen=True, eq=False)
 class DetectedOrders:
-    """What :func:`detect_orders` found: the orders (ascending), their families and sideband pairs, and the map."""
+    """What :func:`detect_orders` found: the orders (ascending), their families and sideband pairs, and the map.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²) with
+    sidebands 10 ± 0.5 (0.2 m/s², a modulation at half the shaft speed), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)
+    >>> x += 0.2 * (np.cos(19 * np.pi * theta) + np.cos(21 * np.pi * theta))
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> found = gearoma.detect_orders(x, fs, angle, max_order=25.0)
+    >>> found
+    DetectedOrders(4 orders within 40 dB, families: f0=10.0000±0.5000 (4), 1 sideband pairs)
+    >>> found.values.round(3).tolist(), [round(d.level_db, 1) for d in found.orders]  # orders, dB re the strongest
+    ([9.5, 10.0, 10.5, 20.0], [-14.0, 0.0, -14.0, -6.0])
+    >>> [d.label for d in found.strongest(2)]
+    ['10.000 (F0: 1·f0)', '20.000 (F0: 2·f0)']
+    """
 
     orders: tuple[DetectedOrder, ...]
     families: tuple[OrderFamily, ...]
@@ -234,6 +257,30 @@ def detect_orders(
     ValueError
         ``angle``: a constant speed (orders cannot be told from fixed frequencies); ``revs_per_block``: fewer than
         four blocks in the record; or any bad argument, named.
+
+    Examples
+    --------
+    A run-up from 600 to 3000 rpm in 8 s at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²) with
+    sidebands 10 ± 0.5 (0.2 m/s², a modulation at half the shaft speed), and a one-pulse-per-revolution tacho:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> fs = 4000.0
+    >>> t = np.arange(32000) / fs
+    >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)
+    >>> x += 0.2 * (np.cos(19 * np.pi * theta) + np.cos(21 * np.pi * theta))
+    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)
+    >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    >>> found = gearoma.detect_orders(x, fs, angle, max_order=25.0)
+    >>> print(found.table())
+        order     level  persist  channel              family
+        9.500   -14.0 dB     1.00  ch0                  (F0: 1·f0−c)
+       10.000     0.0 dB     1.00  ch0                  (F0: 1·f0)
+       10.500   -14.0 dB     1.00  ch0                  (F0: 1·f0+c)
+       20.000    -6.0 dB     1.00  ch0                  (F0: 2·f0)
+    F0: f0 = 10.0000, sidebands ±0.5000, 4 members
+    pair 9.500 / 10.500 around 10.000
     """
     level_db = positive(level_db, "level_db")
     revs_per_block = positive(revs_per_block, "revs_per_block")

@@ -40,6 +40,17 @@ class TaskFailure:
         The input as it reads: a file path, ``"bench 2 (load 400 N·m)"``, ``"start 3"``.
     error : BaseException
         The exception the task raised (its own type, re-raised from the worker).
+
+    Examples
+    --------
+    :func:`gearoma.analyze_many` reports an input it could not analyse as a failure and goes on with the others:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> no_tacho = gearoma.Recording(np.zeros((1, 4000)), 1000.0, ["acc"], ["m/s^2"])
+    >>> failure = gearoma.analyze_many([no_tacho], progress=False).failures[0]
+    >>> failure.index, failure.input, type(failure.error).__name__
+    (0, 'recording 0', 'ValueError')
     """
 
     index: int
@@ -59,6 +70,20 @@ class TaskError(Exception):
         The failed tasks, in input order, each naming its input.
     results : list
         Every task's result in input order, None where it failed.
+
+    Examples
+    --------
+    What a caller of a distributed workflow (``simulate_many``, ``calibrate`` or ``paper_study`` with a ``client``)
+    catches when a task failed: the failures name their inputs, the other results are kept:
+
+    >>> from gearoma import TaskError, TaskFailure
+    >>> failure = TaskFailure(1, "bench 1 (load 900 N·m)", ValueError("load: 900 is above 800 N·m"))
+    >>> err = TaskError("simulate_many", [failure], ["run 0", None])
+    >>> print(err)
+    simulate_many: 1 of 2 tasks failed:
+      bench 1 (load 900 N·m): ValueError: load: 900 is above 800 N·m
+    >>> err.results[0], err.failures[0].index
+    ('run 0', 1)
     """
 
     def __init__(self, what: str, failures: Sequence[TaskFailure], results: list):
