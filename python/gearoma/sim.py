@@ -61,6 +61,22 @@ class RunUp:
         Input-shaft angle at each pulse, rev.
     metadata : dict
         Load, speed profile, solver, rates and the other settings of the run.
+
+    Examples
+    --------
+    Half a second of the paper bench at 200 N·m run up from 0 to 1000 rpm (a short run to keep the example fast):
+
+    >>> import gearoma
+    >>> run = gearoma.simulate_runup(200.0, duration=0.5, fs=20_000.0, outputs=["T.ring.tangential"], progress=False)
+    >>> run
+    RunUp(2501 samples at 5000 Hz over 0.500 s, 0→1000 rpm, 4 tacho pulses; T.ring.tangential [m/s^2])
+    >>> run.metadata["load"], run.metadata["fs_integration"]  # N·m, Hz
+    (200.0, 20000.0)
+
+    As a measured-data recording, with the tacho as its last channel:
+
+    >>> run.to_recording()
+    Recording(2 channels × 2501 samples at 5000 Hz, 0.500 s: T.ring.tangential [m/s^2], tacho [V] (tacho))
     """
 
     t: np.ndarray
@@ -449,6 +465,20 @@ def simulate_system(
     ValueError
         Shapes or values out of range (naming the argument), a step too coarse for the mesh frequency (with the
         smallest admissible fs), or a run that diverged (with the time and the reason).
+
+    Examples
+    --------
+    One mass (1 kg) held by a gear mesh of 1e6 N/m mean stiffness (a rectangular wave, contact ratio 1.6) against a
+    100 N load, at a constant 600 rpm with 20 mesh cycles per revolution: the mean mesh force carries the load.
+
+    >>> import gearoma
+    >>> mesh = dict(k_mean=[1e6], contact_ratio=[1.6], offset=[0.0], mesh_order=20.0)
+    >>> run = gearoma.simulate_system([[1.0]], (0.0, 0.0), [[0.0]], [[1.0]], [100.0], rpm=600.0, duration=0.5,
+    ...                               fs=20_000.0, outputs={"x": ("displacement", [1.0])}, progress=False, **mesh)
+    >>> run
+    RunUp(2501 samples at 5000 Hz over 0.500 s, 600→600 rpm, 5 tacho pulses; x [m], mesh_force (1, 2501))
+    >>> round(float(run.mesh_force.mean()), 1)  # N
+    100.0
     """
     _flags(seed, progress)
     run, meta = _run_options(
@@ -564,6 +594,20 @@ def simulate_many(
     carrying its bench's parameters and the options; the runs are the same bit for bit (docs/distributed.md). If
     some runs fail, :class:`gearoma.distributed.TaskError` is raised after all finished, naming each failed bench
     (``.failures``) and holding the others' run-ups (``.results``).
+
+    Examples
+    --------
+    The paper bench at 200 and 800 N·m, half a second each at a constant 600 rpm, in one parallel call: the heavier
+    load deflects the meshes more and doubles the ring's vibration.
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> runs = gearoma.simulate_many([200.0, 800.0], rpm=600.0, duration=0.5, fs=20_000.0,
+    ...                              outputs=["T.ring.tangential"], progress=False)
+    >>> [r.metadata["load"] for r in runs]  # N·m
+    [200.0, 800.0]
+    >>> [round(float(np.std(r.channels["T.ring.tangential"])), 1) for r in runs]  # m/s² rms
+    [0.9, 1.9]
     """
     options = {k: v for k, v in locals().items() if k not in ("benches_or_loads", "seed", "progress", "client")}
     if isinstance(benches_or_loads, (str, bytes)) or not isinstance(benches_or_loads, Sequence):
@@ -693,6 +737,20 @@ def simulate_runup(bench, **kwargs) -> RunUp:
     ValueError
         Bad arguments (naming the argument): a non-monotonic or negative speed profile, duration ≤ 0, a step too
         coarse for the mesh frequency, an unknown output name; or a run that diverged (time and reason).
+
+    Examples
+    --------
+    Half a second of a 0 → 1000 rpm run-up of the paper bench at 200 N·m (the seed's run lasts 10 s), with the
+    test ring's tangential accelerometer and two tacho pulses per revolution:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> run = gearoma.simulate_runup(200.0, duration=0.5, fs=20_000.0, outputs=["T.ring.tangential"],
+    ...                              tacho_ppr=2, progress=False)
+    >>> run.fs, run.t.size, run.units  # Hz (fs/4), samples, unit per channel
+    (5000.0, 2501, {'T.ring.tangential': 'm/s^2'})
+    >>> round(float(run.rpm[-1]), 1), run.pulse_times.size  # rev/min at the end, tacho pulses
+    (1000.0, 9)
     """
     return simulate_many([_bench(bench, "bench")], **kwargs)[0]
 
