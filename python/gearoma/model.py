@@ -24,7 +24,19 @@ KINDS = ("rotational", "translational", "planet", "axial", "tilting")
 
 @dataclass(frozen=True)
 class DampingLaw:
-    """Modal damping ratio linear in the load, ζ(T) = zeta0 + zeta1·T (T in N·m; ratios, not %)."""
+    """Modal damping ratio linear in the load, ζ(T) = zeta0 + zeta1·T (T in N·m; ratios, not %).
+
+    Examples
+    --------
+    The seed's identified damping, 2.36 % + 0.50 % per 100 N·m:
+
+    >>> import gearoma
+    >>> round(100 * gearoma.SEED_DAMPING(200.0), 2), round(100 * gearoma.SEED_DAMPING(800.0), 2)  # %
+    (3.36, 6.35)
+    >>> law = gearoma.DampingLaw(zeta0=0.02, zeta1=1e-5)
+    >>> round(law(400.0), 6)
+    0.024
+    """
 
     zeta0: float
     zeta1: float  # per N·m

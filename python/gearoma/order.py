@@ -646,8 +646,8 @@ class OrderMap:
     (1, 101, 235)
     >>> om.values[0, [40, 80]].mean(axis=1).round(4).tolist()  # lines 10 and 20, m/s² peak
     [1.0, 0.5]
-    >>> om.order_cut(20.0).mean().round(4)
-    np.float64(0.5)
+    >>> round(float(om.order_cut(20.0).mean()), 4)  # the band reading of order 20
+    0.5
     """
 
     orders: np.ndarray

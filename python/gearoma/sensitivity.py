@@ -59,6 +59,20 @@ class Sensitivity:
         mean over its members (the basis-independent part).
     per_mode : ndarray, shape (n_modes, n_groups)
         The same for every mode of :meth:`Bench.modes` (``mode_freq_hz``).
+
+    Examples
+    --------
+    The paper bench at 200 N·m below 1 kHz: the drive-line torsion mode (80 Hz) rises with the shafts' torsional
+    stiffness, and the test ring's axial mode (300 Hz), a mass on a spring, falls as the square root of its mass:
+
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> groups = {"shafts": ["sun_shaft.k_torsion", "carrier_shaft.k_torsion"], "ring mass": ["T.ring.mass"]}
+    >>> s = bench.sensitivity(groups, max_hz=1000.0)
+    >>> s
+    Sensitivity(7 multiplets × 2 parameters)
+    >>> s.freq_hz[[0, 2]].round(2).tolist(), round(float(s.values[0, 0]), 3), round(float(s.values[2, 1]), 3)
+    ([80.12, 300.24], 0.344, -0.5)
     """
 
     freq_hz: np.ndarray

@@ -199,6 +199,27 @@ def calibrate(
     ValueError
         Unknown parameter names (with close matches), empty targets, non-positive frequencies, bounds excluding 1,
         an impossible pairing (fewer model multiplets than targets above the band's low edge), and the like.
+
+    Examples
+    --------
+    The paper bench at 200 N·m with the test ring's bearing 20 % stiffer than nominal: its four translational
+    multiplets between 700 and 1000 Hz are the targets, and one factor on the ring bearing's two radial stiffnesses
+    is fitted to them (a 0.5 % frequency uncertainty assumed):
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
+    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> f = np.unique(stiffer.modes().freq_hz.round(6))
+    >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
+    >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)
+    >>> round(cal.factors["ring bearing"], 4)
+    1.2
+    >>> cal
+    Calibration(ring bearing ×1.2; within 3 % per load N·m 200: 4/4)
+    >>> [round(v) for v in cal.fits[0].before_hz], [round(v) for v in cal.fits[0].after_hz]  # Hz
+    ([718, 811, 900, 933], [718, 851, 907, 965])
     """
     pairing = choice(pairing, "pairing")
     family = choice(family, "family")

@@ -20,7 +20,28 @@ _PRESETS = {"table5": "table5.json"}
 class LoadFit:
     """One load of a calibration: the targets (Hz, NaN not observed), the paired model frequencies before (factors
     1; NaN if the nominal model could not be paired) and after, the unused model multiplets in the band after (Hz),
-    and the band."""
+    and the band.
+
+    Examples
+    --------
+    The paper bench at 200 N·m with the test ring's bearing 20 % stiffer than nominal: its four translational
+    multiplets between 700 and 1000 Hz are the targets, and one factor on the ring bearing's two radial stiffnesses
+    is fitted to them (a 0.5 % frequency uncertainty assumed):
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
+    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> f = np.unique(stiffer.modes().freq_hz.round(6))
+    >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
+    >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)
+    >>> fit = cal.fits[0]
+    >>> fit.load, fit.within(0.01)  # N·m, targets within 1 % after the fit
+    (200.0, 4)
+    >>> (100 * fit.error("before")).round(1).tolist()  # %, the nominal model
+    [-0.0, -4.6, -0.8, -3.3]
+    """
 
     load: float
     target_hz: tuple[float, ...]
@@ -44,7 +65,26 @@ class LoadFit:
 @dataclass(frozen=True)
 class Direction:
     """A direction of the ln factors: its singular value s (1/ln units), the standard deviation 1/s of the
-    combination Σ w_g ln s_g (ln units; inf if the data say nothing about it) and the weights w_g."""
+    combination Σ w_g ln s_g (ln units; inf if the data say nothing about it) and the weights w_g.
+
+    Examples
+    --------
+    The paper bench at 200 N·m with the test ring's bearing 20 % stiffer than nominal: its four translational
+    multiplets between 700 and 1000 Hz are the targets, and one factor on the ring bearing's two radial stiffnesses
+    is fitted to them (a 0.5 % frequency uncertainty assumed):
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
+    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> f = np.unique(stiffer.modes().freq_hz.round(6))
+    >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
+    >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)
+    >>> best = cal.directions[0]
+    >>> best.weights, bool(best.std == 1 / best.singular_value)
+    ({'ring bearing': 1.0}, True)
+    """
 
     singular_value: float
     std: float
@@ -79,6 +119,28 @@ class Calibration:
     options : dict
         How it was made: pairing, family, method, bounds, prior, n_starts, seed, bench options, the cost, the
         stopping reason, evaluations, and a free-text ``provenance``.
+
+    Examples
+    --------
+    The paper bench at 200 N·m with the test ring's bearing 20 % stiffer than nominal: its four translational
+    multiplets between 700 and 1000 Hz are the targets, and one factor on the ring bearing's two radial stiffnesses
+    is fitted to them (a 0.5 % frequency uncertainty assumed):
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
+    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> f = np.unique(stiffer.modes().freq_hz.round(6))
+    >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
+    >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)
+    >>> round(cal.factors["ring bearing"], 4), cal.loads
+    (1.2, (200.0,))
+    >>> calibrated = cal.bench(200.0)  # Bench.paper(200) with the factor applied
+    >>> bool(np.allclose(calibrated.modes().freq_hz, stiffer.modes().freq_hz))
+    True
+    >>> gearoma.Calibration.from_json(cal.to_json()).factors == cal.factors  # a lossless round trip
+    True
     """
 
     groups: dict
