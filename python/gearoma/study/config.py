@@ -48,7 +48,25 @@ class StudyConfig:
     ``StudyConfig(**settings)`` takes its own fields and, flat, any field of :class:`~gearoma.AnalysisSettings`
     (``method``, ``band``, ``revs_per_block``, ...; also ``tacho_ppr`` for ``ppr`` and ``extra_orders`` for
     ``orders``), which go into :attr:`analysis` (default :data:`STUDY_ANALYSIS`). The simulated tacho has
-    ``analysis.ppr`` pulses per revolution."""
+    ``analysis.ppr`` pulses per revolution.
+
+    Examples
+    --------
+    >>> import gearoma
+    >>> from gearoma.study import StudyConfig
+    >>> cfg = StudyConfig(loads=(200.0, 800.0), duration=5.0, method="tvdft", tacho_ppr=2)
+    >>> cfg.loads, cfg.duration, cfg.analysis.method, cfg.tacho_ppr  # N·m, s
+    ((200.0, 800.0), 5.0, 'tvdft', 2)
+
+    The analysis of a run-up gets the candidate orders the bench's kinematics predicts:
+
+    >>> settings = cfg.analysis_for(gearoma.Bench.paper(200.0))
+    >>> len(settings.candidates), [round(c.order, 3) for c in settings.candidates[:3]]  # orders of the input shaft
+    (18, [12.642, 12.84, 13.037])
+    >>> StudyConfig(loads=())
+    Traceback (most recent call last):
+    ValueError: loads: at least one load is needed
+    """
 
     # The simulation.
     loads: tuple[float, ...] = _seed.LOADS

@@ -24,7 +24,23 @@ class ModeMatch:
 
     ``required`` modes are those the closed loop must identify: crossed by an analysed order, visible at a sensor,
     not overlapped there by a neighbour, and swept slowly enough (see :func:`~gearoma.paper_study`); ``reason``
-    says why a mode is not required."""
+    says why a mode is not required.
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> matches = study.results[0].matches
+    >>> [(round(m.model_freq_hz), m.kind) for m in matches][:4]  # Hz
+    [(80, 'rotational'), (258, 'axial (out of plane)'), (300, 'axial (out of plane)'), (718, 'translational')]
+    >>> ring = matches[3]
+    >>> ring.required, ring.multiplicity, bool(abs(ring.freq_error) < 0.01), ring.status
+    (True, 2, True, 'identified')
+    >>> matches[0].reason  # the 80 Hz torsion mode: no analysed order sweeps through it
+    'not crossed'
+    """
 
     model_freq_hz: float
     kind: str
@@ -143,7 +159,26 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
     """Every model multiplet of `modes` in the analysis band, whether the closed loop requires it, and the identified
     mode within ``cfg.match_tol`` of it (each identified mode matches one model mode at most). `run` gives the
     true speed (sweep rates), `cfg` the criteria (:class:`~gearoma.study.StudyConfig`; see
-    :func:`~gearoma.paper_study`)."""
+    :func:`~gearoma.paper_study`).
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> from dataclasses import replace
+    >>> from gearoma.study import match_modes
+    >>> r = study.results[0]
+    >>> sum(m.identified for m in r.matches)  # model modes with an identified mode within 3 %
+    4
+
+    Stricter matching (0.2 % instead of 3 %) leaves the modes identified further off unmatched:
+
+    >>> strict = match_modes(r.bench, r.modes, r.runup, r.analysis, replace(study.config, match_tol=0.002))
+    >>> [round(m.model_freq_hz) for m in strict if m.identified]  # Hz
+    [718]
+    """
     pr = _predict(bench, modes, analysis)
     ident, rows = analysis.modes, analysis.shape_rows
     out, used = [], set()

@@ -33,7 +33,24 @@ __all__ = ["LoadStudy", "Study", "paper_study"]
 @dataclass(frozen=True, eq=False)
 class LoadStudy:
     """Everything computed at one load: the bench, its model modes, the simulated run-up, its analysis and the
-    comparison of the identified modes with the model's (the analysis' results are also properties here)."""
+    comparison of the identified modes with the model's (the analysis' results are also properties here).
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> result = study.results[0]
+    >>> result.load, result.bench.n_dof, result.runup.duration  # N·m, DOF, s
+    (200.0, 72, 3.0)
+    >>> [p.label for p in result.orders][:3]  # what the chain analysed
+    ['38.321 (3×GMF−c)', '38.519 (3×GMF)', '51.358 (4×GMF)']
+    >>> [round(f) for f in result.identified.freq_hz]  # Hz
+    [718, 810, 897, 929]
+    >>> [(round(m.model_freq_hz), m.status) for m in result.required]
+    [(718, 'identified')]
+    """
 
     load: float
     bench: Bench
@@ -93,7 +110,23 @@ class LoadStudy:
 
 @dataclass(frozen=True, eq=False)
 class Study:
-    """The result of :func:`paper_study`: per-load results, the settings and wall times."""
+    """The result of :func:`paper_study`: per-load results, the settings and wall times.
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study
+    Study(loads [200.0] N·m, 1/1 required modes identified)
+    >>> study.loads, study.config.duration
+    ((200.0,), 3.0)
+    >>> print(study.table().splitlines()[0])  # the seed's Table 5 layout, one row per model multiplet
+    mode                    class  200 N·m model Hz  ident. Hz  error %  damping %  model damping %
+    >>> print(study.table().splitlines()[6])  # doctest: +ELLIPSIS
+       5         translational ×2             811.5      809.6    -0.24 ...
+    """
 
     config: StudyConfig
     results: tuple[LoadStudy, ...]
@@ -254,6 +287,18 @@ def paper_study(
     Returns
     -------
     Study
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study
+    Study(loads [200.0] N·m, 1/1 required modes identified)
+    >>> identified = study.results[0].identified
+    >>> [round(f) for f in identified.freq_hz], [round(100 * float(z), 1) for z in identified.damping]  # Hz, %
+    ([718, 810, 897, 929], [4.7, 5.0, 5.9, 4.2])
     """
     if orders is not None:
         options["orders"] = orders

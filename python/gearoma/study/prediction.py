@@ -31,6 +31,22 @@ def ring_sensor_row(bench: Bench, sensor: str, sideband: int) -> np.ndarray:
 
     `sensor` is ``"<S>.ring.tangential[@deg]"`` or ``"<S>.ring.radial[@deg]"`` (S = R or T, angle from the fixed
     x axis); `sideband` is 0 (ring rotation, tangential only), +1 or −1 (ring translation seen at ω ± Ω_c).
+
+    Examples
+    --------
+    The test ring's tangential sensor sees the ring's rotation through its base radius (m) at the order itself, and
+    its translation (half of it each) at the carrier sidebands:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma.study import ring_sensor_row
+    >>> bench = gearoma.Bench.paper(200.0)
+    >>> c = ring_sensor_row(bench, "T.ring.tangential", 0)
+    >>> [bench.dof_labels[i] for i in np.flatnonzero(c)], c[np.flatnonzero(c)].real.tolist()
+    (['T.ring.rot_z'], [0.1247])
+    >>> c = ring_sensor_row(bench, "T.ring.tangential", +1)
+    >>> [bench.dof_labels[i] for i in np.flatnonzero(c)], np.abs(c[np.flatnonzero(c)]).tolist()
+    (['T.ring.x', 'T.ring.y'], [0.5, 0.5])
     """
     name, _, deg = sensor.partition("@")
     parts = name.split(".")
@@ -58,7 +74,23 @@ def ring_sensor_row(bench: Bench, sensor: str, sideband: int) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class OrderResponseModel:
-    """The linear prediction of the order functions of one bench (see the module docstring)."""
+    """The linear prediction of the order functions of one bench (see the module docstring).
+
+    Examples
+    --------
+    The fifth mesh harmonic's lower carrier sideband (order 64) at the test ring's tangential accelerometer, predicted
+    around the ring's 811.5 Hz translational mode, whose Rayleigh damping is 4.94 %:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> from gearoma.study import OrderResponseModel
+    >>> model = OrderResponseModel.of(gearoma.Bench.paper(200.0))
+    >>> round(float(model.modes.freq_hz[5]), 1), round(100 * float(model.damping()[5]), 2)  # Hz, %
+    (811.5, 4.94)
+    >>> total, per_mode = model.response(5, "T.ring.tangential", -1, [700.0, 811.5, 900.0])
+    >>> per_mode.shape, np.abs(total).round(2).tolist()  # (n_freq, n_modes); m/s² peak
+    ((3, 71), [0.07, 0.99, 1.19])
+    """
 
     bench: Bench
     modes: Modes

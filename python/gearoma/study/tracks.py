@@ -20,6 +20,21 @@ class Track:
     `loads` (N·m), `freq_hz` (Hz), `damping` (ratio), `freq_std` (Hz) and `damping_std` (ratio, the noise σ of
     docs/algorithms.md §3.6), `mac` (MAC with the mode it was paired with at the previous identified load, NaN at
     its first load or where the two loads share no shape row).
+
+    Examples
+    --------
+    A mode identified at two of three loads:
+
+    >>> import numpy as np
+    >>> from gearoma.study import Track
+    >>> nan = np.nan
+    >>> track = Track(loads=np.array([200.0, 400.0, 600.0]), freq_hz=np.array([811.0, nan, 809.0]),
+    ...               damping=np.array([0.05, nan, 0.07]), freq_std=np.array([0.7, nan, 0.9]),
+    ...               damping_std=np.array([0.001, nan, 0.002]), mac=np.array([nan, nan, 0.98]))
+    >>> track.n_identified
+    2
+
+    :func:`gearoma.study.tracks` builds them from a study.
     """
 
     loads: np.ndarray
@@ -66,6 +81,20 @@ def tracks(study, *, tol_freq: float = 0.15) -> tuple[Track, ...]:
     (order, channel) both loads fitted (0.5 when they share none); pairs more than `tol_freq` (relative) apart in
     frequency are not allowed. A mode left unpaired starts a new track; a track left unpaired keeps its gap and can
     be continued at a later load. By ascending frequency at the first identified load.
+
+    Examples
+    --------
+    A short study at two loads (3 s run-ups at 20 kHz, to keep the example fast): the test ring's 811 Hz mode hardly
+    moves with the load, the reaction ring's 718 Hz mode drops to 546 Hz and is only paired when the frequency
+    tolerance allows it:
+
+    >>> import gearoma
+    >>> from gearoma.study import tracks
+    >>> study = gearoma.paper_study([200.0, 800.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study)]  # Hz at 200 and 800 N·m
+    [[None, 546], [718, None], [810, 809], [897, 906], [929, None]]
+    >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study, tol_freq=0.3)][0]
+    [718, 546]
     """
     tol = real_scalar(tol_freq, "tol_freq")
     if not tol > 0:
