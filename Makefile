@@ -71,7 +71,7 @@ bench: $(VENV)/.created
 	$(PY) benchmarks/run.py --out benchmarks/RESULTS.md
 
 # The site (Sphinx + myst-nb + numpydoc, warnings as errors; notebooks executed at reduced size, cached in
-# docs/_build/.jupyter_cache), then a page for every public name; lists the names still without Examples.
+# docs/_build/.jupyter_cache), then a page for every public name and an Examples section in every public docstring.
 docs: $(VENV)/.created
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras io,test,dev,docs
 	GEAROMA_FAST=1 $(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html

@@ -1,7 +1,8 @@
 """Checks of the documentation site against the package (docs/build.md "The documentation site").
 
     python docs/check_site.py pages [HTML_DIR]   every public name has its page in the built HTML (exit 1 if not)
-    python docs/check_site.py examples [--strict] the public names whose docstring has no Examples section
+    python docs/check_site.py examples           every public function and class has an Examples section (exit 1
+                                                 if not, listing those without one)
 
 The public names are those of the API reference (docs/reference.py: ``gearoma.__all__`` and the ``__all__`` of
 each public subpackage), so a name added to the package is checked without editing this file.
@@ -48,14 +49,13 @@ def missing_examples() -> list[str]:
     return missing
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="check", required=True)
     pages = sub.add_parser("pages", help="every public name has an HTML page")
     pages.add_argument("html", nargs="?", type=Path, default=HERE / "_build" / "html")
-    examples = sub.add_parser("examples", help="list the public names without an Examples section")
-    examples.add_argument("--strict", action="store_true", help="exit 1 if any name lacks one")
-    args = parser.parse_args()
+    sub.add_parser("examples", help="every public function and class has an Examples section")
+    args = parser.parse_args(argv)
     total = len(public_names(gearoma))
     if args.check == "pages":
         if not (args.html / "index.html").is_file():
@@ -67,10 +67,13 @@ def main() -> int:
             print(f"  missing page: {name}")
         return 1 if missing else 0
     missing = missing_examples()
+    if not missing:
+        print(f"every public function and class has an Examples section ({total} public names)")
+        return 0
     print(f"{len(missing)} public functions and classes without an Examples section (of {total} public names):")
     for name in missing:
         print(f"  {name}")
-    return 1 if missing and args.strict else 0
+    return 1
 
 
 if __name__ == "__main__":

@@ -49,3 +49,11 @@ def test_names_with_examples_are_not_listed():
     missing = check_site.missing_examples()
     assert "gearoma.Bench" not in missing and "gearoma.spectrogram" not in missing
     assert "gearoma.__version__" not in missing  # data, not a function or class
+
+
+def test_the_examples_check_fails_while_a_public_name_lacks_examples(monkeypatch, capsys):
+    monkeypatch.setattr(check_site, "missing_examples", lambda: ["gearoma.simulate_runup"])
+    assert check_site.main(["examples"]) == 1
+    assert "gearoma.simulate_runup" in capsys.readouterr().out
+    monkeypatch.setattr(check_site, "missing_examples", lambda: [])
+    assert check_site.main(["examples"]) == 0

@@ -47,7 +47,8 @@ class AnalysisBatch:
     Examples
     --------
     Two recordings of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
-    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho, the second without its tacho:
+    5 % damping (the steady response of a single-mode accelerance) and a one-pulse-per-revolution tacho; the second
+    has no tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -221,8 +222,9 @@ def analyze_many(
 
     Examples
     --------
-    A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with
-    5 % damping (the steady response of a single-mode accelerance), and a one-pulse-per-revolution tacho, written to a file, and the same signal without its tacho:
+    A recording of a run-up from 600 to 3000 rpm in 8 s, written to a file: an accelerometer whose order 10 drives a
+    300 Hz mode with 5 % damping (the steady response of a single-mode accelerance) and a one-pulse-per-revolution
+    tacho; and the same signal without its tacho:
 
     >>> import numpy as np
     >>> import gearoma

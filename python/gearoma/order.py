@@ -159,7 +159,8 @@ class ShaftAngle:
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -574,7 +575,8 @@ def resample_to_angle(
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -631,7 +633,8 @@ class OrderMap:
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -733,7 +736,8 @@ def order_map(
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -800,7 +804,8 @@ class OrderFunction:
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -811,8 +816,8 @@ class OrderFunction:
     >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 20.0)
-    >>> of
-    OrderFunction(order=20, 235 blocks 684–2982 rpm, channels=('ch0',), method='cot', amplitude='peak', reference='tacho')
+    >>> of  # doctest: +ELLIPSIS
+    OrderFunction(order=20, 235 blocks 684–2982 rpm, channels=('ch0',), method='cot', ...)
     >>> of.values.shape, of.freq_hz[[0, -1]].round(1).tolist()  # Hz
     ((1, 235), [227.9, 994.0])
     >>> fast = of.select(of.rpm > 2000)  # the blocks above 2000 rpm
@@ -976,7 +981,8 @@ def order_function(
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
@@ -1089,7 +1095,8 @@ def vold_kalman(
 
     Examples
     --------
-    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20 (0.5 m/s²), and a one-pulse-per-revolution tacho:
+    A run-up from 600 to 3000 rpm in 8 s sampled at 4 kHz, a signal of orders 10 (1 m/s² peak) and 20
+    (0.5 m/s²), and a one-pulse-per-revolution tacho:
 
     >>> import numpy as np
     >>> import gearoma
