@@ -107,6 +107,9 @@ class FrameOrderFunction:
     A mesh harmonic l seen through a carrier sideband s (order l·gmf + s·c) is excited at the carrier-frame
     frequency l·f_m, where the model's modes are; its housing-frame frequency is (l·gmf + s·c)·rpm/60.
 
+    ``order`` in cycles per tacho-shaft revolution, ``freq_hz`` in Hz, ``values`` (n_channels, n) complex peak
+    amplitudes in the unit of the recording's channels, ``rpm`` in rev/min and ``time`` in s, per block.
+
     Examples
     --------
     A recording of a run-up from 600 to 3000 rpm in 8 s: an accelerometer whose order 10 drives a 300 Hz mode with

@@ -110,7 +110,7 @@ class LoadStudy:
 
 @dataclass(frozen=True, eq=False)
 class Study:
-    """The result of :func:`paper_study`: per-load results, the settings and wall times.
+    """The result of :func:`paper_study`: per-load results, the settings and wall times (``timings``, s).
 
     Examples
     --------
