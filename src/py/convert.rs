@@ -17,7 +17,23 @@ create_exception!(
     NumericalError,
     PyValueError,
     "A numerical stage failed on valid input: a run that diverged, a singular system, no convergence. A subclass \
-     of ValueError, so `except ValueError` still catches it."
+     of ValueError, so `except ValueError` still catches it.
+
+Examples
+--------
+One mass (1 kg) on a mesh of 1e6 N/m mean stiffness and a negative spring of -2e6 N/m, started 1 µm off:
+the run diverges within milliseconds, and the error says when and why:
+
+>>> import gearoma
+>>> mesh = dict(k_mean=[1e6], contact_ratio=[1.5], offset=[0.0], mesh_order=10.0)
+>>> try:
+...     gearoma.simulate_system([[1.0]], (0.0, 0.0), [[-2e6]], [[1.0]], [0.0], q0=[1e-6], rpm=600.0,
+...                             duration=1.0, fs=20_000.0, progress=False, **mesh)
+... except gearoma.NumericalError as exc:
+...     print(exc)  # doctest: +ELLIPSIS
+simulation stopped at t = ... s (step ... of 20065): the response diverged, ...
+>>> issubclass(gearoma.NumericalError, ValueError)
+True"
 );
 
 /// Each kind of core error is its own Python exception: a bad argument is a `ValueError` (the message starts with

@@ -19,6 +19,7 @@ def read_recording(path, *, fs: float | None = None, tacho: str | None = "tacho"
     Parameters
     ----------
     path : str or Path
+        The file; its suffix picks the reader.
     fs : float, optional
         Sampling rate, Hz, of a CSV file without a time column.
     tacho : str, optional
