@@ -65,9 +65,11 @@ class AnalysedOrder:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
-    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> first = gearoma.analyze(rec, orders=[10.0], max_model_order=16).orders[0]
     >>> first
     AnalysedOrder(order=10.0, harmonic=None, sideband=None, level_db=0.0, source='user', excitation=10.0)
@@ -121,9 +123,11 @@ class FrameOrderFunction:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
-    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> fitted = gearoma.analyze(rec, orders=[10.0], max_model_order=16).obma_inputs[0]
     >>> fitted.order, fitted.channels, fitted.values.shape
     (10.0, ('acc',), (1, 949))
@@ -297,9 +301,11 @@ class Analysis:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
-    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> a = gearoma.analyze(rec, orders=[10.0], max_model_order=16)
     >>> a.angle
     ShaftAngle(238.00 rev over 0.0976–7.9800 s, ppr=1, 239 knots)
@@ -534,9 +540,11 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
-    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> a = gearoma.analyze(rec, orders=[10.0], max_model_order=16)
     >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()  # Hz, %
     ([300.0], [5.0])

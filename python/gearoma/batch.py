@@ -56,9 +56,11 @@ class AnalysisBatch:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
-    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> no_tacho = gearoma.Recording(x, fs, ["acc"], ["m/s^2"])
     >>> batch = gearoma.analyze_many([rec, no_tacho], orders=[10.0], max_model_order=16, progress=False)
     >>> batch
@@ -232,9 +234,11 @@ def analyze_many(
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
-    >>> rec = gearoma.Recording(np.vstack([x, tacho]), fs, ["acc", "tacho"], ["m/s^2", "V"], tacho_channel="tacho")
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> no_tacho = gearoma.Recording(x, fs, ["acc"], ["m/s^2"])
     >>> path = gearoma.io.write_npz(rec, "run.npz")
     >>> batch = gearoma.analyze_many([path, no_tacho], orders=[10.0], max_model_order=16, progress=False)

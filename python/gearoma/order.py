@@ -167,8 +167,8 @@ class ShaftAngle:
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> angle
     ShaftAngle(238.00 rev over 0.0976–7.9800 s, ppr=1, 239 knots)
@@ -583,8 +583,8 @@ def resample_to_angle(
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> theta_j, y = gearoma.resample_to_angle(x, fs, angle, samples_per_rev=64)
     >>> float(theta_j[1] - theta_j[0])  # rev
@@ -641,8 +641,8 @@ class OrderMap:
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> om = gearoma.order_map(x, fs, angle, max_order=25.0)
     >>> om.values.shape  # (channels, order lines, blocks)
@@ -744,8 +744,8 @@ def order_map(
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> om = gearoma.order_map(x, fs, angle, max_order=25.0, revs_per_block=4.0)
     >>> om.orders[[40, 80]].tolist(), om.values[0, [40, 80]].mean(axis=1).round(4).tolist()  # m/s² peak
@@ -812,8 +812,8 @@ class OrderFunction:
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 20.0)
     >>> of  # doctest: +ELLIPSIS
@@ -989,8 +989,8 @@ def order_function(
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 20.0)
     >>> a = of.values[0]  # complex peak amplitude, m/s², phase re the tacho
@@ -1103,8 +1103,8 @@ def vold_kalman(
     >>> fs = 4000.0
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
-    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # orders 10 and 20, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> env = gearoma.vold_kalman(x, fs, angle, [10.0, 20.0], bandwidth_orders=0.5)
     >>> env.shape

@@ -98,7 +98,9 @@ class Recording:
     >>> import gearoma
     >>> fs = 1000.0
     >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> acc = 0.01 * np.sin(2 * np.pi * 5.0 * t)  # g
+    >>> tacho = 5.0 * (np.sin(2 * np.pi * t) > 0)  # V
+    >>> data = np.vstack([acc, tacho])
     >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], [10.2, np.nan], tacho_channel="tacho")
     >>> rec
     Recording(2 channels × 2000 samples at 1000 Hz, 2.000 s: ring [g], tacho [V] (tacho))

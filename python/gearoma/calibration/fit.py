@@ -210,7 +210,8 @@ def calibrate(
     >>> import gearoma
     >>> bench = gearoma.Bench.paper(200.0)
     >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
-    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> k = bench.params()
+    >>> stiffer = bench.with_params({n: 1.2 * k[n] for n in group["ring bearing"]})
     >>> f = np.unique(stiffer.modes().freq_hz.round(6))
     >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
     >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)

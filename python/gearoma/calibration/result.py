@@ -32,7 +32,8 @@ class LoadFit:
     >>> import gearoma
     >>> bench = gearoma.Bench.paper(200.0)
     >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
-    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> k = bench.params()
+    >>> stiffer = bench.with_params({n: 1.2 * k[n] for n in group["ring bearing"]})
     >>> f = np.unique(stiffer.modes().freq_hz.round(6))
     >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
     >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)
@@ -77,7 +78,8 @@ class Direction:
     >>> import gearoma
     >>> bench = gearoma.Bench.paper(200.0)
     >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
-    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> k = bench.params()
+    >>> stiffer = bench.with_params({n: 1.2 * k[n] for n in group["ring bearing"]})
     >>> f = np.unique(stiffer.modes().freq_hz.round(6))
     >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
     >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)
@@ -130,7 +132,8 @@ class Calibration:
     >>> import gearoma
     >>> bench = gearoma.Bench.paper(200.0)
     >>> group = {"ring bearing": ["T.ring.k_x", "T.ring.k_y"]}  # N/m
-    >>> stiffer = bench.with_params({n: 1.2 * bench.params()[n] for n in group["ring bearing"]})
+    >>> k = bench.params()
+    >>> stiffer = bench.with_params({n: 1.2 * k[n] for n in group["ring bearing"]})
     >>> f = np.unique(stiffer.modes().freq_hz.round(6))
     >>> targets = {200.0: f[(f > 700) & (f < 1000)]}  # Hz
     >>> cal = gearoma.calibrate(targets, group, sigma=0.005, progress=False)

@@ -41,7 +41,9 @@ def read_recording(path, *, fs: float | None = None, tacho: str | None = "tacho"
     >>> from gearoma import io
     >>> fs = 1000.0
     >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> acc = 0.01 * np.sin(2 * np.pi * 5.0 * t)  # g
+    >>> tacho = 5.0 * (np.sin(2 * np.pi * t) > 0)  # V
+    >>> data = np.vstack([acc, tacho])
     >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho")
     >>> for path in (io.write_csv(rec, "run.csv"), io.write_npz(rec, "run.npz")):
     ...     back = io.read_recording(path)

@@ -276,7 +276,9 @@ def write_csv(recording: Recording, path) -> Path:
     >>> from gearoma import io
     >>> fs = 1000.0
     >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> acc = 0.01 * np.sin(2 * np.pi * 5.0 * t)  # g
+    >>> tacho = 5.0 * (np.sin(2 * np.pi * t) > 0)  # V
+    >>> data = np.vstack([acc, tacho])
     >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho")
     >>> path = io.write_csv(rec, "run.csv")
     >>> path.read_text().splitlines()[:2]
@@ -308,9 +310,12 @@ def write_npz(recording: Recording, path) -> Path:
     >>> from gearoma import io
     >>> fs = 1000.0
     >>> t = np.arange(2000) / fs
-    >>> data = np.vstack([0.01 * np.sin(2 * np.pi * 5.0 * t), 5.0 * (np.sin(2 * np.pi * t) > 0)])
+    >>> acc = 0.01 * np.sin(2 * np.pi * 5.0 * t)  # g
+    >>> tacho = 5.0 * (np.sin(2 * np.pi * t) > 0)  # V
+    >>> data = np.vstack([acc, tacho])
     >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho")
-    >>> rec = gearoma.Recording(data, fs, ["ring", "tacho"], ["g", "V"], tacho_channel="tacho", metadata={"load": 200})
+    >>> names, units = ["ring", "tacho"], ["g", "V"]
+    >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho", metadata={"load": 200})
     >>> back = io.read_npz(io.write_npz(rec, "run.npz"))
     >>> bool(np.array_equal(back.data, rec.data)), back.fs, back.tacho_channel, back.metadata["load"]
     (True, 1000.0, 'tacho', 200)

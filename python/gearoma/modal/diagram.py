@@ -54,7 +54,7 @@ class Stabilization:
     >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
     >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
     >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
-    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # m/N, (2, 401)
     >>> stab = gearoma.plscf(f, frf, max_order=8)
     >>> stab.orders.tolist()
     [1, 2, 3, 4, 5, 6, 7, 8]

@@ -34,7 +34,8 @@ class SweepRateWarning(UserWarning):
     >>> t = np.arange(32000) / fs
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev
     >>> r = 10 * (10 + 5 * t) / 300.0
-    >>> x = np.real(r**2 / (1 - r**2 + 0.02j * r) * np.exp(20j * np.pi * theta))  # ζ = 1 %
+    >>> h = r**2 / (1 - r**2 + 0.02j * r)  # ζ = 1 %
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))
     >>> angle = gearoma.ShaftAngle.from_rpm(t, 60 * (10 + 5 * t))
     >>> of = gearoma.order_function(x, fs, angle, 10.0)
     >>> with warnings.catch_warnings(record=True) as caught:
@@ -161,8 +162,9 @@ def obma(
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
-    >>> x = np.real(r**2 / (1 - r**2 + 0.1j * r) * np.exp(20j * np.pi * theta))  # response, m/s²
-    >>> tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # a 0–5 V pulse per revolution
+    >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
+    >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 10.0)
     >>> stab, modes = gearoma.obma(of, max_order=16)

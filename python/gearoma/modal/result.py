@@ -31,7 +31,7 @@ class Lsfd:
     >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
     >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
     >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
-    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # m/N, (2, 401)
     >>> lam = -2 * np.pi * fn * zeta + 2j * np.pi * fn * np.sqrt(1 - zeta**2)  # poles, rad/s
     >>> fit = gearoma.lsfd(f, frf, lam)
     >>> fit.residues.shape  # (n_out, n_ref, n_modes)
@@ -155,7 +155,7 @@ class ModalResult:
     >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
     >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
     >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
-    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # (2 outputs, 401 lines)
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # m/N, (2, 401)
     >>> modes = gearoma.plscf(f, frf, max_order=8).select()
     >>> len(modes), modes.freq_hz.round(2).tolist(), (100 * modes.damping).round(2).tolist()
     (2, [100.0, 180.0], [2.0, 1.0])

@@ -31,7 +31,8 @@ class ModeMatch:
     A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
 
     >>> import gearoma
-    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
     >>> matches = study.results[0].matches
     >>> [(round(m.model_freq_hz), m.kind) for m in matches][:4]  # Hz
     [(80, 'rotational'), (258, 'axial (out of plane)'), (300, 'axial (out of plane)'), (718, 'translational')]
@@ -166,7 +167,8 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
     A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
 
     >>> import gearoma
-    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
     >>> from dataclasses import replace
     >>> from gearoma.study import match_modes
     >>> r = study.results[0]

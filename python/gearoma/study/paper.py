@@ -40,7 +40,8 @@ class LoadStudy:
     A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
 
     >>> import gearoma
-    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
     >>> result = study.results[0]
     >>> result.load, result.bench.n_dof, result.runup.duration  # N·m, DOF, s
     (200.0, 72, 3.0)
@@ -117,7 +118,8 @@ class Study:
     A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
 
     >>> import gearoma
-    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
     >>> study
     Study(loads [200.0] N·m, 1/1 required modes identified)
     >>> study.loads, study.config.duration
@@ -293,7 +295,8 @@ def paper_study(
     A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
 
     >>> import gearoma
-    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
     >>> study
     Study(loads [200.0] N·m, 1/1 required modes identified)
     >>> identified = study.results[0].identified

@@ -90,7 +90,8 @@ def tracks(study, *, tol_freq: float = 0.15) -> tuple[Track, ...]:
 
     >>> import gearoma
     >>> from gearoma.study import tracks
-    >>> study = gearoma.paper_study([200.0, 800.0], duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0, 800.0], **short)
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study)]  # Hz at 200 and 800 N·m
     [[None, 546], [718, None], [810, 809], [897, 906], [929, None]]
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study, tol_freq=0.3)][0]
