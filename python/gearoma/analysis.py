@@ -67,7 +67,7 @@ class AnalysedOrder:
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
     >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> first = gearoma.analyze(rec, orders=[10.0], max_model_order=16).orders[0]
@@ -125,7 +125,7 @@ class FrameOrderFunction:
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
     >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> fitted = gearoma.analyze(rec, orders=[10.0], max_model_order=16).obma_inputs[0]
@@ -303,7 +303,7 @@ class Analysis:
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
     >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> a = gearoma.analyze(rec, orders=[10.0], max_model_order=16)
@@ -311,7 +311,7 @@ class Analysis:
     ShaftAngle(238.00 rev over 0.0976–7.9800 s, ppr=1, 239 knots)
     >>> [p.label for p in a.orders], a.order_functions[0].values.shape
     (['10.000'], (1, 949))
-    >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()  # Hz, %
+    >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()
     ([300.0], [5.0])
     >>> a.shape_rows  # the (order, channel) of each row of the mode shapes
     [(AnalysedOrder(order=10.0, harmonic=None, sideband=None, level_db=0.0, source='user', excitation=10.0), 'acc')]
@@ -542,11 +542,11 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
     >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> a = gearoma.analyze(rec, orders=[10.0], max_model_order=16)
-    >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()  # Hz, %
+    >>> a.modes.freq_hz.round(1).tolist(), (100 * a.modes.damping).round(1).tolist()
     ([300.0], [5.0])
 
     Without ``orders`` the chain finds them (:func:`gearoma.detect_orders`) and says so in its notes:

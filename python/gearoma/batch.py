@@ -58,7 +58,7 @@ class AnalysisBatch:
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
     >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> no_tacho = gearoma.Recording(x, fs, ["acc"], ["m/s^2"])
@@ -236,7 +236,7 @@ def analyze_many(
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> data, names, units = np.vstack([x, tacho]), ["acc", "tacho"], ["m/s^2", "V"]
     >>> rec = gearoma.Recording(data, fs, names, units, tacho_channel="tacho")
     >>> no_tacho = gearoma.Recording(x, fs, ["acc"], ["m/s^2"])

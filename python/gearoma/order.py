@@ -168,7 +168,7 @@ class ShaftAngle:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> angle
     ShaftAngle(238.00 rev over 0.0976–7.9800 s, ppr=1, 239 knots)
@@ -584,7 +584,7 @@ def resample_to_angle(
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> theta_j, y = gearoma.resample_to_angle(x, fs, angle, samples_per_rev=64)
     >>> float(theta_j[1] - theta_j[0])  # rev
@@ -642,7 +642,7 @@ class OrderMap:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> om = gearoma.order_map(x, fs, angle, max_order=25.0)
     >>> om.values.shape  # (channels, order lines, blocks)
@@ -745,7 +745,7 @@ def order_map(
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> om = gearoma.order_map(x, fs, angle, max_order=25.0, revs_per_block=4.0)
     >>> om.orders[[40, 80]].tolist(), om.values[0, [40, 80]].mean(axis=1).round(4).tolist()  # m/s² peak
@@ -813,7 +813,7 @@ class OrderFunction:
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 20.0)
     >>> of  # doctest: +ELLIPSIS
@@ -990,7 +990,7 @@ def order_function(
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 20.0)
     >>> a = of.values[0]  # complex peak amplitude, m/s², phase re the tacho
@@ -1104,7 +1104,7 @@ def vold_kalman(
     >>> t = np.arange(32000) / fs  # 8 s
     >>> theta = 10 * t + 2.5 * t**2  # shaft angle, rev: 600 → 3000 rpm
     >>> x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)  # m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> env = gearoma.vold_kalman(x, fs, angle, [10.0, 20.0], bandwidth_orders=0.5)
     >>> env.shape

@@ -164,7 +164,7 @@ def obma(
     >>> r = 10 * (10 + 5 * t) / 300.0  # order 10's frequency over the mode's
     >>> h = r**2 / (1 - r**2 + 0.1j * r)  # the mode's accelerance, 5 % damping
     >>> x = np.real(h * np.exp(20j * np.pi * theta))  # its response to order 10, m/s²
-    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, a pulse per rev
+    >>> tacho = 5 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)  # V, 1 pulse/rev
     >>> angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
     >>> of = gearoma.order_function(x, fs, angle, 10.0)
     >>> stab, modes = gearoma.obma(of, max_order=16)
