@@ -162,6 +162,7 @@ class Calibration:
     # --- derived -------------------------------------------------------------------------------------------------
     @property
     def loads(self) -> tuple[float, ...]:
+        """The loads of the fits, N·m."""
         return tuple(f.load for f in self.fits)
 
     @property

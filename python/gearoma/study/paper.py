@@ -72,14 +72,17 @@ class LoadStudy:
 
     @property
     def order_map(self):
+        """The rpm–order map of the sensors (:class:`~gearoma.OrderMap`; orders, rev/min, m/s² peak)."""
         return self.analysis.order_map
 
     @property
     def orders(self) -> tuple[AnalysedOrder, ...]:
+        """The analysed orders (cycles per input-shaft revolution), with their source and level (dB)."""
         return self.analysis.orders
 
     @property
     def order_functions(self):
+        """One :class:`~gearoma.OrderFunction` per analysed order, every sensor (m/s² peak, complex)."""
         return self.analysis.order_functions
 
     @property
@@ -89,6 +92,7 @@ class LoadStudy:
 
     @property
     def stabilization(self):
+        """The OBMA stabilization diagram (:class:`~gearoma.Stabilization`; poles in rad/s)."""
         return self.analysis.stabilization
 
     @property
@@ -139,6 +143,7 @@ class Study:
 
     @property
     def loads(self) -> tuple[float, ...]:
+        """The loads of the results, N·m."""
         return tuple(r.load for r in self.results)
 
     def table_header(self) -> list[str]:
