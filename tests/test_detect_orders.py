@@ -127,3 +127,19 @@ def test_bad_input_names_the_argument(crossing, kwargs, exc, name):
     angle = args.pop("angle")
     with pytest.raises(exc, match=f"^{name}:"):
         gearoma.detect_orders(x, run.fs, angle, **args)
+
+
+def test_default_max_order_is_the_map_limit_at_the_exact_top_speed():
+    # A speed peaking between samples of a coarse time grid (run-up then coast-down, 3000 rpm at t = 5.3217 s): a
+    # sampled maximum underestimates the top speed, and the default max_order then lands a few ppm above the order
+    # map's own limit (issue 12's analyze defect, in detect_orders).
+    fs = 4000.0
+    t = np.arange(32000) / fs
+    rpm = 3000 - 2400 * ((t - 5.3217) / 5.3217) ** 2
+    theta = np.cumsum(rpm / 60) / fs  # rev
+    x = np.cos(20 * np.pi * theta) + 0.5 * np.cos(40 * np.pi * theta)
+    tacho = 5.0 * np.clip(0.5 + 4 * np.sin(2 * np.pi * theta), 0, 1)
+    angle = gearoma.ShaftAngle.from_tacho(tacho, fs)
+    found = gearoma.detect_orders(x, fs, angle)
+    assert found.order_map.orders[-1] <= 0.4 * fs * 60 / angle.top_rpm
+    np.testing.assert_allclose(found.values, [10.0, 20.0], atol=0.05)

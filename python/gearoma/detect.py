@@ -289,8 +289,8 @@ def detect_orders(
         raise TypeError(f"angle: expected a gearoma.ShaftAngle, got {type(angle).__name__}")
     fs = positive(fs, "fs")
     if max_order is None:
-        top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
-        max_order = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
+        # The exact top speed, not a sampled one: the order map refuses any order above 0.4·fs at it.
+        max_order = min(0.4 * fs * 60 / angle.top_rpm, _MAX_MAP_ORDER)
     om = order_map(
         x, fs, angle, max_order=positive(max_order, "max_order"), revs_per_block=revs_per_block, channels=channels
     )
