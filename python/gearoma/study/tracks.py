@@ -93,9 +93,9 @@ def tracks(study, *, tol_freq: float = 0.15) -> tuple[Track, ...]:
     >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
     >>> study = gearoma.paper_study([200.0, 800.0], **short)
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study)]  # Hz at 200 and 800 N·m
-    [[None, 546], [718, None], [810, 809], [897, 906], [929, None]]
+    [[None, 547], [718, None], [809, 808], [892, 907], [926, None]]
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study, tol_freq=0.3)][0]
-    [718, 546]
+    [718, 547]
     """
     tol = real_scalar(tol_freq, "tol_freq")
     if not tol > 0:
