@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import _core
-from ._validate import choice, integer, positive, real_array, real_scalar
+from ._validate import choice, flag, integer, pair, positive, real_array, real_scalar
 
 __all__ = [
     "CleaningReport",
@@ -593,16 +593,60 @@ class OrderMap:
         band = power[:, sel, :].sum(axis=1) / 1.5
         return {"peak": np.sqrt(2 * band), "rms": np.sqrt(band), "power": band}[self.amplitude]
 
-    def plot(self, ax=None, *, channel: int = 0, dynamic_range_db: float = 60.0):
-        """Colour map of the order spectrum in dB, rpm vs order; returns the axes."""
+    def plot(
+        self,
+        ax=None,
+        *,
+        channel: int = 0,
+        dynamic_range_db: float = 60.0,
+        relative: bool = False,
+        order_range: tuple[float, float] | None = None,
+    ):
+        """Colour map of the order spectrum in dB, rpm vs order, the top `dynamic_range_db` dB; returns the axes.
+
+        `relative`: dB re the map's maximum (the colour scale runs from −`dynamic_range_db` to 0), else dB re 1 unit
+        of the data; with `order_range` (low, high) the maximum is taken over the orders shown (default the whole
+        map). Order lines narrower than two pixels of the axes are max-pooled, so that none drops out of the picture.
+
+        Examples
+        --------
+        >>> import numpy as np, gearoma
+        >>> fs = 2000.0
+        >>> t = np.arange(0, 8.0, 1 / fs)
+        >>> angle = gearoma.ShaftAngle.from_speed(300.0 + 75.0 * t, fs)  # a run-up 300 → 900 rpm
+        >>> om = gearoma.order_map(np.sin(2 * np.pi * 5 * (5.0 * t + 0.625 * t**2)), fs, angle, max_order=20)
+        >>> ax = om.plot(relative=True, order_range=(2, 8))
+        >>> ax.collections[0].get_clim()
+        (-60.0, 0.0)
+        """
         import matplotlib.pyplot as plt
 
+        dynamic_range_db = positive(dynamic_range_db, "dynamic_range_db")
+        relative = flag(relative, "relative")
+        if order_range is not None:
+            order_range = pair(order_range, "order_range", increasing=True)
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 4.5))
-        db = _db(self.values[channel], self.amplitude)
+        orders, db = self.orders, _db(self.values[channel], self.amplitude)
+        if order_range is not None:
+            res = 1.0 / self.revs_per_block
+            sel = (orders >= order_range[0] - res) & (orders <= order_range[1] + res)
+            if sel.sum() >= 2:
+                orders, db = orders[sel], db[sel]
+        # Lines narrower than two pixels are max-pooled, so that no order line drops out of the picture.
+        k = int(np.ceil(orders.size / max(ax.get_window_extent().width / 2.0, 1.0)))
+        if k > 1 and orders.size >= 2 * k:
+            m = orders.size // k * k
+            orders = orders[:m].reshape(-1, k).mean(axis=1)
+            db = db[:m].reshape(-1, k, db.shape[1]).max(axis=1)
         top = np.nanmax(db[np.isfinite(db)]) if np.isfinite(db).any() else 0.0
-        mesh = ax.pcolormesh(self.orders, self.rpm, db.T, shading="nearest", vmin=top - dynamic_range_db, vmax=top)
-        ax.figure.colorbar(mesh, ax=ax, label=f"{self.amplitude} [dB]")
+        if relative:
+            db, top = db - top, 0.0
+        mesh = ax.pcolormesh(orders, self.rpm, db.T, shading="nearest", vmin=top - dynamic_range_db, vmax=top)
+        label = "dB re the maximum" if relative else f"{self.amplitude} [dB]"
+        ax.figure.colorbar(mesh, ax=ax, label=f"{self.amplitude}, {label}" if relative else label)
+        if order_range is not None:
+            ax.set_xlim(*order_range)
         ax.set_xlabel("order")
         ax.set_ylabel("speed [rpm]")
         ax.set_title(f"order map, {self.channels[channel]}")

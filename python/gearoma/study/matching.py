@@ -85,7 +85,7 @@ def _predict(bench: Bench, modes: Modes, analysis: Analysis) -> _Prediction:
             continue
         for sensor in analysis.settings.channels or ():
             levels[(p.order, sensor)] = model.resonance_levels(p.harmonic, sensor, p.sideband)
-    strongest = max((own[k] for own, _ in levels.values() for k in heads), default=1.0)
+    strongest = max((own[k] for own, _ in levels.values() for k in heads), default=0.0) or 1.0
     # The fit is joint over every analysed (order, sensor): a neighbour that shows anywhere can bias a mode.
     seen = {j: max((own[j] / total[j] for own, total in levels.values() if total[j] > 0), default=0.0) for j in heads}
     return _Prediction(model, model.damping(), heads, levels, strongest, seen)
@@ -110,7 +110,8 @@ def _requirement(k: int, pr: _Prediction, modes: Modes, run: RunUp, analysis: An
         for sensor in analysis.settings.channels or ():
             own, total = pr.levels[(p.order, sensor)]
             share = own[k] / total[k] if total[k] > 0 else 0.0
-            level = 20 * np.log10(max(own[k], 1e-300) / pr.strongest)
+            with np.errstate(divide="ignore"):  # a mode the output does not see: −inf dB
+                level = 20 * np.log10(own[k] / pr.strongest)
             overl = tuple(
                 float(modes.freq_hz[j])
                 for j in pr.heads

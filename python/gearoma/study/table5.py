@@ -45,6 +45,13 @@ class Table5Comparison:
     model_exp: tuple[np.ndarray, ...]
     unused: tuple[np.ndarray, ...]
     family: str
+    below: tuple[np.ndarray, ...] = ()  # per load, the model multiplets under the low edge (not paired)
+
+    def shifted(self, a: int = 0, b: int = -1) -> bool:
+        """True when the k-th pairs at loads `a` and `b` (indices) hold different model multiplets, because a
+        different number of them lies under the low edge (e.g. a mode falling with load below 0.9 × the lowest seed
+        frequency): the change of 'the k-th model mode' between those loads is then not one mode's change."""
+        return bool(self.below) and self.below[a].size != self.below[b].size
 
     def within(self, which: str = "num", tol: float = 0.03) -> list[int]:
         """Per load, how many of the seed's modes lie within `tol` of their paired model multiplet."""
@@ -72,12 +79,20 @@ class Table5Comparison:
             for k, (s, m) in enumerate(zip(self.num[i], self.model_num[i])):
                 lines.append(f" {k + 1:4d}  {s:11.0f}  {m:8.1f}  {100 * (m / s - 1):+8.2f}")
             unused = ", ".join(f"{u:.1f}" for u in self.unused[i]) or "none"
+            below = ", ".join(f"{u:.1f}" for u in self.below[i]) if self.below else ""
             lines.append(
                 f" within 3 %: {self.within('num')[i]}/{self.num[i].size} Num, {self.within('exp')[i]}/"
                 f"{self.exp[i].size} Exp; unused model multiplets in the band: {unused}"
+                + (f"; below the low edge (not paired): {below} Hz" if below else "")
             )
         if len(self.loads) > 1:
             lines.append(f"== change {self.loads[0]:g} → {self.loads[-1]:g} N·m (model vs seed Num, %)")
+            if self.shifted():
+                lines.append(
+                    f" the k-th pair holds different model multiplets at {self.loads[0]:g} and {self.loads[-1]:g} "
+                    f"N·m ({self.below[0].size} vs {self.below[-1].size} below the low edge): these changes are "
+                    "not one mode's"
+                )
             for k, model, theirs in self.changes():
                 flag = "" if abs(model - theirs) <= 1.5 else "  (> 1.5 points)"
                 lines.append(f" {k:4d}  {model:+6.2f}  {theirs:+6.2f}{flag}")
@@ -86,13 +101,14 @@ class Table5Comparison:
 
 def compare_table5(bench_at: Callable, loads: Sequence[float] = seed.LOADS, *, family: str = "all") -> Table5Comparison:
     """Compare ``bench_at(load)`` with the seed's Table 5 at `loads` (each one of 200, 400, 600, 800 N·m)."""
-    num, exp, model_num, model_exp, unused = [], [], [], [], []
+    num, exp, model_num, model_exp, unused, below = [], [], [], [], [], []
     for load in loads:
         t = seed.table5(load)
         n, e = t[~np.isnan(t[:, 0]), 0], t[:, 1]
         f = _multiplets(bench_at(load), family)
         lo, hi = _LOW * min(n.min(), e.min()), _HIGH * max(n.max(), e.max())
         above = f[f >= lo]
+        below.append(f[f < lo])
         num.append(n)
         exp.append(e)
         model_num.append(_first(above, n.size))
@@ -106,4 +122,5 @@ def compare_table5(bench_at: Callable, loads: Sequence[float] = seed.LOADS, *, f
         model_exp=tuple(model_exp),
         unused=tuple(unused),
         family=family,
+        below=tuple(below),
     )

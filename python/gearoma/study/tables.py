@@ -7,11 +7,15 @@ import csv
 import math
 from pathlib import Path
 
+from .._figures import db_text
 from . import seed
 
 __all__ = [
     "CSV_HEADER",
+    "REASONS",
     "STATUS_HEADER",
+    "census",
+    "headline",
     "paper_table",
     "status_rows",
     "table",
@@ -95,7 +99,7 @@ def status_rows(study) -> list[list[str]]:
                     m.status,
                     ", ".join(m.crossed_by) or "–",
                     f"{m.share:.2f}",
-                    f"{m.level_db:.0f}",
+                    db_text(m.level_db),
                     "–" if math.isnan(m.sweep_rate) else f"{m.sweep_rate:.3g}",
                     ", ".join(f"{v:.0f}" for v in m.overlapped_by) or "–",
                     f"{m.identified_freq_hz:.1f}" if ident else "–",
@@ -105,6 +109,83 @@ def status_rows(study) -> list[list[str]]:
                 ]
             )
     return rows
+
+
+#: Why a model mode is not required, in the order :func:`~gearoma.study.matching.match_modes` tests them.
+REASONS = ("not crossed", "not visible", "overlapping", "swept too fast")
+
+
+def _within(m, cfg) -> bool:
+    return m.identified and abs(m.freq_error) <= cfg.freq_tol and abs(m.damping_error) <= cfg.damping_tol
+
+
+def _reasons(study) -> list[str]:
+    """:data:`REASONS`, then any other reason a mode of the study is not required for."""
+    found = {m.reason for r in study.results for m in r.matches if not m.required}
+    return list(REASONS) + sorted(found - set(REASONS))
+
+
+def census(study) -> tuple[list[str], list[list[str]]]:
+    """(header, rows), one row per load: how many model multiplets the band holds, how many are not required for
+    each reason, how many are required and how many of those are identified within the tolerances, how many
+    others are identified anyway (within ``match_tol``), and how many identified modes match no model multiplet."""
+    cfg, reasons = study.config, _reasons(study)
+    header = [
+        "load N·m",
+        "model multiplets in the band",
+        *reasons,
+        "required",
+        "required, identified within tolerance",
+        "not required, identified anyway",
+        "identified, no model multiplet near",
+    ]
+    rows = []
+    for r in study.results:
+        others = [m for m in r.matches if not m.required]
+        matched = sum(m.identified for m in r.matches)
+        rows.append(
+            [
+                f"{r.load:g}",
+                str(len(r.matches)),
+                *(str(sum(m.reason == why for m in others)) for why in reasons),
+                str(len(r.required)),
+                str(sum(_within(m, cfg) for m in r.required)),
+                str(sum(m.identified for m in others)),
+                str(r.identified.freq_hz.size - matched),
+            ]
+        )
+    return header, rows
+
+
+def headline(study) -> str:
+    """The study's result in a few sentences, counted over (mode, load) pairs: the model multiplets in the band,
+    how many the closed loop requires and identifies within the tolerances, why the others are not required,
+    and what else was identified."""
+    cfg = study.config
+    every = [m for r in study.results for m in r.matches]
+    req = [m for m in every if m.required]
+    ok = [m for m in req if _within(m, cfg)]
+    others = [m for m in every if not m.required]
+    counts = [(sum(m.reason == why for m in others), why) for why in _reasons(study)]
+    reasons = ", ".join(f"{n} {why}" for n, why in counts if n) or "none"
+    extra = sum(m.identified for m in others)
+    unmatched = sum(r.identified.freq_hz.size - sum(m.identified for m in r.matches) for r in study.results)
+    per_load = "/".join(str(len(r.matches)) for r in study.results)
+    text = (
+        f"{len(ok)} of {len(req)} required modes identified within {100 * cfg.freq_tol:g} % in frequency and "
+        f"{100 * cfg.damping_tol:g} % in damping, counted over modes × {len(study.results)} loads. The band holds "
+        f"{len(every)} model multiplets over the loads ({per_load} per load); {len(req)} of them are required "
+        f"({len(req)}/{len(every)} = {100 * len(req) / max(len(every), 1):.0f} %), the other {len(others)} are not: "
+        f"{reasons}. Of those, {extra} are identified anyway within {100 * cfg.match_tol:g} % in frequency (not "
+        f"held to the tolerances); {unmatched} identified modes are paired with no model multiplet (none free within "
+        f"{100 * cfg.match_tol:g} %)."
+    )
+    if len(req) < len(every):
+        text += (
+            " The closed loop therefore validates the identification of the required modes only; it says nothing "
+            "about the others."
+        )
+    return text
 
 
 def paper_table(study) -> str:
