@@ -228,14 +228,14 @@ impl Bench {
     }
 
     /// The mesh waves with Parker–Lin phasing (docs/model.md §6.4): mesh j at local phase φ_m − γ_j + ξ_P,j + c_S,
-    /// γ_sn = Z_s(n−1)/N for the sun meshes and γ_rn = −Z_r(n−1)/N + γ_rs for the ring meshes.
+    /// γ_sn = Z_s·λ_n for the sun meshes and γ_rn = −Z_r·λ_n + γ_rs for the ring meshes, λ_n = (n−1)/N plus, for
+    /// planet 1, its position error in revolutions ([`StageParams::planet_lag`]).
     pub fn mesh_schedule(&self) -> MeshSchedule {
         let p = &self.params;
         let mut waves = Vec::with_capacity(self.n_mesh());
         for (stage, wave) in p.stages.iter().zip(&p.waves) {
-            let n = stage.n_planets as f64;
-            for i in 0..stage.n_planets {
-                let lag = i as f64 / n;
+            for i in 0..stage.n_planets as usize {
+                let lag = stage.planet_lag(i);
                 waves.push(MeshWave {
                     k_mean: stage.k_mesh_sun,
                     contact_ratio: wave.contact_ratio_sun,

@@ -179,6 +179,10 @@ pub struct StageParams {
     pub flank: i64,
     /// Angle of planet 1, rad; planet n sits at 2π(n−1)/N + planet_clocking.
     pub planet_clocking: f64,
+    /// Angular position error of planet 1, rad (docs/model.md §3.1): planet 1 sits at planet_clocking +
+    /// planet_position_error, the others where equal spacing puts them; its bearing and mesh directions and its
+    /// mesh phases follow the displaced angle. Zero (the default) keeps the cyclic symmetry.
+    pub planet_position_error: f64,
     pub carrier: Body,
     pub ring: Body,
     pub sun: Body,
@@ -203,6 +207,7 @@ impl StageParams {
             pressure_angle_ring,
             flank,
             planet_clocking,
+            planet_position_error,
             carrier,
             ring,
             sun,
@@ -223,6 +228,10 @@ impl StageParams {
             (format!("{prefix}pressure_angle_ring"), Slot::Real(pressure_angle_ring)),
             (format!("{prefix}flank"), Slot::Int(flank)),
             (format!("{prefix}planet_clocking"), Slot::Real(planet_clocking)),
+            (
+                format!("{prefix}planet_position_error"),
+                Slot::Real(planet_position_error),
+            ),
             (format!("{prefix}k_mesh_sun"), Slot::Real(k_mesh_sun)),
             (format!("{prefix}k_mesh_ring"), Slot::Real(k_mesh_ring)),
         ];
@@ -292,6 +301,17 @@ impl StageParams {
             ));
         }
         check::finite(&name("planet_clocking"), self.planet_clocking)?;
+        let spacing = 2.0 * std::f64::consts::PI / self.n_planets as f64;
+        if !(self.planet_position_error.is_finite() && self.planet_position_error.abs() < 0.5 * spacing) {
+            return Err(Error::arg(
+                name("planet_position_error"),
+                format!(
+                    "must be finite and smaller in magnitude than half the planet spacing ({:.6} rad), got {}",
+                    0.5 * spacing,
+                    self.planet_position_error
+                ),
+            ));
+        }
         check::positive(&name("k_mesh_sun"), self.k_mesh_sun)?;
         check::positive(&name("k_mesh_ring"), self.k_mesh_ring)?;
         self.carrier.validate(&name("carrier"))?;
@@ -300,12 +320,25 @@ impl StageParams {
         self.planet.validate(&name("planet"))
     }
 
-    /// Angles ψ_n of the planet centres, rad.
+    /// Angles ψ_n of the planet centres, rad (planet 1 with its position error).
     pub fn planet_angles(&self) -> Vec<f64> {
         let n = self.n_planets as usize;
         (0..n)
             .map(|i| 2.0 * std::f64::consts::PI * i as f64 / n as f64 + self.planet_clocking)
+            .enumerate()
+            .map(|(i, psi)| if i == 0 { psi + self.planet_position_error } else { psi })
             .collect()
+    }
+
+    /// Angle of planet n (0-based) past the nominal angle of planet 1, in revolutions: n/N, plus the position
+    /// error for planet 1. Its mesh phases lag by Z_s and −Z_r times this (docs/model.md §6.4).
+    pub fn planet_lag(&self, n: usize) -> f64 {
+        let nominal = n as f64 / self.n_planets as f64;
+        if n == 0 {
+            nominal + self.planet_position_error / (2.0 * std::f64::consts::PI)
+        } else {
+            nominal
+        }
     }
 }
 

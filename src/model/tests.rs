@@ -218,3 +218,51 @@ fn named_overrides_round_trip_and_unknown_names_are_refused() {
     let again = b.with_params(&list).unwrap();
     assert_eq!(again.params(), b.params());
 }
+
+/// |l-th DFT coefficient over one mesh cycle of Σ_n k_n e^{iψ_n}| for the sun meshes of stage R, N/m, from the
+/// waves' means over 768 cells (continuous in the mesh offsets, unlike point samples of the rectangular waves).
+fn sun_mesh_moment(b: &Bench, l: usize) -> f64 {
+    let sched = b.mesh_schedule();
+    let psi = b.params().stages[0].planet_angles();
+    let m = 3 * 256;
+    let mut k = vec![0.0; b.n_mesh()];
+    let (mut re, mut im) = (0.0, 0.0);
+    for i in 0..m {
+        sched.k_average(i as f64 / m as f64, (i + 1) as f64 / m as f64, &mut k);
+        let a = -2.0 * std::f64::consts::PI * (l * i) as f64 / m as f64;
+        for (n, p) in psi.iter().enumerate() {
+            let kn = k[2 * n];
+            let (xr, xi) = (kn * p.cos(), kn * p.sin());
+            re += xr * a.cos() - xi * a.sin();
+            im += xr * a.sin() + xi * a.cos();
+        }
+    }
+    (re * re + im * im).sqrt() / m as f64
+}
+
+#[test]
+fn a_planet_position_error_breaks_the_translational_selection_rule() {
+    // l = 5: l·Z_s = 80 ≡ 2 (mod 3), so equally spaced planets cancel the positive-frequency moment (the ring
+    // translation whirling the one way, seen at 5·GMF + c); planet 1 displaced by δ lets it through, to first order
+    // in proportion to δ, and moves planet 1 alone.
+    let scale = 4.04e8;
+    let set = |d: f64| {
+        paper()
+            .with_param("R.planet_position_error", ParamValue::Real(d))
+            .unwrap()
+    };
+    assert!(sun_mesh_moment(&paper(), 5) < 1e-12 * scale);
+    let (small, double) = (sun_mesh_moment(&set(1e-4), 5), sun_mesh_moment(&set(2e-4), 5));
+    assert!(small > 1e-4 * scale, "{small}");
+    assert!((double / small - 2.0).abs() < 0.05, "{}", double / small);
+    let (nominal, moved) = (
+        paper().params().stages[0].planet_angles(),
+        set(1e-4).params().stages[0].planet_angles(),
+    );
+    assert!((moved[0] - nominal[0] - 1e-4).abs() < 1e-15);
+    assert_eq!(moved[1..], nominal[1..]);
+    // Half the planet spacing or more is not a position error.
+    assert!(paper()
+        .with_param("R.planet_position_error", ParamValue::Real(1.1))
+        .is_err());
+}
