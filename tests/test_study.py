@@ -178,6 +178,17 @@ def test_report_writes_markdown_html_and_every_figure(study, tmp_path):
         assert f"figures/{f.name}" in text and f"figures/{f.name}" in html
     assert gearoma.__version__ in text and "Comparison with the seed's published Table 5" in text
     assert (tmp_path / "modes.csv").is_file()
+    # The headline counts what it claims; the seed's 64.4 is discussed; no level reads like −6005 dB.
+    req = sum(len(r.required) for r in study.results)
+    assert f" of {req} required modes identified within " in text
+    assert "The seed's order 64.4 (5·GMF + c)" in text
+    from gearoma.study.report import seed_order_levels
+
+    for r in study.results:
+        levels = seed_order_levels(r, 5, 1)
+        assert set(levels) == set(r.order_map.channels)
+        assert all(v < -30.0 for v in levels.values())  # the symmetric model does not carry it
+    assert not any(f"−{n}" in text for n in range(1000, 10000))
 
 
 @pytest.mark.parametrize(

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict
+import math
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 
 from .. import _figures
 from .._report import Report
-from . import seed
+from . import seed, tables
 from .tracks import plot_tracks
 
 
@@ -63,7 +64,7 @@ def _fig_spectrograms(study, sensor_index: int, sensor: str):
 def _fig_order_maps(study, sensor_index: int, sensor: str):
     fig, axes = _figures.grid(len(study.results))
     for ax, res in zip(axes, study.results):
-        _figures.order_map(ax, res.analysis, channel=sensor_index, title=f"{res.load:g} N·m (white: analysed orders)")
+        _figures.order_map(ax, res.analysis, channel=sensor_index, title=f"{res.load:g} N·m (dashed: analysed orders)")
     fig.suptitle(f"rpm–order maps of {sensor} (seed Fig. 11)")
     return fig
 
@@ -109,6 +110,79 @@ def plot_load_trends(study, axes=None):
     return axes
 
 
+def _table5(study):
+    """The one-to-one comparison of the study's benches with the seed's Table 5 at the loads it has, or None."""
+    from .table5 import compare_table5
+
+    benches = {r.load: r.bench for r in study.results if float(r.load) in seed.TABLE5}
+    if not benches:
+        return None
+    return compare_table5(benches.__getitem__, tuple(benches), family=study.config.table5_family)
+
+
+def seed_order_levels(res, harmonic: int = 5, sideband: int = 1) -> dict[str, float]:
+    """Per sensor, the peak over rpm of order l·gmf + s·c (default the seed's 64.4 = 5·GMF + c) in the analysis'
+    order map, dB re the strongest analysed order at that sensor (−inf where the map holds exactly zero)."""
+    from ..analysis import _level
+
+    gmf, c = res.bench.gear_mesh_order(), res.bench.orders()["carrier"]
+    om = res.analysis.order_map
+    out = {}
+    for i, name in enumerate(om.channels):
+        one = replace(om, values=om.values[i : i + 1], channels=(name,))
+        ref = max(_level(one, p.order) for p in res.analysis.orders) if res.analysis.orders else 0.0
+        with np.errstate(divide="ignore"):
+            out[name] = float(20 * np.log10(_level(one, harmonic * gmf + sideband * c) / ref)) if ref > 0 else math.nan
+    return out
+
+
+def _seed_order_section(rep: Report, study) -> None:
+    """Why the seed's order 64.4 (5·GMF + c) is, or is not, among the analysed orders."""
+    rep.heading("The seed's order 64.4 (5·GMF + c)")
+    r0 = study.results[0]
+    gmf, c = r0.bench.gear_mesh_order(), r0.bench.orders()["carrier"]
+    n_planets = int(r0.bench.params()["R.n_planets"])
+    error = {k: v for k, v in r0.bench.params().items() if k.endswith("planet_position_error") and v != 0.0}
+    rows = []
+    for r in study.results:
+        plus, minus = seed_order_levels(r, 5, 1), seed_order_levels(r, 5, -1)
+        analysed = any(abs(p.order - (5 * gmf + c)) < 1e-6 for p in r.orders)
+        for name in plus:
+            rows.append(
+                [f"{r.load:g}", name, _figures.db_text(plus[name], 1), _figures.db_text(minus[name], 1),
+                 "yes" if analysed else "no"]
+            )  # fmt: skip
+    symmetric = (
+        f"The seed analyses order 64.4 = 5·GMF + c = {5 * gmf + c:.3f}. In this model the {n_planets} planets are "
+        "equally spaced and identical, so the mesh forces of the planets cancel in every ring translation except "
+        f"those their phasing lets through: mesh harmonic 5 reaches the ring's translation whirling one way only, "
+        f"seen by a housing sensor at 5·GMF − c = {5 * gmf - c:.3f}, while 5·GMF + c holds only the floor of the "
+        "order map (the table: the leakage of 5·GMF − c, 2c away, and the simulation's numerical floor). It is a "
+        "candidate of every analysis but stays below the picking threshold "
+        f"({study.config.analysis.order_level_db:g} dB under the strongest candidate), so it is not analysed. That "
+        "the seed sees it points to an asymmetry of the real bench (planet position or tooth errors, unequal load "
+        "sharing). Bench.paper(load, **{'R.planet_position_error': δ, 'T.planet_position_error': δ}) displaces "
+        "planet 1 by δ rad (docs/model.md §3.1, §6.4) and lets the sideband through, to first order in δ "
+        "(about −29 dB re 5·GMF − c at δ = 1 mrad in the model's prediction). With the study's "
+        f"{study.config.analysis.revs_per_block:g}-revolution COT blocks, though, 5·GMF ± c lie "
+        f"{2 * c:.3f} orders apart, inside one Hann main lobe ({2 / study.config.analysis.revs_per_block:g} "
+        "orders): only the stronger would enter OBMA. Separating them takes blocks of more than "
+        f"{2 / (2 * c):.1f} revolutions, or Vold–Kalman order functions (method='vold_kalman')."
+    )
+    asymmetric = (
+        f"The seed analyses order 64.4 = 5·GMF + c = {5 * gmf + c:.3f}. This bench has planet position errors "
+        f"({', '.join(f'{k} = {v:g} rad' for k, v in error.items())}), which break the cyclic symmetry, so mesh "
+        "harmonic 5 also reaches the ring's translation whirling the other way, seen at 5·GMF + c; the table "
+        "gives its level beside 5·GMF − c, and whether it passed the picking threshold."
+    )
+    rep.paragraph(asymmetric if error else symmetric)
+    rep.table(
+        ["load N·m", "sensor", "5·GMF + c dB", "5·GMF − c dB", "5·GMF + c analysed"],
+        rows,
+        caption="Peak over rpm in the order map, dB re the strongest analysed order at that sensor.",
+    )
+
+
 def _band(band) -> str:
     return "on the order functions' span" if band is None else f"in {band[0]:g}–{band[1]:g} Hz"
 
@@ -133,20 +207,35 @@ def write_report(study, out_dir) -> Path:
         "(gearoma.analyze on run.to_recording()), given the orders the model predicts."
     )
     rep.heading("Summary")
-    req = [(r.load, m) for r in study.results for m in r.required]
-    ok = [
-        (L, m)
-        for L, m in req
-        if m.status == "identified" and abs(m.freq_error) <= cfg.freq_tol and abs(m.damping_error) <= cfg.damping_tol
-    ]
     rep.paragraph(
-        f"{len(ok)} of {len(req)} required modes are identified within {100 * cfg.freq_tol:g} % in frequency and "
-        f"{100 * cfg.damping_tol:g} % in damping of the model's own value (eigen-analysis at mean stiffness, "
-        "Rayleigh damping). A mode is required when an analysed order sweeps through it, it is visible at a sensor "
-        "and not overlapped by a neighbour in the model's own prediction of the order functions, and it is swept "
-        f"quasi-statically (criteria below). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
+        tables.headline(study) + " A mode is required when an analysed order sweeps through it, it is visible at a "
+        "sensor and not overlapped by a neighbour in the model's own prediction of the order functions, and it is "
+        "swept quasi-statically (criteria below); the reference is the model's own value (eigen-analysis at mean "
+        f"stiffness, Rayleigh damping). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
         f"(simulation {study.timings.get('simulation_s', float('nan')):.1f} s)."
     )
+    header, rows = tables.census(study)
+    rep.table(header, rows, caption="Per load: the model multiplets of the band, why those not required are not, "
+              "and what was identified.")  # fmt: skip
+    t5 = _table5(study)
+    if t5 is not None:
+        num, exp = t5.within("num"), t5.within("exp")
+        rep.paragraph(
+            "Against the seed's published Table 5, paired one to one by count and order (the k-th seed mode with the "
+            "k-th model multiplet from 0.9 × the lowest seed frequency up): "
+            + "; ".join(
+                f"{load:g} N·m {n}/{t5.num[i].size} Num and {e}/{t5.exp[i].size} Exp within 3 %"
+                for i, (load, n, e) in enumerate(zip(t5.loads, num, exp))
+            )
+            + " (details below)."
+            + (
+                f" The k-th pairs hold different model multiplets at {t5.loads[0]:g} and {t5.loads[-1]:g} N·m (a "
+                "multiplet falls below the low edge with load), so the change with load of the k-th pair is not one "
+                "mode's change."
+                if t5.shifted()
+                else ""
+            )
+        )
     rep.heading("Identified vs model modes (the seed's Table 5 layout)")
     rep.table(
         study.table_header(),
@@ -183,8 +272,11 @@ def write_report(study, out_dir) -> Path:
         fitted = {round(fo.order, 9): fo.channels for fo in r.obma_inputs}
         for p in r.orders:
             chans = fitted.get(round(p.order, 9))
-            rows.append([f"{r.load:g}", p.label, p.source, f"{p.level_db:.1f}", ", ".join(chans) if chans else "no"])
+            rows.append(
+                [f"{r.load:g}", p.label, p.source, _figures.db_text(p.level_db, 1), ", ".join(chans or ()) or "no"]
+            )
     rep.table(["load N·m", "order", "source", "level in the order map dB", "in OBMA (sensors)"], rows)
+    _seed_order_section(rep, study)
     rep.heading("Comparison with the seed's published Table 5")
     if study.config.calibration is None:
         rep.paragraph(
@@ -218,7 +310,12 @@ def write_report(study, out_dir) -> Path:
             _fig_acceleration(study, plt, sensor), f"fig07_acceleration_{i}", f"{sensor} acceleration vs time per load."
         )
     rep.figure(_fig_spectrograms(study, 0, main_sensor), "fig09_spectrograms", f"Spectrograms of {main_sensor}.")
-    rep.figure(_fig_order_maps(study, 0, main_sensor), "fig11_order_maps", f"Order maps of {main_sensor}.")
+    rep.figure(
+        _fig_order_maps(study, 0, main_sensor),
+        "fig11_order_maps",
+        f"Order maps of {main_sensor}: dB re each map's maximum, {_figures.MAP_RANGE_DB:g} dB shown, zoomed on the "
+        f"analysed orders (± {_figures.ORDER_MARGIN:g}), which are dashed and named.",
+    )
     for res in study.results:
         tag = f"{res.load:g}".replace(".", "_")
         fig = _figures.order_functions(
@@ -228,14 +325,22 @@ def write_report(study, out_dir) -> Path:
             title=f"Order functions of {main_sensor}, {res.load:g} N·m (seed Fig. 12/13)",
         )
         rep.figure(
-            fig, f"fig12_order_functions_{tag}", f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m."
+            fig,
+            f"fig12_order_functions_{tag}",
+            f"Order functions (amplitude and phase vs rpm), {res.load:g} N·m; a phase is drawn only where its "
+            f"order's amplitude is within {_figures.PHASE_FLOOR_DB:g} dB of that order's maximum.",
         )
         fig = _figures.stabilization(
             res.analysis,
             model_hz=[m.model_freq_hz for m in res.matches],
+            unit="m/s²",
             title=f"Stabilization diagram, {res.load:g} N·m (dotted: model modes)",
         )
-        rep.figure(fig, f"stabilization_{tag}", f"Stabilization diagram, {res.load:g} N·m.")
+        rep.figure(
+            fig,
+            f"stabilization_{tag}",
+            f"{res.load:g} N·m. {_figures.STABILIZATION_CAPTION} Dotted: the model's multiplets in the band.",
+        )
     rep.figure(
         plot_tracks(study)[0].figure,
         "fig14_tracks",
