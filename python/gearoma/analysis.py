@@ -145,8 +145,9 @@ class AnalysisSettings:
         candidate's excitation (needs candidates).
     band : (float, float), optional
         OBMA band, Hz (default: the span of the order functions).
-    max_model_order : int
-        Highest pLSCF model order.
+    max_model_order : int or "auto"
+        Highest pLSCF model order; ``"auto"``: the order at which the count of stable clusters saturates, up to
+        128 (:func:`gearoma.obma`).
     """
 
     channels: tuple[str, ...] | None = None
@@ -169,7 +170,7 @@ class AnalysisSettings:
     channel_level_db: float | None = 20.0
     frame: str = "fixed"
     band: tuple[float, float] | None = None
-    max_model_order: int = 32
+    max_model_order: int | str = 32
 
     def __post_init__(self) -> None:
         """Normalise (sequences to tuples) and check every setting: TypeError/ValueError naming it."""
@@ -199,7 +200,10 @@ class AnalysisSettings:
         put("rpm_range", rpm_range)
         put("sidebands", tuple(positive(c, "sidebands") for c in _floats(self.sidebands, "sidebands")))
         put("n_orders", integer(self.n_orders, "n_orders", minimum=1))
-        put("max_model_order", integer(self.max_model_order, "max_model_order", minimum=2))
+        if not (isinstance(self.max_model_order, str) and self.max_model_order == "auto"):
+            if isinstance(self.max_model_order, str):
+                raise ValueError(f"max_model_order: expected an integer >= 2 or 'auto', got {self.max_model_order!r}")
+            put("max_model_order", integer(self.max_model_order, "max_model_order", minimum=2))
         for name in ("map_revs", "revs_per_block", "bandwidth_orders"):
             put(name, positive(getattr(self, name), name))
         for name in ("order_level_db", "family_level_db"):

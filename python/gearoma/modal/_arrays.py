@@ -52,7 +52,8 @@ def mac(a, b=None) -> np.ndarray:
 
 
 def unit_max(s: np.ndarray) -> np.ndarray:
-    """Each column scaled so its entry of largest modulus is 1 (zero columns stay zero)."""
-    idx = np.argmax(np.abs(s), axis=0)
+    """Each column scaled so its entry of largest modulus is 1 (zero columns stay zero, NaN entries stay NaN)."""
+    mag = np.abs(s)
+    idx = np.argmax(np.where(np.isnan(mag), -1.0, mag), axis=0)
     big = s[idx, np.arange(s.shape[1])]
     return s / np.where(big == 0, 1.0, big)

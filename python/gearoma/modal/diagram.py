@@ -200,6 +200,11 @@ class Stabilization:
             return None
         parts = []
         for f, h in self._data:
+            if self._lsfd_conjugate == "independent" and f.size < 2 * len(poles) + 2:
+                # Too few lines in this group (an order function that barely reaches the band) for its own LSFD:
+                # its rows of the shapes are unknown, not zero.
+                parts.append(np.full((h.shape[0], len(poles)), np.nan + 0j))
+                continue
             fit = lsfd(f, h, poles, residuals=True, conjugate=self._lsfd_conjugate)
             parts.append(fit.shapes if self._lsfd_conjugate == "real" else unit_max(fit.residues[:, 0, :]))
         return unit_max(np.vstack(parts))

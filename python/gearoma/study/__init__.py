@@ -5,12 +5,14 @@ Modules: :mod:`~gearoma.study.config` (:class:`StudyConfig`), :mod:`~gearoma.stu
 predicts), :mod:`~gearoma.study.paper` (:func:`paper_study`, :class:`Study`, :class:`LoadStudy`),
 :mod:`~gearoma.study.matching` (:class:`ModeMatch`: model vs identified modes), :mod:`~gearoma.study.prediction`
 (:class:`OrderResponseModel`: the model's order functions), :mod:`~gearoma.study.tables`,
-:mod:`~gearoma.study.tracks` (:class:`Track`: modes across loads),
+:mod:`~gearoma.study.tracks` (:class:`Track`: modes across loads), :mod:`~gearoma.study.closed_loop`
+(:class:`ClosedLoopRow`: every model mode, required or why not, and what was identified),
 :mod:`~gearoma.study.report` and :mod:`~gearoma.study.seed` (the seed paper's published numbers).
 """
 
 from ..analysis import AnalysedOrder, FrameOrderFunction
-from .config import STUDY_ANALYSIS, StudyConfig
+from .closed_loop import ClosedLoopRow, closed_loop
+from .config import FOUR_RING_SENSORS, STUDY_ANALYSIS, StudyConfig
 from .matching import ModeMatch, match_modes
 from .orders import mesh_candidates
 from .paper import LoadStudy, Study, paper_study
@@ -18,8 +20,10 @@ from .prediction import OrderResponseModel, ring_sensor_row
 from .tracks import Track, tracks
 
 __all__ = [
+    "FOUR_RING_SENSORS",
     "STUDY_ANALYSIS",
     "AnalysedOrder",
+    "ClosedLoopRow",
     "FrameOrderFunction",
     "LoadStudy",
     "ModeMatch",
@@ -27,6 +31,7 @@ __all__ = [
     "Study",
     "StudyConfig",
     "Track",
+    "closed_loop",
     "match_modes",
     "mesh_candidates",
     "paper_study",

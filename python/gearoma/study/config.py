@@ -14,10 +14,17 @@ from ..model import Bench
 from . import seed as _seed
 from .orders import mesh_candidates
 
-__all__ = ["STUDY_ANALYSIS", "StudyConfig"]
+__all__ = ["FOUR_RING_SENSORS", "STUDY_ANALYSIS", "StudyConfig"]
 
-#: The study's analysis: the shared defaults, OBMA in the carrier frame on 50–1100 Hz.
-STUDY_ANALYSIS = AnalysisSettings(frame="carrier", band=(50.0, 1100.0))
+#: The two rings' tangential accelerometers (the default) plus a radial one on each ring at the same angle, for
+#: ``sensors=``: the radial ones see the rings' translation a quarter period apart from the tangential ones, which
+#: separates overlapping translational pairs better (docs/science.md §6). Axial ones would see nothing here: the
+#: spur-gear mesh forces do not excite the out-of-plane modes.
+FOUR_RING_SENSORS = ("T.ring.tangential", "R.ring.tangential", "T.ring.radial", "R.ring.radial")
+
+#: The study's analysis: the shared defaults, OBMA in the carrier frame on 50–1100 Hz with the model order chosen
+#: from the data (docs/science.md §6).
+STUDY_ANALYSIS = AnalysisSettings(frame="carrier", band=(50.0, 1100.0), max_model_order="auto")
 
 # Names a StudyConfig took before the analysis settings moved into `StudyConfig.analysis`.
 _RENAMED = {"tacho_ppr": "ppr", "extra_orders": "orders"}

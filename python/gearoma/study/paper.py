@@ -146,6 +146,28 @@ class Study:
 
         return tracks(self, tol_freq=tol_freq)
 
+    def closed_loop(self):
+        """Every model mode in the band at every load, whether the closed loop requires it (crossed by an analysed
+        order, seen by a sensor, swept slowly enough) or why not, and the identified mode paired with it: one
+        :class:`~gearoma.study.ClosedLoopRow` per (load, mode) with frequencies in Hz, damping and errors as ratios
+        and noise σ (see :func:`gearoma.study.closed_loop.closed_loop`).
+
+        Examples
+        --------
+        >>> import gearoma
+        >>> study = gearoma.paper_study([400.0], progress=False)  # doctest: +SKIP
+        >>> [(round(r.model_freq_hz), r.required) for r in study.closed_loop()]  # doctest: +SKIP
+        """
+        from .closed_loop import closed_loop
+
+        return closed_loop(self)
+
+    def closed_loop_summary(self) -> dict:
+        """Per load (N·m): (required modes identified within ``freq_tol`` and ``damping_tol``, required modes)."""
+        from .closed_loop import closed_loop_summary
+
+        return closed_loop_summary(self)
+
     def plot_tracks(self, axes=None):
         """The seed's Fig. 14 from :meth:`tracks`: tracked frequency, its change with load and damping, ±2σ, with
         the seed's Table 5 (Num and Exp) overlaid; returns the three axes."""
@@ -222,14 +244,15 @@ def paper_study(
         ``tasks_s`` and ``total_s`` only.
     **options
         Any field of :class:`StudyConfig`, e.g. ``sensors`` (default the test and reaction rings' tangential
-        accelerometers), ``noise`` (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
+        accelerometers; :data:`~gearoma.study.FOUR_RING_SENSORS` adds a radial one on each ring), ``noise``
+        (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
         (``"table5"``, a path or a :class:`~gearoma.Calibration`: the bench of :meth:`Bench.paper` with its
         factors; with ``"table5"`` the Table 5 comparison counts the calibration's mode family), ``analysis`` (an
         :class:`~gearoma.AnalysisSettings`, default :data:`~gearoma.study.config.STUDY_ANALYSIS`), or any field of
         the analysis settings, e.g. ``tacho_ppr`` (its ``ppr``), ``method``/``revs_per_block``/``overlap`` (order
         functions: COT on 1-revolution blocks, 75 % overlap), ``frame`` ("carrier": OBMA on the frequency of the
         excitation l·f_m, where the model's modes live; "fixed": on the housing-frame frequency), ``band``
-        (50–1100 Hz), ``max_model_order`` (32).
+        (50–1100 Hz), ``max_model_order`` (``"auto"``: chosen from the data, up to 128).
 
     Orders: the mesh harmonics l·gmf (l ≤ ``max_harmonic``) and their carrier sidebands l·gmf ± c are candidates
     (:func:`~gearoma.study.mesh_candidates`); one is analysed when its order cut in a ``map_revs``-revolution

@@ -1,0 +1,108 @@
+"""Study.closed_loop(): every model mode in the band, whether the closed loop requires it (crossed, seen, swept
+slowly) and what was identified; the ≥ 90 % criterion on a soft-support bench (docs/science.md §6).
+
+The full measurement (default and soft bench, four loads, 50–1100 Hz, long run-ups) is benchmarks/bench_closed_loop.py;
+here the soft bench is analysed on 50–420 Hz (its four lowest translational pairs, the 261/291 Hz pair overlapping
+within 1.2 half-power bandwidths) on a 30 s run-up, at 800 N·m (and 600 N·m without GEAROMA_FAST)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from conftest import FAST
+
+import gearoma
+from gearoma.study import ClosedLoopRow, paper_study
+
+slow = pytest.mark.slow
+
+FIELDS = (
+    "load",
+    "model_freq_hz",
+    "kind",
+    "required",
+    "reason",
+    "identified_freq_hz",
+    "identified_damping",
+    "freq_error",
+    "damping_error",
+    "freq_std",
+    "damping_std",
+)
+
+
+def soft_overrides() -> dict:
+    p = gearoma.Bench.paper(200.0).params()
+    return {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
+
+
+def soft_study(duration: float, loads) -> gearoma.study.Study:
+    return paper_study(loads, duration=duration, band=(50.0, 420.0), bench_overrides=soft_overrides(), progress=False)
+
+
+@pytest.fixture(scope="module")
+def soft():
+    return soft_study(30.0, (800.0,) if FAST else (600.0, 800.0))
+
+
+@slow
+def test_soft_bench_identifies_at_least_90_percent_of_the_required_modes_at_every_load(soft):
+    cfg = soft.config
+    rows = soft.closed_loop()
+    for load in soft.loads:
+        req = [r for r in rows if r.load == load and r.required]
+        for r in rows:
+            if r.load == load:
+                print(
+                    r.model_freq_hz, r.kind, r.reason or "required", r.identified_freq_hz, r.freq_error, r.damping_error
+                )
+        assert len(req) >= 4, f"{load} N·m: only {len(req)} required modes, not a meaningful closed loop"
+        ok = [r for r in req if r.passed(cfg.freq_tol, cfg.damping_tol)]
+        assert len(ok) >= 0.9 * len(req), (load, [(r.model_freq_hz, r.freq_error, r.damping_error) for r in req])
+        for r in ok:  # the noise σ is there and small against the tolerances on noise-free data
+            assert 0 < r.freq_std < cfg.freq_tol * r.model_freq_hz
+            assert 0 < r.damping_std < cfg.damping_tol * r.model_damping
+    assert soft.closed_loop_summary() == {
+        load: (
+            sum(r.passed(cfg.freq_tol, cfg.damping_tol) for r in rows if r.load == load and r.required),
+            sum(r.required for r in rows if r.load == load),
+        )
+        for load in soft.loads
+    }
+
+
+@slow
+def test_rows_cover_every_model_mode_in_the_band_with_a_reason(soft):
+    rows = soft.closed_loop()
+    assert all(isinstance(r, ClosedLoopRow) for r in rows)
+    assert tuple(f.name for f in dataclasses.fields(ClosedLoopRow))[: len(FIELDS)] == FIELDS
+    lo, hi = soft.config.analysis.band
+    for res in soft.results:
+        m = res.modes
+        heads = sorted({float(m.freq_hz[m.multiplet == j][0]) for j in np.unique(m.multiplet)})
+        mine = [r.model_freq_hz for r in rows if r.load == res.load]
+        assert mine == [f for f in heads if lo <= f <= hi]
+    for r in rows:
+        assert r.required == (r.reason == "")
+        if "out of plane" in r.kind:  # spur-gear mesh forces act in the plane: out-of-plane modes are not excited
+            assert not r.required and r.reason == "not excited or not observed"
+        if r.required:
+            assert r.crossed_by and r.level_db >= -soft.config.visibility_level_db
+            assert r.sweep_rate <= soft.config.max_sweep_rate
+            assert r.min_duration_s <= soft.config.duration
+        if not r.identified:
+            assert math.isnan(r.freq_error) and math.isnan(r.freq_std)
+
+
+@slow
+def test_a_short_run_up_sweeps_the_lowest_mode_too_fast_and_says_how_long_it_needs(soft):
+    """η ∝ 1/duration on the same speed profile, so the run-up a mode needs is the same whatever the run-up was."""
+    load = soft.loads[-1]
+    short = soft_study(5.0, (load,))
+    long_row = next(r for r in soft.closed_loop() if r.load == load and r.required)
+    short_row = next(r for r in short.closed_loop() if r.model_freq_hz == long_row.model_freq_hz)
+    assert long_row.min_duration_s > 5.0  # the lowest pair needs more than 5 s
+    assert not short_row.required and short_row.reason.startswith("swept too fast")
+    assert short_row.sweep_rate == pytest.approx(long_row.sweep_rate * 30.0 / 5.0, rel=0.05)
+    assert short_row.min_duration_s == pytest.approx(long_row.min_duration_s, rel=0.05)
