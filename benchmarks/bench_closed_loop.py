@@ -66,7 +66,9 @@ def run(h):
         for sensors, s in by_sensors.items():
             case = f"{variant} bench, {len(s.loads)} loads × {s.config.duration:g} s, {sensors} sensors"
             h.rows.append(_row(case, "simulation (once per bench, all four sensors)", s.timings["simulation_s"]))
-            h.rows.append(_row(case, "analysis of all loads + closed_loop", s.timings["analysis_s"]))
+            h.rows.append(
+                _row(case, "analysis of all loads (analyze: order map, order functions, OBMA)", s.timings["analysis_s"])
+            )
             rows = closed_loop(s)
             summary = closed_loop_summary(s, rows)
             per_load = "; ".join(

@@ -214,6 +214,22 @@ def closed_loop(study) -> tuple[ClosedLoopRow, ...]:
     docstring; threshold ``visibility_level_db`` of the study's config) and swept at
     η ≤ ``max_sweep_rate`` (0.1) by the slowest order that sees it. Identified modes are paired with model modes
     one to one within ``match_tol`` (3 %) by least relative distance (a linear assignment).
+
+    Examples
+    --------
+    A soft-support bench on a 30 s run-up (about a minute): which modes below 420 Hz it must find, and the result.
+
+    >>> import gearoma
+    >>> from gearoma.study import closed_loop, paper_study
+    >>> p = gearoma.Bench.paper(800.0).params()
+    >>> soft = {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
+    >>> study = paper_study([800.0], duration=30.0, band=(50.0, 420.0), bench_overrides=soft, progress=False)
+    ... # doctest: +SKIP
+    >>> rows = closed_loop(study)  # doctest: +SKIP
+    >>> sum(r.required for r in rows), sum(r.passed(0.01, 0.10) for r in rows)  # doctest: +SKIP
+    (4, 4)
+    >>> sorted({r.reason for r in rows if not r.required})  # doctest: +SKIP
+    ['not excited or not observed']
     """
     return tuple(row for r in study.results for row in _load_rows(r, study.config))
 
