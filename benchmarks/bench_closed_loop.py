@@ -13,6 +13,7 @@ import pickle
 import time
 
 import numpy as np
+from harness import load_average
 
 import gearoma
 from gearoma.study import FOUR_RING_SENSORS, StudyConfig, seed
@@ -43,25 +44,32 @@ def studies(variant: str, duration: float, loads=seed.LOADS) -> dict[str, Study]
     benches = [gearoma.Bench.paper(load, **overrides) for load in cfg.loads]
     runs = gearoma.simulate_many(benches, seed=cfg.seed, progress=False, **_simulation(cfg))
     t_sim = time.perf_counter() - t0
+    load_avg = load_average()  # the machine is shared: the load during the simulation, for the notes
     out = {}
     for label, channels in (("2 tangential", TANGENTIAL), ("4 (tangential + radial)", ALL_SENSORS)):
         c = dataclasses.replace(cfg, analysis=dataclasses.replace(cfg.analysis, channels=channels))
         t1 = time.perf_counter()
         results = tuple(_load_study(b, r, c) for b, r in zip(benches, runs))
-        out[label] = Study(c, results, {"simulation_s": t_sim, "analysis_s": time.perf_counter() - t1})
+        timings = {"simulation_s": t_sim, "analysis_s": time.perf_counter() - t1, "load_average": load_avg}
+        out[label] = Study(c, results, timings)
     return out
 
 
 def run(h):
-    cache = os.environ.get("GEAROMA_CLOSED_LOOP_CACHE")  # a pickle of the studies, to re-render without re-running
-    if cache and os.path.exists(cache):
-        with open(cache, "rb") as fh:
-            all_studies = pickle.load(fh)
-    else:
-        all_studies = {v: studies(v, d, loads=(200.0, 800.0) if h.quick else seed.LOADS) for v, d in VARIANTS.items()}
-        if cache:
-            with open(cache, "wb") as fh:
-                pickle.dump(all_studies, fh)
+    # GEAROMA_CLOSED_LOOP_CACHE=DIR keeps each bench's studies as DIR/<variant>.pkl (they take half an hour to
+    # simulate on 2 cores), so the section can be re-rendered without re-running; without it everything runs.
+    cache = os.environ.get("GEAROMA_CLOSED_LOOP_CACHE")
+    all_studies = {}
+    for variant, duration in VARIANTS.items():
+        path = os.path.join(cache, f"{variant}.pkl") if cache else None
+        if path and os.path.exists(path):
+            with open(path, "rb") as fh:
+                all_studies[variant] = pickle.load(fh)
+            continue
+        all_studies[variant] = studies(variant, duration, loads=(200.0, 800.0) if h.quick else seed.LOADS)
+        if path:
+            with open(path, "wb") as fh:
+                pickle.dump(all_studies[variant], fh)
     for variant, by_sensors in all_studies.items():
         for sensors, s in by_sensors.items():
             case = f"{variant} bench, {len(s.loads)} loads × {s.config.duration:g} s, {sensors} sensors"
@@ -76,6 +84,9 @@ def run(h):
                 for load, (ok, n) in summary.items()
             )
             ok_all = all(n and ok >= 0.9 * n for ok, n in summary.values())
+            h.note(
+                f"{case}: 1-minute load average after the simulation {s.timings.get('load_average', 'not recorded')}"
+            )
             h.note(
                 f"**{case}**: required modes identified within 1 % in f and 10 % in ζ: {per_load} — the ≥ 90 % "
                 f"criterion at every load is {'met' if ok_all else 'NOT met'}"

@@ -174,7 +174,7 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
     ident = analysis.modes
     pairs = _pair(np.array([m[1] for m in rows_model]), np.asarray(ident.freq_hz, float), cfg.match_tol)
     out = []
-    for i, (k, f, z, kind, crossed, share, level, eta, reason) in enumerate(rows_model):
+    for i, (k, f, z, kind, crossed_by, share, level, eta, reason) in enumerate(rows_model):
         j = pairs.get(i)
         fi, zi, sf, sz = (
             (float(ident.freq_hz[j]), float(ident.damping[j]), float(ident.freq_std[j]), float(ident.damping_std[j]))
@@ -196,7 +196,7 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
                 damping_std=sz,
                 model_damping=z,
                 multiplicity=int(modes.multiplicity[k]),
-                crossed_by=crossed,
+                crossed_by=crossed_by,
                 level_db=level,
                 share=share,
                 sweep_rate=eta,
