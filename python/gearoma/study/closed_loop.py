@@ -223,8 +223,8 @@ def closed_loop(study) -> tuple[ClosedLoopRow, ...]:
     >>> from gearoma.study import closed_loop, paper_study
     >>> p = gearoma.Bench.paper(800.0).params()
     >>> soft = {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
-    >>> study = paper_study([800.0], duration=30.0, band=(50.0, 420.0), bench_overrides=soft, progress=False)
-    ... # doctest: +SKIP
+    >>> study = paper_study([800.0], duration=30.0, band=(50.0, 420.0),  # doctest: +SKIP
+    ...                     bench_overrides=soft, progress=False)
     >>> rows = closed_loop(study)  # doctest: +SKIP
     >>> sum(r.required for r in rows), sum(r.passed(0.01, 0.10) for r in rows)  # doctest: +SKIP
     (4, 4)
