@@ -28,10 +28,11 @@ class ModeMatch:
 
     Examples
     --------
-    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast;
+    a fixed model order 32, since the order chosen from the data overfits a run-up this short):
 
     >>> import gearoma
-    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, max_model_order=32, progress=False)
     >>> study = gearoma.paper_study([200.0], **short)
     >>> matches = study.results[0].matches
     >>> [(round(m.model_freq_hz), m.kind) for m in matches][:4]  # Hz
@@ -164,10 +165,11 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
 
     Examples
     --------
-    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast;
+    a fixed model order 32, since the order chosen from the data overfits a run-up this short):
 
     >>> import gearoma
-    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, max_model_order=32, progress=False)
     >>> study = gearoma.paper_study([200.0], **short)
     >>> from dataclasses import replace
     >>> from gearoma.study import match_modes

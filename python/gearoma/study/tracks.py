@@ -84,13 +84,14 @@ def tracks(study, *, tol_freq: float = 0.15) -> tuple[Track, ...]:
 
     Examples
     --------
-    A short study at two loads (3 s run-ups at 20 kHz, to keep the example fast): the test ring's 811 Hz mode hardly
+    A short study at two loads (3 s run-ups at 20 kHz, to keep the example fast; a fixed model order 32, since
+    the order chosen from the data overfits a run-up this short): the test ring's 811 Hz mode hardly
     moves with the load, the reaction ring's 718 Hz mode drops to 546 Hz and is only paired when the frequency
     tolerance allows it:
 
     >>> import gearoma
     >>> from gearoma.study import tracks
-    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, max_model_order=32, progress=False)
     >>> study = gearoma.paper_study([200.0, 800.0], **short)
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study)]  # Hz at 200 and 800 N·m
     [[None, 546], [718, None], [810, 809], [897, 906], [929, None]]
