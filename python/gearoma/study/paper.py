@@ -48,7 +48,7 @@ class LoadStudy:
     >>> [p.label for p in result.orders][:3]  # what the chain analysed
     ['38.321 (3×GMF−c)', '38.519 (3×GMF)', '51.358 (4×GMF)']
     >>> [round(f) for f in result.identified.freq_hz]  # Hz
-    [718, 809, 892, 926]
+    [229, 717, 810, 896, 928]
     >>> [(round(m.model_freq_hz), m.status) for m in result.required]
     [(718, 'identified')]
     """
@@ -131,7 +131,7 @@ class Study:
     >>> print(study.table().splitlines()[0])  # the seed's Table 5 layout, one row per model multiplet
     mode                    class  200 N·m model Hz  ident. Hz  error %  damping %  model damping %
     >>> print(study.table().splitlines()[6])  # doctest: +ELLIPSIS
-       5         translational ×2             811.5      809.3    -0.27 ...
+       5         translational ×2             811.5      810.1    -0.18 ...
     """
 
     config: StudyConfig
@@ -185,6 +185,28 @@ class Study:
         from .tracks import tracks
 
         return tracks(self, tol_freq=tol_freq)
+
+    def closed_loop(self):
+        """Every model mode in the band at every load, whether the closed loop requires it (crossed by an analysed
+        order, seen by a sensor, swept slowly enough) or why not, and the identified mode paired with it: one
+        :class:`~gearoma.study.ClosedLoopRow` per (load, mode) with frequencies in Hz, damping and errors as ratios
+        and noise σ (see :func:`gearoma.study.closed_loop.closed_loop`).
+
+        Examples
+        --------
+        >>> import gearoma
+        >>> study = gearoma.paper_study([400.0], progress=False)  # doctest: +SKIP
+        >>> [(round(r.model_freq_hz), r.required) for r in study.closed_loop()]  # doctest: +SKIP
+        """
+        from .closed_loop import closed_loop
+
+        return closed_loop(self)
+
+    def closed_loop_summary(self) -> dict:
+        """Per load (N·m): (required modes identified within ``freq_tol`` and ``damping_tol``, required modes)."""
+        from .closed_loop import closed_loop_summary
+
+        return closed_loop_summary(self)
 
     def plot_tracks(self, axes=None):
         """The seed's Fig. 14 from :meth:`tracks`: tracked frequency, its change with load and damping, ±2σ, with
@@ -262,14 +284,15 @@ def paper_study(
         ``tasks_s`` and ``total_s`` only.
     **options
         Any field of :class:`StudyConfig`, e.g. ``sensors`` (default the test and reaction rings' tangential
-        accelerometers), ``noise`` (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
+        accelerometers; :data:`~gearoma.study.FOUR_RING_SENSORS` adds a radial one on each ring), ``noise``
+        (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
         (``"table5"``, a path or a :class:`~gearoma.Calibration`: the bench of :meth:`Bench.paper` with its
         factors; with ``"table5"`` the Table 5 comparison counts the calibration's mode family), ``analysis`` (an
         :class:`~gearoma.AnalysisSettings`, default :data:`~gearoma.study.config.STUDY_ANALYSIS`), or any field of
         the analysis settings, e.g. ``tacho_ppr`` (its ``ppr``), ``method``/``revs_per_block``/``overlap`` (order
         functions: COT on 1-revolution blocks, 75 % overlap), ``frame`` ("carrier": OBMA on the frequency of the
         excitation l·f_m, where the model's modes live; "fixed": on the housing-frame frequency), ``band``
-        (50–1100 Hz), ``max_model_order`` (32).
+        (50–1100 Hz), ``max_model_order`` (``"auto"``: chosen from the data, up to 128).
 
     Orders: the mesh harmonics l·gmf (l ≤ ``max_harmonic``) and their carrier sidebands l·gmf ± c are candidates
     (:func:`~gearoma.study.mesh_candidates`); one is analysed when its order cut in a ``map_revs``-revolution
@@ -306,7 +329,7 @@ def paper_study(
     Study(loads [200.0] N·m, 1/1 required modes identified)
     >>> identified = study.results[0].identified
     >>> [round(f) for f in identified.freq_hz], [round(100 * float(z), 1) for z in identified.damping]  # Hz, %
-    ([718, 809, 892, 926], [4.6, 4.9, 5.6, 5.5])
+    ([229, 717, 810, 896, 928], [10.5, 4.8, 5.0, 5.8, 4.6])
     """
     if orders is not None:
         options["orders"] = orders
