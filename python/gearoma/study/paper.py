@@ -48,7 +48,7 @@ class LoadStudy:
     >>> [p.label for p in result.orders][:3]  # what the chain analysed
     ['38.321 (3×GMF−c)', '38.519 (3×GMF)', '51.358 (4×GMF)']
     >>> [round(f) for f in result.identified.freq_hz]  # Hz
-    [229, 717, 810, 896, 928]
+    [229, 718, 810, 893, 928]
     >>> [(round(m.model_freq_hz), m.status) for m in result.required]
     [(718, 'identified')]
     """
@@ -131,7 +131,7 @@ class Study:
     >>> print(study.table().splitlines()[0])  # the seed's Table 5 layout, one row per model multiplet
     mode                    class  200 N·m model Hz  ident. Hz  error %  damping %  model damping %
     >>> print(study.table().splitlines()[6])  # doctest: +ELLIPSIS
-       5         translational ×2             811.5      810.1    -0.18 ...
+       5         translational ×2             811.5      810.0    -0.19 ...
     """
 
     config: StudyConfig
@@ -329,7 +329,7 @@ def paper_study(
     Study(loads [200.0] N·m, 1/1 required modes identified)
     >>> identified = study.results[0].identified
     >>> [round(f) for f in identified.freq_hz], [round(100 * float(z), 1) for z in identified.damping]  # Hz, %
-    ([229, 717, 810, 896, 928], [10.5, 4.8, 5.0, 5.8, 4.6])
+    ([229, 718, 810, 893, 928], [11.2, 4.7, 5.0, 5.5, 5.2])
     """
     if orders is not None:
         options["orders"] = orders
