@@ -9,35 +9,8 @@ from fuzzing.table import TABLE
 
 import gearoma
 
-#: Public names merged from issues 13–16 (calibration, identification, tacholess, Dask) after the table was written:
-#: entries still to add.
-NO_ENTRY_YET = {
-    "Calibration",
-    "DampingLaw",
-    "SEED_DAMPING",
-    "Sensitivity",
-    "calibrate",
-    "SweepRateWarning",
-    "DetectedOrders",
-    "detect_orders",
-    "AnalysisBatch",
-    "TaskError",
-    "TaskFailure",
-    "analyze_many",
-}
 
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(
-            n, marks=pytest.mark.xfail(reason="no strategy-table entry yet (a name of issues 13-16)", strict=False)
-        )
-        if n in NO_ENTRY_YET
-        else n
-        for n in sorted(gearoma.__all__)
-    ],
-)
+@pytest.mark.parametrize("name", sorted(gearoma.__all__))
 def test_every_public_name_has_an_entry(name):
     """A new public name must come with its strategies: see tests/fuzzing/table.py for how to add an entry."""
     assert name in TABLE, f"gearoma.{name} has no entry in the strategy table (tests/fuzzing/table.py)"

@@ -170,3 +170,111 @@ def test_the_refused_inputs_have_working_neighbours(reproducer, frf, order_funct
     want = np.moveaxis(m.residues(), 0, -1)  # (n_out, n_ref, n_modes)
     assert np.abs(fit.residues - want).max() < 1e-8 * np.abs(want).max()
     assert gearoma.Bench.paper(200, gamma_rs=0.25).params()["gamma_rs"] == 0.25
+
+
+# --- found by the strategy-table entries of issues 13-16's names (make fuzz) ------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs,exc,name",
+    [
+        ({"data": [[1.0, 2.0], [3.0]]}, TypeError, "data"),  # ragged: was NumPy's message
+        ({"fs": "1.0"}, TypeError, "fs"),  # was accepted as 1.0 Hz
+        ({"names": None}, TypeError, "names"),  # was "'NoneType' object is not iterable"
+        ({"names": "ab"}, TypeError, "names"),  # was read as the names 'a', 'b'
+        ({"units": 3}, TypeError, "units"),
+        ({"sensitivity": "ab"}, TypeError, "sensitivity"),  # was "could not convert string to float"
+        ({"tacho_channel": 3}, TypeError, "tacho_channel"),
+        ({"metadata": "ab"}, TypeError, "metadata"),  # was dict()'s message
+        ({"metadata": 3}, TypeError, "metadata"),
+        ({"start_time": "0"}, TypeError, "start_time"),
+    ],
+)
+def test_recording_refuses_bad_fields_by_name(kwargs, exc, name):
+    args = dict(data=np.zeros((2, 10)), fs=100.0, names=("a", "b"), units=("V", "V"))
+    args.update(kwargs)
+    with pytest.raises(exc, match=rf"^{name}:"):
+        gearoma.Recording(**args)
+
+
+@pytest.mark.parametrize(
+    "kwargs,exc,name",
+    [
+        ({"outputs": 3}, TypeError, "outputs"),  # was "object of type 'int' has no len()"
+        ({"references": None}, TypeError, "references"),
+        ({"outputs": ("a", "b", "c")}, ValueError, "outputs"),  # was "outputs/references:"
+        ({"references": ("r0", "r1")}, ValueError, "references"),
+        ({"unit": None}, TypeError, "unit"),  # was accepted
+        ({"metadata": [1, 2]}, TypeError, "metadata"),
+    ],
+)
+def test_frequency_response_refuses_bad_fields_by_name(kwargs, exc, name):
+    args = dict(freq_hz=np.arange(1.0, 6.0), frf=np.ones((2, 1, 5), complex), outputs=("o0", "o1"), references=("r0",))
+    args.update(kwargs)
+    with pytest.raises(exc, match=rf"^{name}:"):
+        gearoma.FrequencyResponse(**args)
+
+
+def test_a_damping_law_checks_its_coefficients_and_the_ratio_it_gives():
+    with pytest.raises(ValueError, match=r"^zeta0: must be finite"):
+        gearoma.DampingLaw(float("nan"), 0.0)
+    with pytest.raises(TypeError, match=r"^zeta1:"):
+        gearoma.DampingLaw(0.02, "1e-5")
+    law = gearoma.DampingLaw(0.01, -1e-4)  # negative beyond 100 N·m
+    assert law(50.0) == pytest.approx(0.005)
+    with pytest.raises(ValueError, match=r"^load: the law zeta0 \+ zeta1·load gives -0.07 at 800 N·m"):
+        law(800.0)
+    with pytest.raises(ValueError, match=r"^load:"):
+        gearoma.Bench.paper(800.0, damping="modal", zeta=law)
+
+
+def test_task_error_pickles_with_its_failures_and_results():
+    import pickle
+
+    failures = [gearoma.TaskFailure(1, "bench 1 (load 400 N·m)", gearoma.NumericalError("diverged"))]
+    err = gearoma.TaskError("simulate_many", failures, [1.0, None])
+    back = pickle.loads(pickle.dumps(err))  # was TypeError: __init__() missing 2 required positional arguments
+    assert str(back) == str(err) and back.results == [1.0, None]
+    assert back.failures[0].input == failures[0].input and type(back.failures[0].error) is gearoma.NumericalError
+
+
+def test_calibration_methods_and_readers_name_their_arguments(tmp_path):
+    cal = gearoma.Calibration.load("table5")
+    with pytest.raises(ValueError, match=r"^threshold: must be finite and > 0"):
+        cal.poorly_determined(float("nan"))  # NaN returned every direction
+    with pytest.raises(ValueError, match=r"^source: not valid JSON"):
+        gearoma.Calibration.from_json("{")  # was a bare JSONDecodeError
+    with pytest.raises(ValueError, match=r"^source: a damaged gearoma calibration \(KeyError"):
+        gearoma.Calibration.from_json('{"format": "gearoma.calibration/1"}')  # was KeyError
+    with pytest.raises(TypeError, match=r"^source:"):
+        gearoma.Calibration.from_json(3)
+
+
+def test_analysis_batch_and_analyze_many_name_their_arguments(tmp_path):
+    rec = gearoma.Recording(np.zeros((1, 10)), 100.0, ["a"], ["V"])
+    with pytest.raises(TypeError, match=r"^out_dir: expected a directory path"):
+        gearoma.analyze_many([rec], out_dir=3, progress=False)  # was Path()'s message
+    batch = gearoma.analyze_many([rec], progress=False)  # no tacho: fails alone, reported
+    with pytest.raises(ValueError, match=r"^i: must be <= 0"):
+        batch.modes(1)  # was IndexError
+    with pytest.raises(TypeError, match=r"^i: expected an integer"):
+        batch.modes("0")
+    (tmp_path / "manifest.json").write_bytes(b"\x00\xff")
+    with pytest.raises(ValueError, match=r"^out_dir: .* is not valid JSON"):
+        gearoma.AnalysisBatch.load(tmp_path)  # was UnicodeDecodeError
+
+
+def test_detect_orders_default_band_and_a_map_too_small_to_search(reproducer):
+    x, fs, a, _ = reproducer
+    found = gearoma.detect_orders(x, fs, a, revs_per_block=2.0)  # the default max_order fits the map's own limit
+    assert len(found) and found.values.max() <= 0.4 * fs * 60 / a.top_rpm
+    with pytest.raises(ValueError, match=r"^max_order: 3 orders at 1 revs_per_block give a map of 4 lines"):
+        gearoma.detect_orders(x, fs, a, max_order=3.0, revs_per_block=1.0)  # was "values: shape ..."
+
+
+def test_modes_below_a_bound_refuse_a_bound_that_selects_nothing():
+    m = gearoma.Stage.lin_parker_1999().modes()
+    for bad in (-1.0, 0.0, float("nan")):
+        with pytest.raises(ValueError, match=r"^max_hz: must be > 0 Hz"):
+            m.multiplets(max_hz=bad)  # was an empty list
+    assert len(m.multiplets(max_hz=float("inf"))) == len(m.multiplets())

@@ -182,3 +182,54 @@ def test_a_tacho_rise_time_longer_than_the_run_is_refused_before_the_edges_are_c
     """A 1e9 s ramp made the simulated tacho count edges over 1e9 s (an abort in `make fuzz`)."""
     with pytest.raises(ValueError, match=r"^tacho_rise_time: .* not shorter than the run"):
         gearoma.simulate_runup(200.0, duration=0.2, fs=20_000.0, tacho_rise_time=1e9, progress=False)
+
+
+def test_a_run_whose_records_together_pass_the_memory_limit_is_refused_before_it_starts():
+    """fs = 1e9 Hz over 0.06 s in `make fuzz` (array limit 512 MiB): each record (6e7 samples, 458 MiB) fitted the
+    limit, the five of them (one output, time, speed, angle, tacho: 2.2 GiB, the array RunUp.to_recording stacks)
+    did not, and the run ground on for minutes towards an abort. The block is checked first, naming duration and
+    fs."""
+    n = math.floor(0.06 * 1e9 * (1 + 1e-12)) + 1
+    limit = gearoma.get_memory_limit()
+    try:
+        gearoma.set_memory_limit(512 * 2**20)
+        for call in (gearoma.simulate_many, gearoma.simulate_runup):
+            loads = [200.0, 400.0] if call is gearoma.simulate_many else 200.0
+            with pytest.raises(ValueError) as exc:
+                call(loads, rpm=(0.0, 300.0), duration=0.06, fs=1e9, fs_out=1e9, outputs=["T.ring.tangential"],
+                     progress=False)  # fmt: skip
+            assert _needs(exc, "duration") == pytest.approx(5 * n * 8 / GIB, abs=0.1)
+            assert "5 records of" in str(exc.value) and "fs = 1000000000" in str(exc.value)
+    finally:
+        gearoma.set_memory_limit(limit)
+
+
+def test_a_run_shorter_than_three_output_samples_blames_its_duration_not_the_default_tacho_ramp():
+    """duration = 1e-300 s was refused as 'tacho_rise_time: ... not shorter than the run', an argument the user had
+    not given (the default ramp is two output samples)."""
+    for call in (
+        lambda: gearoma.simulate_runup(200.0, rpm=300.0, duration=1e-300, fs=12_000.0, progress=False),
+        lambda: gearoma.simulate_system(**_tiny_system(), duration=1e-300),
+        lambda: gearoma.simulate_many([200.0], rpm=600.0, duration=1e-4, fs=12_000.0, progress=False),
+    ):
+        with pytest.raises(ValueError, match=r"^duration: .* output sample\(s\); a run needs at least 3"):
+            call()
+
+
+@pytest.mark.parametrize(
+    "kwargs,name,why",
+    [
+        ({"bandwidth_orders": 1e-12}, "bandwidth_orders", "the envelope would be a constant"),
+        ({"bandwidth_orders": 1e9}, "bandwidth_orders", "above 0.1·fs"),
+        ({"bandwidth_orders": 1e9, "decimation": 4}, "bandwidth_orders", "above 0.1·fs"),
+        ({"bandwidth_hz": 1e-9}, "bandwidth_hz", "the envelope would be a constant"),
+        ({"bandwidth_hz": 600.0}, "bandwidth_hz", "above 0.1·fs"),
+    ],
+)
+def test_a_vold_kalman_bandwidth_out_of_what_the_record_carries_is_refused_by_name(reproducer, kwargs, name, why):
+    """An absurd bandwidth was blamed on decimation, or failed in the banded solver (NumericalError)."""
+    x, fs, a, _ = reproducer
+    with pytest.raises(ValueError, match=rf"^{name}: gives .*{re.escape(why)}"):
+        gearoma.vold_kalman(x, fs, a, [3.0], **kwargs)
+    with pytest.raises(ValueError, match=rf"^{name}: gives .*{re.escape(why)}"):
+        gearoma.order_function(x, fs, a, 3.0, method="vold_kalman", **kwargs)

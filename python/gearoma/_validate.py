@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Callable, TypeVar
 
 import numpy as np
@@ -122,3 +122,22 @@ def pair(x, name: str, *, increasing: bool = False) -> tuple[float, float]:
 def optional(check: Callable[..., T], x, name: str, **options) -> T | None:
     """None if `x` is None, else ``check(x, name, **options)``."""
     return None if x is None else check(x, name, **options)
+
+
+def strings(x, name: str, *, what: str = "names") -> tuple[str, ...]:
+    """`x` (a sequence of str) as a tuple of str, or a TypeError naming it: a lone string, None or a number is
+    refused rather than read as its characters or an empty list."""
+    if isinstance(x, (str, bytes)) or not isinstance(x, (Sequence, np.ndarray)):
+        raise TypeError(f"{name}: expected a sequence of {what} (str), got {type(x).__name__}")
+    out = tuple(x)
+    for i, s in enumerate(out):
+        if not isinstance(s, str):
+            raise TypeError(f"{name}: item {i} is a {type(s).__name__}, not a str")
+    return out
+
+
+def mapping(x, name: str) -> dict:
+    """`x` (a mapping) as a dict, or a TypeError naming it."""
+    if not isinstance(x, Mapping):
+        raise TypeError(f"{name}: expected a dict, got {type(x).__name__}")
+    return dict(x)

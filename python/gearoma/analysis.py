@@ -331,9 +331,12 @@ def _pick_orders(
         own = [(o, "strongest line") for o in _strongest_lines(om, s.n_orders, 2.0 / s.revs_per_block)]
     if not (own or picked):
         raise ValueError("orders: none to analyse")
+    # A user's order may lie up to max_order (the band the map was asked for), above the map's top line (max_order
+    # rounded down to the line spacing): its three-line reading still has lines.
+    limit = top if s.max_order is None else max(top, s.max_order)
     for o, _ in own:
-        if not o <= top:
-            raise ValueError(f"orders: {o} is outside the analysed order range (0, {top:.1f}]")
+        if not o <= limit:
+            raise ValueError(f"orders: {o} is outside the analysed order range (0, max_order = {limit:g}]")
     own_levels = [_level(om, o) for o, _ in own]
     if not cands:
         ref = max(own_levels)
@@ -368,6 +371,11 @@ def _order_functions(x, fs, angle, picked: list[AnalysedOrder], s: AnalysisSetti
     return out
 
 
+def _block_means(a: np.ndarray, where: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The mean of the columns of `a` (rows × blocks) over the blocks that share a group `where` (count each)."""
+    return np.stack([np.bincount(where, r.real) + 1j * np.bincount(where, r.imag) for r in a]) / count
+
+
 def _obma_inputs(
     picked: list[AnalysedOrder], ofs: list[OrderFunction], s: AnalysisSettings, notes: list[str]
 ) -> list[FrameOrderFunction]:
@@ -392,7 +400,17 @@ def _obma_inputs(
             keep = peak >= peak.max() * 10 ** (-s.channel_level_db / 20)
         excitation = p.excitation if s.frame == "carrier" else p.order
         channels = tuple(c for c, k in zip(of.channels, keep) if k)
-        out.append(FrameOrderFunction(p.order, excitation * of.rpm / 60, of.values[keep], of.rpm, channels, of.time))
+        freq, values, rpm, time = excitation * of.rpm / 60, of.values[keep], of.rpm, of.time
+        uniq, where, count = np.unique(freq, return_inverse=True, return_counts=True)
+        if uniq.size < freq.size:
+            # Blocks at one speed (a plateau, or a speed trace that repeats a value) share a frequency, which OBMA
+            # cannot take twice: their mean enters, once.
+            notes.append(f"order {p.label}: {freq.size - uniq.size} blocks repeat a frequency, averaged")
+            values = _block_means(values, where, count)
+            rpm = _block_means(rpm[None, :], where, count)[0].real
+            time = None if time is None else _block_means(time[None, :], where, count)[0].real
+            freq = uniq
+        out.append(FrameOrderFunction(p.order, freq, values, rpm, channels, time))
     return out
 
 
@@ -458,16 +476,22 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
         try:
             detection = detect_orders(x, fs, angle, max_order=max_order, channels=chans)
         except ValueError as exc:
-            if not str(exc).startswith("revs_per_block:"):
+            # Too few revolutions for the detector's 0.05-order lines, too few lines below max_order, or too little
+            # speed change over its blocks: the strongest lines of the map instead.
+            if not str(exc).startswith(("revs_per_block:", "max_order:", "angle: the speed only spans")):
                 raise
-            # Too few revolutions for the detector's 0.05-order lines: the strongest lines of the map instead.
-            notes.append(f"orders: the order map's strongest lines, the record is too short to detect them ({exc})")
+            notes.append(f"orders: the order map's strongest lines, detect_orders cannot search this record ({exc})")
     picked = _pick_orders(om, s, notes, detection)
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SweepRateWarning)
-        stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+        try:
+            stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+        except ValueError as exc:  # obma's max_order is analyze's max_model_order
+            if str(exc).startswith("max_order:"):
+                raise ValueError(f"max_model_order:{str(exc)[len('max_order:') :]}") from None
+            raise
     for w in caught:
         if issubclass(w.category, SweepRateWarning):
             notes.append(f"OBMA: {w.message}")

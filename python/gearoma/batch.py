@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from ._validate import flag, optional, positive
+from ._validate import flag, integer, optional, positive
 from .analysis import Analysis, AnalysisSettings, analyze, settings_of
 from .distributed import TaskFailure, check_client, map_tasks
 from .modal import ModalResult
@@ -62,7 +62,7 @@ class AnalysisBatch:
     def modes(self, i: int) -> ModalResult:
         """The modes identified in input `i` (from memory, or read from its file under ``out_dir``); ValueError
         naming the input if its analysis failed."""
-        entry = self.entries[i]
+        entry = self.entries[integer(i, "i", minimum=-len(self), maximum=len(self) - 1)]
         if entry["status"] != "ok":
             raise ValueError(f"i: the analysis of {entry['input']} failed: {entry['error']}")
         if self.analyses is not None:
@@ -76,10 +76,15 @@ class AnalysisBatch:
     @classmethod
     def load(cls, out_dir) -> AnalysisBatch:
         """The batch written under `out_dir` (its manifest), without the analyses in memory."""
+        if not isinstance(out_dir, (str, os.PathLike)):
+            raise TypeError(f"out_dir: expected a directory path, got {type(out_dir).__name__}")
         out = Path(out_dir)
         with open(out / _MANIFEST) as fh:
-            doc = json.load(fh)
-        if doc.get("format") != _FORMAT:
+            try:
+                doc = json.load(fh)
+            except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+                raise ValueError(f"out_dir: {out / _MANIFEST} is not valid JSON ({exc})") from None
+        if not isinstance(doc, dict) or doc.get("format") != _FORMAT or not isinstance(doc.get("entries"), list):
             raise ValueError(f"out_dir: {out / _MANIFEST} is not a gearoma analysis batch manifest")
         entries = tuple(doc["entries"])
         failures = tuple(
@@ -213,6 +218,8 @@ def analyze_many(
     if tacho is not None and not isinstance(tacho, str):
         raise TypeError(f"tacho: expected a channel name, got {type(tacho).__name__}")
     progress = flag(progress, "progress")
+    if out_dir is not None and not isinstance(out_dir, (str, os.PathLike)):
+        raise TypeError(f"out_dir: expected a directory path, got {type(out_dir).__name__}")
     out = None if out_dir is None else Path(out_dir)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -242,11 +242,16 @@ def detect_orders(
         raise TypeError(f"angle: expected a gearoma.ShaftAngle, got {type(angle).__name__}")
     fs = positive(fs, "fs")
     if max_order is None:
-        top_rpm = float(np.max(angle.rpm(np.linspace(*angle.span, 400))))
-        max_order = min(0.4 * fs * 60 / top_rpm, _MAX_MAP_ORDER)
+        # The exact top speed (a sampled maximum can fall a hair short, and the order map refuses a hair above).
+        max_order = min(0.4 * fs * 60 / angle.top_rpm, _MAX_MAP_ORDER)
     om = order_map(
         x, fs, angle, max_order=positive(max_order, "max_order"), revs_per_block=revs_per_block, channels=channels
     )
+    if om.orders.size < 8:
+        raise ValueError(
+            f"max_order: {max_order:g} orders at {revs_per_block:g} revs_per_block give a map of {om.orders.size} "
+            "lines; detection needs at least 8 (raise max_order or revs_per_block)"
+        )
     found = _core.detect_orders(
         om.orders,
         om.values,

@@ -62,10 +62,16 @@ class TaskError(Exception):
     """
 
     def __init__(self, what: str, failures: Sequence[TaskFailure], results: list):
+        self.what = what
         self.failures = tuple(failures)
         self.results = results
         lines = "\n".join(f"  {f}" for f in self.failures)
         super().__init__(f"{what}: {len(self.failures)} of {len(results)} tasks failed:\n{lines}")
+
+    def __reduce__(self):
+        # Rebuilt from its three arguments (the default would call TaskError(message) and fail), so that it
+        # pickles: raised inside a task of another workflow, it travels back from the worker whole.
+        return (type(self), (self.what, self.failures, self.results))
 
 
 def check_client(client) -> None:

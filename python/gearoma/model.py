@@ -8,6 +8,7 @@ stage drops the stage prefix). The specification is ``docs/model.md``.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from typing import Generic, TypeVar
@@ -24,13 +25,40 @@ KINDS = ("rotational", "translational", "planet", "axial", "tilting")
 
 @dataclass(frozen=True)
 class DampingLaw:
-    """Modal damping ratio linear in the load, ζ(T) = zeta0 + zeta1·T (T in N·m; ratios, not %)."""
+    """Modal damping ratio linear in the load, ζ(T) = zeta0 + zeta1·T (T in N·m; ratios, not %).
+
+    Both coefficients must be finite real numbers; calling the law at a load where it leaves [0, 1) is a
+    ``ValueError`` naming ``load``.
+
+    Examples
+    --------
+    >>> law = DampingLaw(0.02, 5e-5)
+    >>> round(law(400.0), 6)
+    0.04
+    """
 
     zeta0: float
     zeta1: float  # per N·m
 
+    def __post_init__(self) -> None:
+        for name in ("zeta0", "zeta1"):
+            v = real_scalar(getattr(self, name), name)
+            if not math.isfinite(v):
+                raise ValueError(f"{name}: must be finite, got {v}")
+            object.__setattr__(self, name, v)
+
     def __call__(self, load: float) -> float:
-        return self.zeta0 + self.zeta1 * float(load)
+        """ζ at `load` N·m (a ratio); a law that gives ζ outside [0, 1) there is refused by name."""
+        t = real_scalar(load, "load")
+        if not math.isfinite(t):
+            raise ValueError(f"load: must be finite, got {t}")
+        zeta = self.zeta0 + self.zeta1 * t
+        if not 0.0 <= zeta < 1.0:
+            raise ValueError(
+                f"load: the law zeta0 + zeta1·load gives {zeta:g} at {t:g} N·m, outside [0, 1) "
+                f"(zeta0 = {self.zeta0:g}, zeta1 = {self.zeta1:g} per N·m)"
+            )
+        return zeta
 
 
 #: The seed's identified damping as a law of load: the least-squares line through the means of Table 5 at
@@ -159,6 +187,8 @@ class Modes:
         groups = [np.flatnonzero(self.multiplet == i) for i in range(int(self.multiplet.max(initial=-1)) + 1)]
         if max_hz is not None:
             max_hz = real_scalar(max_hz, "max_hz")
+            if not max_hz > 0:  # NaN and a non-positive bound gave an empty list, silently
+                raise ValueError(f"max_hz: must be > 0 Hz (inf: no bound), got {max_hz}")
             groups = [g for g in groups if self.freq_hz[g[0]] < max_hz]
         return groups
 

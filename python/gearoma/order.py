@@ -204,7 +204,8 @@ class ShaftAngle:
             Tacho delay, s: the pulse is recorded ``delay`` after the shaft passes its angle. The pulse times
             are moved ``delay`` earlier, which lowers the phase of order o at f Hz by 2π·o·f·delay.
         smoothing : float, optional
-            Rms pulse-timing jitter, s, to smooth away with a smoothing spline (default: interpolate).
+            Rms pulse-timing jitter, s, to smooth away with a smoothing spline, >= 0 (default, or 0: no jitter,
+            interpolate).
         """
         arr = real_array(tacho, "tacho")
         fs = real_scalar(fs, "fs")

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import finite, numeric_array
+from ._validate import finite, mapping, numeric_array, positive, real_scalar, strings
 
 __all__ = ["FrequencyResponse", "Recording", "canonical_unit"]
 
@@ -101,13 +101,9 @@ class Recording:
     speed_channel: str | None = None
 
     def __post_init__(self) -> None:
-        data = np.asarray(self.data)
-        if np.iscomplexobj(data) or data.dtype.kind not in "biuf":
-            raise TypeError(f"data: expected a real numeric array, got dtype {data.dtype}")
+        data = numeric_array(self.data, "data", ndim=(1, 2))
         if data.ndim == 1:
             data = data[None, :]
-        if data.ndim != 2:
-            raise ValueError(f"data: expected shape (n_channels, n_samples), got {data.shape}")
         if data.shape[1] == 0:
             raise ValueError("data: has no samples")
         bad = np.argwhere(~np.isfinite(data))
@@ -115,28 +111,32 @@ class Recording:
             ch, i = bad[0]
             raise ValueError(f"data: channel {ch} has a non-finite sample at index {i}")
         object.__setattr__(self, "data", np.ascontiguousarray(data, dtype=np.float64))
-        fs = float(self.fs)
-        if not (math.isfinite(fs) and fs > 0):
-            raise ValueError(f"fs: must be finite and > 0, got {self.fs}")
-        object.__setattr__(self, "fs", fs)
+        object.__setattr__(self, "fs", positive(self.fs, "fs"))
         n = data.shape[0]
-        names = tuple(str(s) for s in self.names)
+        names = strings(self.names, "names")
         if len(names) != n:
             raise ValueError(f"names: {len(names)} names for {n} channels")
         dup = sorted({s for s in names if names.count(s) > 1})
         if dup:
             raise ValueError(f"names: duplicate channel names {dup}")
         object.__setattr__(self, "names", names)
-        units = tuple(canonical_unit(str(u)) for u in self.units)
+        units = tuple(canonical_unit(u) for u in strings(self.units, "units", what="unit labels"))
         if len(units) != n:
             raise ValueError(f"units: {len(units)} units for {n} channels")
         object.__setattr__(self, "units", units)
-        sens = np.full(n, np.nan) if self.sensitivity is None else np.asarray(self.sensitivity, dtype=float).reshape(-1)
+        sens = (
+            np.full(n, np.nan)
+            if self.sensitivity is None
+            else numeric_array(self.sensitivity, "sensitivity", ndim=(0, 1)).reshape(-1)
+        )
         if sens.shape != (n,):
             raise ValueError(f"sensitivity: expected {n} values, got {sens.size}")
         if np.any(sens[np.isfinite(sens)] <= 0):
             raise ValueError("sensitivity: values must be > 0 (or NaN where unknown)")
         object.__setattr__(self, "sensitivity", sens)
+        for role in ("tacho_channel", "speed_channel"):
+            if getattr(self, role) is not None and not isinstance(getattr(self, role), str):
+                raise TypeError(f"{role}: expected a channel name (str), got {type(getattr(self, role)).__name__}")
         if self.tacho_channel is not None and self.tacho_channel not in names:
             raise ValueError(f"tacho_channel: no channel named {self.tacho_channel!r}; channels: {list(names)}")
         if self.speed_channel is not None:
@@ -149,10 +149,11 @@ class Recording:
                 raise ValueError(
                     f"speed_channel: {self.speed_channel!r} is in {unit!r}; a speed trace is in 'rpm' or 'Hz'"
                 )
-        if not math.isfinite(float(self.start_time)):
+        start = real_scalar(self.start_time, "start_time")
+        if not math.isfinite(start):
             raise ValueError(f"start_time: must be finite, got {self.start_time}")
-        object.__setattr__(self, "start_time", float(self.start_time))
-        object.__setattr__(self, "metadata", dict(self.metadata))
+        object.__setattr__(self, "start_time", start)
+        object.__setattr__(self, "metadata", mapping(self.metadata, "metadata"))
 
     # --- access -------------------------------------------------------------------------------------------------
     @property
@@ -302,15 +303,20 @@ class FrequencyResponse:
             raise ValueError(f"frf: expected shape (n_out, n_ref, {f.size}), got {h.shape}")
         if f.size == 0 or f[0] < 0 or np.any(np.diff(f) <= 0):
             raise ValueError("freq_hz: must be non-empty, >= 0 Hz and strictly increasing")
-        if len(self.outputs) != h.shape[0] or len(self.references) != h.shape[1]:
+        outputs, references = strings(self.outputs, "outputs"), strings(self.references, "references")
+        if len(outputs) != h.shape[0]:
+            raise ValueError(f"outputs: {len(outputs)} names for the {h.shape[0]} outputs of frf (shape {h.shape})")
+        if len(references) != h.shape[1]:
             raise ValueError(
-                f"outputs/references: {len(self.outputs)} × {len(self.references)} names for frf of shape {h.shape}"
+                f"references: {len(references)} names for the {h.shape[1]} references of frf (shape {h.shape})"
             )
+        if not isinstance(self.unit, str):
+            raise TypeError(f"unit: expected a unit label (str), got {type(self.unit).__name__}")
         object.__setattr__(self, "freq_hz", f)
         object.__setattr__(self, "frf", h)
-        object.__setattr__(self, "outputs", tuple(self.outputs))
-        object.__setattr__(self, "references", tuple(self.references))
-        object.__setattr__(self, "metadata", dict(self.metadata))
+        object.__setattr__(self, "outputs", outputs)
+        object.__setattr__(self, "references", references)
+        object.__setattr__(self, "metadata", mapping(self.metadata, "metadata"))
 
     def __repr__(self) -> str:
         return (

@@ -155,7 +155,14 @@ def _speed(rpm, speed, duration, fs_out: float):
         duration = 10.0 if duration is None else duration
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration: must be finite and > 0 s, got {duration}")
-        n = _core.check_alloc("duration", math.floor(duration * fs_out * (1 + 1e-12)) + 1.0, 8)
+        samples = math.floor(duration * fs_out * (1 + 1e-12)) + 1.0
+        try:
+            n = _core.check_alloc("duration", samples, 8)
+        except ValueError as exc:  # the size comes from fs_out (fs by default) as much as from duration
+            raise ValueError(
+                f"{exc}: {samples:.4e} samples of the speed (duration {duration} s × fs_out {fs_out} Hz; fs_out "
+                "defaults to fs)"
+            ) from None
         t = np.arange(n) / fs_out
         if t[-1] < duration:  # a duration between output samples: the profile must still cover it
             t = np.append(t, duration)

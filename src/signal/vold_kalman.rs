@@ -60,12 +60,51 @@ impl Bandwidth {
             Bandwidth::Orders(o) => o * speed,
         }
     }
+
+    /// The keyword the bandwidth was given by.
+    fn name(self) -> &'static str {
+        match self {
+            Bandwidth::Hz(_) => "bandwidth_hz",
+            Bandwidth::Orders(_) => "bandwidth_orders",
+        }
+    }
+
+    /// The bandwidth `b_max` Hz at the top speed must lie between what the `len` samples of the angle span at `fs`
+    /// resolve and what samples at `fs` carry: below 1/(1000·span) the envelope is a constant and the structural
+    /// equations swamp the data (the banded Cholesky fails); above 0.1·fs (B·D/fs with one sample per node) the
+    /// node grid cannot carry the passband.
+    fn check_range(self, b_max: f64, fs: f64, len: usize) -> Result<()> {
+        let span_s = len as f64 / fs;
+        if b_max > MAX_BD_OVER_FS * fs {
+            return Err(Error::arg(
+                self.name(),
+                format!(
+                    "gives {b_max:.4e} Hz at the top speed, above 0.1·fs = {} Hz (the envelopes would carry the \
+                     signal itself)",
+                    MAX_BD_OVER_FS * fs
+                ),
+            ));
+        }
+        if b_max * span_s < MIN_BANDWIDTH_SPANS {
+            return Err(Error::arg(
+                self.name(),
+                format!(
+                    "gives {b_max:.4e} Hz at the top speed, below 1/(1000 × the {span_s:.4e} s of x inside the \
+                     angle span: {len} samples at fs = {fs} Hz) = {:.4e} Hz (the envelope would be a constant)",
+                    MIN_BANDWIDTH_SPANS / span_s
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Nodes per 1/B in the automatic decimation.
 const NODES_PER_BANDWIDTH: f64 = 20.0;
 /// The largest admissible B·D/fs (beyond it the node grid cannot carry the passband).
 const MAX_BD_OVER_FS: f64 = 0.1;
+/// The smallest admissible B × the angle span, bandwidths × seconds.
+const MIN_BANDWIDTH_SPANS: f64 = 1e-3;
 
 /// Complex envelopes (peak convention) on the node grid: node m sits at sample n0 + m·d.
 #[derive(Debug, Clone)]
@@ -289,6 +328,7 @@ pub fn vold_kalman(
         return Err(Error::arg("x", "fewer than 3 samples inside the angle span"));
     }
     let top = s.speed.iter().copied().fold(0.0, f64::max);
+    bandwidth.check_range(bandwidth.hz(top), fs, len)?;
     let g = Grid::new(decimation, fs, bandwidth.hz(top), len, orders.len())?;
     let x = x.as_standard_layout();
     let flat = x.as_slice().expect("standard layout");

@@ -162,11 +162,11 @@ impl Simulation {
         start: Start,
     ) -> Result<Self> {
         let RunSpec { profile, settings } = spec;
-        check_run(&settings, &profile, drive, system, &*waves)?;
+        check_run(&settings, &profile, drive, system, &*waves, channels.len())?;
         check_unique(&channels)?;
         let s = &settings;
         let plan = DecimationPlan::new(s.fs, s.fs_out)?;
-        let n_out = output_samples(s)?;
+        let n_out = output_samples(s, channels.len() + RUN_RECORDS)?;
         let n_steps = (n_out - 1)
             .checked_mul(plan.factor())
             .and_then(|n| n.checked_add(plan.lookahead()))
@@ -352,20 +352,51 @@ pub fn advance_all(runs: &mut [Simulation], max_steps: usize) -> Result<()> {
     Ok(())
 }
 
-/// Samples of each output (and of the time, speed, angle and tacho records): duration × fs_out + 1, checked
-/// against the memory limit (docs/api.md, "Limits") before anything is made.
-fn output_samples(s: &Settings) -> Result<usize> {
-    check_alloc("duration", (s.duration * s.fs_out * (1.0 + 1e-12)).floor() + 1.0, 8)
+/// Records a run keeps besides its output channels: time, speed, angle and tacho.
+const RUN_RECORDS: usize = 4;
+/// Fewest output samples of a run (the tacho's default ramp spans two).
+const MIN_OUTPUT_SAMPLES: usize = 3;
+
+/// Samples of each output (and of the time, speed, angle and tacho records): duration × fs_out + 1, at least
+/// [`MIN_OUTPUT_SAMPLES`], checked against the memory limit (docs/api.md, "Limits") before anything is made,
+/// and so is the block of all `rows` records, which `RunUp.to_recording` stacks into one array.
+fn output_samples(s: &Settings, rows: usize) -> Result<usize> {
+    let n = (s.duration * s.fs_out * (1.0 + 1e-12)).floor() + 1.0;
+    // The error says what the size comes from: fs (through fs_out) as much as duration drives it.
+    let sized = |e: Error, what: String| match e {
+        Error::InvalidArgument { name, reason } => Error::arg(
+            name,
+            format!(
+                "{reason}: {what} (duration {} s × fs_out {} Hz; fs_out defaults to fs = {} Hz)",
+                s.duration, s.fs_out, s.fs
+            ),
+        ),
+        other => other,
+    };
+    let n_out = check_alloc("duration", n, 8).map_err(|e| sized(e, format!("{n:.4e} samples per record")))?;
+    check_alloc("duration", n * rows as f64, 8).map_err(|e| sized(e, format!("{rows} records of {n:.4e} samples")))?;
+    if n_out < MIN_OUTPUT_SAMPLES {
+        return Err(Error::arg(
+            "duration",
+            format!(
+                "{} s at fs_out = {} Hz gives {n_out} output sample(s); a run needs at least {MIN_OUTPUT_SAMPLES}",
+                s.duration, s.fs_out
+            ),
+        ));
+    }
+    Ok(n_out)
 }
 
 /// The checks of [`Simulation::new`] before any work: rates, run length, the drive, the waves against the
-/// system, the solver against the sampling, and a step short enough for the mesh frequency at top speed.
+/// system, the solver against the sampling, the size of the records (`n_channels` outputs), and a step short
+/// enough for the mesh frequency at top speed.
 fn check_run(
     s: &Settings,
     profile: &SpeedProfile,
     drive: Drive,
     system: &LinearSystem,
     waves: &dyn MeshStiffness,
+    n_channels: usize,
 ) -> Result<()> {
     if !(s.fs.is_finite() && s.fs > 0.0) {
         return Err(Error::arg("fs", format!("must be finite and > 0 Hz, got {}", s.fs)));
@@ -407,7 +438,7 @@ fn check_run(
             "\"cached\" needs point-sampled rectangular waves (stiffness_sampling=\"point\" and no ramps); use \"woodbury\"",
         ));
     }
-    output_samples(s)?;
+    output_samples(s, n_channels + RUN_RECORDS)?;
     // The tacho's edges, two per stripe (time and angle each), are listed up front.
     let name = if s.tacho.ppr > 1 { "tacho_ppr" } else { "rpm" };
     check_alloc(name, 2.0 * (profile.angle(s.duration) + 1.0) * s.tacho.ppr as f64, 16)?;

@@ -1,9 +1,14 @@
 """Strategy-table entries of recordings and the analysis chain: Recording, FrequencyResponse, spectrogram,
-Spectrogram, AnalysisSettings, analyze, Analysis, paper_study, Study."""
+Spectrogram, AnalysisSettings, analyze, Analysis, paper_study, Study, analyze_many, AnalysisBatch, TaskError,
+TaskFailure."""
 
 from __future__ import annotations
 
 import functools
+import pickle
+import tempfile
+import warnings
+from pathlib import Path
 
 import numpy as np
 from hypothesis import strategies as st
@@ -12,7 +17,7 @@ import gearoma
 from gearoma import _core
 
 from .cases import Run, modal, runs
-from .core import Array, Bad, Entry, Flag, Int, Option, Pair, Real
+from .core import Array, Bad, Call, Entry, Flag, Int, Option, Pair, Real
 
 UNITS = ("m/s^2", "g", "V", "N", "m/s²", "mm/s", "")
 
@@ -283,7 +288,10 @@ ANALYZE = (
 @st.composite
 def analysis_views(draw):
     args = draw(analyze_args())
-    return {"analysis": analyze(**args), "what": draw(st.sampled_from(["summary", "shape_rows", "settings"]))}
+    with warnings.catch_warnings():  # a record without a stable mode warns and gives an empty result: a valid view
+        warnings.simplefilter("ignore")
+        analysis = analyze(**args)
+    return {"analysis": analysis, "what": draw(st.sampled_from(["summary", "shape_rows", "settings"]))}
 
 
 def analysis_view(analysis, what):
@@ -367,7 +375,181 @@ STUDY = (
     ),
 )
 
+# --- analyze_many, AnalysisBatch ---------------------------------------------------------------------------------
+
+_BATCH_DIR = Path(tempfile.mkdtemp(prefix="gearoma-fuzz-batch-"))
+
+
+@st.composite
+def analyze_many_args(draw):
+    """One or two recordings (each a valid analyze input), maybe a missing file among them (a failure that must be
+    reported, not raised), maybe written under out_dir."""
+    r = draw(runs(sources=("rpm",), monotonic=True))
+    items: list = [recording_of(r)]
+    if draw(st.booleans()):
+        items.append(str(_BATCH_DIR / "missing.npz"))
+    args = {"recordings_or_paths": items, "settings": gearoma.AnalysisSettings(**draw(settings_args(r))), "ppr": r.ppr}
+    args["progress"] = False
+    if draw(st.booleans()):
+        args["out_dir"] = str(_BATCH_DIR / f"out{draw(st.integers(0, 3))}")
+    return args
+
+
+def analyze_many(recordings_or_paths, settings=None, **kw):
+    """analyze_many: one entry per input; a missing file fails alone; each analysis equals analyze on its own
+    recording; with out_dir, AnalysisBatch.load reads back the same entries and modes."""
+    batch = gearoma.analyze_many(recordings_or_paths, settings, **kw)
+    assert len(batch) == len(recordings_or_paths) == len(batch.entries)
+    failed = {f.index for f in batch.failures}
+    assert failed == {i for i, x in enumerate(recordings_or_paths) if isinstance(x, str)}, batch.failures
+    for i, x in enumerate(recordings_or_paths):
+        if i in failed:
+            assert batch.entries[i]["status"] == "failed" and isinstance(batch.failures[0].error, FileNotFoundError)
+            continue
+        ppr = kw.get("ppr", 1)
+        alone = gearoma.analyze(x, settings, ppr=ppr)
+        assert np.array_equal(batch.modes(i).freq_hz, alone.modes.freq_hz)
+    if kw.get("out_dir") is not None:
+        back = gearoma.AnalysisBatch.load(kw["out_dir"])
+        assert back.entries == tuple(batch.entries) and back.analyses is None
+    return batch.entries
+
+
+ANALYZE_MANY = (
+    Entry(
+        "analyze_many",
+        analyze_many,
+        analyze_many_args(),
+        {
+            "recordings_or_paths": Bad(("rec.npz", None, 3, [], [3], [None], np.zeros((2, 100)))),
+            "settings": Bad(({}, 3, "cot")),
+            "fs": Real(0.0, optional=True),
+            "tacho": Bad((3, b"tacho", ["tacho"])),
+            "out_dir": Bad((3, 1.5, ["a"])),
+            "progress": Flag(),
+            "client": Bad((3, "localhost:8786", object())),
+            "ppr": Int(1),
+        },
+        positional=("recordings_or_paths", "settings"),
+        cost=4.0,
+    ),
+)
+
+
+@functools.cache
+def _written_batch() -> gearoma.AnalysisBatch:
+    r = _fixed_run()
+    out = _BATCH_DIR / "fixed"
+    return gearoma.analyze_many([recording_of(r), str(_BATCH_DIR / "missing.npz")], out_dir=out, progress=False)
+
+
+def _fixed_run() -> Run:
+    """A 3 s run-up 600 → 1800 rpm at 4 kHz with orders 3 and 7.5 in two channels, its angle from the rpm."""
+    rng = np.random.default_rng(12)
+    fs, duration, rpm0, rpm1 = 4000.0, 3.0, 600.0, 1800.0
+    t = np.arange(int(duration * fs)) / fs
+    theta = (rpm0 * t + (rpm1 - rpm0) * t**2 / (2 * duration)) / 60.0
+    x = 0.05 * rng.standard_normal((2, t.size))
+    for o, a in ((3.0, 1.0), (7.5, 0.5)):
+        x += a * np.cos(2 * np.pi * o * theta)
+    tacho = np.where(theta % 1.0 < 0.5, 5.0, 0.0)
+    proto = Run(fs, duration, rpm0, rpm1, 1, "rpm", t, theta, tacho, x, (3.0, 7.5), None)  # type: ignore[arg-type]
+    angle = gearoma.ShaftAngle.from_rpm(t[::8], proto.rpm(t)[::8])
+    return Run(fs, duration, rpm0, rpm1, 1, "rpm", t, theta, tacho, x, (3.0, 7.5), angle)
+
+
+def analysis_batch(what, i=0, out_dir=None):
+    """A method of a batch of one analysed recording and one missing file, written under a directory: modes(i) of
+    the good input, a ValueError naming i for the failed one; load(out_dir) reads the same entries back."""
+    batch = _written_batch()
+    if what == "load":
+        back = gearoma.AnalysisBatch.load(batch.out_dir if out_dir is None else out_dir)
+        assert back.entries == batch.entries and len(back.failures) == 1
+        return back.entries
+    if what == "modes":
+        return batch.modes(i)
+    assert repr(batch) and batch.manifest is not None and batch.manifest.is_file()
+    return len(batch)
+
+
+def _bad_manifest() -> str:
+    d = _BATCH_DIR / "bad_manifest"
+    d.mkdir(exist_ok=True)
+    (d / "manifest.json").write_text('{"format": "something else"}')
+    return str(d)
+
+
+def _junk_manifest() -> str:
+    d = _BATCH_DIR / "junk_manifest"
+    d.mkdir(exist_ok=True)
+    (d / "manifest.json").write_bytes(b"\x00\xff not json")
+    return str(d)
+
+
+ANALYSIS_BATCH = (
+    Entry(
+        "AnalysisBatch",
+        analysis_batch,
+        st.sampled_from([{"what": "modes", "i": 0}, {"what": "modes", "i": -2}, {"what": "load"}, {"what": "len"}]),
+        {"i": Bad((1, 2, -3, "a", 1.5, None, 2**63)), "out_dir": Bad((3, None, "junk", "bad"))},
+        present_only=True,
+        nan_ok=("*.sweep_rate", "*.min_duration_s", "*.freq_std", "*.damping_std", "*.excitation"),
+        extra_invalid=(
+            st.sampled_from([_bad_manifest, _junk_manifest]).map(
+                lambda f: Call(analysis_batch, ("load",), {"out_dir": f()}, ("out_dir",), "AnalysisBatch.load")
+            ),
+        ),
+    ),
+)
+
+
+# --- TaskError, TaskFailure -------------------------------------------------------------------------------------
+
+
+@st.composite
+def task_failure_args(draw):
+    n = draw(st.integers(1, 5))
+    failed = sorted(draw(st.sets(st.integers(0, n - 1), min_size=1, max_size=n)))
+    errors = [ValueError, TypeError, gearoma.NumericalError, FileNotFoundError, RuntimeError]
+    failures = [
+        gearoma.TaskFailure(i, f"input {i}", draw(st.sampled_from(errors))(draw(st.text(max_size=20)))) for i in failed
+    ]
+    results = [None if i in failed else float(i) for i in range(n)]
+    return {"what": draw(st.sampled_from(["simulate_many", "calibrate", "paper_study"])), "failures": failures,
+            "results": results}  # fmt: skip
+
+
+def task_error(what, failures, results):
+    """TaskError after some tasks failed: its message names the workflow, the count and every failed input; it
+    keeps the failures and the results; it pickles (a workflow run inside a task of another returns it whole)."""
+    err = gearoma.TaskError(what, failures, results)
+    text = str(err)
+    assert text.startswith(f"{what}: {len(failures)} of {len(results)} tasks failed")
+    assert all(str(f) in text for f in failures) and err.failures == tuple(failures) and err.results == results
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is gearoma.TaskError and str(back) == text and len(back.failures) == len(failures)
+    return err.results
+
+
+TASK_ERROR = (Entry("TaskError", task_error, task_failure_args()),)
+
+
+def task_failure(failures, **_):
+    """TaskFailure reads '<input>: <ExceptionType>: <message>' and keeps the exception of its own type."""
+    for f in failures:
+        assert str(f) == f"{f.input}: {type(f.error).__name__}: {f.error}" and isinstance(f.error, BaseException)
+        back = pickle.loads(pickle.dumps(f))
+        assert back.index == f.index and type(back.error) is type(f.error)
+    return [f.index for f in failures]
+
+
+TASK_FAILURE = (Entry("TaskFailure", task_failure, task_failure_args()),)
+
 ENTRIES = {
+    "analyze_many": ANALYZE_MANY,
+    "AnalysisBatch": ANALYSIS_BATCH,
+    "TaskError": TASK_ERROR,
+    "TaskFailure": TASK_FAILURE,
     "Recording": RECORDING,
     "FrequencyResponse": FREQUENCY_RESPONSE,
     "spectrogram": SPECTROGRAM_FUNCTION,

@@ -1,6 +1,10 @@
-"""Strategy-table entries of modal analysis: mac, lsfd, plscf, lsce, obma, Stabilization, ModalResult."""
+"""Strategy-table entries of modal analysis: mac, lsfd, plscf, lsce, obma, Stabilization, ModalResult,
+SweepRateWarning."""
 
 from __future__ import annotations
+
+import dataclasses
+import warnings
 
 import numpy as np
 from hypothesis import strategies as st
@@ -316,7 +320,43 @@ def modal_result_views(modes):
 
 MODAL_RESULT = (Entry("ModalResult", modal_result_views, modal_result_args(), positional=("modes",), cost=2.0),)
 
+# --- SweepRateWarning -------------------------------------------------------------------------------------------
+
+
+@st.composite
+def sweep_args(draw):
+    """Order functions of a few damped modes whose run-up lasts `duration` s (0.01 s: far too fast for the
+    lightest damping; 1000 s: quasi-stationary)."""
+    m = draw(modal(max_ref=2))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    ofs = rotating_force_functions(m, draw(st.integers(1, 2)), rng)
+    duration = draw(st.sampled_from([0.01, 0.1, 1.0, 10.0, 1000.0]))
+    ofs = [dataclasses.replace(of, time=of.time * duration) for of in ofs]
+    return {"order_functions": ofs, "max_order": draw(st.integers(4, 12))}
+
+
+def sweep_rate_warning(order_functions, max_order):
+    """obma warns with a SweepRateWarning (a UserWarning) exactly when a mode it returns has η > 0.1, and the
+    warning names each such mode's frequency."""
+    assert issubclass(gearoma.SweepRateWarning, UserWarning)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _, modes = gearoma.obma(order_functions, max_order=max_order)
+    sweep = [w for w in caught if issubclass(w.category, gearoma.SweepRateWarning)]
+    fast = modes.freq_hz[modes.sweep_rate > 0.1]
+    assert len(sweep) == (1 if fast.size else 0), (len(sweep), modes.sweep_rate)
+    if fast.size:
+        text = str(sweep[0].message)
+        assert all(f"{f:.1f} Hz" in text for f in fast), text
+    return modes
+
+
+SWEEP_RATE_WARNING = (
+    Entry("SweepRateWarning", sweep_rate_warning, sweep_args(), nan_ok=MODAL_NAN, check=check_modes, cost=2.0),
+)
+
 ENTRIES = {
+    "SweepRateWarning": SWEEP_RATE_WARNING,
     "mac": MAC,
     "lsfd": LSFD,
     "plscf": PLSCF,

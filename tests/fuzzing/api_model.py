@@ -1,6 +1,10 @@
-"""Strategy-table entries of the model: Bench, Stage, Modes, StaticState."""
+"""Strategy-table entries of the model: Bench, Stage, Modes, StaticState, DampingLaw, SEED_DAMPING, Sensitivity,
+calibrate, Calibration."""
 
 from __future__ import annotations
+
+import functools
+import math
 
 import numpy as np
 from hypothesis import strategies as st
@@ -8,7 +12,7 @@ from hypothesis import strategies as st
 import gearoma
 from gearoma import _core
 
-from .core import Array, Bad, Entry, Flag, Int, Option, Real, calls
+from .core import Array, Bad, Call, Entry, Flag, Int, Option, Real, calls
 
 PAPER = gearoma.Bench.paper()
 BENCH_PARAMS = PAPER.params()
@@ -260,4 +264,271 @@ def static(load, overrides):
 
 STATIC_STATE = (Entry("StaticState", static, static_args()),)
 
-ENTRIES = {"Bench": BENCH, "Stage": STAGE, "Modes": MODES, "StaticState": STATIC_STATE}
+
+# --- DampingLaw, SEED_DAMPING -----------------------------------------------------------------------------------
+
+
+@st.composite
+def damping_law_args(draw):
+    zeta0 = draw(st.floats(0.0, 0.2))
+    return {
+        "zeta0": zeta0,
+        "zeta1": draw(st.floats(-zeta0 / 1000.0, 1e-4)),  # ζ stays in [0, 1) up to 1000 N·m
+        "load": draw(st.floats(200.0, 800.0)),
+        "modal": draw(st.booleans()),
+    }
+
+
+def damping_law(zeta0, zeta1, load, modal=False):
+    """DampingLaw(zeta0, zeta1)(load); with `modal`, the bench damped by the law has that ratio in every mode."""
+    law = gearoma.DampingLaw(zeta0, zeta1)
+    zeta = law(load)
+    assert zeta == zeta0 + zeta1 * load
+    if modal and zeta > 0:
+        ratios = gearoma.Bench.paper(load, damping="modal", zeta=law).damping_ratios()
+        assert np.allclose(ratios, zeta, rtol=1e-9), (ratios, zeta)
+    return zeta
+
+
+DAMPING_LAW = (
+    Entry(
+        "DampingLaw",
+        damping_law,
+        damping_law_args(),
+        {"zeta0": Real(), "zeta1": Real(), "load": Real()},
+        extra_invalid=(
+            # A law that leaves [0, 1) at the load it is called at (negative or overdamped modes).
+            st.sampled_from([(-0.05, 0.0, 400.0), (0.5, 1e-3, 800.0), (0.01, -1e-4, 800.0)]).map(
+                lambda a: Call(damping_law, a, {}, ("load",), "DampingLaw")
+            ),
+        ),
+    ),
+)
+
+
+def seed_damping(load):
+    """SEED_DAMPING at a load of Table 5: a DampingLaw within the seed's identified 3.3–6.4 % at 200–800 N·m, the
+    default modal damping of Bench.paper(damping='modal')."""
+    law = gearoma.SEED_DAMPING
+    assert isinstance(law, gearoma.DampingLaw)
+    zeta = law(load)
+    assert 0.033 <= zeta <= 0.064, zeta
+    assert np.allclose(gearoma.Bench.paper(load, damping="modal").damping_ratios(), zeta, rtol=1e-9)
+    return zeta
+
+
+SEED_DAMPING = (Entry("SEED_DAMPING", seed_damping, st.fixed_dictionaries({"load": st.floats(200.0, 800.0)})),)
+
+
+# --- Sensitivity ------------------------------------------------------------------------------------------------
+
+STIFFNESSES = sorted(n for n in scalable(BENCH_PARAMS) if "k_" in n.rsplit(".", 1)[-1])
+INERTIAS = sorted(n for n in scalable(BENCH_PARAMS) if n not in STIFFNESSES)
+
+
+@st.composite
+def sensitivity_args(draw):
+    stiff = draw(st.lists(st.sampled_from(STIFFNESSES), min_size=1, max_size=4, unique=True))
+    mass = draw(st.lists(st.sampled_from(INERTIAS), min_size=1, max_size=3, unique=True))
+    how = draw(st.sampled_from(["names", "groups", "group_names"]))
+    if how == "names":
+        parameters = stiff + mass
+    elif how == "groups":
+        parameters = {"stiffness": stiff, "inertia": mass}
+    else:
+        parameters = {"k": stiff[0], "m": mass[0]}
+    args = {"load": draw(st.floats(200.0, 800.0)), "parameters": parameters}
+    if draw(st.booleans()):
+        args["max_hz"] = draw(st.floats(100.0, 3000.0))
+    return args
+
+
+def sensitivity(load, parameters, **kw):
+    """Bench.paper(load).sensitivity(...): by Rayleigh's quotient ∂ln f/∂ln k = ½·(strain-energy share) in
+    [0, ½] for a stiffness (group) and −½·(kinetic-energy share) in [−½, 0] for an inertia (group)."""
+    s = gearoma.Bench.paper(load).sensitivity(parameters, **kw)
+    groups = parameters if isinstance(parameters, dict) else {p: [p] for p in parameters}
+    assert s.names == tuple(groups) and s.values.shape == (s.freq_hz.size, len(groups))
+    assert s.per_mode.shape == (s.mode_freq_hz.size, len(groups)) and np.all(s.multiplicity >= 1)
+    assert np.all(np.diff(s.freq_hz) > 0) and ("max_hz" not in kw or np.all(s.freq_hz <= kw["max_hz"]))
+    for j, members in enumerate(groups.values()):
+        members = [members] if isinstance(members, str) else members
+        v = s.per_mode[:, j]
+        if all(m in STIFFNESSES for m in members):
+            assert np.all((v >= -1e-6) & (v <= 0.5 + 1e-6)), (members, v.min(), v.max())
+        elif all(m in INERTIAS for m in members):
+            assert np.all((v >= -0.5 - 1e-6) & (v <= 1e-6)), (members, v.min(), v.max())
+    assert s.table() and repr(s)
+    return s
+
+
+SENSITIVITY = (
+    Entry(
+        "Sensitivity",
+        sensitivity,
+        sensitivity_args(),
+        {
+            "load": Real(200.0, 800.0, lo_closed=True, hi_closed=True),
+            "parameters": Bad(
+                ("nope", [], ["R.ring.kx"], [3], None, 3, {3: ["R.ring.k_x"]}, {"g": []}, {"g": [None]}, "load ")
+            ),
+            "max_hz": Real(0.0, optional=True),
+        },
+    ),
+)
+
+
+# --- calibrate, Calibration -------------------------------------------------------------------------------------
+
+#: Groups the small calibrations fit (the lowest multiplets depend on them).
+CAL_GROUPS = {
+    "shafts": ["sun_shaft.k_torsion", "carrier_shaft.k_torsion"],
+    "ring_axial": ["R.ring.k_z", "T.ring.k_z"],
+    "ring_radial": ["R.ring.k_x", "R.ring.k_y", "T.ring.k_x", "T.ring.k_y"],
+}
+
+
+@functools.cache
+def _multiplets(load: float, factors: tuple) -> np.ndarray:
+    """The lowest five multiplet frequencies of the bench at `load` with CAL_GROUPS scaled by `factors`, Hz."""
+    base = gearoma.Bench.paper(load)
+    p = base.params()
+    scaled = {n: p[n] * f for f, names in zip(factors, CAL_GROUPS.values()) for n in names}
+    return base.with_params(scaled).modes().multiplet_freq_hz()[:5]
+
+
+@st.composite
+def calibrate_args(draw):
+    loads = draw(st.sampled_from([(200.0,), (800.0,), (200.0, 800.0)]))
+    factors = tuple(draw(st.sampled_from([0.8, 1.0, 1.25])) for _ in CAL_GROUPS)
+    n_groups = draw(st.integers(1, len(CAL_GROUPS)))
+    groups = dict(list(CAL_GROUPS.items())[:n_groups])
+    args = {
+        "targets": {load: _multiplets(load, factors) for load in loads},
+        "parameters": groups,
+        "max_evaluations": draw(st.integers(5, 30)),
+        "progress": False,
+        "pairing": draw(st.sampled_from(["order", "nearest"])),
+        "method": draw(st.sampled_from(["trf", "lm"])),
+    }
+    if args["method"] == "trf" and draw(st.booleans()):
+        args["bounds"] = (0.5, 2.0)
+    if draw(st.booleans()):
+        args["prior"] = draw(st.floats(0.05, 1.0))
+    if draw(st.booleans()):
+        args["sigma"] = draw(st.floats(1e-3, 0.05))
+    if draw(st.booleans()):
+        args["n_starts"] = 2
+        args["seed"] = draw(st.integers(0, 100))
+    return args
+
+
+def _misfit(fits, which: str) -> float:
+    e = np.concatenate([np.log1p(f.error(which)) for f in fits])
+    return float(np.sum(e[~np.isnan(e)] ** 2))
+
+
+def calibrate(**kw):
+    """calibrate(...) from the nominal start: factors > 0 for every group, one fit per load, and the paired
+    misfit after no larger than before (a least-squares fit cannot end worse than where it started unless a prior
+    pulls it); the JSON round trip gives the same factors."""
+    cal = gearoma.calibrate(**kw)
+    assert set(cal.factors) == set(kw["parameters"]) and all(v > 0 for v in cal.factors.values())
+    assert len(cal.fits) == len(kw["targets"]) and cal.covariance.shape == (len(cal.factors),) * 2
+    before, after = _misfit(cal.fits, "before"), _misfit(cal.fits, "after")
+    if "prior" not in kw and not math.isnan(before):
+        assert after <= before * (1 + 1e-9) + 1e-12, (before, after)
+    back = gearoma.Calibration.from_json(cal.to_json())
+    assert back.factors == cal.factors and cal.table()
+    return cal
+
+
+CALIBRATE = (
+    Entry(
+        "calibrate",
+        calibrate,
+        calibrate_args(),
+        {
+            "targets": Bad(({}, None, 3, {200.0: []}, {200.0: [-1.0]}, {200.0: [300.0, 80.0]}, {200.0: "ab"})),
+            "parameters": Bad(({}, None, ["R.ring.k_z"], {"g": ["nope"]}, {"g": []}, {3: ["R.ring.k_z"]})),
+            "pairing": Option(("order", "nearest", "mac")),
+            "method": Option(("trf", "lm")),
+            "bounds": Bad(((2.0, 5.0), (np.nan, 2.0), "ab", (0.5,), (0.0, 2.0))),
+            "prior": Bad((-1.0, np.nan, {"nope": 0.1}, "ab")),
+            "sigma": Real(0.0, optional=True),
+            "n_starts": Int(1, 10_000),
+            "seed": Int(0),
+            "max_evaluations": Int(1, 100_000),
+            "progress": Flag(),
+        },
+        present_only=True,
+        aliases={"parameters": ("nope",)},
+        nan_ok=("result.std*", "result.directions*"),
+        cost=10.0,
+    ),
+)
+
+
+@functools.cache
+def table5() -> gearoma.Calibration:
+    return gearoma.Calibration.load("table5")
+
+
+@st.composite
+def calibration_args(draw):
+    what = draw(st.sampled_from(["bench", "overrides", "table", "changes", "poorly_determined", "json", "load"]))
+    args: dict = {"what": what}
+    if what in ("bench", "overrides"):
+        args["load"] = draw(st.floats(200.0, 800.0))
+    if what == "poorly_determined" and draw(st.booleans()):
+        args["threshold"] = draw(st.floats(1e-3, 10.0))
+    if what == "load":
+        args["source"] = draw(st.sampled_from(["table5", "json", "calibration"]))
+    return args
+
+
+def calibration(what, **kw):
+    """A method of the package's Table 5 calibration; `json` round-trips it, `load` reads it back three ways."""
+    cal = table5()
+    if what == "json":
+        back = gearoma.Calibration.from_json(cal.to_json())
+        assert back.factors == cal.factors and back.groups == cal.groups
+        return back.factors
+    if what == "load":
+        src = {"table5": "table5", "json": cal.to_json(), "calibration": cal}.get(kw.get("source"), kw.get("source"))
+        return gearoma.Calibration.load(src).factors
+    if what == "bench":
+        b = cal.bench(kw["load"])
+        p = b.params()
+        assert all(math.isclose(p[n], v) for n, v in cal.overrides(kw["load"]).items())
+        return p["load"]
+    return getattr(cal, what)(**kw)
+
+
+CALIBRATION = (
+    Entry(
+        "Calibration",
+        calibration,
+        calibration_args(),
+        {
+            "load": Real(200.0, 800.0, lo_closed=True, hi_closed=True),
+            "threshold": Real(0.0),
+            "source": Bad(("nope", "{", '{"format": "other"}', '{"format": "gearoma.calibration/1"}', 3, None, b"x")),
+        },
+        present_only=True,
+        aliases={"source": ("calibration",)},
+        nan_ok=("*std*",),  # an undetermined direction has σ = inf (documented)
+    ),
+)
+
+ENTRIES = {
+    "Bench": BENCH,
+    "Stage": STAGE,
+    "Modes": MODES,
+    "StaticState": STATIC_STATE,
+    "DampingLaw": DAMPING_LAW,
+    "SEED_DAMPING": SEED_DAMPING,
+    "Sensitivity": SENSITIVITY,
+    "calibrate": CALIBRATE,
+    "Calibration": CALIBRATION,
+}

@@ -1,5 +1,5 @@
 """Strategy-table entries of order tracking: ShaftAngle, CleaningReport, resample_to_angle, order_map/OrderMap,
-order_function/OrderFunction, vold_kalman."""
+order_function/OrderFunction, vold_kalman, detect_orders/DetectedOrders."""
 
 from __future__ import annotations
 
@@ -129,7 +129,7 @@ SHAFT_ANGLE = (
             "levels": Pair(optional=True),
             "edge": Option(_core.OPTIONS["edge"]),
             "delay": Real(),
-            "smoothing": Real(0.0, optional=True),
+            "smoothing": Real(0.0, lo_closed=True, optional=True),  # 0: no jitter, interpolate
         },
         positional=("tacho", "fs"),
         extra_invalid=(calls(flat_tacho(), "ShaftAngle.from_tacho"),),
@@ -148,7 +148,7 @@ SHAFT_ANGLE = (
         "ShaftAngle.from_pulse_times",
         gearoma.ShaftAngle.from_pulse_times,
         from_pulse_times_args(),
-        {"times": Array(), "ppr": Int(1), "smoothing": Real(0.0, optional=True)},
+        {"times": Array(), "ppr": Int(1), "smoothing": Real(0.0, lo_closed=True, optional=True)},
         positional=("times",),
         check=check_angle,
     ),
@@ -555,7 +555,100 @@ VOLD_KALMAN = (
     ),
 )
 
+# --- detect_orders, DetectedOrders -------------------------------------------------------------------------------
+
+
+@st.composite
+def detect_args(draw):
+    r = draw(runs(monotonic=True))
+    rpb = draw(st.floats(1.0, max(1.0, r.revs / 6.0)))
+    args = {"x": signal_of(r, draw), "fs": r.fs, "angle": r.angle, "revs_per_block": rpb}
+    if draw(st.booleans()):
+        lo = max(max(r.orders) + 2.0 / rpb, 8.0 / rpb)  # the map needs 8 lines
+        args["max_order"] = draw(st.floats(lo, max(lo, r.order_limit)))
+    if draw(st.booleans()):
+        args["n"] = draw(st.integers(1, 5))
+    if draw(st.booleans()):
+        args["level_db"] = draw(st.floats(6.0, 60.0))
+    if draw(st.booleans()):
+        args["persistence"] = draw(st.floats(0.2, 1.0))
+    if draw(st.booleans()):
+        args["snr_db"] = draw(st.floats(3.0, 20.0))
+    lines = 1.0 / rpb
+
+    def check(d):
+        v = d.values
+        assert np.all(np.diff(v) > 0) and np.all(v > 0) and ("n" not in args or len(d) <= args["n"])
+        assert all(-d.level_db - 1e-9 <= o.level_db <= 1e-9 for o in d.orders)
+        assert all(d.persistence - 1e-9 <= o.persistence <= 1 + 1e-9 for o in d.orders)
+        # Orders of 0.2 to 2 (× a 0.05 noise floor) that stay put for the whole run: the strongest one detected
+        # is one of them (within two lines of the map, or half an order).
+        if len(d):
+            top = max(d.orders, key=lambda o: o.level).order
+            assert min(abs(top - o) for o in r.orders) <= max(2.0 * lines, 0.5), (top, r.orders)
+        assert d.table() and repr(d)
+
+    args["_check"] = check
+    return args
+
+
+DETECT_ORDERS = (
+    Entry(
+        "detect_orders",
+        gearoma.detect_orders,
+        detect_args(),
+        {
+            "x": SIGNAL,
+            "fs": Real(0.0),
+            "angle": ANGLE,
+            "revs_per_block": Real(0.0),
+            "max_order": Real(0.0, optional=True),
+            "n": Int(1, optional=True),
+            "level_db": Real(0.0),
+            "persistence": Real(0.0, 1.0, hi_closed=True),
+            "snr_db": Real(0.0),
+            "channels": CHANNELS,
+        },
+        positional=("x", "fs", "angle"),
+        aliases=SIGNAL_ALIASES,
+        cost=2.0,
+    ),
+)
+
+
+@st.composite
+def detected_methods(draw):
+    args = {k: v for k, v in draw(detect_args()).items() if k != "_check"}
+    return {"found": gearoma.detect_orders(**args), "n": draw(st.integers(1, 6))}
+
+
+def detected_orders(found, n):
+    """DetectedOrders.strongest(n): the n strongest (by level), ascending; family members point back at it."""
+    top = found.strongest(n)
+    assert len(top) == min(n, len(found)) and all(a.order < b.order for a, b in zip(top, top[1:]))
+    rest = [o for o in found.orders if o not in top]
+    assert not rest or not top or max(o.level for o in rest) <= min(o.level for o in top)
+    for i, fam in enumerate(found.families):
+        assert all(found.orders[k].family == i for k in fam.members)
+    for p in found.pairs:
+        assert found.orders[p.lower].order < found.orders[p.upper].order
+    return top
+
+
+DETECTED_ORDERS = (
+    Entry(
+        "DetectedOrders",
+        detected_orders,
+        detected_methods(),
+        {"n": Int(1)},
+        positional=("found", "n"),
+        cost=2.0,
+    ),
+)
+
 ENTRIES = {
+    "detect_orders": DETECT_ORDERS,
+    "DetectedOrders": DETECTED_ORDERS,
     "ShaftAngle": SHAFT_ANGLE,
     "CleaningReport": CLEANING_REPORT,
     "resample_to_angle": RESAMPLE,

@@ -4,6 +4,7 @@ hundred lines, so one call into gearoma takes milliseconds."""
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,7 +103,9 @@ def runs(
         amp = rng.uniform(0.2, 2.0, (n_ch, 1))
         x += amp * np.cos(2 * np.pi * o * theta + rng.uniform(0, 2 * np.pi, (n_ch, 1)))
     proto = Run(fs, duration, rpm0, rpm1, ppr, source, t, theta, tacho, x, orders, None)  # type: ignore[arg-type]
-    angle = _angle(source, t, tacho, proto.rpm(t), proto.pulse_times(), fs, ppr)
+    with warnings.catch_warnings():  # a tacho whose pulse timing the cleaner doubts warns: not the entry's concern
+        warnings.simplefilter("ignore")
+        angle = _angle(source, t, tacho, proto.rpm(t), proto.pulse_times(), fs, ppr)
     return Run(fs, duration, rpm0, rpm1, ppr, source, t, theta, tacho, x, orders, angle)
 
 

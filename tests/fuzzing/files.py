@@ -83,9 +83,11 @@ def same(a: gearoma.Recording, b: gearoma.Recording, fmt: str) -> None:
 def round_trip(fmt: str, recording: gearoma.Recording):
     write, read, suffix = FORMATS[fmt]
     path = write(recording, fresh(suffix))
-    back = read(path, **({"fs": recording.fs} if fmt == "csv" and recording.n_samples == 1 else {}))
-    if fmt == "csv" and recording.tacho_channel is not None:  # CSV has no tacho marker: name it
-        back = read(path, tacho=recording.tacho_channel)
+    # One CSV sample carries no rate (pass fs), and CSV has no tacho marker (name it).
+    kw = {"fs": recording.fs} if fmt == "csv" and recording.n_samples == 1 else {}
+    back = read(path, **kw)
+    if fmt == "csv" and recording.tacho_channel is not None:
+        back = read(path, tacho=recording.tacho_channel, **kw)
     same(recording, back, fmt)
     return back
 

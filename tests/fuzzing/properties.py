@@ -31,20 +31,15 @@ def memory_limit(n: int):
 #: still to fix in the library (or in its strategy), marked so that it shows in every test run; remove a line when
 #: its defect is fixed (the xfail is not strict, so a fixed one passes quietly until then).
 OPEN = {
-    "ShaftAngle.from_tacho-invalid": "smoothing=0.0 is accepted (interpolation) although the strategy calls it invalid",
-    "OrderFunction.select-valid": "select([]) / index arrays: the strategy and OrderFunction.select disagree",
-    "OrderFunction.select-edge": "select([]) / index arrays: the strategy and OrderFunction.select disagree",
-    "lsfd-invalid": "bad poles/weights named by another argument",
-    "lsfd-edge": "frequencies near 1e-297 Hz give non-finite residues",
-    "plscf-edge": "extreme frequency grids: message names another argument",
-    "Recording-invalid": "ragged data, metadata='ab', fs='1.0': NumPy messages or accepted",
-    "FrequencyResponse-invalid": "outputs=3, references=None: len() messages; unit=None accepted",
-    "analyze-edge": "an order a hair above the map's top is blamed on orders, not max_order/band",
-    "Analysis-valid": "short records warn (no stable mode) where the strategy expects modes",
-    "paper_study-valid": "merged with issue 13's calibration options: strategy not updated",
-    "paper_study-invalid": "merged with issue 13's calibration options: strategy not updated",
-    "paper_study-edge": "merged with issue 13's calibration options: strategy not updated",
-    "Study-valid": "merged with issue 13's calibration options: strategy not updated",
+    "lsfd-invalid": "a pole with Re > 0 (1+5j, an unstable one) is accepted: lsfd fits residues to any pole it is "
+    "given and its docs do not require stable poles; whether to refuse them is a design decision left open",
+    "lsfd-edge": "frequencies near 1e-298 Hz (the valid grid × 1e-300) give non-finite residues and bounds instead "
+    "of a refusal; not traced further (a subnormal frequency axis in the core's least squares)",
+    "plscf-edge": "under pytest's -W error hypothesis refuses to print the falsifying example (HypothesisWarning: "
+    "a 31 kB repr); make fuzz (no -W error) finds 0 unnamed/other in plscf, so the finding behind it is unknown",
+    "analyze-edge": "a record whose order functions give fewer equations than max_model_order needs is refused "
+    "(now by the name max_model_order) where a strategy 'edge' call changed nothing: analyze does not lower the "
+    "model order to what the data support",
 }
 
 

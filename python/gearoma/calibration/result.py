@@ -107,6 +107,10 @@ class Calibration:
 
     def poorly_determined(self, threshold: float = 0.1) -> tuple[Direction, ...]:
         """Directions whose combination of ln factors is known worse than ±`threshold` (1σ, ln units)."""
+        if isinstance(threshold, (bool, np.bool_)) or not isinstance(threshold, (int, float, np.integer, np.floating)):
+            raise TypeError(f"threshold: expected a real number, got {type(threshold).__name__}")
+        if not (math.isfinite(threshold) and threshold > 0):
+            raise ValueError(f"threshold: must be finite and > 0, got {threshold}")
         return tuple(d for d in self.directions if not d.std <= threshold)
 
     def __repr__(self) -> str:
@@ -234,12 +238,25 @@ class Calibration:
     @classmethod
     def from_json(cls, source) -> Calibration:
         """Read a calibration written by :meth:`to_json`: a JSON string or a path."""
+        if not isinstance(source, (str, Path)):
+            raise TypeError(f"source: expected a JSON string or a path, got {type(source).__name__}")
         text = source
-        if isinstance(source, Path) or (isinstance(source, str) and not source.lstrip().startswith("{")):
+        if isinstance(source, Path) or not source.lstrip().startswith("{"):
             text = Path(source).read_text()
-        d = json.loads(text)
-        if d.get("format") != _FORMAT:
-            raise ValueError(f"source: not a gearoma calibration (format {d.get('format')!r}, expected {_FORMAT!r})")
+        try:
+            d = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"source: not valid JSON ({exc})") from None
+        if not isinstance(d, dict) or d.get("format") != _FORMAT:
+            got = d.get("format") if isinstance(d, dict) else type(d).__name__
+            raise ValueError(f"source: not a gearoma calibration (format {got!r}, expected {_FORMAT!r})")
+        try:
+            return cls._from_dict(d)
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise ValueError(f"source: a damaged gearoma calibration ({type(exc).__name__}: {exc})") from None
+
+    @classmethod
+    def _from_dict(cls, d: dict) -> Calibration:
         num = lambda v: math.nan if v is None else (math.inf if v == "inf" else float(v))  # noqa: E731
         tup = lambda v: tuple(num(x) for x in v)  # noqa: E731
         fits = tuple(

@@ -199,6 +199,8 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
     """
     p = existing(path)
     fs = optional(positive, fs, "fs")
+    if tacho is not None and not isinstance(tacho, str):
+        raise TypeError(f"tacho: expected a column name (str), got {type(tacho).__name__}")
     rows = list(csv.reader(_text(p).splitlines(), delimiter=delimiter))
     if len(rows) < 2:
         raise ValueError(f"{p}: needs a header row and at least one data row")
