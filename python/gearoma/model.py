@@ -32,9 +32,14 @@ class DampingLaw:
 
     Examples
     --------
-    >>> law = DampingLaw(0.02, 5e-5)
+    The seed's identified damping, 2.36 % + 0.50 % per 100 N·m:
+
+    >>> import gearoma
+    >>> round(100 * gearoma.SEED_DAMPING(200.0), 2), round(100 * gearoma.SEED_DAMPING(800.0), 2)  # %
+    (3.36, 6.35)
+    >>> law = gearoma.DampingLaw(zeta0=0.02, zeta1=1e-5)
     >>> round(law(400.0), 6)
-    0.04
+    0.024
     """
 
     zeta0: float

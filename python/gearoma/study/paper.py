@@ -33,7 +33,25 @@ __all__ = ["LoadStudy", "Study", "paper_study"]
 @dataclass(frozen=True, eq=False)
 class LoadStudy:
     """Everything computed at one load: the bench, its model modes, the simulated run-up, its analysis and the
-    comparison of the identified modes with the model's (the analysis' results are also properties here)."""
+    comparison of the identified modes with the model's (the analysis' results are also properties here).
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
+    >>> result = study.results[0]
+    >>> result.load, result.bench.n_dof, result.runup.duration  # N·m, DOF, s
+    (200.0, 72, 3.0)
+    >>> [p.label for p in result.orders][:3]  # what the chain analysed
+    ['38.321 (3×GMF−c)', '38.519 (3×GMF)', '51.358 (4×GMF)']
+    >>> [round(f) for f in result.identified.freq_hz]  # Hz
+    [718, 810, 897, 929]
+    >>> [(round(m.model_freq_hz), m.status) for m in result.required]
+    [(718, 'identified')]
+    """
 
     load: float
     bench: Bench
@@ -54,14 +72,17 @@ class LoadStudy:
 
     @property
     def order_map(self):
+        """The rpm–order map of the sensors (:class:`~gearoma.OrderMap`; orders, rev/min, m/s² peak)."""
         return self.analysis.order_map
 
     @property
     def orders(self) -> tuple[AnalysedOrder, ...]:
+        """The analysed orders (cycles per input-shaft revolution), with their source and level (dB)."""
         return self.analysis.orders
 
     @property
     def order_functions(self):
+        """One :class:`~gearoma.OrderFunction` per analysed order, every sensor (m/s² peak, complex)."""
         return self.analysis.order_functions
 
     @property
@@ -71,6 +92,7 @@ class LoadStudy:
 
     @property
     def stabilization(self):
+        """The OBMA stabilization diagram (:class:`~gearoma.Stabilization`; poles in rad/s)."""
         return self.analysis.stabilization
 
     @property
@@ -93,7 +115,24 @@ class LoadStudy:
 
 @dataclass(frozen=True, eq=False)
 class Study:
-    """The result of :func:`paper_study`: per-load results, the settings and wall times."""
+    """The result of :func:`paper_study`: per-load results, the settings and wall times (``timings``, s).
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
+    >>> study
+    Study(loads [200.0] N·m, 1/1 required modes identified)
+    >>> study.loads, study.config.duration
+    ((200.0,), 3.0)
+    >>> print(study.table().splitlines()[0])  # the seed's Table 5 layout, one row per model multiplet
+    mode                    class  200 N·m model Hz  ident. Hz  error %  damping %  model damping %
+    >>> print(study.table().splitlines()[6])  # doctest: +ELLIPSIS
+       5         translational ×2             811.5      809.6    -0.24 ...
+    """
 
     config: StudyConfig
     results: tuple[LoadStudy, ...]
@@ -104,6 +143,7 @@ class Study:
 
     @property
     def loads(self) -> tuple[float, ...]:
+        """The loads of the results, N·m."""
         return tuple(r.load for r in self.results)
 
     def table_header(self) -> list[str]:
@@ -254,6 +294,19 @@ def paper_study(
     Returns
     -------
     Study
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
+    >>> study
+    Study(loads [200.0] N·m, 1/1 required modes identified)
+    >>> identified = study.results[0].identified
+    >>> [round(f) for f in identified.freq_hz], [round(100 * float(z), 1) for z in identified.damping]  # Hz, %
+    ([718, 810, 897, 929], [4.7, 5.0, 5.9, 4.2])
     """
     if orders is not None:
         options["orders"] = orders
