@@ -66,7 +66,7 @@ def test_a_corrupt_npz_is_a_value_error_naming_the_file(recording, tmp_path, dam
 @pytest.mark.parametrize(
     "arrays,match",
     [
-        ({"data": np.ones((2, 10)) + 1j, "fs": 1000.0}, "data: expected a real numeric array"),
+        ({"data": np.ones((2, 10)) + 1j, "fs": 1000.0}, "data: must be real, got a complex array"),
         ({"data": np.ones((2, 10)), "fs": np.ones(3)}, "'fs' must be a real number"),
         ({"data": np.ones((2, 10)), "fs": "fast"}, "'fs' must be a real number"),
     ],

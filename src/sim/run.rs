@@ -379,8 +379,9 @@ fn output_samples(s: &Settings, rows: usize) -> Result<usize> {
         return Err(Error::arg(
             "duration",
             format!(
-                "{} s at fs_out = {} Hz gives {n_out} output sample(s); a run needs at least {MIN_OUTPUT_SAMPLES}",
-                s.duration, s.fs_out
+                "{} s at fs_out = {} Hz gives {n_out} output sample(s); a run needs at least {MIN_OUTPUT_SAMPLES} \
+                 (fs_out defaults to fs = {} Hz)",
+                s.duration, s.fs_out, s.fs
             ),
         ));
     }

@@ -400,15 +400,19 @@ def analyze_many(recordings_or_paths, settings=None, **kw):
     recording; with out_dir, AnalysisBatch.load reads back the same entries and modes."""
     batch = gearoma.analyze_many(recordings_or_paths, settings, **kw)
     assert len(batch) == len(recordings_or_paths) == len(batch.entries)
-    failed = {f.index for f in batch.failures}
-    assert failed == {i for i, x in enumerate(recordings_or_paths) if isinstance(x, str)}, batch.failures
+    failed = {f.index: f.error for f in batch.failures}
     for i, x in enumerate(recordings_or_paths):
-        if i in failed:
-            assert batch.entries[i]["status"] == "failed" and isinstance(batch.failures[0].error, FileNotFoundError)
+        if isinstance(x, str):  # the missing file fails alone
+            assert isinstance(failed.get(i), FileNotFoundError) and batch.entries[i]["status"] == "failed"
             continue
-        ppr = kw.get("ppr", 1)
-        alone = gearoma.analyze(x, settings, ppr=ppr)
-        assert np.array_equal(batch.modes(i).freq_hz, alone.modes.freq_hz)
+        try:  # each recording as analyze gives it: the same modes, or the same refusal reported as its failure
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                alone = gearoma.analyze(x, settings, ppr=kw.get("ppr", 1))
+        except ValueError as exc:
+            assert i in failed and str(failed[i]) == str(exc), (failed.get(i), exc)
+            continue
+        assert i not in failed and np.array_equal(batch.modes(i).freq_hz, alone.modes.freq_hz)
     if kw.get("out_dir") is not None:
         back = gearoma.AnalysisBatch.load(kw["out_dir"])
         assert back.entries == tuple(batch.entries) and back.analyses is None
@@ -431,7 +435,7 @@ ANALYZE_MANY = (
             "ppr": Int(1),
         },
         positional=("recordings_or_paths", "settings"),
-        cost=4.0,
+        cost=12.0,
     ),
 )
 

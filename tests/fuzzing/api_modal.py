@@ -352,7 +352,7 @@ def sweep_rate_warning(order_functions, max_order):
 
 
 SWEEP_RATE_WARNING = (
-    Entry("SweepRateWarning", sweep_rate_warning, sweep_args(), nan_ok=MODAL_NAN, check=check_modes, cost=2.0),
+    Entry("SweepRateWarning", sweep_rate_warning, sweep_args(), nan_ok=MODAL_NAN, check=check_modes, cost=3.0),
 )
 
 ENTRIES = {

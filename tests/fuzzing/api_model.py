@@ -283,7 +283,7 @@ def damping_law(zeta0, zeta1, load, modal=False):
     """DampingLaw(zeta0, zeta1)(load); with `modal`, the bench damped by the law has that ratio in every mode."""
     law = gearoma.DampingLaw(zeta0, zeta1)
     zeta = law(load)
-    assert zeta == zeta0 + zeta1 * load
+    assert zeta == zeta0 + zeta1 * float(load)
     if modal and zeta > 0:
         ratios = gearoma.Bench.paper(load, damping="modal", zeta=law).damping_ratios()
         assert np.allclose(ratios, zeta, rtol=1e-9), (ratios, zeta)
@@ -302,6 +302,7 @@ DAMPING_LAW = (
                 lambda a: Call(damping_law, a, {}, ("load",), "DampingLaw")
             ),
         ),
+        cost=2.0,
     ),
 )
 
@@ -317,7 +318,9 @@ def seed_damping(load):
     return zeta
 
 
-SEED_DAMPING = (Entry("SEED_DAMPING", seed_damping, st.fixed_dictionaries({"load": st.floats(200.0, 800.0)})),)
+SEED_DAMPING = (
+    Entry("SEED_DAMPING", seed_damping, st.fixed_dictionaries({"load": st.floats(200.0, 800.0)}), cost=4.0),
+)
 
 
 # --- Sensitivity ------------------------------------------------------------------------------------------------
@@ -464,7 +467,7 @@ CALIBRATE = (
         present_only=True,
         aliases={"parameters": ("nope",)},
         nan_ok=("result.std*", "result.directions*"),
-        cost=10.0,
+        cost=24.0,
     ),
 )
 

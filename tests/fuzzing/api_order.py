@@ -611,7 +611,7 @@ DETECT_ORDERS = (
         },
         positional=("x", "fs", "angle"),
         aliases=SIGNAL_ALIASES,
-        cost=2.0,
+        cost=3.0,
     ),
 )
 
@@ -642,7 +642,7 @@ DETECTED_ORDERS = (
         detected_methods(),
         {"n": Int(1)},
         positional=("found", "n"),
-        cost=2.0,
+        cost=3.0,
     ),
 )
 

@@ -73,11 +73,15 @@ def run_options(draw, *, mesh_order: float = 12.84):
     return opts
 
 
+SIM_RATE_EDGES = (1e-300, 1e-12, 1e15, 1e300, -1e300, 0.0, -0.0)
+
 RUN_KINDS = {
     "rpm": Bad(((1.0, 2.0, 3.0), (np.nan, 100.0), (-100.0, 100.0), "fast", np.inf, (100.0,), None)),
     "duration": Real(0.0),
-    "fs": Real(0.0),
-    "fs_out": Real(0.0, optional=True),
+    # Rates at the extremes, without 1e9 Hz: a valid rate whose run takes minutes (the steps, duration × fs, are
+    # compute, which no limit bounds; memory is, and 1e15 Hz checks its refusal).
+    "fs": Real(0.0, edges=SIM_RATE_EDGES),
+    "fs_out": Real(0.0, optional=True, edges=SIM_RATE_EDGES),
     "solver": Option(_core.OPTIONS["solver"]),
     "stiffness_sampling": Option(_core.OPTIONS["stiffness_sampling"]),
     "hht_alpha": Real(-1.0 / 3.0, 0.0, lo_closed=True, hi_closed=True),

@@ -306,9 +306,7 @@ class Calibration:
         """Read a calibration written by :meth:`to_json`: a JSON string or a path."""
         if not isinstance(source, (str, Path)):
             raise TypeError(f"source: expected a JSON string or a path, got {type(source).__name__}")
-        text = source
-        if isinstance(source, Path) or not source.lstrip().startswith("{"):
-            text = Path(source).read_text()
+        text = source if isinstance(source, str) and source.lstrip().startswith("{") else Path(source).read_text()
         try:
             d = json.loads(text)
         except json.JSONDecodeError as exc:
