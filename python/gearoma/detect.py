@@ -294,6 +294,11 @@ def detect_orders(
     om = order_map(
         x, fs, angle, max_order=positive(max_order, "max_order"), revs_per_block=revs_per_block, channels=channels
     )
+    if om.orders.size < 8:
+        raise ValueError(
+            f"max_order: {max_order:g} orders at {revs_per_block:g} revs_per_block give a map of {om.orders.size} "
+            "lines; detection needs at least 8 (raise max_order or revs_per_block)"
+        )
     found = _core.detect_orders(
         om.orders,
         om.values,
