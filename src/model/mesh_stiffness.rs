@@ -12,7 +12,7 @@
 
 use super::params::WaveShape;
 use crate::error::{check, Error, Result};
-use nalgebra::DMatrix;
+use ndarray::Array2;
 
 /// The wave of one mesh.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,16 +37,19 @@ pub struct MeshSchedule {
     h_min: Vec<f64>,
 }
 
+#[inline]
 fn frac(x: f64) -> f64 {
     x - x.floor()
 }
 
 /// C(x) = ∫₀ˣ h(u) du of the rectangle with duty d.
+#[inline]
 fn cumulative(x: f64, d: f64) -> f64 {
     x.floor() * d + frac(x).min(d)
 }
 
 /// D(x) = ∫₀ˣ C(u) du, for x ≥ 0.
+#[inline]
 fn cumulative2(x: f64, d: f64) -> f64 {
     let (n, f) = (x.floor(), frac(x));
     let whole = d * n * (n - 1.0) / 2.0 + n * (d - d * d / 2.0);
@@ -138,11 +141,13 @@ impl MeshSchedule {
             .collect()
     }
 
+    #[inline]
     fn stiffness(&self, j: usize, h: f64) -> f64 {
         // h is a mean of values in [h_min, 1]; clamp only the round-off of the differences.
         self.k_lo[j] + self.k_step[j] * h.clamp(self.h_min[j], 1.0)
     }
 
+    #[inline]
     fn h_point(&self, j: usize, x: f64) -> f64 {
         let d = self.duty[j];
         match self.shape {
@@ -161,6 +166,7 @@ impl MeshSchedule {
         }
     }
 
+    #[inline]
     fn h_average(&self, j: usize, a: f64, b: f64) -> f64 {
         let d = self.duty[j];
         match self.shape {
@@ -180,11 +186,11 @@ impl MeshSchedule {
     }
 
     /// k_j at each mesh phase of `phi` [mesh cycles], averaged over [φ − width/2, φ + width/2] (width 0: point
-    /// values): (n_mesh, len(phi)), N/m.
-    pub fn k_table(&self, phi: &[f64], width: f64) -> Result<DMatrix<f64>> {
+    /// values): (n_mesh, len(phi)), N/m, row-major (NumPy takes it without a copy).
+    pub fn k_table(&self, phi: &[f64], width: f64) -> Result<Array2<f64>> {
         check::all_finite("phi", phi)?;
         check::non_negative("width", width)?;
-        let mut out = DMatrix::zeros(self.n_mesh(), phi.len());
+        let mut out = Array2::zeros((self.n_mesh(), phi.len()));
         let mut k = vec![0.0; self.n_mesh()];
         for (i, &p) in phi.iter().enumerate() {
             if width == 0.0 {
@@ -192,7 +198,7 @@ impl MeshSchedule {
             } else {
                 self.k_average(p - width / 2.0, p + width / 2.0, &mut k);
             }
-            out.column_mut(i).copy_from_slice(&k);
+            out.column_mut(i).iter_mut().zip(&k).for_each(|(o, v)| *o = *v);
         }
         Ok(out)
     }

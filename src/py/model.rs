@@ -1,7 +1,7 @@
 //! Bindings of `crate::model`: `_core.Bench` and `_core.Stage` (frozen classes holding the Rust model; another
 //! binding file borrows `PyBench::inner`), with their modes and static state as typed records.
 
-use super::convert::{matrix_to_numpy, numpy_to_vec, vec_to_numpy, vector_to_numpy};
+use super::convert::{array_to_numpy, matrix_to_numpy, numpy_to_vec, vec_to_numpy, vector_to_numpy};
 use super::detached;
 use crate::model::{Bench, Member, ModalOptions, Modes, ParamValue, Reference, Stage};
 use crate::named::{parse, Named};
@@ -253,7 +253,7 @@ impl PyBench {
         let phi = numpy_to_vec(&phi);
         let sched = self.inner.mesh_schedule();
         let out = detached(py, move || sched.k_table(&phi, width))?;
-        Ok(matrix_to_numpy(py, &out))
+        Ok(array_to_numpy(py, out))
     }
 
     /// Per-mesh minimum stiffness over a cycle, N/m.

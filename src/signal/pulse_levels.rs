@@ -34,16 +34,35 @@ impl Levels {
     pub fn at(&self, i: usize) -> (f64, f64) {
         match self {
             Levels::Fixed(lo, hi) => (*lo, *hi),
-            Levels::Tracking { centre, lo, hi } => {
-                // Linear between the two nearest centres, and beyond the first and last centre along the line
-                // through the two there (a drift goes on to the record's ends).
+            Levels::Tracking { centre, .. } => {
                 let n = centre.len();
                 if n == 1 {
+                    return self.between(0, i);
+                }
+                // Linear between the two nearest centres, and beyond the first and last centre along the line
+                // through the two there (a drift goes on to the record's ends).
+                let k = centre.partition_point(|&c| c <= i as f64).clamp(1, n - 1);
+                self.between(k, i)
+            }
+        }
+    }
+
+    /// A reader of the levels at sample indices that change by a few samples from call to call (the edge scan):
+    /// the same values as [`Levels::at`], its segment found by stepping from the previous one.
+    pub fn cursor(&self) -> LevelCursor<'_> {
+        LevelCursor { levels: self, k: 1 }
+    }
+
+    /// The levels at sample `i` on the line through centres k − 1 and k (k = 0: the one block's levels).
+    #[inline(always)]
+    fn between(&self, k: usize, i: usize) -> (f64, f64) {
+        match self {
+            Levels::Fixed(lo, hi) => (*lo, *hi),
+            Levels::Tracking { centre, lo, hi } => {
+                if k == 0 {
                     return (lo[0], hi[0]);
                 }
-                let x = i as f64;
-                let k = centre.partition_point(|&c| c <= x).clamp(1, n - 1);
-                let w = (x - centre[k - 1]) / (centre[k] - centre[k - 1]);
+                let w = (i as f64 - centre[k - 1]) / (centre[k] - centre[k - 1]);
                 (lo[k - 1] + w * (lo[k] - lo[k - 1]), hi[k - 1] + w * (hi[k] - hi[k - 1]))
             }
         }
@@ -61,6 +80,40 @@ impl Levels {
                 ((median(&mut lo.clone()), median(&mut hi.clone())), span)
             }
         }
+    }
+}
+
+/// See [`Levels::cursor`].
+pub struct LevelCursor<'a> {
+    levels: &'a Levels,
+    /// The segment of the last call: the clamped partition point of its sample among the centres.
+    k: usize,
+}
+
+impl LevelCursor<'_> {
+    /// The (low, high) levels at sample `i`, equal to `Levels::at(i)`.
+    #[inline(always)]
+    pub fn at(&mut self, i: usize) -> (f64, f64) {
+        let centre = match self.levels {
+            Levels::Fixed(lo, hi) => return (*lo, *hi),
+            Levels::Tracking { centre, .. } => centre,
+        };
+        let n = centre.len();
+        if n == 1 {
+            return self.levels.between(0, i);
+        }
+        // The centres increase: step to the k in [1, n − 1] with centre[k − 1] <= x < centre[k] (clamped at both
+        // ends), which is partition_point(c <= x) clamped.
+        let x = i as f64;
+        let mut k = self.k.clamp(1, n - 1);
+        while k < n - 1 && centre[k] <= x {
+            k += 1;
+        }
+        while k > 1 && centre[k - 1] > x {
+            k -= 1;
+        }
+        self.k = k;
+        self.levels.between(k, i)
     }
 }
 
@@ -91,12 +144,19 @@ pub fn tracking_levels(tacho: &[f64], block: usize) -> Levels {
         buf.extend_from_slice(&tacho[r]);
         let (p2, p98) = percentiles(&mut buf, 0.02, 0.98);
         let mid = 0.5 * (p2 + p98);
-        let mut low: Vec<f64> = buf.iter().copied().filter(|&v| v < mid).collect();
-        let mut high: Vec<f64> = buf.iter().copied().filter(|&v| v >= mid).collect();
+        // The samples below mid first, those at or above it after (a median does not depend on the order).
+        let mut m = 0;
+        for i in 0..buf.len() {
+            if buf[i] < mid {
+                buf.swap(i, m);
+                m += 1;
+            }
+        }
+        let (low, high) = buf.split_at_mut(m);
         states.push(if low.is_empty() || high.is_empty() {
             None
         } else {
-            Some((median(&mut low), median(&mut high)))
+            Some((median(low), median(high)))
         });
     }
     let reference = states.iter().flatten().map(|(l, h)| h - l).fold(0.0, f64::max);
@@ -123,13 +183,18 @@ pub fn tracking_levels(tacho: &[f64], block: usize) -> Levels {
     Levels::Tracking { centre, lo, hi }
 }
 
-/// Two quantiles (fractions in [0, 1]) of `v`, by selection (reorders `v`).
+/// Two quantiles (fractions a <= b in [0, 1]) of `v`, by selection (reorders `v`).
 fn percentiles(v: &mut [f64], a: f64, b: f64) -> (f64, f64) {
     let n = v.len();
     let ka = ((n - 1) as f64 * a).round() as usize;
     let kb = ((n - 1) as f64 * b).round() as usize;
-    let pa = *v.select_nth_unstable_by(ka, f64::total_cmp).1;
-    let pb = *v.select_nth_unstable_by(kb, f64::total_cmp).1;
+    let (_, &mut pa, above) = v.select_nth_unstable_by(ka, f64::total_cmp);
+    // Everything after position ka is >= pa: the kb-th smallest (kb > ka) is the (kb − ka − 1)-th of those.
+    let pb = if kb > ka {
+        *above.select_nth_unstable_by(kb - ka - 1, f64::total_cmp).1
+    } else {
+        pa
+    };
     (pa, pb)
 }
 
@@ -179,6 +244,47 @@ mod tests {
         for i in (0..n).step_by(101) {
             let (lo, hi) = lv.at(i);
             assert!((lo - 1.5).abs() < 0.1 && (hi - 3.5).abs() < 0.1, "{i}: {lo} {hi}");
+        }
+    }
+
+    #[test]
+    fn the_cursor_reads_the_levels_at_does_in_either_direction() {
+        let n = 20_000;
+        let x: Vec<f64> = (0..n)
+            .map(|i| 10.0 * (i as f64 / n as f64).powi(2) + if i % 100 < 25 { 5.0 } else { 0.0 })
+            .collect();
+        for block in [400, n / 8, n] {
+            let lv = tracking_levels(&x, block);
+            let mut cursor = lv.cursor();
+            // Forward, a jump back, forward again, beyond both ends (the cursor extrapolates as `at` does).
+            let walk = (0..n)
+                .step_by(7)
+                .chain((0..n).rev().step_by(13))
+                .chain([0, n + 500, 3, n - 1]);
+            for i in walk {
+                let (a, b) = (lv.at(i), cursor.at(i));
+                assert!(
+                    a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits(),
+                    "{block} {i}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_two_percentiles_are_those_of_the_sorted_record() {
+        let v: Vec<f64> = (0..1001)
+            .map(|i| ((i * 7919) % 1009) as f64 - 0.5 * (i % 3) as f64)
+            .collect();
+        let mut sorted = v.clone();
+        sorted.sort_by(f64::total_cmp);
+        for (a, b) in [(0.01, 0.99), (0.02, 0.98), (0.5, 0.5), (0.0, 1.0), (0.3, 0.3001)] {
+            let k = |q: f64| ((v.len() - 1) as f64 * q).round() as usize;
+            assert_eq!(
+                percentiles(&mut v.clone(), a, b),
+                (sorted[k(a)], sorted[k(b)]),
+                "{a} {b}"
+            );
         }
     }
 }

@@ -79,8 +79,10 @@ const MIN_SAMPLES_PER_PULSE: f64 = 4.0;
 /// Sub-sample edge times: one per armed low → high transition (or high → low for falling edges).
 fn detect_edges(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Vec<Crossing> {
     let sign = if edge == Edge::Rising { 1.0 } else { -1.0 };
-    let at = |i: usize| {
-        let (l, h) = levels.at(i);
+    // The scan moves one sample at a time (and a few back at an edge): a cursor finds the levels' segment.
+    let mut cursor = levels.cursor();
+    let mut at = |i: usize| {
+        let (l, h) = cursor.at(i);
         if edge == Edge::Rising {
             (l, h)
         } else {
@@ -109,7 +111,7 @@ fn detect_edges(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Vec<Cros
             None if v < lo => armed_at = Some(i),
             Some(a) if v > hi => {
                 // The last mid-level crossing of this transition, between samples j and j + 1.
-                let mid = |k: usize| {
+                let mut mid = |k: usize| {
                     let (l, h) = at(k);
                     0.5 * (l + h)
                 };
