@@ -40,6 +40,17 @@ class TaskFailure:
         The input as it reads: a file path, ``"bench 2 (load 400 N·m)"``, ``"start 3"``.
     error : BaseException
         The exception the task raised (its own type, re-raised from the worker).
+
+    Examples
+    --------
+    :func:`gearoma.analyze_many` reports an input it could not analyse as a failure and goes on with the others:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> no_tacho = gearoma.Recording(np.zeros((1, 4000)), 1000.0, ["acc"], ["m/s^2"])
+    >>> failure = gearoma.analyze_many([no_tacho], progress=False).failures[0]
+    >>> failure.index, failure.input, type(failure.error).__name__
+    (0, 'recording 0', 'ValueError')
     """
 
     index: int
@@ -59,6 +70,20 @@ class TaskError(Exception):
         The failed tasks, in input order, each naming its input.
     results : list
         Every task's result in input order, None where it failed.
+
+    Examples
+    --------
+    What a caller of a distributed workflow (``simulate_many``, ``calibrate`` or ``paper_study`` with a ``client``)
+    catches when a task failed: the failures name their inputs, the other results are kept:
+
+    >>> from gearoma import TaskError, TaskFailure
+    >>> failure = TaskFailure(1, "bench 1 (load 900 N·m)", ValueError("load: 900 is above 800 N·m"))
+    >>> err = TaskError("simulate_many", [failure], ["run 0", None])
+    >>> print(err)
+    simulate_many: 1 of 2 tasks failed:
+      bench 1 (load 900 N·m): ValueError: load: 900 is above 800 N·m
+    >>> err.results[0], err.failures[0].index
+    ('run 0', 1)
     """
 
     def __init__(self, what: str, failures: Sequence[TaskFailure], results: list):
@@ -78,9 +103,23 @@ def check_client(client) -> None:
         raise TypeError(f"client: expected a dask.distributed.Client, got {type(client).__name__}")
 
 
+def _worker_threads() -> int:
+    """The number of threads of the Dask worker this runs on (1 outside a worker)."""
+    try:
+        from distributed import get_worker
+
+        return max(1, int(get_worker().state.nthreads))
+    except (ImportError, ValueError, AttributeError):
+        return 1
+
+
 def _run_task(func: Callable[[Any], Any], spec: Any) -> Any:
-    """On the worker: the core on one thread (the worker's threads are the parallelism), then the task."""
-    _core.set_num_threads(1)
+    """On the worker: the core on a pool of as many threads as the worker has (the worker's threads are the
+    parallelism: with one, each task runs the core on one thread; with several, their tasks share the pool), then
+    the task. The pool is started by a worker's first task and kept, not restarted per task."""
+    n = _worker_threads()
+    if _core.get_num_threads() != n:
+        _core.set_num_threads(n)
     return func(spec)
 
 

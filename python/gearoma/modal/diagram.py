@@ -42,6 +42,26 @@ class Stabilization:
     (rad/s, Re λ < 0), `.freq_hz(n)`, `.damping(n)`, `.shapes(n)` (n_out, n_poles) and `.participation(n)`
     (n_ref, n_poles). Keeps the data it came from for `.plot()` and for LSFD shapes in `.select()`, and the core's
     diagram for the selection.
+
+    Examples
+    --------
+    The diagram of receptances (m/N) of two modes (100 Hz at 2 %, 180 Hz at 1 %) at two outputs: the poles of one
+    model order, their stability letters, and the modes selected from all orders:
+
+    >>> import numpy as np
+    >>> import gearoma
+    >>> f = np.linspace(50.0, 250.0, 401)
+    >>> fn, zeta = np.array([100.0, 180.0]), np.array([0.02, 0.01])
+    >>> phi = np.array([[1.0, 1.0], [0.5, -1.0]])  # mode shapes at the two outputs
+    >>> w, wn = 2 * np.pi * f[:, None], 2 * np.pi * fn
+    >>> frf = phi @ (1 / (wn**2 - w**2 + 2j * zeta * wn * w)).T  # m/N, (2, 401)
+    >>> stab = gearoma.plscf(f, frf, max_order=8)
+    >>> stab.orders.tolist()
+    [1, 2, 3, 4, 5, 6, 7, 8]
+    >>> stab.freq_hz(4).round(3).tolist(), stab.labels()[4].tolist()
+    ([100.0, 180.0], ['s', 's'])
+    >>> stab.select().freq_hz.round(3).tolist()
+    [100.0, 180.0]
     """
 
     orders: np.ndarray
@@ -52,10 +72,18 @@ class Stabilization:
     _participation: tuple
     _data: tuple = field(default=(), repr=False)  # ((freq_hz, frf (n_out, n_ref, n)), ...) groups
     _lsfd_conjugate: str = "real"
-    _raw: Any = field(default=None, repr=False)  # the _core.Diagram
+    _raw: Any = field(default=None, repr=False)  # the _core.Diagram (None after unpickling until it is needed)
     # How the core diagram was computed: (estimator, groups, keywords, truncation order). A pickle (a Dask task's
-    # result, docs/distributed.md) carries this instead of the core's fits and recomputes them, bit for bit.
+    # result, docs/distributed.md) carries this instead of the core's fits and recomputes them, bit for bit, when
+    # they are first needed (labels, select, truncated): a result that is only read costs its receiver nothing.
     _recipe: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def _diagram(self):
+        """The core diagram: kept, or recomputed from the recipe on first use after unpickling."""
+        if self._raw is None:
+            object.__setattr__(self, "_raw", core_diagram(self._recipe))
+        return self._raw
 
     def __reduce__(self):
         if self._recipe is None:
@@ -107,7 +135,7 @@ class Stabilization:
             self._participation[:k],
             self._data,
             self._lsfd_conjugate,
-            self._raw.truncated(max_order),
+            self._diagram.truncated(max_order),
             None if self._recipe is None else (*self._recipe[:3], max_order),
         )
 
@@ -122,7 +150,7 @@ class Stabilization:
         vectors for LSCE), over the outputs whose data reach the pole's frequency. Returns a list with one array of
         letters per order.
         """
-        flat = _core.stability_labels(self._raw, **_tolerances(tol_freq, tol_damping, tol_mac, levels))
+        flat = _core.stability_labels(self._diagram, **_tolerances(tol_freq, tol_damping, tol_mac, levels))
         letters = flat.view("S1").astype("<U1")
         return np.split(letters, np.cumsum([p.size for p in self._poles])[:-1])
 
@@ -156,7 +184,7 @@ class Stabilization:
         if freqs is not None:
             freqs = real_array(freqs, "freqs")
         sel = _core.select_modes(
-            self._raw,
+            self._diagram,
             **_tolerances(tol_freq, tol_damping, tol_mac, levels),
             min_fraction=float(min_fraction),
             pick_tol=real_scalar(pick_tol, "pick_tol"),
@@ -285,8 +313,7 @@ def core_diagram(recipe):
 
 
 def _unpickled(orders, dt, method, poles, shapes, participation, data, conjugate, recipe) -> Stabilization:
-    raw = core_diagram(recipe)
-    return Stabilization(orders, dt, method, poles, shapes, participation, data, conjugate, raw, recipe)
+    return Stabilization(orders, dt, method, poles, shapes, participation, data, conjugate, None, recipe)
 
 
 def diagram_of(recipe, method: str, data=(), conjugate: str = "real") -> Stabilization:

@@ -24,7 +24,24 @@ class ModeMatch:
 
     ``required`` modes are those the closed loop must identify: crossed by an analysed order, visible at a sensor,
     not overlapped there by a neighbour, and swept slowly enough (see :func:`~gearoma.paper_study`); ``reason``
-    says why a mode is not required."""
+    says why a mode is not required.
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
+    >>> matches = study.results[0].matches
+    >>> [(round(m.model_freq_hz), m.kind) for m in matches][:4]  # Hz
+    [(80, 'rotational'), (258, 'axial (out of plane)'), (300, 'axial (out of plane)'), (718, 'translational')]
+    >>> ring = matches[3]
+    >>> ring.required, ring.multiplicity, bool(abs(ring.freq_error) < 0.01), ring.status
+    (True, 2, True, 'identified')
+    >>> matches[0].reason  # the 80 Hz torsion mode: no analysed order sweeps through it
+    'not crossed'
+    """
 
     model_freq_hz: float
     kind: str
@@ -85,7 +102,7 @@ def _predict(bench: Bench, modes: Modes, analysis: Analysis) -> _Prediction:
             continue
         for sensor in analysis.settings.channels or ():
             levels[(p.order, sensor)] = model.resonance_levels(p.harmonic, sensor, p.sideband)
-    strongest = max((own[k] for own, _ in levels.values() for k in heads), default=1.0)
+    strongest = max((own[k] for own, _ in levels.values() for k in heads), default=0.0) or 1.0
     # The fit is joint over every analysed (order, sensor): a neighbour that shows anywhere can bias a mode.
     seen = {j: max((own[j] / total[j] for own, total in levels.values() if total[j] > 0), default=0.0) for j in heads}
     return _Prediction(model, model.damping(), heads, levels, strongest, seen)
@@ -110,7 +127,8 @@ def _requirement(k: int, pr: _Prediction, modes: Modes, run: RunUp, analysis: An
         for sensor in analysis.settings.channels or ():
             own, total = pr.levels[(p.order, sensor)]
             share = own[k] / total[k] if total[k] > 0 else 0.0
-            level = 20 * np.log10(max(own[k], 1e-300) / pr.strongest)
+            with np.errstate(divide="ignore"):  # a mode the output does not see: −inf dB
+                level = 20 * np.log10(own[k] / pr.strongest)
             overl = tuple(
                 float(modes.freq_hz[j])
                 for j in pr.heads
@@ -143,7 +161,27 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
     """Every model multiplet of `modes` in the analysis band, whether the closed loop requires it, and the identified
     mode within ``cfg.match_tol`` of it (each identified mode matches one model mode at most). `run` gives the
     true speed (sweep rates), `cfg` the criteria (:class:`~gearoma.study.StudyConfig`; see
-    :func:`~gearoma.paper_study`)."""
+    :func:`~gearoma.paper_study`).
+
+    Examples
+    --------
+    A short study (one load, a 3 s run-up at 20 kHz instead of the seed's 10 s at 40 kHz, to keep the example fast):
+
+    >>> import gearoma
+    >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
+    >>> study = gearoma.paper_study([200.0], **short)
+    >>> from dataclasses import replace
+    >>> from gearoma.study import match_modes
+    >>> r = study.results[0]
+    >>> sum(m.identified for m in r.matches)  # model modes with an identified mode within 3 %
+    4
+
+    Stricter matching (0.2 % instead of 3 %) leaves the modes identified further off unmatched:
+
+    >>> strict = match_modes(r.bench, r.modes, r.runup, r.analysis, replace(study.config, match_tol=0.002))
+    >>> [round(m.model_freq_hz) for m in strict if m.identified]  # Hz
+    [718]
+    """
     pr = _predict(bench, modes, analysis)
     ident, rows = analysis.modes, analysis.shape_rows
     out, used = [], set()
