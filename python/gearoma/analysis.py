@@ -589,6 +589,14 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     fs = recording.fs
     notes: list[str] = []
     angle = _shaft_angle(recording, s, x, notes)
+    # OBMA needs the orders to sweep: at one speed an order cannot be told from a resonance and its order function
+    # covers no band. The 10 % of detect_orders, over the whole record.
+    lo, hi = float(np.min(angle.rpm(np.linspace(*angle.span, 401)))), angle.top_rpm
+    if not hi >= 1.1 * lo:
+        raise ValueError(
+            f"angle: the speed only spans {lo:.1f}–{hi:.1f} rpm over the recording: an order analysis needs a run-up "
+            "or run-down of at least 10 %"
+        )
     units = {recording.units[recording.index(c)] for c in chans}
     # The report's spectrogram: 2 Hz lines, coarser on a record shorter than 8 frames of them (4 s).
     view = {**SPECTROGRAM, "resolution": max(SPECTROGRAM["resolution"], 8 * fs / x.shape[1])}
@@ -605,8 +613,9 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
         try:
             detection = detect_orders(x, fs, angle, max_order=max_order, channels=chans)
         except ValueError as exc:
-            # Too few revolutions for the detector's 0.05-order lines, too few lines below max_order, or too little
-            # speed change over its blocks: the strongest lines of the map instead.
+            # Too few revolutions for the detector's 0.05-order lines, too few lines below max_order, or too few
+            # of its blocks to see the speed change (checked over the whole record above): the strongest lines of
+            # the map instead.
             if not str(exc).startswith(("revs_per_block:", "max_order:", "angle: the speed only spans")):
                 raise
             notes.append(f"orders: the order map's strongest lines, detect_orders cannot search this record ({exc})")
