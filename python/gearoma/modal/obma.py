@@ -84,7 +84,7 @@ def sweep_rates(modes: ModalResult, sweeps) -> tuple[np.ndarray, np.ndarray]:
     eta = np.full(len(modes), np.nan)
     need = np.full(len(modes), np.nan)
     for f, t, duration in sweeps:
-        if f.size < 3 or np.ptp(t) <= 0 or np.ptp(f) <= 0 or np.any(np.diff(t) <= 0):
+        if f.size < 3 or np.any(np.diff(t) <= 0) or np.ptp(f) <= 0:
             continue  # no sweep to rate (one speed, or times that do not advance)
         rate = np.gradient(f, t)  # Hz/s along the run
         for k, (fk, zk) in enumerate(zip(modes.freq_hz, modes.damping)):
