@@ -106,3 +106,49 @@ def test_a_short_run_up_sweeps_the_lowest_mode_too_fast_and_says_how_long_it_nee
     assert not short_row.required and short_row.reason.startswith("swept too fast")
     assert short_row.sweep_rate == pytest.approx(long_row.sweep_rate * 30.0 / 5.0, rel=0.05)
     assert short_row.min_duration_s == pytest.approx(long_row.min_duration_s, rel=0.05)
+
+
+@slow
+def test_mode_matches_and_closed_loop_rows_are_one_rule(soft):
+    """LoadStudy.matches (ModeMatch) and Study.closed_loop() (ClosedLoopRow) say the same per load and mode: required
+    or not and why, and the same identified mode; the census and the headline count what the summary counts."""
+    from gearoma.study import tables
+
+    rows = soft.closed_loop()
+    flat = [(r.load, m) for r in soft.results for m in r.matches]
+    assert len(flat) == len(rows)
+    for (load, m), row in zip(flat, rows):
+        assert (load, m.model_freq_hz, m.kind, m.required, m.reason) == (
+            row.load,
+            row.model_freq_hz,
+            row.kind,
+            row.required,
+            row.reason,
+        )
+        assert m.identified == row.identified
+        if m.identified:
+            assert m.identified_freq_hz == row.identified_freq_hz and m.damping_error == row.damping_error
+    summary = soft.closed_loop_summary()
+    header, census = tables.census(soft)
+    for load, cells in zip(soft.loads, census):
+        by = dict(zip(header, cells))
+        ok, n = summary[load]
+        assert (int(by["required, identified within tolerance"]), int(by["required"])) == (ok, n)
+    ok_all, n_all = (sum(v[i] for v in summary.values()) for i in (0, 1))
+    assert tables.headline(soft).startswith(f"{ok_all} of {n_all} required modes identified")
+    assert repr(soft).endswith(f"{ok_all}/{n_all} required modes identified)")
+
+
+def test_the_shares_of_the_earlier_rule_are_deprecated_and_unused():
+    from gearoma.study import StudyConfig
+
+    with pytest.warns(DeprecationWarning, match="visibility_share is deprecated and unused"):
+        cfg = StudyConfig(visibility_share=0.9)
+    assert cfg.visibility_share == 0.9
+    with pytest.warns(DeprecationWarning, match="overlap_share"):
+        StudyConfig(overlap_share=0.1)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dataclasses.replace(StudyConfig(), duration=5.0)  # the defaults, carried by replace, do not warn

@@ -22,7 +22,17 @@ import numpy as np
 
 from .. import _core
 
-__all__ = ["ClosedLoopRow", "closed_loop", "closed_loop_summary", "closed_loop_table"]
+__all__ = [
+    "TABLE_HEADER",
+    "ClosedLoopRow",
+    "Requirement",
+    "closed_loop",
+    "closed_loop_cells",
+    "closed_loop_summary",
+    "closed_loop_table",
+    "pair_modes",
+    "requirements",
+]
 
 
 @dataclass(frozen=True)
@@ -111,10 +121,77 @@ def _pair(model_hz: np.ndarray, ident_hz: np.ndarray, tol: float) -> dict[int, i
     return {i: int(j) for i, j in enumerate(pairs) if j >= 0}
 
 
-def _load_rows(r, cfg) -> list[ClosedLoopRow]:
+@dataclass(frozen=True)
+class Requirement:
+    """The model's verdict on one multiplet at one load: whether the closed loop requires it (the one rule of
+    docs/science.md §6, decided from the model alone) and the figures it is decided from.
+
+    Attributes
+    ----------
+    index : int
+        The multiplet's first mode in the model's :class:`~gearoma.Modes`.
+    freq_hz, damping : float
+        The model's natural frequency, Hz, and damping ratio (Rayleigh or modal).
+    kind : str
+        The mode's class, ``"(out of plane)"`` appended for those.
+    multiplicity : int
+        Modes in the multiplet.
+    crossed_by : tuple of str
+        Analysed orders whose excitation sweeps through the mode in their analysed speed range.
+    share, level_db : float
+        At the best (crossing order, sensor): the mode's share of Σ|modal contributions| at its resonance, and
+        its predicted resonance response in dB re the load's strongest.
+    sweep_rate, min_duration_s : float
+        η at the crossing of the slowest order that sees the mode, and the run-up length for η = ``max_sweep_rate``
+        (s); NaN when not crossed.
+    reason : str
+        ``""`` when required, else why not (:class:`ClosedLoopRow`).
+
+    Examples
+    --------
+    >>> from gearoma.study.closed_loop import Requirement
+    >>> req = Requirement(3, 717.8, 0.0446, "translational", 2, ("51.358 (4×GMF)",), 0.97, 0.0, 0.002, 6.0, "")
+    >>> req.required
+    True
+    """
+
+    index: int
+    freq_hz: float
+    damping: float
+    kind: str
+    multiplicity: int
+    crossed_by: tuple[str, ...]
+    share: float
+    level_db: float
+    sweep_rate: float
+    min_duration_s: float
+    reason: str
+
+    @property
+    def required(self) -> bool:
+        """Crossed, seen and swept slowly enough: :attr:`reason` is empty."""
+        return self.reason == ""
+
+
+def requirements(bench, modes, run, analysis, cfg) -> tuple[Requirement, ...]:
+    """Every model multiplet of `modes` (of `bench`) in the band of `analysis` and whether the closed loop
+    requires it (module docstring): crossed by an analysed order of `analysis` in its analysed speed range, seen
+    by a sensor within ``cfg.visibility_level_db`` of the strongest predicted response, swept at
+    η ≤ ``cfg.max_sweep_rate`` (`run`'s true speed). The one rule behind :class:`ClosedLoopRow` and
+    :class:`~gearoma.study.ModeMatch`; by ascending frequency.
+
+    Examples
+    --------
+    >>> import gearoma
+    >>> from gearoma.study.closed_loop import requirements
+    >>> study = gearoma.paper_study([200.0], duration=3.0, fs=20_000.0, map_revs=8.0, max_model_order=32,
+    ...                             progress=False)
+    >>> r = study.results[0]
+    >>> [(round(q.freq_hz), q.required) for q in requirements(r.bench, r.modes, r.runup, r.analysis, study.config)][:4]
+    [(80, False), (258, False), (300, False), (718, True)]
+    """
     from .prediction import OrderResponseModel
 
-    bench, modes, run, analysis = r.bench, r.modes, r.runup, r.analysis
     model = OrderResponseModel.of(bench, modes)
     zeta = model.damping()
     lo, hi = analysis.settings.band or (0.0, math.inf)
@@ -130,7 +207,7 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
     strongest = max((own[k] for own, _ in levels.values() for k in heads), default=1.0)
     drpm = np.gradient(run.rpm, run.t)
     duration = float(np.ptp(run.t))
-    rows_model = []
+    out = []
     for k in heads:
         f, z = float(modes.freq_hz[k]), float(zeta[k])
         crossed, best, eta_seen, eta_any = [], None, math.inf, math.nan
@@ -166,28 +243,43 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
                     else f"swept too fast (η {eta:.2g}, needs {duration * eta / cfg.max_sweep_rate:.0f} s)"
                 )
             elif level < -300:  # c·φ_k or φ_kᵀF_l zero to rounding
-                reason = "not excited or not observed"
+                reason, level = "not excited or not observed", -math.inf
             else:
                 reason = f"too weak ({level:.0f} dB)"
         kind = str(modes.kind[k]) if modes.in_plane[k] else f"{modes.kind[k]} (out of plane)"
-        rows_model.append((k, f, z, kind, tuple(crossed), share, level, eta, reason))
-    ident = analysis.modes
-    pairs = _pair(np.array([m[1] for m in rows_model]), np.asarray(ident.freq_hz, float), cfg.match_tol)
+        need = duration * eta / cfg.max_sweep_rate if math.isfinite(eta) else math.nan
+        out.append(
+            Requirement(k, f, z, kind, int(modes.multiplicity[k]), tuple(crossed), share, level, eta, need, reason)
+        )
+    return tuple(out)
+
+
+def pair_modes(reqs, ident, tol: float) -> dict[int, int]:
+    """Row index in `reqs` → index of the identified mode (of :class:`~gearoma.ModalResult` `ident`) paired with
+    it: one to one, least total relative distance, within `tol` (relative)."""
+    return _pair(np.array([q.freq_hz for q in reqs]), np.asarray(ident.freq_hz, float), tol)
+
+
+def _load_rows(r, cfg) -> list[ClosedLoopRow]:
+    reqs = requirements(r.bench, r.modes, r.runup, r.analysis, cfg)
+    ident = r.analysis.modes
+    pairs = pair_modes(reqs, ident, cfg.match_tol)
     out = []
-    for i, (k, f, z, kind, crossed_by, share, level, eta, reason) in enumerate(rows_model):
+    for i, q in enumerate(reqs):
         j = pairs.get(i)
         fi, zi, sf, sz = (
             (float(ident.freq_hz[j]), float(ident.damping[j]), float(ident.freq_std[j]), float(ident.damping_std[j]))
             if j is not None
             else (math.nan,) * 4
         )
+        f, z = q.freq_hz, q.damping
         out.append(
             ClosedLoopRow(
                 load=float(r.load),
                 model_freq_hz=f,
-                kind=kind,
-                required=reason == "",
-                reason=reason,
+                kind=q.kind,
+                required=q.required,
+                reason=q.reason,
                 identified_freq_hz=fi,
                 identified_damping=zi,
                 freq_error=(fi - f) / f,
@@ -195,12 +287,12 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
                 freq_std=sf,
                 damping_std=sz,
                 model_damping=z,
-                multiplicity=int(modes.multiplicity[k]),
-                crossed_by=crossed_by,
-                level_db=level,
-                share=share,
-                sweep_rate=eta,
-                min_duration_s=duration * eta / cfg.max_sweep_rate if math.isfinite(eta) else math.nan,
+                multiplicity=q.multiplicity,
+                crossed_by=q.crossed_by,
+                level_db=q.level_db,
+                share=q.share,
+                sweep_rate=q.sweep_rate,
+                min_duration_s=q.min_duration_s,
             )
         )
     return out
@@ -245,28 +337,60 @@ def closed_loop_summary(study, rows=None) -> dict[float, tuple[int, int]]:
     return out
 
 
-def closed_loop_table(study, rows=None) -> str:
-    """The closed-loop rows as a Markdown table: model Hz and ζ, class, required or why not, the needed run-up
-    length, the identified Hz ± σ, ζ % ± σ and the errors."""
+#: The columns of :func:`closed_loop_cells` and :func:`closed_loop_table`.
+TABLE_HEADER = (
+    "load N·m",
+    "model Hz",
+    "model ζ %",
+    "class",
+    "required / reason",
+    "η",
+    "needs s",
+    "ident. Hz ± σ",
+    "ζ % ± σ",
+    "f err %",
+    "ζ err %",
+    "pass",
+)
+
+
+def closed_loop_cells(study, rows=None) -> list[list[str]]:
+    """The closed-loop rows as text cells (columns :data:`TABLE_HEADER`): model Hz and ζ %, class, required or why
+    not, η and the needed run-up length (s), the identified Hz ± σ, ζ % ± σ, the errors in % and whether it passed
+    (``yes``; ``NO`` for a required mode that did not; ``–`` for a mode not required)."""
     cfg = study.config
     rows = closed_loop(study) if rows is None else rows
-    head = "| load N·m | model Hz | model ζ % | class | required / reason | η | needs s | ident. Hz ± σ | ζ % ± σ | f err % | ζ err % | pass |"  # noqa: E501
-    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    out = []
     for r in rows:
         ok = r.passed(cfg.freq_tol, cfg.damping_tol)
-        lines.append(
-            f"| {r.load:g} | {r.model_freq_hz:.1f} | {100 * r.model_damping:.2f} | {r.kind} ×{r.multiplicity} | "
-            f"{'required' if r.required else r.reason} | "
-            + ("–" if math.isnan(r.sweep_rate) else f"{r.sweep_rate:.3g}")
-            + " | "
-            + ("–" if math.isnan(r.min_duration_s) else f"{r.min_duration_s:.0f}")
-            + " | "
-            + (
-                f"{r.identified_freq_hz:.1f} ± {r.freq_std:.1f} | {100 * r.identified_damping:.2f} ± "
-                f"{100 * r.damping_std:.2f} | {100 * r.freq_error:+.2f} | {100 * r.damping_error:+.1f}"
-                if r.identified
-                else "– | – | – | –"
-            )
-            + f" | {'yes' if ok else ('NO' if r.required else '–')} |"
+        ident = (
+            [
+                f"{r.identified_freq_hz:.1f} ± {r.freq_std:.1f}",
+                f"{100 * r.identified_damping:.2f} ± {100 * r.damping_std:.2f}",
+                f"{100 * r.freq_error:+.2f}",
+                f"{100 * r.damping_error:+.1f}",
+            ]
+            if r.identified
+            else ["–"] * 4
         )
+        out.append(
+            [
+                f"{r.load:g}",
+                f"{r.model_freq_hz:.1f}",
+                f"{100 * r.model_damping:.2f}",
+                f"{r.kind} ×{r.multiplicity}",
+                "required" if r.required else r.reason,
+                "–" if math.isnan(r.sweep_rate) else f"{r.sweep_rate:.3g}",
+                "–" if math.isnan(r.min_duration_s) else f"{r.min_duration_s:.0f}",
+                *ident,
+                "yes" if ok else ("NO" if r.required else "–"),
+            ]
+        )
+    return out
+
+
+def closed_loop_table(study, rows=None) -> str:
+    """The closed-loop rows as a Markdown table (columns :data:`TABLE_HEADER`, cells :func:`closed_loop_cells`)."""
+    lines = ["| " + " | ".join(TABLE_HEADER) + " |", "|" + "---|" * len(TABLE_HEADER)]
+    lines += ["| " + " | ".join(c) + " |" for c in closed_loop_cells(study, rows)]
     return "\n".join(lines)

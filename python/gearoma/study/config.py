@@ -26,6 +26,9 @@ FOUR_RING_SENSORS = ("T.ring.tangential", "R.ring.tangential", "T.ring.radial", 
 #: from the data (docs/science.md §6).
 STUDY_ANALYSIS = AnalysisSettings(frame="carrier", band=(50.0, 1100.0), max_model_order="auto")
 
+#: Settings of an earlier rule for "required", accepted and unused (a DeprecationWarning when not the default).
+_UNUSED = {"visibility_share": 0.5, "overlap_share": 0.25}
+
 # Names a StudyConfig took before the analysis settings moved into `StudyConfig.analysis`.
 _RENAMED = {"tacho_ppr": "ppr", "extra_orders": "orders"}
 _ANALYSIS_FIELDS = frozenset(f.name for f in fields(AnalysisSettings))
@@ -92,7 +95,9 @@ class StudyConfig:
     # The analysis of each run-up, and the orders the model predicts (mesh harmonics l <= max_harmonic).
     analysis: AnalysisSettings = STUDY_ANALYSIS
     max_harmonic: int = 6
-    # Which model modes the closed loop requires, and the tolerances.
+    # Which model modes the closed loop requires (docs/science.md §6), and the tolerances. visibility_share and
+    # overlap_share belonged to an earlier rule (share at resonance, overlapping neighbours); they are accepted,
+    # deprecated and unused.
     visibility_share: float = 0.5
     visibility_level_db: float = 40.0
     overlap_share: float = 0.25
@@ -102,6 +107,7 @@ class StudyConfig:
     match_tol: float = 0.03
 
     def __init__(self, **settings: Any) -> None:
+        given = set(settings)
         routed = {}
         for name in list(settings):
             new = _RENAMED.get(name, name)
@@ -117,6 +123,14 @@ class StudyConfig:
             object.__setattr__(self, f.name, value)
         if settings:
             raise TypeError(f"{', '.join(sorted(settings))}: not a setting of the paper study")
+        for name in sorted(n for n in given if n in _UNUSED and getattr(self, n) != _UNUSED[n]):
+            warnings.warn(
+                f"StudyConfig.{name} is deprecated and unused: a mode is required when an analysed order crosses "
+                "it, a sensor sees it within visibility_level_db and it is swept at η <= max_sweep_rate "
+                "(docs/science.md §6)",
+                DeprecationWarning,
+                stacklevel=2,
+            )
         if not isinstance(self.analysis, AnalysisSettings):
             raise TypeError(f"analysis: expected AnalysisSettings, got {type(self.analysis).__name__}")
         if routed:
@@ -147,7 +161,16 @@ class StudyConfig:
         for load in self.loads:
             if not (math.isfinite(load) and load > 0):
                 raise ValueError(f"loads: each load must be finite and > 0 N·m, got {load}")
-        for name in ("duration", "fs", "fs_out", "freq_tol", "damping_tol", "match_tol", "max_sweep_rate"):
+        for name in (
+            "duration",
+            "fs",
+            "fs_out",
+            "freq_tol",
+            "damping_tol",
+            "match_tol",
+            "max_sweep_rate",
+            "visibility_level_db",
+        ):
             positive(getattr(self, name), name)
         positive(self.noise, "noise", allow_zero=True)
         start, end = pair(self.rpm, "rpm")

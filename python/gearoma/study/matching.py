@@ -22,9 +22,12 @@ __all__ = ["ModeMatch", "match_modes"]
 class ModeMatch:
     """One model mode (multiplet) in the band and what the identification made of it at one load.
 
-    ``required`` modes are those the closed loop must identify: crossed by an analysed order, visible at a sensor,
-    not overlapped there by a neighbour, and swept slowly enough (see :func:`~gearoma.paper_study`); ``reason``
-    says why a mode is not required.
+    ``required`` modes are those the closed loop must identify, by the one rule of
+    :func:`gearoma.study.closed_loop.requirements` (docs/science.md §6): crossed by an analysed order, seen by a
+    sensor within ``visibility_level_db`` of the load's strongest predicted response, and swept slowly enough;
+    ``reason`` says why a mode is not required (the same text as :class:`~gearoma.study.ClosedLoopRow`'s).
+    ``overlapped_by`` lists the seen neighbours within the sum of the two half-power half-widths (a diagnostic:
+    overlap does not excuse a mode).
 
     Examples
     --------
@@ -52,7 +55,7 @@ class ModeMatch:
     share: float  # predicted share of the response at resonance, best (order, sensor)
     level_db: float  # predicted response at resonance, dB re the strongest predicted response
     sweep_rate: float  # η = (df/dt)/(2ζf)² at the crossing of that (order, sensor)
-    overlapped_by: tuple[float, ...]  # neighbours (Hz) within the half-power bands there
+    overlapped_by: tuple[float, ...]  # seen neighbours (Hz) within the sum of the half-power half-widths
     required: bool
     reason: str
     identified_freq_hz: float = math.nan
@@ -80,88 +83,11 @@ class ModeMatch:
         return f"not required ({self.reason})" + (", identified" if self.identified else "")
 
 
-@dataclass(frozen=True, eq=False)
-class _Prediction:
-    """The model's first-order prediction at the analysed outputs of one analysis."""
-
-    model: OrderResponseModel
-    zeta: np.ndarray  # Rayleigh ζ of each model mode
-    heads: list[int]  # the first mode of each multiplet in the band
-    levels: dict  # (order, sensor) → (|multiplet response| at resonance, Σ_k |contribution_k| there), per mode
-    strongest: float  # the largest |multiplet response| over heads and outputs, m/s²
-    seen: dict  # head → its largest share over every analysed output
-
-
-def _predict(bench: Bench, modes: Modes, analysis: Analysis) -> _Prediction:
-    model = OrderResponseModel.of(bench, modes)
-    lo, hi = analysis.settings.band or (0.0, math.inf)
-    heads = [int(np.flatnonzero(modes.multiplet == j)[0]) for j in np.unique(modes.multiplet)]
-    heads = [k for k in heads if lo <= modes.freq_hz[k] <= hi]
-    levels = {}
-    for p in analysis.orders:
-        if p.harmonic is None or p.sideband is None:
-            continue
-        for sensor in analysis.settings.channels or ():
-            levels[(p.order, sensor)] = model.resonance_levels(p.harmonic, sensor, p.sideband)
-    strongest = max((own[k] for own, _ in levels.values() for k in heads), default=0.0) or 1.0
-    # The fit is joint over every analysed (order, sensor): a neighbour that shows anywhere can bias a mode.
-    seen = {j: max((own[j] / total[j] for own, total in levels.values() if total[j] > 0), default=0.0) for j in heads}
-    return _Prediction(model, model.damping(), heads, levels, strongest, seen)
-
-
-def _requirement(k: int, pr: _Prediction, modes: Modes, run: RunUp, analysis: Analysis, cfg: StudyConfig) -> ModeMatch:
-    """Model multiplet `k` and whether the closed loop requires it: its best (analysed order, sensor), where best
-    is required first, then the largest share."""
-    gmf = pr.model.bench.gear_mesh_order()
-    f, z = modes.freq_hz[k], pr.zeta[k]
-    drpm = np.gradient(run.rpm, run.t)
-    crossing, best = [], None
-    for p, of in zip(analysis.orders, analysis.order_functions):
-        if p.harmonic is None:
-            continue
-        f_lo, f_hi = p.harmonic * gmf * np.nanmin(of.rpm) / 60, p.harmonic * gmf * np.nanmax(of.rpm) / 60
-        if not (f_lo <= f <= f_hi):
-            continue
-        crossing.append(p.label)
-        t_cross = np.interp(60 * f / (p.harmonic * gmf), run.rpm, run.t)
-        eta = p.harmonic * gmf / 60 * np.interp(t_cross, run.t, drpm) / (2 * z * f) ** 2
-        for sensor in analysis.settings.channels or ():
-            own, total = pr.levels[(p.order, sensor)]
-            share = own[k] / total[k] if total[k] > 0 else 0.0
-            with np.errstate(divide="ignore"):  # a mode the output does not see: −inf dB
-                level = 20 * np.log10(own[k] / pr.strongest)
-            overl = tuple(
-                float(modes.freq_hz[j])
-                for j in pr.heads
-                if j != k
-                and pr.seen[j] >= cfg.overlap_share
-                and abs(modes.freq_hz[j] - f) < z * f + pr.zeta[j] * modes.freq_hz[j]
-            )
-            reason = (
-                "not visible"
-                if share < cfg.visibility_share or level < -cfg.visibility_level_db
-                else "overlapping"
-                if overl
-                else "swept too fast"
-                if eta > cfg.max_sweep_rate
-                else ""
-            )
-            cand = (reason == "", share, float(share), float(level), float(eta), overl, reason)
-            if best is None or cand[:2] > best[:2]:
-                best = cand
-    kind = str(modes.kind[k]) if modes.in_plane[k] else f"{modes.kind[k]} (out of plane)"
-    if best is None:
-        best = (False, 0.0, 0.0, -np.inf, math.nan, (), "not crossed")
-    ok, _, share, level, eta, overl, reason = best
-    return ModeMatch(
-        float(f), kind, int(modes.multiplicity[k]), float(z), tuple(crossing), share, level, eta, overl, ok, reason
-    )
-
-
 def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg: StudyConfig) -> tuple[ModeMatch, ...]:
-    """Every model multiplet of `modes` in the analysis band, whether the closed loop requires it, and the identified
-    mode within ``cfg.match_tol`` of it (each identified mode matches one model mode at most). `run` gives the
-    true speed (sweep rates), `cfg` the criteria (:class:`~gearoma.study.StudyConfig`; see
+    """Every model multiplet of `modes` in the analysis band, whether the closed loop requires it
+    (:func:`~gearoma.study.closed_loop.requirements`), and the identified mode paired with it within
+    ``cfg.match_tol`` (one to one, least total relative distance, as :func:`~gearoma.study.closed_loop.closed_loop`).
+    `run` gives the true speed (sweep rates), `cfg` the criteria (:class:`~gearoma.study.StudyConfig`; see
     :func:`~gearoma.paper_study`).
 
     Examples
@@ -184,22 +110,33 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
     >>> [round(m.model_freq_hz) for m in strict if m.identified]  # Hz
     [718]
     """
-    pr = _predict(bench, modes, analysis)
+    from .closed_loop import pair_modes, requirements
+
+    reqs = requirements(bench, modes, run, analysis, cfg)
     ident, rows = analysis.modes, analysis.shape_rows
-    out, used = [], set()
-    for k in pr.heads:
-        m = _requirement(k, pr, modes, run, analysis, cfg)
-        f = m.model_freq_hz
-        if ident.freq_hz.size:
-            j = int(np.argmin(np.abs(ident.freq_hz - f)))
-            if abs(ident.freq_hz[j] - f) <= cfg.match_tol * f and j not in used:
-                used.add(j)
-                m = replace(
-                    m,
-                    identified_freq_hz=float(ident.freq_hz[j]),
-                    identified_damping=float(ident.damping[j]),
-                    mac=_mac(pr.model, modes, k, rows, ident, j),
-                )
+    pairs = pair_modes(reqs, ident, cfg.match_tol)
+    pred = OrderResponseModel.of(bench, modes) if pairs else None
+    out = []
+    for i, q in enumerate(reqs):
+        f, z = q.freq_hz, q.damping
+        near = tuple(
+            o.freq_hz
+            for o in reqs
+            if o is not q
+            and o.level_db >= -cfg.visibility_level_db
+            and abs(o.freq_hz - f) < z * f + o.damping * o.freq_hz
+        )
+        m = ModeMatch(
+            f, q.kind, q.multiplicity, z, q.crossed_by, q.share, q.level_db, q.sweep_rate, near, q.required, q.reason
+        )
+        j = pairs.get(i)
+        if j is not None:
+            m = replace(
+                m,
+                identified_freq_hz=float(ident.freq_hz[j]),
+                identified_damping=float(ident.damping[j]),
+                mac=_mac(pred, modes, q.index, rows, ident, j),
+            )
         out.append(m)
     return tuple(out)
 

@@ -248,8 +248,14 @@ class Study:
         return "\n".join(lines)
 
     def __repr__(self) -> str:
+        cfg = self.config
         req = sum(len(r.required) for r in self.results)
-        ok = sum(1 for r in self.results for m in r.required if m.status == "identified")
+        ok = sum(
+            1
+            for r in self.results
+            for m in r.required
+            if m.identified and abs(m.freq_error) <= cfg.freq_tol and abs(m.damping_error) <= cfg.damping_tol
+        )
         return f"Study(loads {list(self.loads)} N·m, {ok}/{req} required modes identified)"
 
 
@@ -299,19 +305,18 @@ def paper_study(
     order map peaks within ``order_level_db`` (30 dB) of the strongest candidate and within ``family_level_db``
     (10 dB) of its family's strongest member.
 
-    Which model modes the closed loop must identify (``ModeMatch.required``), decided from the model's own
-    first-order prediction of the order functions (:class:`gearoma.study.OrderResponseModel`), for some
-    analysed order and sensor:
+    Which model modes the closed loop must identify (``ModeMatch.required`` and ``ClosedLoopRow.required``, one
+    rule: :func:`gearoma.study.closed_loop.requirements`, docs/science.md §6), decided from the model alone with
+    its first-order prediction of the order functions (:class:`gearoma.study.OrderResponseModel`):
 
-    - **crossed**: the order's excitation frequency l·f_m sweeps through the mode in the analysed speed range;
-    - **visible**: the mode's multiplet carries at least ``visibility_share`` (0.5) of Σ|modal contributions| of
-      the response at its own frequency, within ``visibility_level_db`` (40 dB) of the strongest one;
-    - **not overlapped**: no other mode with a share ≥ ``overlap_share`` (0.25) at any analysed order and sensor
-      (the fit is joint over all of them) lies within the sum of the two half-power half-widths
-      (|f_k − f_j| < ζ_k f_k + ζ_j f_j): such modes bias each other's poles beyond the tolerances;
-    - **swept slowly**: η = (df/dt)/(2ζf)² ≤ ``max_sweep_rate`` (0.1) at the crossing, i.e. quasi-stationary.
+    - **crossed**: an analysed order's excitation frequency l·f_m sweeps through the mode in that order function's
+      speed range;
+    - **seen**: for a crossing order and a sensor, the mode's own resonance response is within
+      ``visibility_level_db`` (40 dB) of the strongest such response of the load (a neighbour's overlap does not
+      excuse a mode);
+    - **swept slowly**: η = (df/dt)/(2ζf)² ≤ ``max_sweep_rate`` (0.1) for the slowest order that sees it.
 
-    A required mode is identified when an identified mode lies within ``match_tol`` (3 %) of it; the closed-loop
+    Identified modes are paired with model modes one to one within ``match_tol`` (3 %); the closed-loop
     tolerances are ``freq_tol`` (1 %) and ``damping_tol`` (10 %) against the model's Rayleigh damping.
 
     Returns

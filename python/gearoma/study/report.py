@@ -11,6 +11,7 @@ import numpy as np
 from .. import _figures
 from .._report import Report
 from . import seed, tables
+from .closed_loop import TABLE_HEADER, closed_loop, closed_loop_cells, closed_loop_summary
 from .tracks import plot_tracks
 
 
@@ -208,10 +209,11 @@ def write_report(study, out_dir) -> Path:
     )
     rep.heading("Summary")
     rep.paragraph(
-        tables.headline(study) + " A mode is required when an analysed order sweeps through it, it is visible at a "
-        "sensor and not overlapped by a neighbour in the model's own prediction of the order functions, and it is "
-        "swept quasi-statically (criteria below); the reference is the model's own value (eigen-analysis at mean "
-        f"stiffness, Rayleigh damping). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
+        tables.headline(study) + " A mode is required when an analysed order sweeps through it, a sensor sees it "
+        f"within {cfg.visibility_level_db:g} dB of the load's strongest predicted response and it is swept "
+        f"quasi-statically (η ≤ {cfg.max_sweep_rate:g}), all decided from the model alone (criteria and the table "
+        "mode by mode below); the reference is the model's own value (eigen-analysis at mean stiffness, Rayleigh "
+        f"damping). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
         f"(simulation {study.timings.get('simulation_s', float('nan')):.1f} s)."
     )
     header, rows = tables.census(study)
@@ -243,19 +245,33 @@ def write_report(study, out_dir) -> Path:
         caption="Per mode and load: model frequency (eigen-analysis at mean stiffness), identified frequency, "
         "error, identified damping and the model's Rayleigh damping.",
     )
-    rep.heading("Which modes are identified, and why not the others")
+    rep.heading("The closed loop mode by mode")
+    rows = closed_loop(study)
+    summary = closed_loop_summary(study, rows)
     rep.paragraph(
-        "crossed: an analysed mesh harmonic l's carrier-frame frequency l·f_m sweeps through the mode in the analysed "
-        "speed range. share: in the model's first-order prediction of the order functions "
-        "(gearoma.study.OrderResponseModel), the mode's |contribution| over Σ|contributions| at its own "
-        f"frequency, best over analysed orders and sensors (visible from {cfg.visibility_share:g}); level: that "
-        f"contribution re the strongest one (visible above −{cfg.visibility_level_db:g} dB). overlapped by: modes "
-        f"with a share ≥ {cfg.overlap_share:g} at any analysed output closer than the sum of the two half-power "
-        "half-widths (ζ_k f_k + ζ_j f_j): one joint fit of a run-up cannot keep such poles within the tolerances. "
-        f"η sweep = (df/dt)/(2ζf)² at the crossing (quasi-stationary up to {cfg.max_sweep_rate:g}). MAC: identified "
-        "shape vs the predicted residues at the same outputs, per order over its sensors (each order has its own "
-        "unknown excitation, so shapes are defined up to a factor per order), weighted by the predicted residues. "
-        f"OBMA runs on the {a.frame}-frame "
+        "Required modes identified within the tolerances, per load: "
+        + "; ".join(f"{load:g} N·m {ok}/{n}" for load, (ok, n) in summary.items())
+        + ". A model multiplet of the band is required when all three hold, decided from the model alone (its "
+        "first-order prediction of the order functions, gearoma.study.OrderResponseModel): crossed (an analysed "
+        "mesh harmonic l's carrier-frame frequency l·f_m sweeps through it in that order function's speed range); "
+        "seen (for a crossing order and a sensor, the mode's own resonance response |(c·φ)(φᵀF_l)|/(2ζ) lies "
+        f"within {cfg.visibility_level_db:g} dB of the strongest such response of the load); swept slowly "
+        f"(η = (df/dt)/(2ζf)² ≤ {cfg.max_sweep_rate:g} for the slowest order that sees it; needs s: the run-up "
+        "length at which it would be). A neighbour's overlap does not excuse a mode. Identified modes are paired "
+        f"one to one within {100 * cfg.match_tol:g} % (least total distance); pass: within "
+        f"{100 * cfg.freq_tol:g} % in frequency and {100 * cfg.damping_tol:g} % in damping; σ: the identification's "
+        "noise standard deviation."
+    )
+    rep.table(list(TABLE_HEADER), closed_loop_cells(study, rows))
+    rep.heading("Diagnostics per mode")
+    rep.paragraph(
+        "crossed by: the analysed orders that sweep through the mode. share: in the model's prediction, the mode's "
+        "|contribution| over Σ|contributions| at its own frequency, at the best (order, sensor); level: its "
+        "resonance response re the load's strongest. overlapped by: seen neighbours closer than the sum of the two "
+        "half-power half-widths (ζ_k f_k + ζ_j f_j), which bias a joint fit (reported, not used). η sweep at the "
+        "crossing. MAC: identified shape vs the predicted residues at the same outputs, per order over its sensors "
+        "(each order has its own unknown excitation, so shapes are defined up to a factor per order), weighted by "
+        f"the predicted residues. OBMA runs on the {a.frame}-frame "
         "frequency of each order function: a mesh harmonic seen through a carrier sideband l·GMF ± c is excited at "
         "l·f_m in the carrier frame, where the model's modes are (the housing-frame frequency is off by ±f_c)."
     )

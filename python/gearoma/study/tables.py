@@ -111,8 +111,14 @@ def status_rows(study) -> list[list[str]]:
     return rows
 
 
-#: Why a model mode is not required, in the order :func:`~gearoma.study.matching.match_modes` tests them.
-REASONS = ("not crossed", "not visible", "overlapping", "swept too fast")
+#: Why a model mode is not required (:func:`~gearoma.study.closed_loop.requirements`), without the figures a reason
+#: carries in parentheses ("too weak (−45 dB)").
+REASONS = ("not crossed", "not excited or not observed", "too weak", "swept too fast")
+
+
+def _why(reason: str) -> str:
+    """A reason without its figures: "too weak (−45 dB)" → "too weak"."""
+    return reason.split(" (", 1)[0]
 
 
 def _within(m, cfg) -> bool:
@@ -121,7 +127,7 @@ def _within(m, cfg) -> bool:
 
 def _reasons(study) -> list[str]:
     """:data:`REASONS`, then any other reason a mode of the study is not required for."""
-    found = {m.reason for r in study.results for m in r.matches if not m.required}
+    found = {_why(m.reason) for r in study.results for m in r.matches if not m.required}
     return list(REASONS) + sorted(found - set(REASONS))
 
 
@@ -147,7 +153,7 @@ def census(study) -> tuple[list[str], list[list[str]]]:
             [
                 f"{r.load:g}",
                 str(len(r.matches)),
-                *(str(sum(m.reason == why for m in others)) for why in reasons),
+                *(str(sum(_why(m.reason) == why for m in others)) for why in reasons),
                 str(len(r.required)),
                 str(sum(_within(m, cfg) for m in r.required)),
                 str(sum(m.identified for m in others)),
@@ -166,7 +172,7 @@ def headline(study) -> str:
     req = [m for m in every if m.required]
     ok = [m for m in req if _within(m, cfg)]
     others = [m for m in every if not m.required]
-    counts = [(sum(m.reason == why for m in others), why) for why in _reasons(study)]
+    counts = [(sum(_why(m.reason) == why for m in others), why) for why in _reasons(study)]
     reasons = ", ".join(f"{n} {why}" for n, why in counts if n) or "none"
     extra = sum(m.identified for m in others)
     unmatched = sum(r.identified.freq_hz.size - sum(m.identified for m in r.matches) for r in study.results)
