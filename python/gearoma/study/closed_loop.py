@@ -381,7 +381,7 @@ def closed_loop_cells(study, rows=None) -> list[list[str]]:
                 f"{r.kind} ×{r.multiplicity}",
                 "required" if r.required else r.reason,
                 "–" if math.isnan(r.sweep_rate) else f"{r.sweep_rate:.3g}",
-                "–" if math.isnan(r.min_duration_s) else f"{r.min_duration_s:.0f}",
+                "–" if math.isnan(r.min_duration_s) else f"{r.min_duration_s:.2g}",
                 *ident,
                 "yes" if ok else ("NO" if r.required else "–"),
             ]

@@ -86,7 +86,9 @@ STATUS_HEADER = (
 
 def status_rows(study) -> list[list[str]]:
     """Per load and model mode (columns :data:`STATUS_HEADER`): whether the closed loop requires it and why
-    not, the crossing orders, the predicted share, level and sweep rate, overlapping neighbours, the result."""
+    not (a required mode paired outside the tolerances says so), the crossing orders, the predicted share, level and
+    sweep rate, overlapping neighbours, the result."""
+    cfg = study.config
     rows = []
     for r in study.results:
         for m in r.matches:
@@ -96,7 +98,7 @@ def status_rows(study) -> list[list[str]]:
                     f"{r.load:g}",
                     f"{m.model_freq_hz:.1f}",
                     f"{m.kind} ×{m.multiplicity}",
-                    m.status,
+                    m.status + (", out of tolerance" if m.required and m.identified and not _within(m, cfg) else ""),
                     ", ".join(m.crossed_by) or "–",
                     f"{m.share:.2f}",
                     db_text(m.level_db),
