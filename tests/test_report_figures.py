@@ -63,7 +63,7 @@ def test_db_text_renders_zero_amplitude_as_minus_infinity(level, digits, text):
     assert _figures.db_text(level, digits) == text
 
 
-def _match(f, *, required=False, reason="not visible", level=-20.0, ident=math.nan, damping=math.nan):
+def _match(f, *, required=False, reason="too weak (-45 dB)", level=-20.0, ident=math.nan, damping=math.nan):
     return ModeMatch(
         model_freq_hz=f,
         kind="translational",
@@ -109,14 +109,15 @@ def test_headline_and_census_count_required_and_identified_modes():
         _match(640.0, required=True, ident=642.0, damping=0.052),
         _match(900.0, required=True, ident=918.0, damping=0.05),
         _match(300.0, reason="not crossed", level=-math.inf),
-        _match(950.0, reason="overlapping", ident=951.0, damping=0.06),
+        _match(950.0, reason="not excited or not observed", ident=951.0, damping=0.06),
     ]
-    b = [_match(645.0, required=True), _match(310.0, reason="not visible")]
+    b = [_match(645.0, required=True), _match(310.0, reason="too weak (-52 dB)")]
     study = _fake_study([a, b], [4, 0])
     text = tables.headline(study)
     assert text.startswith("1 of 3 required modes identified within 1 % in frequency and 10 % in damping")
     assert "The band holds 6 model multiplets over the loads (4/2 per load); 3 of them are required" in text
-    assert "the other 3 are not: 1 not crossed, 1 not visible, 1 overlapping." in text
+    # Reasons are counted without their figures: "too weak (-52 dB)" is one "too weak".
+    assert "the other 3 are not: 1 not crossed, 1 not excited or not observed, 1 too weak." in text
     assert "Of those, 1 are identified anyway" in text and "1 identified modes are paired with no model" in text
     header, rows = tables.census(study)
     assert len(rows) == 2
@@ -124,7 +125,8 @@ def test_headline_and_census_count_required_and_identified_modes():
     assert row["model multiplets in the band"] == "4" and row["required"] == "2"
     assert row["required, identified within tolerance"] == "1"
     assert row["not required, identified anyway"] == "1" and row["identified, no model multiplet near"] == "1"
-    assert row["not crossed"] == "1" and row["overlapping"] == "1" and row["not visible"] == "0"
+    assert row["not crossed"] == "1" and row["not excited or not observed"] == "1" and row["too weak"] == "0"
+    assert dict(zip(header, rows[1]))["too weak"] == "1"
 
 
 class _FakeModes:

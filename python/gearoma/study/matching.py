@@ -115,7 +115,7 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
     reqs = requirements(bench, modes, run, analysis, cfg)
     ident, rows = analysis.modes, analysis.shape_rows
     pairs = pair_modes(reqs, ident, cfg.match_tol)
-    pred = OrderResponseModel.of(bench, modes) if pairs else None
+    pred = OrderResponseModel.of(bench, modes)
     out = []
     for i, q in enumerate(reqs):
         f, z = q.freq_hz, q.damping

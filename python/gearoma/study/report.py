@@ -246,8 +246,8 @@ def write_report(study, out_dir) -> Path:
         "error, identified damping and the model's Rayleigh damping.",
     )
     rep.heading("The closed loop mode by mode")
-    rows = closed_loop(study)
-    summary = closed_loop_summary(study, rows)
+    loop_rows = closed_loop(study)
+    summary = closed_loop_summary(study, loop_rows)
     rep.paragraph(
         "Required modes identified within the tolerances, per load: "
         + "; ".join(f"{load:g} N·m {ok}/{n}" for load, (ok, n) in summary.items())
@@ -262,7 +262,7 @@ def write_report(study, out_dir) -> Path:
         f"{100 * cfg.freq_tol:g} % in frequency and {100 * cfg.damping_tol:g} % in damping; σ: the identification's "
         "noise standard deviation."
     )
-    rep.table(list(TABLE_HEADER), closed_loop_cells(study, rows))
+    rep.table(list(TABLE_HEADER), closed_loop_cells(study, loop_rows))
     rep.heading("Diagnostics per mode")
     rep.paragraph(
         "crossed by: the analysed orders that sweep through the mode. share: in the model's prediction, the mode's "
