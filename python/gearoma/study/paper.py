@@ -50,7 +50,7 @@ class LoadStudy:
     >>> [round(f) for f in result.identified.freq_hz]  # Hz
     [229, 718, 810, 893, 928]
     >>> [(round(m.model_freq_hz), m.status) for m in result.required]
-    [(718, 'identified')]
+    [(718, 'identified'), (811, 'identified'), (900, 'identified'), (933, 'identified'), (1076, 'missed')]
     """
 
     load: float
@@ -125,7 +125,7 @@ class Study:
     >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
     >>> study = gearoma.paper_study([200.0], **short)
     >>> study
-    Study(loads [200.0] N·m, 1/1 required modes identified)
+    Study(loads [200.0] N·m, 4/5 required modes identified)
     >>> study.loads, study.config.duration
     ((200.0,), 3.0)
     >>> print(study.table().splitlines()[0])  # the seed's Table 5 layout, one row per model multiplet
@@ -331,7 +331,7 @@ def paper_study(
     >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
     >>> study = gearoma.paper_study([200.0], **short)
     >>> study
-    Study(loads [200.0] N·m, 1/1 required modes identified)
+    Study(loads [200.0] N·m, 4/5 required modes identified)
     >>> identified = study.results[0].identified
     >>> [round(f) for f in identified.freq_hz], [round(100 * float(z), 1) for z in identified.damping]  # Hz, %
     ([229, 718, 810, 893, 928], [11.2, 4.7, 5.0, 5.5, 5.2])
