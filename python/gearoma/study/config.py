@@ -85,6 +85,10 @@ class StudyConfig:
     fs_out: float = 10_000.0
     rpm: tuple[float, float] = (0.0, 1000.0)
     sensors: tuple[str, ...] = ("T.ring.tangential", "R.ring.tangential")
+    # Duration of the simulated tacho's edges (0 → 100 %), s; None: two output samples (2/fs_out). The analysis
+    # times each edge by the linear interpolation of its mid-level crossing, which misses a two-sample raised-cosine
+    # edge by 0.03 samples rms and an eight-sample one by 0.002 (docs/science.md §6).
+    tacho_rise_time: float | None = None
     noise: float = 0.0
     seed: int = 0
     bench_overrides: dict = field(default_factory=dict)
@@ -173,6 +177,8 @@ class StudyConfig:
         ):
             positive(getattr(self, name), name)
         positive(self.noise, "noise", allow_zero=True)
+        if self.tacho_rise_time is not None:
+            positive(self.tacho_rise_time, "tacho_rise_time")
         start, end = pair(self.rpm, "rpm")
         if end <= start or start < 0:
             raise ValueError(f"rpm: expected a run-up (start, end) with 0 <= start < end, got {self.rpm}")

@@ -291,9 +291,11 @@ def paper_study(
     **options
         Any field of :class:`StudyConfig`, e.g. ``sensors`` (default the test and reaction rings' tangential
         accelerometers; :data:`~gearoma.study.FOUR_RING_SENSORS` adds a radial one on each ring), ``noise``
-        (sensor noise, m/s²), ``bench_overrides`` (model parameters), ``calibration``
-        (``"table5"``, a path or a :class:`~gearoma.Calibration`: the bench of :meth:`Bench.paper` with its
-        factors; with ``"table5"`` the Table 5 comparison counts the calibration's mode family), ``analysis`` (an
+        (sensor noise, m/s²), ``tacho_rise_time`` (s, the simulated tacho's edges; default two output samples: the
+        angle's edge timing then limits what a long run-up identifies, docs/science.md §6), ``bench_overrides``
+        (model parameters), ``calibration`` (``"table5"``, a path or a :class:`~gearoma.Calibration`: the bench of
+        :meth:`Bench.paper` with its factors; with ``"table5"`` the Table 5 comparison counts the calibration's mode
+        family), ``analysis`` (an
         :class:`~gearoma.AnalysisSettings`, default :data:`~gearoma.study.config.STUDY_ANALYSIS`), or any field of
         the analysis settings, e.g. ``tacho_ppr`` (its ``ppr``), ``method``/``revs_per_block``/``overlap`` (order
         functions: COT on 1-revolution blocks, 75 % overlap), ``frame`` ("carrier": OBMA on the frequency of the
@@ -390,6 +392,7 @@ def _simulation(cfg: StudyConfig) -> dict:
         outputs=list(cfg.sensors),
         tacho_ppr=cfg.tacho_ppr,
         noise=cfg.noise if cfg.noise > 0 else None,
+        tacho_rise_time=cfg.tacho_rise_time,
     )
 
 
