@@ -25,9 +25,18 @@ NAME = "Closed loop mode by mode: default and soft-support bench, 4 loads, long 
 TANGENTIAL = ("T.ring.tangential", "R.ring.tangential")
 ALL_SENSORS = FOUR_RING_SENSORS
 
-#: Run-up lengths, s: the slowest mode that an analysed order crosses and the sensors see needs about this long at
-#: η ≤ 0.1 (the 80 Hz torsional mode at 200 N·m on the default bench; the 228 Hz pair at 200 N·m on the soft one).
-VARIANTS = {"default": 300.0, "soft": 90.0}
+#: The cases: bench variant, run-up length [s] and the simulated tacho's edge duration [s] (None: two output
+#: samples, the study's default). The lengths are what the slowest mode that an analysed order crosses and the
+#: sensors see needs at η ≤ 0.1 (the 80 Hz torsional mode at 200 N·m on the default bench; the 228 Hz pair at
+#: 200 N·m on the soft one). A two-sample edge is timed by the tacho's linear interpolation to 0.03 samples rms, an
+#: eight-sample one (0.8 ms at 10 kHz, a slow optical or magnetic pickup) to 0.002: on the soft bench the angle's
+#: timing error is what loses the weak modes (docs/science.md §6), so both are measured.
+CASES = {
+    "default": ("default", 300.0, None),
+    "soft": ("soft", 90.0, None),
+    "soft, 8-sample tacho edges": ("soft", 90.0, 8e-4),
+    "default, 8-sample tacho edges": ("default", 300.0, 8e-4),
+}
 
 
 def soft_overrides() -> dict:
@@ -36,43 +45,54 @@ def soft_overrides() -> dict:
     return {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
 
 
-def studies(variant: str, duration: float, loads=seed.LOADS) -> dict[str, Study]:
-    """Simulate `variant` once (all four ring accelerometers) and analyse it with the tangential pair and with all."""
+def config(variant: str, duration: float, rise: float | None, loads=seed.LOADS) -> StudyConfig:
     overrides = soft_overrides() if variant == "soft" else {}
-    cfg = StudyConfig(loads=tuple(loads), duration=duration, sensors=ALL_SENSORS, bench_overrides=overrides)
+    return StudyConfig(
+        loads=tuple(loads), duration=duration, sensors=ALL_SENSORS, bench_overrides=overrides, tacho_rise_time=rise
+    )
+
+
+def simulate(cfg: StudyConfig) -> dict:
+    """The benches and run-ups of `cfg` (all four ring accelerometers), with the simulation's time and load."""
     t0 = time.perf_counter()
-    benches = [gearoma.Bench.paper(load, **overrides) for load in cfg.loads]
+    benches = [gearoma.Bench.paper(load, **cfg.bench_overrides) for load in cfg.loads]
     runs = gearoma.simulate_many(benches, seed=cfg.seed, progress=False, **_simulation(cfg))
-    t_sim = time.perf_counter() - t0
-    load_avg = load_average()  # the machine is shared: the load during the simulation, for the notes
+    return {"benches": benches, "runs": runs, "simulation_s": time.perf_counter() - t0, "load_average": load_average()}
+
+
+def studies(cfg: StudyConfig, sim: dict) -> dict[str, Study]:
+    """The simulated run-ups analysed with the tangential pair and with all four sensors."""
     out = {}
     for label, channels in (("2 tangential", TANGENTIAL), ("4 (tangential + radial)", ALL_SENSORS)):
         c = dataclasses.replace(cfg, analysis=dataclasses.replace(cfg.analysis, channels=channels))
         t1 = time.perf_counter()
-        results = tuple(_load_study(b, r, c) for b, r in zip(benches, runs))
-        timings = {"simulation_s": t_sim, "analysis_s": time.perf_counter() - t1, "load_average": load_avg}
-        out[label] = Study(c, results, timings)
+        results = tuple(_load_study(b, r, c) for b, r in zip(sim["benches"], sim["runs"]))
+        timings = {k: sim[k] for k in ("simulation_s", "load_average")}
+        out[label] = Study(c, results, {**timings, "analysis_s": time.perf_counter() - t1})
     return out
 
 
 def run(h):
-    # GEAROMA_CLOSED_LOOP_CACHE=DIR keeps each bench's studies as DIR/<variant>.pkl (they take half an hour to
-    # simulate on 2 cores), so the section can be re-rendered without re-running; without it everything runs.
+    # GEAROMA_CLOSED_LOOP_CACHE=DIR keeps each case's simulated run-ups as DIR/<case>.pkl (they take up to half an
+    # hour to simulate on 2 cores); the analysis always runs, so a change of the chain is measured on the same data.
     cache = os.environ.get("GEAROMA_CLOSED_LOOP_CACHE")
     all_studies = {}
-    for variant, duration in VARIANTS.items():
-        path = os.path.join(cache, f"{variant}.pkl") if cache else None
+    for case, (variant, duration, rise) in CASES.items():
+        cfg = config(variant, duration, rise, loads=(200.0, 800.0) if h.quick else seed.LOADS)
+        path = os.path.join(cache, case.replace(", ", "-").replace(" ", "_") + ".pkl") if cache else None
         if path and os.path.exists(path):
             with open(path, "rb") as fh:
-                all_studies[variant] = pickle.load(fh)
-            continue
-        all_studies[variant] = studies(variant, duration, loads=(200.0, 800.0) if h.quick else seed.LOADS)
-        if path:
-            with open(path, "wb") as fh:
-                pickle.dump(all_studies[variant], fh)
-    for variant, by_sensors in all_studies.items():
+                sim = pickle.load(fh)
+        else:
+            sim = simulate(cfg)
+            if path:
+                with open(path, "wb") as fh:
+                    pickle.dump(sim, fh)
+        all_studies[case] = studies(cfg, sim)
+        del sim
+    for name, by_sensors in all_studies.items():
         for sensors, s in by_sensors.items():
-            case = f"{variant} bench, {len(s.loads)} loads × {s.config.duration:g} s, {sensors} sensors"
+            case = f"{name} bench, {len(s.loads)} loads × {s.config.duration:g} s, {sensors} sensors"
             h.rows.append(_row(case, "simulation (once per bench, all four sensors)", s.timings["simulation_s"]))
             h.rows.append(
                 _row(case, "analysis of all loads (analyze: order map, order functions, OBMA)", s.timings["analysis_s"])
@@ -92,7 +112,10 @@ def run(h):
                 f"criterion at every load is {'met' if ok_all else 'NOT met'}"
             )
             h.note("\n\n" + closed_loop_table(s, rows) + "\n")
-    h.note(f"run-up lengths {VARIANTS} s (0 → 1000 rpm, linear), fs 40 kHz → 10 kHz, no sensor noise, seed 0")
+    h.note(
+        "cases (bench, run-up s, tacho edge s; None = two output samples): "
+        f"{CASES} (0 → 1000 rpm, linear), fs 40 kHz → 10 kHz, no sensor noise, seed 0"
+    )
 
 
 def _row(case, impl, seconds):
