@@ -45,6 +45,7 @@ __all__ = [
     "bench_sensitivity",
     "bench_with_damping",
     "check_alloc",
+    "check_speed_span",
     "detect_orders",
     "get_memory_limit",
     "get_num_threads",
@@ -748,3 +749,4 @@ def detect_orders(
     level_db: float,
 ) -> MapOrders: ...
 def group_orders(orders: list[float], tol: float) -> list[OrderFamilyFit]: ...
+def check_speed_span(rpm: _F64, over: str) -> None: ...

@@ -19,10 +19,12 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from ._spectrogram import Spectrogram
 from ._validate import choice, integer, optional, pair, positive, real_scalar
 from .detect import DetectedOrders, detect_orders
 from .modal import ModalResult, Stabilization, SweepRateWarning, obma
+from .modal.obma import supported_order
 from .order import METHODS, OrderFunction, OrderMap, ShaftAngle, order_function, order_map
 from .recording import SPEED_UNITS, Recording
 
@@ -202,7 +204,8 @@ class AnalysisSettings:
         OBMA band, Hz (default: the span of the order functions).
     max_model_order : int or "auto"
         Highest pLSCF model order; ``"auto"``: the order at which the count of stable clusters saturates, up to
-        128 (:func:`gearoma.obma`).
+        128 (:func:`gearoma.obma`). An order that a short record's order functions cannot support (fewer
+        equations than unknowns) is lowered to the highest they do, with a ``UserWarning`` and a note.
 
     Examples
     --------
@@ -590,13 +593,8 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     notes: list[str] = []
     angle = _shaft_angle(recording, s, x, notes)
     # OBMA needs the orders to sweep: at one speed an order cannot be told from a resonance and its order function
-    # covers no band. The 10 % of detect_orders, over the whole record.
-    lo, hi = float(np.min(angle.rpm(np.linspace(*angle.span, 401)))), angle.top_rpm
-    if not hi >= 1.1 * lo:
-        raise ValueError(
-            f"angle: the speed only spans {lo:.1f}–{hi:.1f} rpm over the recording: an order analysis needs a run-up "
-            "or run-down of at least 10 %"
-        )
+    # covers no band. The 10 % rule of detect_orders (one check in the core), over the whole record.
+    _core.check_speed_span(np.append(angle.rpm(np.linspace(*angle.span, 401)), angle.top_rpm), "recording")
     units = {recording.units[recording.index(c)] for c in chans}
     # The report's spectrogram: 2 Hz lines, coarser on a record shorter than 8 frames of them (4 s).
     view = {**SPECTROGRAM, "resolution": max(SPECTROGRAM["resolution"], 8 * fs / x.shape[1])}
@@ -622,10 +620,23 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     picked = _pick_orders(om, s, notes, detection)
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)
+    model_order = s.max_model_order
+    if model_order != "auto":
+        # A short record's order functions may give fewer equations than the model order has unknowns: fit the
+        # highest order they support (what "auto" starts from), and say so.
+        top = supported_order(inputs, band=s.band, compensate=False)
+        if 1 <= top < model_order:
+            msg = (
+                f"max_model_order: lowered from {model_order} to {top}, the highest the order functions' lines "
+                "support (a longer record or more orders allow more)"
+            )
+            notes.append(msg)
+            warnings.warn(msg, UserWarning, stacklevel=2)
+            model_order = top
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SweepRateWarning)
         try:
-            stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+            stab, modes = obma(inputs, max_order=model_order, band=s.band, compensate=False, tol_mac=0.1)
         except ValueError as exc:  # obma's max_order is analyze's max_model_order
             if str(exc).startswith("max_order:"):
                 raise ValueError(f"max_model_order:{str(exc)[len('max_order:') :]}") from None

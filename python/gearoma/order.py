@@ -531,6 +531,8 @@ def _signal(x):
 def _channels(channels, n: int) -> tuple[str, ...]:
     if channels is None:
         return tuple(f"ch{i}" for i in range(n))
+    if isinstance(channels, (str, bytes)) or not isinstance(channels, (list, tuple, np.ndarray)):
+        raise TypeError(f"channels: expected a sequence of {n} channel names, got {type(channels).__name__}")
     names = tuple(str(c) for c in channels)
     if len(names) != n:
         raise ValueError(f"channels: {len(names)} names for {n} channels")

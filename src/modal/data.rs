@@ -171,7 +171,13 @@ impl FrfSet {
         if lo < flo - slack || hi > fhi + slack {
             return Err(Error::arg(
                 "band",
-                format!("({lo}, {hi}) Hz is outside the data, which spans {flo} to {fhi} Hz"),
+                format!(
+                    "({}, {}) Hz is outside the data: freq_hz spans {} to {} Hz",
+                    readable(lo),
+                    readable(hi),
+                    readable(flo),
+                    readable(fhi)
+                ),
             ));
         }
         let (wlo, whi) = (2.0 * PI * lo, 2.0 * PI * hi);
@@ -216,6 +222,16 @@ impl FrfSet {
     /// Every weight zero?
     pub fn all_weights_zero(&self) -> bool {
         self.groups.iter().all(|g| g.w.iter().all(|v| *v == 0.0))
+    }
+}
+
+/// `x` as Rust prints it inside 1e-3…1e7, in exponent form outside (a band or grid scaled by 1e±300 would
+/// otherwise print as hundreds of digits).
+fn readable(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 

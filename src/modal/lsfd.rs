@@ -68,6 +68,9 @@ pub fn lsfd(
 
 /// Poles closer than this (relative) are one pole given twice.
 const SAME_POLE: f64 = 1e-9;
+/// The largest condition of the column-scaled basis (the ratio of the extreme diagonal entries of its pivoted QR)
+/// that is still solved: beyond it the residues carry less than about 4 significant digits.
+const MAX_CONDITION: f64 = 1e12;
 
 /// Shapes, finiteness, a strictly increasing non-negative grid, distinct poles in the upper half-plane.
 fn check_inputs(freq_hz: &[f64], data: &[c64], n_rows: usize, poles: &[c64], weights: Option<&[f64]>) -> Result<()> {
@@ -95,6 +98,17 @@ fn check_inputs(freq_hz: &[f64], data: &[c64], n_rows: usize, poles: &[c64], wei
         return Err(Error::arg(
             "poles",
             format!("must be finite with Im λ > 0 (one per mode), got {p}"),
+        ));
+    }
+    // λ = −ζω_n + jω_d: a mode of a stable structure decays, Re λ ≤ 0. A growing pole is almost surely a sign
+    // convention slip (e^{−jωt}, or ζ given negative); fitting residues to it would hide that.
+    if let Some((i, p)) = poles.iter().enumerate().find(|(_, p)| p.re > 0.0) {
+        return Err(Error::arg(
+            "poles",
+            format!(
+                "pole {i} = {p} has Re λ > 0, a growing (unstable) mode; the poles of a stable structure have \
+                 Re λ = −ζω_n ≤ 0 (check the sign convention: λ = −ζω_n + jω_d, rad/s)"
+            ),
         ));
     }
     // Each mode needs its own pole: a repeated pole makes two basis columns equal (to the relative distance of the
@@ -161,6 +175,80 @@ impl Problem<'_> {
         self.weights.map_or(1.0, |w| w[k])
     }
 
+    /// The least-squares solution of `a x = rhs` with the columns of `a` scaled to unit norm (the basis of a
+    /// pole spans many decades over a wide grid, the lower residual's 1/ω² more), refused when the basis is not
+    /// finite (a line where 1/(jω)² overflows, or jω on an undamped pole) or numerically rank-deficient (the lines
+    /// cannot tell the poles and residuals apart: the residues would be arbitrary, e.g. huge and opposite).
+    fn solve<T: faer::traits::ComplexField + Copy>(
+        &self,
+        mut a: Mat<T>,
+        rhs: &Mat<T>,
+        abs: impl Fn(T) -> f64,
+        scale: impl Fn(T, f64) -> T,
+    ) -> Result<Mat<T>> {
+        let per_line = a.nrows() / self.lines.len().max(1);
+        for i in 0..a.nrows() {
+            if (0..a.ncols()).any(|j| !abs(a[(i, j)]).is_finite()) {
+                let f = self.freq_hz[self.lines[i / per_line.max(1)]];
+                return Err(Error::arg(
+                    "freq_hz",
+                    format!(
+                        "the model's basis is not finite at the line {f:e} Hz (1/(jω)² of the lower residual \
+                         overflows below about 1e-150 Hz, 1/(jω − λ) on an undamped pole's frequency): drop that \
+                         line, or fit without residuals"
+                    ),
+                ));
+            }
+        }
+        let mut norms = vec![0.0f64; a.ncols()];
+        for (j, n) in norms.iter_mut().enumerate() {
+            // The largest entry first, so that the sum of squares cannot overflow or underflow.
+            let big = (0..a.nrows()).map(|i| abs(a[(i, j)])).fold(0.0f64, f64::max);
+            let ss: f64 = (0..a.nrows()).map(|i| (abs(a[(i, j)]) / big).powi(2)).sum();
+            *n = big * ss.sqrt();
+            if !(*n > 0.0 && n.is_finite()) {
+                return Err(self.unresolved(f64::INFINITY));
+            }
+            for i in 0..a.nrows() {
+                a[(i, j)] = scale(a[(i, j)], 1.0 / *n);
+            }
+        }
+        let qr = a.col_piv_qr();
+        let r = qr.R();
+        let diag: Vec<f64> = (0..r.nrows().min(r.ncols())).map(|k| abs(r[(k, k)])).collect();
+        let (hi, lo) = diag
+            .iter()
+            .fold((0.0f64, f64::INFINITY), |(h, l), &v| (h.max(v), l.min(v)));
+        if !(lo > MAX_CONDITION.recip() * hi) {
+            return Err(self.unresolved(hi / lo));
+        }
+        let mut x = qr.solve_lstsq(rhs);
+        for (j, n) in norms.iter().enumerate() {
+            for c in 0..x.ncols() {
+                x[(j, c)] = scale(x[(j, c)], 1.0 / n);
+            }
+        }
+        Ok(x)
+    }
+
+    /// The refusal of a basis whose condition (of its unit-norm columns) is `cond`.
+    fn unresolved(&self, cond: f64) -> Error {
+        let (lo, hi) = (self.freq_hz[self.lines[0]], self.freq_hz[*self.lines.last().expect("lines checked")]);
+        let (plo, phi) = self
+            .poles
+            .iter()
+            .map(|p| p.norm() / (2.0 * std::f64::consts::PI))
+            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        Error::arg(
+            "freq_hz",
+            format!(
+                "the lines {lo:.4e}–{hi:.4e} Hz do not resolve the poles (|λ|/2π {plo:.4e}–{phi:.4e} Hz): the \
+                 least-squares basis is numerically rank-deficient (condition {cond:.1e} > {MAX_CONDITION:.0e}), so \
+                 the residues would be arbitrary; give lines around the poles' frequencies"
+            ),
+        )
+    }
+
     fn zeros(&self) -> Residues {
         let (nm, rows) = (self.poles.len(), self.n_rows);
         Residues {
@@ -207,7 +295,7 @@ impl Problem<'_> {
                 rhs[(2 * q + 1, row)] = v.im;
             }
         }
-        let x = a.col_piv_qr().solve_lstsq(&rhs);
+        let x = self.solve(a, &rhs, |v| v.abs(), |v, s| v * s)?;
         let mut out = self.zeros();
         for row in 0..self.n_rows {
             for r in 0..nm {
@@ -246,7 +334,7 @@ impl Problem<'_> {
                 rhs[(q, row)] = self.data[row * nf + k] * self.weight(k);
             }
         }
-        let x = a.col_piv_qr().solve_lstsq(&rhs);
+        let x = self.solve(a, &rhs, |v| v.norm(), |v, s| v * s)?;
         let mut out = self.zeros();
         for row in 0..self.n_rows {
             for r in 0..nm {

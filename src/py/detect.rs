@@ -3,7 +3,7 @@
 
 use super::convert::{numpy_to_array3, numpy_to_vec, vec_to_numpy};
 use super::detached;
-use crate::signal::{detect_orders as detect, group_orders as group, DetectOptions};
+use crate::signal::{detect_orders as detect, group_orders as group, speed_span, DetectOptions};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::prelude::*;
 
@@ -64,6 +64,12 @@ fn detect_orders(
     })
 }
 
+/// The 10 % speed change an order analysis needs (`crate::signal::speed_span`): `rpm` sampled over `over`.
+#[pyfunction]
+fn check_speed_span(rpm: PyReadonlyArray1<'_, f64>, over: &str) -> PyResult<()> {
+    Ok(speed_span(&numpy_to_vec(&rpm), over)?)
+}
+
 /// Families l·f₀ + s·c among `orders`, within `tol` orders.
 #[pyfunction]
 fn group_orders(py: Python<'_>, orders: Vec<f64>, tol: f64) -> PyResult<Vec<OrderFamilyFit>> {
@@ -85,5 +91,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<OrderFamilyFit>()?;
     m.add_function(wrap_pyfunction!(detect_orders, m)?)?;
     m.add_function(wrap_pyfunction!(group_orders, m)?)?;
+    m.add_function(wrap_pyfunction!(check_speed_span, m)?)?;
     Ok(())
 }

@@ -46,6 +46,26 @@ pub struct Detected {
     pub channel: usize,
 }
 
+/// The speed change an order analysis needs: the highest of the speeds `rpm` (rpm) at least 1.1 times the lowest
+/// (> 0), or an error naming `angle` (the argument the speeds come from) that says they span too little over
+/// `over` (what they were sampled on: "map" for an order map's blocks, "recording" for a whole record). One rule
+/// for `detect_orders` and `analyze`.
+pub fn speed_span(rpm: &[f64], over: &str) -> Result<()> {
+    let (lo, hi) = rpm
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    if !(lo > 0.0 && hi >= 1.1 * lo) {
+        return Err(Error::arg(
+            "angle",
+            format!(
+                "the speed only spans {lo:.1}–{hi:.1} rpm over the {over}: an order cannot be told from a fixed \
+                 frequency (a resonance) without a run-up or run-down of at least 10 %"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The significant orders of an order map: `orders` are its lines (k/N_rev), `values` its peak amplitudes
 /// (channels × lines × blocks), `rpm` the blocks' mean speeds.
 pub fn detect(orders: &[f64], values: ArrayView3<f64>, rpm: &[f64], opt: DetectOptions) -> Result<Vec<Detected>> {
@@ -68,17 +88,7 @@ pub fn detect(orders: &[f64], values: ArrayView3<f64>, rpm: &[f64], opt: DetectO
             ),
         ));
     }
-    let (lo, hi) = rpm
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-    if !(lo > 0.0 && hi >= 1.1 * lo) {
-        return Err(Error::arg(
-            "angle",
-            format!(
-                "the speed only spans {lo:.1}–{hi:.1} rpm over the map: an order cannot be told from a fixed frequency (a resonance) without a run-up or run-down of at least 10 %"
-            ),
-        ));
-    }
+    speed_span(rpm, "map")?;
     let res = orders[1] - orders[0];
     if nb < 4 {
         return Err(Error::arg(

@@ -31,7 +31,7 @@ mod vold_kalman;
 mod window;
 
 pub use angle::{ShaftAngle, TachoOptions};
-pub use detect::{detect as detect_orders, group as group_orders, DetectOptions, Detected, FamilyFit};
+pub use detect::{detect as detect_orders, group as group_orders, speed_span, DetectOptions, Detected, FamilyFit};
 pub use order::{Amplitude, Blocks};
 pub use resample::AnglePlan;
 pub use ridge::{track as track_ridge, Family, Ridge, RidgeOptions};

@@ -156,13 +156,21 @@ impl SpectrogramPlan {
                 ),
             ));
         }
+        // The frame length is fs/resolution: a refusal of it names both (an absurd fs is as likely as a fine
+        // resolution).
         if n > (1u64 << 40) as f64 {
             return Err(Error::arg(
                 "resolution",
-                format!("{resolution} Hz/line needs an unreasonably long frame ({n} samples)"),
+                format!("{resolution} Hz/line at fs = {fs} Hz needs an unreasonably long frame ({n:e} samples)"),
             ));
         }
-        check_alloc("resolution", 4.0 * n, 8)?;
+        check_alloc("resolution", 4.0 * n, 8).map_err(|e| match e {
+            Error::InvalidArgument { name, reason } => Error::InvalidArgument {
+                name,
+                reason: format!("{reason} (frames of fs/resolution = {n} samples at fs = {fs} Hz)"),
+            },
+            other => other,
+        })?;
         let nperseg = n as usize;
         let noverlap = (overlap * nperseg as f64).round() as usize;
         if noverlap >= nperseg {
@@ -220,9 +228,10 @@ impl SpectrogramPlan {
             return Err(Error::arg(
                 "resolution",
                 format!(
-                    "{:.6} Hz/line needs frames of {} samples but x has only {n} samples (finest possible: {:.6} Hz/line)",
+                    "{:.6} Hz/line needs frames of {} samples at fs = {} Hz but x has only {n} samples (finest possible: {:.6} Hz/line)",
                     self.fs / self.nperseg as f64,
                     self.nperseg,
+                    self.fs,
                     self.fs / n as f64
                 ),
             ));

@@ -83,8 +83,12 @@ def lsfd_args(draw):
     h = m.frf
 
     def check(fit):
-        # The data are an exact sum of the modes (plus 1e-6 noise): the fit with the true poles reproduces them.
-        err = np.abs(fit.synthesize(m.freq_hz) - h).max() / np.abs(h).max()
+        # The data are an exact sum of the modes (plus 1e-6 noise): the fit with the true poles reproduces them, to
+        # the data's scale c (1, or the factor an edge call scaled frf by: the fit is linear in the data).
+        s = fit.synthesize(m.freq_hz)
+        c = np.vdot(h, s) / np.vdot(h, h)
+        assert any(abs(c / k - 1) < 1e-3 for k in (1.0, 1e-300, 1e150)), f"LSFD gives the data times {c:.3g}"
+        err = np.abs(s - c * h).max() / np.abs(c * h).max()
         assert err < 1e-3, f"LSFD with the true poles leaves a relative misfit {err:.2e}"
 
     args["_check"] = check

@@ -31,6 +31,11 @@ VALID, INVALID, EDGE = "valid", "invalid", "edge"
 OUTCOMES = (
     "ok",  # a valid or edge input gave a finite result
     "named",  # a bad or edge input raised ValueError/TypeError naming its argument
+    # An edge input the core took, whose computation then failed as gearoma.NumericalError (a ValueError that says
+    # where and why: a simulation whose response diverged at step k). No argument is to blame by itself there (the
+    # step diverges from the ratio of stiffness to mass against the time step, or a parametric instability), so it
+    # is not counted as unnamed; a bad input must still be refused by name before any computation.
+    "numerical",
     "unnamed",  # ... without naming it
     "accepted",  # a bad input gave a result (silent garbage)
     "refused",  # a valid input raised ValueError/TypeError
@@ -39,7 +44,7 @@ OUTCOMES = (
     "other",  # any other exception (OverflowError, BadZipFile, ...)
 )
 #: What each mode may end in without being a defect.
-EXPECTED = {VALID: {"ok"}, INVALID: {"named"}, EDGE: {"ok", "named"}}
+EXPECTED = {VALID: {"ok"}, INVALID: {"named"}, EDGE: {"ok", "named", "numerical"}}
 
 
 @dataclass(frozen=True)
@@ -97,6 +102,11 @@ class Call:
         label = self.label or getattr(self.fn, "__qualname__", repr(self.fn))
         names = f"  [must name {' or '.join(self.names)}]" if self.names else ""
         return f"{label}({', '.join(parts)}){names}"
+
+    def _repr_pretty_(self, printer, cycle: bool) -> None:
+        # Hypothesis prints a falsifying example with its own pretty printer, which spells a dataclass out field by
+        # field (every array in full: tens of kB, which it refuses under -W error); the short form instead.
+        printer.text(repr(self))
 
 
 def names_argument(message: str, names: tuple[str, ...]) -> bool:
@@ -156,7 +166,10 @@ def classify(call: Call, mode: str) -> Outcome:
             msg = f"{type(exc).__name__}: {exc}"
             if mode == VALID:
                 return Outcome("refused", msg)
-            return Outcome("named" if names_argument(str(exc), call.names) else "unnamed", msg)
+            if names_argument(str(exc), call.names):
+                return Outcome("named", msg)
+            numerical = mode == EDGE and type(exc).__name__ == "NumericalError"
+            return Outcome("numerical" if numerical else "unnamed", msg)
         except (KeyboardInterrupt, SystemExit):
             raise
         except BaseException as exc:

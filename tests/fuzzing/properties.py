@@ -30,17 +30,7 @@ def memory_limit(n: int):
 #: Open findings of the suite (benchmarks/RESULTS.md, "Property-based suite"), by "entry-mode": each is a defect
 #: still to fix in the library (or in its strategy), marked so that it shows in every test run; remove a line when
 #: its defect is fixed (the xfail is not strict, so a fixed one passes quietly until then).
-OPEN = {
-    "lsfd-invalid": "a pole with Re > 0 (1+5j, an unstable one) is accepted: lsfd fits residues to any pole it is "
-    "given and its docs do not require stable poles; whether to refuse them is a design decision left open",
-    "lsfd-edge": "frequencies near 1e-298 Hz (the valid grid × 1e-300) give non-finite residues and bounds instead "
-    "of a refusal; not traced further (a subnormal frequency axis in the core's least squares)",
-    "plscf-edge": "under pytest's -W error hypothesis refuses to print the falsifying example (HypothesisWarning: "
-    "a 31 kB repr); make fuzz (no -W error) finds 0 unnamed/other in plscf, so the finding behind it is unknown",
-    "analyze-edge": "a record whose order functions give fewer equations than max_model_order needs is refused "
-    "(now by the name max_model_order) where a strategy 'edge' call changed nothing: analyze does not lower the "
-    "model order to what the data support",
-}
+OPEN: dict[str, str] = {}
 
 
 def cases(families: dict[str, tuple[Entry, ...]]) -> list:

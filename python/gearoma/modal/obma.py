@@ -77,6 +77,35 @@ def _order_function_arrays(of, i):
     return name, f, v, rpm, time
 
 
+def _fitted_lines(ofs, band, mask_ends: float, masks) -> list[tuple]:
+    """(name, freq_hz, values, sweep) of each order function's lines that enter the fit (those with 2 or more):
+    without the `mask_ends` fraction of its speed range at both ends, the `masks` bands and 0 Hz, inside `band`."""
+    groups = []
+    for i, of in enumerate(ofs):
+        name, f, v, rpm, time = _order_function_arrays(of, i)
+        axis = rpm if rpm is not None else f
+        lo, hi = axis.min(), axis.max()
+        keep = (axis >= lo + mask_ends * (hi - lo)) & (axis <= hi - mask_ends * (hi - lo)) & (f > 0)
+        for mlo, mhi in masks:
+            keep &= ~((f >= mlo) & (f <= mhi))
+        if band is not None:
+            keep &= (f >= band[0]) & (f <= band[1])
+        if keep.sum() >= 2:
+            sweep = None if time is None else (time[keep], float(np.ptp(time)))
+            groups.append((name, f[keep], v[:, keep], sweep))
+    return groups
+
+
+def supported_order(order_functions, *, band=None, compensate: bool = True, mask_ends: float = 0.02) -> int:
+    """The highest model order that :func:`obma` with these arguments can fit to `order_functions` (the lines it
+    keeps give at least as many equations as the fit has unknowns), at most 128; 0 when no order function keeps
+    2 lines. What ``max_order="auto"`` starts from; :func:`gearoma.analyze` lowers its ``max_model_order`` to it."""
+    groups = _fitted_lines(list(order_functions), band, mask_ends, ())
+    if not groups:
+        return 0
+    return ceiling([(f, v[:, None, :]) for _, f, v, _ in groups], 1, 0 if compensate else 2)
+
+
 def sweep_rates(modes: ModalResult, sweeps) -> tuple[np.ndarray, np.ndarray]:
     """(η, run-up length for η = 0.1 [s]) per mode: η = (df/dt)/(2ζf)² of the fastest of the `sweeps` ((freq_hz,
     time [s]) of the lines used and the whole run's duration [s], per order function) whose lines reach the mode,
@@ -201,19 +230,7 @@ def obma(
         raise TypeError(f"mask_hz: expected a sequence of (low, high) bands in Hz, got {type(mask_hz).__name__}")
     masks = [band_of(m, "mask_hz") for m in mask_hz]
     compensate = flag(compensate, "compensate")
-    groups = []
-    for i, of in enumerate(ofs):
-        name, f, v, rpm, time = _order_function_arrays(of, i)
-        axis = rpm if rpm is not None else f
-        lo, hi = axis.min(), axis.max()
-        keep = (axis >= lo + mask_ends * (hi - lo)) & (axis <= hi - mask_ends * (hi - lo)) & (f > 0)
-        for mlo, mhi in masks:
-            keep &= ~((f >= mlo) & (f <= mhi))
-        if band is not None:
-            keep &= (f >= band[0]) & (f <= band[1])
-        if keep.sum() >= 2:
-            sweep = None if time is None else (time[keep], float(np.ptp(time)))
-            groups.append((name, f[keep], v[:, keep], sweep))
+    groups = _fitted_lines(ofs, band, mask_ends, masks)
     if not groups:
         raise ValueError("order_functions: no order function keeps 2 or more lines after band and masks")
     fall = np.concatenate([g[1] for g in groups])
