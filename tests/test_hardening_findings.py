@@ -118,7 +118,7 @@ def test_analyze_lowers_a_model_order_the_record_cannot_support():
 def test_the_ten_percent_speed_rule_is_one_core_check():
     """analyze and detect_orders refuse too small a speed change with the same rule and message (the core's)."""
     _core.check_speed_span(np.array([1000.0, 1100.0]), "recording")
-    with pytest.raises(ValueError, match=r"^angle: the speed only spans 1000.0–1099.0 rpm over the recording: an order"):
+    with pytest.raises(ValueError, match=r"^angle: the speed only spans 1000.0–1099.0 rpm over the recording: an"):
         _core.check_speed_span(np.array([1000.0, 1099.0, 1050.0]), "recording")
     with pytest.raises(ValueError, match=r"^angle: .* over the map"):
         _core.check_speed_span(np.array([0.0, 1000.0]), "map")

@@ -621,7 +621,7 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     ofs = _order_functions(x, fs, angle, picked, s)
     inputs = _obma_inputs(picked, ofs, s, notes)
     model_order = s.max_model_order
-    if model_order != "auto":
+    if isinstance(model_order, int):
         # A short record's order functions may give fewer equations than the model order has unknowns: fit the
         # highest order they support (what "auto" starts from), and say so.
         top = supported_order(inputs, band=s.band, compensate=False)

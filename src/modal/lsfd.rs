@@ -233,7 +233,10 @@ impl Problem<'_> {
 
     /// The refusal of a basis whose condition (of its unit-norm columns) is `cond`.
     fn unresolved(&self, cond: f64) -> Error {
-        let (lo, hi) = (self.freq_hz[self.lines[0]], self.freq_hz[*self.lines.last().expect("lines checked")]);
+        let (lo, hi) = (
+            self.freq_hz[self.lines[0]],
+            self.freq_hz[*self.lines.last().expect("lines checked")],
+        );
         let (plo, phi) = self
             .poles
             .iter()
