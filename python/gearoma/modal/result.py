@@ -79,7 +79,9 @@ def lsfd(freq_hz, frf, poles, *, residuals: bool = True, conjugate: str = "real"
     frf : array_like (n_out, n_ref, n_freq) or (n_out, n_freq), complex
         Data in any unit u.
     poles : array_like (n_modes,), complex
-        λ_r in rad/s with Im λ > 0 (e.g. ``ModalResult.poles``).
+        λ_r = −ζω_n + jω_d in rad/s with Im λ > 0 and Re λ ≤ 0 (e.g. ``ModalResult.poles``); a growing pole
+        (Re λ > 0, a sign-convention slip) is refused, and so are poles the lines cannot tell apart (a ValueError
+        naming ``freq_hz`` when the basis on the grid is rank-deficient, condition above 1e12).
     residuals : bool
         Fit the lower LR/(jω)² and upper UR residuals (lines at 0 Hz are then left out).
     conjugate : "real" or "independent"
