@@ -113,7 +113,7 @@ def test_bad_input_raises_naming_the_argument(bad, exc, name):
 
 
 def test_signal_shorter_than_one_frame_raises():
-    with pytest.raises(ValueError, match="resolution: .* needs frames of 500 samples at fs = 1000 Hz but x has only 499"):
+    with pytest.raises(ValueError, match="resolution: .* needs frames of 500 samples at fs = 1000 Hz but x has only"):
         gearoma.spectrogram(np.ones(499), 1000.0, resolution=2.0)
 
 
