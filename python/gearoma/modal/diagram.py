@@ -233,7 +233,14 @@ class Stabilization:
                 # its rows of the shapes are unknown, not zero.
                 parts.append(np.full((h.shape[0], len(poles)), np.nan + 0j))
                 continue
-            fit = lsfd(f, h, poles, residuals=True, conjugate=self._lsfd_conjugate)
+            try:
+                fit = lsfd(f, h, poles, residuals=True, conjugate=self._lsfd_conjugate)
+            except ValueError as exc:
+                if not str(exc).startswith("freq_hz: the lines") or len(self._data) == 1:
+                    raise
+                # A group whose lines cannot tell the poles apart (a short stretch far from them): as above.
+                parts.append(np.full((h.shape[0], len(poles)), np.nan + 0j))
+                continue
             parts.append(fit.shapes if self._lsfd_conjugate == "real" else unit_max(fit.residues[:, 0, :]))
         return unit_max(np.vstack(parts))
 
