@@ -173,3 +173,24 @@ def test_a_numerical_error_of_an_edge_input_is_its_own_outcome():
     call = Call(gearoma.simulate_system, (), kw, ("stiffness",), "simulate_system")
     assert classify(call, EDGE).kind == "numerical"
     assert classify(call, INVALID).kind == "unnamed"
+
+
+# --- mac -------------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scale", [1e150, 1e-160, 1.0])
+def test_mac_does_not_depend_on_the_scale_of_the_shapes(scale):
+    """MAC of shapes near 1e150 was NaN (|a|² overflowed), near 1e-160 0 (it underflowed)."""
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((6, 3)) + 1j * rng.standard_normal((6, 3))
+    b = a + 0.1 * rng.standard_normal((6, 3))
+    np.testing.assert_allclose(gearoma.mac(a * scale, b * scale), gearoma.mac(a, b), rtol=1e-12, atol=1e-15)
+    assert gearoma.mac(a[:, 0] * scale) == pytest.approx(1.0, abs=1e-14)
+
+
+@pytest.mark.parametrize("shape", [(0, 0), (0,), (3, 0)])
+def test_mac_refuses_empty_shapes_naming_them(shape):
+    with pytest.raises(ValueError, match=r"^a: is empty"):
+        gearoma.mac(np.empty(shape))
+    with pytest.raises(ValueError, match=r"^b: is empty"):
+        gearoma.mac(np.ones((3, 1)), np.empty(shape))

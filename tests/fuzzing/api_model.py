@@ -283,7 +283,8 @@ def damping_law(zeta0, zeta1, load, modal=False):
     """DampingLaw(zeta0, zeta1)(load); with `modal`, the bench damped by the law has that ratio in every mode."""
     law = gearoma.DampingLaw(zeta0, zeta1)
     zeta = law(load)
-    assert zeta == zeta0 + zeta1 * float(load)
+    # In float64, as the law computes (a NumPy float32 coefficient would keep float32 arithmetic under NEP 50).
+    assert zeta == float(zeta0) + float(zeta1) * float(load)
     if modal and zeta > 0:
         ratios = gearoma.Bench.paper(load, damping="modal", zeta=law).damping_ratios()
         assert np.allclose(ratios, zeta, rtol=1e-9), (ratios, zeta)

@@ -54,8 +54,14 @@ def mac(a, b=None) -> np.ndarray:
     a = finite(complex_array(a, "a", (1, 2)), "a")
     b = a if b is None else finite(complex_array(b, "b", (1, 2)), "b")
     a2, b2 = (a[:, None] if a.ndim == 1 else a), (b[:, None] if b.ndim == 1 else b)
+    for name, v in (("a", a2), ("b", b2)):
+        if v.size == 0:
+            raise ValueError(f"{name}: is empty (shape {v.shape}); give at least one shape of at least one DOF")
     if a2.shape[0] != b2.shape[0]:
         raise ValueError(f"b: has {b2.shape[0]} degrees of freedom, a has {a2.shape[0]}")
+    # MAC does not depend on the scale of a shape: each column to unit largest modulus first, so that the squares
+    # neither overflow (entries near 1e155) nor underflow (near 1e-160).
+    a2, b2 = unit_max(a2), unit_max(b2)
     num = np.abs(a2.conj().T @ b2) ** 2
     den = np.outer(np.sum(np.abs(a2) ** 2, 0), np.sum(np.abs(b2) ** 2, 0))
     with np.errstate(invalid="ignore", divide="ignore"):
