@@ -118,7 +118,8 @@ def bad_analyze(draw):
         argv[3] = draw(st.sampled_from(["nope", chans[0] + "x", ""]))
         return argv, ("tacho", "--tacho")
     if what == "required":
-        drop = draw(st.sampled_from(["--tacho", "--out"]))
+        # An NPZ written by gearoma stores which channel is the tacho: there --tacho is optional.
+        drop = draw(st.sampled_from(["--out"] if path.suffix == ".npz" else ["--tacho", "--out"]))
         i = argv.index(drop)
         return argv[:i] + argv[i + 2 :], (drop,)
     kind = draw(st.sampled_from(["missing", "suffix", "directory", "random", "frf"]))
