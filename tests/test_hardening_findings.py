@@ -142,12 +142,17 @@ def test_the_ten_percent_speed_rule_is_one_core_check():
 # --- named refusals --------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("resolution", [384.0, 41.0, 1e-6])
-def test_spectrogram_refusals_of_the_frame_length_name_fs(resolution):
+@pytest.mark.parametrize("fs,resolution", [(1e7, 384.0), (1e9, 41.0), (1e9, 1e-6)])
+def test_spectrogram_refusals_of_the_frame_length_name_fs(fs, resolution):
     """The frame is fs/resolution samples: an absurd fs was blamed on resolution alone."""
     x = np.random.default_rng(0).standard_normal((2, 1071))
-    with pytest.raises(ValueError, match=r"^resolution: .*\bfs = 1000000000 Hz"):
-        gearoma.spectrogram(x, 1e9, resolution=resolution)
+    before = gearoma.get_memory_limit()
+    gearoma.set_memory_limit(512 << 20)  # as make fuzz runs: 41 Hz/line then needs too large a frame
+    try:
+        with pytest.raises(ValueError, match=rf"^resolution: .*\bfs = {fs:.0f} Hz"):
+            gearoma.spectrogram(x, fs, resolution=resolution)
+    finally:
+        gearoma.set_memory_limit(before)
 
 
 @pytest.mark.parametrize("channels", [3, "ab", 2.0])
