@@ -219,7 +219,7 @@ impl Problem<'_> {
         let (hi, lo) = diag
             .iter()
             .fold((0.0f64, f64::INFINITY), |(h, l), &v| (h.max(v), l.min(v)));
-        if !(lo > MAX_CONDITION.recip() * hi) {
+        if lo <= hi / MAX_CONDITION {
             return Err(self.unresolved(hi / lo));
         }
         let mut x = qr.solve_lstsq(rhs);
