@@ -506,6 +506,26 @@ mod tests {
     }
 
     #[test]
+    fn growing_poles_and_grids_that_do_not_resolve_the_poles_are_refused() {
+        let f: Vec<f64> = (1..=400).map(|k| k as f64 * 0.5).collect();
+        let (poles, data, _) = synthesis(&f, false, true);
+        let unstable = [poles[0], -poles[1].conj()];
+        let e = lsfd(&f, &data, 3, &unstable, Conjugate::Real, true, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("poles: pole 1 = ") && e.contains("Re λ > 0"), "{e}");
+        for (scale, residuals) in [(1e-300, true), (1e-300, false), (1e150, true), (1e150, false)] {
+            let g: Vec<f64> = f.iter().map(|v| v * scale).collect();
+            for conj in [Conjugate::Real, Conjugate::Independent] {
+                let e = lsfd(&g, &data, 3, &poles, conj, residuals, None)
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.starts_with("freq_hz: "), "{scale} {residuals} {conj:?}: {e}");
+            }
+        }
+    }
+
+    #[test]
     fn repeated_poles_are_refused_not_fitted_to_huge_opposite_residues() {
         let f: Vec<f64> = (1..=400).map(|k| k as f64 * 0.5).collect();
         let (poles, data, _) = synthesis(&f, false, true);
