@@ -10,16 +10,24 @@ PIP    := $(PY) -m pip --disable-pip-version-check -q
 export OPENBLAS_NUM_THREADS := 1
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
-# One build of the dependency tree: `cargo test` and `cargo clippy` run with maturin's profile, features and PyO3
-# environment (the variables maturin sets for `maturin develop`), so no crate is compiled twice (docs/build.md).
+# One build of the dependency tree: `cargo test` runs with maturin's profile, features and PyO3 environment (the
+# variables maturin sets for `maturin develop`), so it reuses the extension's dependencies (docs/build.md).
 CARGO_FLAGS := --release --features python
 CARGO_ENV = PYO3_PYTHON=$(abspath $(PY)) PYTHON_SYS_EXECUTABLE=$(abspath $(PY)) PYO3_BUILD_EXTENSION_MODULE=1 \
 	PYO3_CONFIG_FILE=$(firstword $(wildcard $(CURDIR)/target/maturin/pyo3-config-*.txt)) \
 	PYO3_ENVIRONMENT_SIGNATURE=$(shell $(PY) -c 'import platform, sys; v = sys.version_info; \
 	print(f"{sys.implementation.name}-{v[0]}.{v[1]}-{platform.architecture()[0]}")')
 PY_SOURCES := python tests benchmarks examples notebooks $(wildcard docs/*.py) scripts
+# clippy's check build shares nothing with the release build but build scripts and proc macros (a check build
+# emits metadata, not code), so it has its own target dir: cargo locks a target dir for a whole invocation, and in
+# one dir clippy would wait for maturin's build instead of running beside it. It needs no venv (any python3 serves
+# pyo3's build script), so `make test` starts it first, while pip installs the extras.
+LINT_CARGO_ENV := CARGO_TARGET_DIR=$(CURDIR)/target/lint PYO3_PYTHON=$(shell command -v $(PYTHON))
+# pytest-xdist: one worker per core; a whole file per worker (--dist loadfile), so a module-scoped study or Dask
+# cluster is computed once, not once per worker.
+PYTEST_PARALLEL := -n auto --dist loadfile
 
-.PHONY: demo test test-rust test-python lint fmt fuzz docs check-examples bench wheel sdist check-dist develop develop-test clean
+.PHONY: demo test test-rust test-python lint lint-rust lint-python fmt fuzz docs check-examples bench wheel sdist check-dist develop develop-test clean
 
 $(VENV)/.created:
 	$(PYTHON) -m venv $(VENV)
@@ -42,15 +50,23 @@ test-rust: develop-test
 
 # The test suite, the notebooks, and the Examples of the docstrings as doctests.
 test-python: develop-test
-	GEAROMA_FAST=1 $(PY) -m pytest -q tests $(if $(wildcard notebooks/*.ipynb),--nbmake notebooks)
+	GEAROMA_FAST=1 $(PY) -m pytest -q $(PYTEST_PARALLEL) tests $(if $(wildcard notebooks/*.ipynb),--nbmake notebooks)
 	GEAROMA_FAST=1 $(PY) -m pytest -q --doctest-modules python/gearoma
 
-test: lint test-rust test-python
+# The four parts two at a time (a sub-make with -j2, each part's output printed whole when it ends): on 2 cores
+# the serial stretches of one part (pip, build scripts, a crate's front end, linking, a lone test) leave a core to
+# another. lint-rust (clippy) starts at once, beside the venv and develop-test; then the longest part first.
+test:
+	$(MAKE) --no-print-directory -j2 --output-sync=target lint-rust test-python test-rust lint-python
 
 # Format check, clippy with warnings as errors, ruff, mypy on the package, and the stubs against the extension.
-lint: develop-test
+lint: lint-rust lint-python
+
+lint-rust:
 	cargo fmt --check
-	$(CARGO_ENV) cargo clippy $(CARGO_FLAGS) --all-targets -- -D warnings
+	$(LINT_CARGO_ENV) cargo clippy $(CARGO_FLAGS) --all-targets -- -D warnings
+
+lint-python: develop-test
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
 	$(VENV)/bin/mypy
