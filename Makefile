@@ -38,7 +38,8 @@ $(VENV)/.created:
 develop: $(VENV)/.created
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
 
-# The same plus the io, test and dev extras (pyuff, npTDMS; pytest, hypothesis, scipy, nbmake; ruff, mypy).
+# The same plus the io, test and dev extras (pyuff, npTDMS; pytest, pytest-xdist, hypothesis, scipy, nbmake,
+# dask; ruff, mypy).
 develop-test: $(VENV)/.created
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras io,test,dev
 
