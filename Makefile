@@ -22,7 +22,8 @@ PY_SOURCES := python tests benchmarks examples notebooks $(wildcard docs/*.py) s
 # emits metadata, not code), so it has its own target dir: cargo locks a target dir for a whole invocation, and in
 # one dir clippy would wait for maturin's build instead of running beside it. It needs no venv (any python3 serves
 # pyo3's build script), so `make test` starts it first, while pip installs the extras.
-LINT_CARGO_ENV := CARGO_TARGET_DIR=$(CURDIR)/target/lint PYO3_PYTHON=$(shell $(PYTHON) -c "import sys; print(sys.executable)")
+LINT_CARGO_ENV := CARGO_TARGET_DIR=$(CURDIR)/target/lint \
+	PYO3_PYTHON=$(shell $(PYTHON) -c "import sys; print(sys.executable)")
 # pytest-xdist: one worker per core; a whole file per worker (--dist loadfile), so a module-scoped study or Dask
 # cluster is computed once, not once per worker.
 PYTEST_PARALLEL := -n auto --dist loadfile
