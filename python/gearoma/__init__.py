@@ -17,7 +17,18 @@ from .batch import AnalysisBatch, analyze_many
 from .calibration import Calibration, calibrate
 from .detect import DetectedOrders, detect_orders
 from .distributed import TaskError, TaskFailure
-from .modal import ModalResult, Stabilization, SweepRateWarning, lsce, lsfd, mac, obma, plscf
+from .modal import (
+    ModalResult,
+    Refinement,
+    Stabilization,
+    SweepRateWarning,
+    lsce,
+    lsfd,
+    mac,
+    obma,
+    plscf,
+    refine_poles,
+)
 from .model import SEED_DAMPING, Bench, DampingLaw, Modes, Stage, StaticState
 from .order import (
     CleaningReport,
@@ -123,6 +134,7 @@ __all__ = [
     "OrderFunction",
     "OrderMap",
     "Recording",
+    "Refinement",
     "RunUp",
     "Sensitivity",
     "ShaftAngle",
@@ -149,6 +161,7 @@ __all__ = [
     "order_map",
     "paper_study",
     "plscf",
+    "refine_poles",
     "resample_to_angle",
     "set_memory_limit",
     "set_num_threads",

@@ -276,6 +276,37 @@ def lsfd(
     residuals: bool,
     weights: _F64 | None,
 ) -> Residues: ...
+@final
+class Refinement:
+    """Poles refined on the LSFD model and their covariance (see gearoma.refine_poles)."""
+
+    @property
+    def poles(self) -> _C128: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def cost_start(self) -> float: ...
+    @property
+    def cost(self) -> float: ...
+    @property
+    def freq_std(self) -> _F64: ...
+    @property
+    def damping_std(self) -> _F64: ...
+    @property
+    def cov(self) -> _F64: ...
+
+def refine_poles(
+    groups: list[tuple[_F64, _C128, _F64 | None]],
+    poles: _C128,
+    *,
+    conjugate: str,
+    residuals: bool,
+    max_iter: int,
+    noise_half_width: int,
+    noise_max_lag: int,
+) -> Refinement: ...
 
 # --- selection (src/py/selection.rs) ---
 

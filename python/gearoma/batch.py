@@ -101,7 +101,7 @@ class AnalysisBatch:
             return analysis.modes
         assert self.out_dir is not None
         with np.load(self.out_dir / entry["output"]) as z:
-            return ModalResult(**{f.name: z[f.name] for f in fields(ModalResult)})
+            return ModalResult(**{f.name: z[f.name] for f in fields(ModalResult) if f.name in z.files})
 
     @classmethod
     def load(cls, out_dir) -> AnalysisBatch:

@@ -209,7 +209,10 @@ impl Noise {
                 resid.push(e);
             }
         }
-        let rho = correlation(&resid, &sigma, state, opts.max_lag);
+        let weights: Vec<&[f64]> = groups(state)
+            .flat_map(|(_, g)| (0..g.n_out).map(move |o| &g.w[o * g.n_freq()..(o + 1) * g.n_freq()]))
+            .collect();
+        let rho = correlation(&resid, &sigma, &weights, opts.max_lag);
         Noise { sigma, rho }
     }
 
@@ -248,7 +251,7 @@ impl UnitCircle for c64 {
 
 /// σ of one output over its lines: √(mean |ε|² per reference over ±`half` lines of non-zero weight) times the
 /// degrees-of-freedom factor √(N/(N − p)) for the `p` real coefficients its fit absorbs.
-fn local_sigma(eps: &[Vec<c64>], w: &[f64], p: usize, half: usize) -> Vec<f64> {
+pub(super) fn local_sigma(eps: &[Vec<c64>], w: &[f64], p: usize, half: usize) -> Vec<f64> {
     let nf = eps.len();
     let used: Vec<bool> = w.iter().map(|x| *x > 0.0).collect();
     let e2: Vec<f64> = eps
@@ -284,14 +287,11 @@ fn local_sigma(eps: &[Vec<c64>], w: &[f64], p: usize, half: usize) -> Vec<f64> {
 
 /// r(d) = mean of ε̃_k ε̃*_{k+d} over outputs, references and lines of non-zero weight (ε̃ = ε/σ), for d = 1, 2, …
 /// while |r(d)| exceeds 2/√(pairs) and d ≤ `max_lag`.
-fn correlation(resid: &[Vec<Vec<c64>>], sigma: &[Vec<f64>], state: &Fitted, max_lag: usize) -> Vec<c64> {
-    let weights: Vec<&[f64]> = groups(state)
-        .flat_map(|(_, g)| (0..g.n_out).map(move |o| &g.w[o * g.n_freq()..(o + 1) * g.n_freq()]))
-        .collect();
+pub(super) fn correlation(resid: &[Vec<Vec<c64>>], sigma: &[Vec<f64>], weights: &[&[f64]], max_lag: usize) -> Vec<c64> {
     let mut rho = Vec::new();
     for d in 1..=max_lag {
         let (mut num, mut pairs) = (c64::new(0.0, 0.0), 0usize);
-        for ((e, s), w) in resid.iter().zip(sigma).zip(&weights) {
+        for ((e, s), w) in resid.iter().zip(sigma).zip(weights) {
             for k in 0..e.len().saturating_sub(d) {
                 let k2 = k + d;
                 if w[k] > 0.0 && w[k2] > 0.0 && s[k] > 0.0 && s[k2] > 0.0 {

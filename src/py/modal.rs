@@ -3,7 +3,8 @@
 use super::convert::{array_to_numpy, numpy_to_array2, numpy_to_array3, numpy_to_vec, vec_to_numpy};
 use super::detached;
 use crate::modal::{
-    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, Diagram, FrfSet, GroupData, PlscfOptions,
+    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, refine as core_refine, Diagram, FrfSet, GroupData,
+    NoiseOptions, PlscfOptions, RefineGroup, RefineOptions,
 };
 use crate::named::parse;
 use numpy::{Complex64, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
@@ -188,7 +189,95 @@ fn plscf(
     Ok(PyDiagram::new(py, diagram))
 }
 
+/// Refined poles: `poles` [rad/s] (the start when not `converged`), `iterations`, the weighted squared residual
+/// `cost_start` and `cost`, `freq_std` [Hz] and `damping_std` per mode, `cov` (2M, 2M) of (Re λ, Im λ) pairs
+/// [(rad/s)²].
+#[pyclass(frozen, get_all, name = "Refinement", module = "gearoma._core")]
+pub(crate) struct PyRefinement {
+    poles: Py<PyArray1<Complex64>>,
+    converged: bool,
+    iterations: usize,
+    cost_start: f64,
+    cost: f64,
+    freq_std: Py<PyArray1<f64>>,
+    damping_std: Py<PyArray1<f64>>,
+    cov: Py<PyArray2<f64>>,
+}
+
+/// Nonlinear least-squares refinement of `poles` [rad/s] on the LSFD model of `groups` ((freq_hz (n,), data
+/// (n_rows, n), weights (n,) or None) per group), with the covariance of the refined poles.
+#[pyfunction]
+#[pyo3(signature = (groups, poles, *, conjugate, residuals, max_iter, noise_half_width, noise_max_lag))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
+#[allow(clippy::type_complexity)] // the groups as Python gives them
+fn refine_poles(
+    py: Python<'_>,
+    groups: Vec<(
+        PyReadonlyArray1<'_, f64>,
+        PyReadonlyArray2<'_, Complex64>,
+        Option<PyReadonlyArray1<'_, f64>>,
+    )>,
+    poles: PyReadonlyArray1<'_, Complex64>,
+    conjugate: &str,
+    residuals: bool,
+    max_iter: usize,
+    noise_half_width: usize,
+    noise_max_lag: usize,
+) -> PyResult<PyRefinement> {
+    let owned: Vec<(Vec<f64>, Vec<Complex64>, usize, Option<Vec<f64>>)> = groups
+        .iter()
+        .map(|(f, d, w)| {
+            let d = numpy_to_array2(d);
+            let rows = d.nrows();
+            (
+                numpy_to_vec(f),
+                d.into_raw_vec_and_offset().0,
+                rows,
+                w.as_ref().map(numpy_to_vec),
+            )
+        })
+        .collect();
+    let p = numpy_to_vec(&poles);
+    let opts = RefineOptions {
+        conjugate: parse("conjugate", conjugate)?,
+        residuals,
+        max_iter,
+        noise: NoiseOptions {
+            half_width: noise_half_width,
+            max_lag: noise_max_lag,
+        },
+    };
+    let r = detached(py, move || {
+        let gs: Vec<RefineGroup> = owned
+            .iter()
+            .map(|(f, d, rows, w)| RefineGroup {
+                freq_hz: f,
+                data: d,
+                n_rows: *rows,
+                weights: w.as_deref(),
+            })
+            .collect();
+        core_refine(&gs, &p, &opts)
+    })?;
+    let np = 2 * r.poles.len();
+    Ok(PyRefinement {
+        poles: vec_to_numpy(py, r.poles),
+        converged: r.converged,
+        iterations: r.iterations,
+        cost_start: r.cost_start,
+        cost: r.cost,
+        freq_std: vec_to_numpy(py, r.freq_std),
+        damping_std: vec_to_numpy(py, r.damping_std),
+        cov: array_to_numpy(
+            py,
+            ndarray::Array2::from_shape_vec((np, np), r.cov).expect("2M × 2M covariance"),
+        ),
+    })
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRefinement>()?;
+    m.add_function(wrap_pyfunction!(refine_poles, m)?)?;
     m.add_class::<PyFrfGroup>()?;
     m.add_class::<PyDiagram>()?;
     m.add_class::<PyResidues>()?;

@@ -7,13 +7,15 @@ Conventions: poles λ in rad/s with Re λ < 0 for a stable mode, natural frequen
 
 Modules: :mod:`~gearoma.modal.estimators` (:func:`plscf`, :func:`lsce`, the model order chosen from the data),
 :mod:`~gearoma.modal.diagram` (:class:`Stabilization`), :mod:`~gearoma.modal.result` (:class:`ModalResult`,
-:func:`lsfd`), and :mod:`~gearoma.modal.obma` (:func:`obma`).
+:func:`lsfd`), :mod:`~gearoma.modal.refine` (:func:`refine_poles`, the nonlinear least-squares refinement of
+selected poles) and :mod:`~gearoma.modal.obma` (:func:`obma`).
 """
 
 from ._arrays import mac
 from .diagram import LETTERS, Stabilization
 from .estimators import lsce, plscf
 from .obma import MAX_SWEEP_RATE, SweepRateWarning, obma
+from .refine import Refinement, refine_poles
 from .result import Lsfd, ModalResult, lsfd
 
 __all__ = [
@@ -21,6 +23,7 @@ __all__ = [
     "MAX_SWEEP_RATE",
     "Lsfd",
     "ModalResult",
+    "Refinement",
     "Stabilization",
     "SweepRateWarning",
     "lsce",
@@ -28,4 +31,5 @@ __all__ = [
     "mac",
     "obma",
     "plscf",
+    "refine_poles",
 ]

@@ -3,14 +3,15 @@ labels, the clustering, the picking and the uncertainty run in the core, docs/al
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from .. import _core
-from .._validate import integer, real_array, real_scalar
+from .._validate import flag, integer, real_array, real_scalar
 from ._arrays import unit_max
+from .refine import refine_poles
 from .result import ModalResult, lsfd
 
 LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vector, all three
@@ -165,6 +166,7 @@ class Stabilization:
         min_fraction: float = 0.3,
         pick_tol: float = 0.02,
         uncertainty: bool = True,
+        refine: bool = False,
     ) -> ModalResult:
         """Modes from the diagram.
 
@@ -178,6 +180,11 @@ class Stabilization:
         Frequency and damping are the cluster medians, `spread` their standard deviations over the cluster; with
         `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the cluster's member of the
         highest model order (docs/algorithms.md §3.6). Shapes come from an LSFD on the stored data (with residuals).
+
+        With `refine`, the selected poles are refined by nonlinear least squares on the LSFD model of the stored data
+        (:func:`refine_poles`, docs/algorithms.md §3.3): frequency, damping, `freq_std` and `damping_std` are then the
+        refined model's, and the shapes its residues. When the refinement does not converge the pLSCF result stays
+        (`refined` False).
         """
         if not (0 < real_scalar(min_fraction, "min_fraction") <= 1):
             raise ValueError(f"min_fraction: must be in (0, 1], got {min_fraction}")
@@ -193,7 +200,31 @@ class Stabilization:
             noise_half_width=NOISE_HALF_WIDTH,
             noise_max_lag=NOISE_MAX_LAG,
         )
-        return self._result(sel)
+        modes = self._result(sel)
+        return self._refined(modes) if flag(refine, "refine") and len(modes) else modes
+
+    def _refined(self, modes: ModalResult) -> ModalResult:
+        """`modes` with poles, σ and shapes from :func:`refine_poles` on the stored data, or unchanged (and
+        ``refined`` False) when there are none or the refinement does not converge."""
+        if not self._data:
+            return modes
+        try:
+            fit = refine_poles(self._data, modes.poles, conjugate=self._lsfd_conjugate)
+        except ValueError:
+            return replace(modes, refined=np.zeros(len(modes), bool))  # too many modes for the data's lines
+        if not fit.converged:
+            return replace(modes, refined=np.zeros(len(modes), bool))
+        lam = fit.poles
+        shapes = self._lsfd_shapes(lam)
+        return replace(
+            modes,
+            freq_hz=np.abs(lam) / (2 * np.pi),
+            damping=-lam.real / np.abs(lam),
+            freq_std=fit.freq_std,
+            damping_std=fit.damping_std,
+            shapes=modes.shapes if shapes is None else shapes,
+            refined=np.ones(len(modes), bool),
+        )
 
     def _result(self, sel) -> ModalResult:
         reps = [tuple(r) for r in sel.representative]

@@ -118,6 +118,7 @@ def obma(
     constraint: str = "a0",
     min_order: int = 1,
     freqs=None,
+    refine: bool = True,
     **select_options,
 ):
     """Order-based modal analysis: pLSCF on order functions, then LSFD with complex participation.
@@ -151,6 +152,11 @@ def obma(
         As `plscf`.
     freqs : sequence of float, optional
         Manual selection at these frequencies (Hz) instead of automatic clustering.
+    refine : bool
+        True (default): refine the selected poles by nonlinear least squares on the LSFD model of the order functions
+        (independent λ and λ* residues; :func:`refine_poles`, docs/algorithms.md §3.3), which removes the bias of
+        the linearised pLSCF on heavily damped, overlapping modes; σ is then the refined model's (§3.6). False: the
+        cluster medians of the diagram and the pLSCF σ.
     **select_options :
         Passed to `Stabilization.select` (tol_freq, tol_damping, tol_mac, levels, min_fraction, uncertainty).
 
@@ -254,7 +260,7 @@ def obma(
     diagram = replace(diagram, _shapes=tuple(s * back if s.size else s for s in diagram._shapes))
     if max_order == "auto":
         diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
-    modes = diagram.select(freqs, **select_options)
+    modes = diagram.select(freqs, refine=flag(refine, "refine"), **select_options)
     eta, need = sweep_rates(modes, [(f, *sw) for _, f, _, sw in groups if sw is not None])
     modes = replace(modes, sweep_rate=eta, min_duration_s=need)
     fast = np.flatnonzero(eta > MAX_SWEEP_RATE)

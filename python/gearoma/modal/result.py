@@ -144,6 +144,10 @@ class ModalResult:
     min_duration_s : ndarray (n_modes,)
         Run-up length at which η would be 0.1 with the same speed profile, stretched: duration × η/0.1, s.
         The last four default to NaN (unknown) when a result is built by hand.
+    refined : ndarray of bool (n_modes,)
+        True where frequency, damping, σ and shape come from the nonlinear least-squares refinement of the poles on
+        the LSFD model (``select(refine=True)``, :func:`gearoma.obma`'s default; docs/algorithms.md §3.3): σ is
+        then the refined model's (§3.6). False (the default) for the cluster medians of the diagram.
 
     Examples
     --------
@@ -177,12 +181,15 @@ class ModalResult:
     damping_std: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
     sweep_rate: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
     min_duration_s: np.ndarray = None  # type: ignore[assignment]  # NaN after __post_init__
+    refined: np.ndarray = None  # type: ignore[assignment]  # False after __post_init__
 
     def __post_init__(self) -> None:
         # Results built by hand (as before these fields existed) get NaN: not known, not zero.
         for name in ("freq_std", "damping_std", "sweep_rate", "min_duration_s"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.full(np.shape(self.freq_hz), np.nan))
+        if self.refined is None:
+            object.__setattr__(self, "refined", np.zeros(np.shape(self.freq_hz), bool))
 
     @property
     def spread(self) -> np.ndarray:
