@@ -98,10 +98,11 @@ def test_reported_sigma_agrees_with_the_scatter_over_noisy_frfs():
 
 
 def test_reported_sigma_bounds_the_scatter_over_noisy_order_functions():
-    """OBMA on two orders of a run-up with white noise (2 % of the mean |O|) on each order function: the reported σ
-    is conservative, never below the 99 % χ² bound of the scatter. It is 3–9× too large there (docs/algorithms.md
-    §3.6): the real-coefficient numerator only approximates the independent λ and λ* residues, and that misfit
-    counts as noise. The close pair (205/212 Hz), which one rotating reference does not separate, is left out."""
+    """OBMA without the refinement (pLSCF σ) on two orders of a run-up with white noise (2 % of the mean |O|) on each
+    order function: the reported σ is conservative, never below the 99 % χ² bound of the scatter. It is 3–9× too
+    large there (docs/algorithms.md §3.6): the real-coefficient numerator only approximates the independent λ and λ*
+    residues, and that misfit counts as noise (the refined poles' σ, tests/test_modal_refine.py, has no such limit).
+    The close pair (205/212 Hz), which one rotating reference does not separate, is left out."""
     m = model()
     truth = m.freq_hz[[0, 1, 2, 5, 6, 7]]
     clean = [runup_order_function(m, o, n=800) for o in (6.0, 10.0)]
@@ -114,7 +115,7 @@ def test_reported_sigma_bounds_the_scatter_over_noisy_order_functions():
             s = 0.02 * np.abs(of.values).mean()
             e = rng.standard_normal(of.values.shape) + 1j * rng.standard_normal(of.values.shape)
             ofs.append(type(of)(of.order, of.freq_hz, of.values + s * e / np.sqrt(2), of.rpm))
-        runs.append(gearoma.obma(ofs, max_order=60, min_order=30)[1])
+        runs.append(gearoma.obma(ofs, max_order=60, min_order=30, refine=False)[1])
     sample, reported = _scatter(runs, truth)
     lo, _ = _ratio_bounds(n_draws)
     ratio = reported / sample

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from ._spectrogram import Spectrogram
-from ._validate import choice, integer, optional, pair, positive, real_scalar
+from ._validate import choice, flag, integer, optional, pair, positive, real_scalar
 from .detect import DetectedOrders, detect_orders
 from .modal import ModalResult, Stabilization, SweepRateWarning, obma
 from .order import METHODS, OrderFunction, OrderMap, ShaftAngle, order_function, order_map
@@ -203,6 +203,9 @@ class AnalysisSettings:
     max_model_order : int or "auto"
         Highest pLSCF model order; ``"auto"``: the order at which the count of stable clusters saturates, up to
         128 (:func:`gearoma.obma`).
+    refine : bool
+        True (default): the selected poles refined by nonlinear least squares on the LSFD model
+        (:func:`gearoma.obma`'s `refine`, docs/algorithms.md §3.3); False: the pLSCF cluster medians.
 
     Examples
     --------
@@ -239,6 +242,7 @@ class AnalysisSettings:
     frame: str = "fixed"
     band: tuple[float, float] | None = None
     max_model_order: int | str = 32
+    refine: bool = True
 
     def __post_init__(self) -> None:
         """Normalise (sequences to tuples) and check every setting: TypeError/ValueError naming it."""
@@ -288,6 +292,7 @@ class AnalysisSettings:
         if band is not None and band[0] < 0:
             raise ValueError(f"band: expected (low, high) Hz with 0 <= low < high, got {self.band}")
         put("band", band)
+        put("refine", flag(self.refine, "refine"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -625,7 +630,9 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SweepRateWarning)
         try:
-            stab, modes = obma(inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1)
+            stab, modes = obma(
+                inputs, max_order=s.max_model_order, band=s.band, compensate=False, tol_mac=0.1, refine=s.refine
+            )
         except ValueError as exc:  # obma's max_order is analyze's max_model_order
             if str(exc).startswith("max_order:"):
                 raise ValueError(f"max_model_order:{str(exc)[len('max_order:') :]}") from None

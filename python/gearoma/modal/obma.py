@@ -185,7 +185,7 @@ def obma(
     >>> of = gearoma.order_function(x, fs, angle, 10.0)
     >>> stab, modes = gearoma.obma(of, max_order=16)
     >>> modes.freq_hz.round(0).tolist(), (100 * modes.damping).round(1).tolist()  # Hz, %
-    ([300.0], [5.1])
+    ([300.0], [5.0])
     >>> bool(modes.sweep_rate[0] < 0.1)  # η = (df/dt)/(2ζf)² = 50/30² ≈ 0.055: quasi-stationary
     True
     """
