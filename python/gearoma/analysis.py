@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _core
 from ._spectrogram import Spectrogram
-from ._validate import choice, integer, optional, pair, positive, real_scalar
+from ._validate import choice, flag, integer, optional, pair, positive, real_scalar
 from .detect import DetectedOrders, detect_orders
 from .modal import ModalResult, Stabilization, SweepRateWarning, obma
 from .modal.obma import supported_order
@@ -206,6 +206,9 @@ class AnalysisSettings:
         Highest pLSCF model order; ``"auto"``: the order at which the count of stable clusters saturates, up to
         128 (:func:`gearoma.obma`). An order that a short record's order functions cannot support (fewer
         equations than unknowns) is lowered to the highest they do, with a ``UserWarning`` and a note.
+    refine : bool
+        True (default): the selected poles refined by nonlinear least squares on the LSFD model
+        (:func:`gearoma.obma`'s `refine`, docs/algorithms.md §3.3); False: the pLSCF cluster medians.
 
     Examples
     --------
@@ -242,6 +245,7 @@ class AnalysisSettings:
     frame: str = "fixed"
     band: tuple[float, float] | None = None
     max_model_order: int | str = 32
+    refine: bool = True
 
     def __post_init__(self) -> None:
         """Normalise (sequences to tuples) and check every setting: TypeError/ValueError naming it."""
@@ -291,6 +295,7 @@ class AnalysisSettings:
         if band is not None and band[0] < 0:
             raise ValueError(f"band: expected (low, high) Hz with 0 <= low < high, got {self.band}")
         put("band", band)
+        put("refine", flag(self.refine, "refine"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -636,7 +641,9 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SweepRateWarning)
         try:
-            stab, modes = obma(inputs, max_order=model_order, band=s.band, compensate=False, tol_mac=0.1)
+            stab, modes = obma(
+                inputs, max_order=model_order, band=s.band, compensate=False, tol_mac=0.1, refine=s.refine
+            )
         except ValueError as exc:  # obma's max_order is analyze's max_model_order
             if str(exc).startswith("max_order:"):
                 raise ValueError(f"max_model_order:{str(exc)[len('max_order:') :]}") from None
