@@ -78,65 +78,87 @@ const MIN_SAMPLES_PER_PULSE: f64 = 4.0;
 
 /// Sub-sample edge times: one per armed low → high transition (or high → low for falling edges).
 fn detect_edges(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Vec<Crossing> {
-    let sign = if edge == Edge::Rising { 1.0 } else { -1.0 };
-    // The scan moves one sample at a time (and a few back at an edge): a cursor finds the levels' segment.
-    let mut cursor = levels.cursor();
-    let mut at = |i: usize| {
-        let (l, h) = cursor.at(i);
-        if edge == Edge::Rising {
-            (l, h)
-        } else {
-            (-h, -l)
-        }
+    let rising = edge == Edge::Rising;
+    let sign = if rising { 1.0 } else { -1.0 };
+    let oriented = |(l, h): (f64, f64)| if rising { (l, h) } else { (-h, -l) };
+    // The mid level at a sample of the look back from an edge (a few samples, once per edge).
+    let mid = |k: usize| {
+        let (l, h) = oriented(levels.at(k));
+        0.5 * (l + h)
     };
     let mut edges: Vec<Crossing> = Vec::new();
     let mut armed_at: Option<usize> = None;
     let mut high_since: Option<f64> = None;
     let mut below = false; // the previous sample was below the mid level
-    for (i, &raw) in tacho.iter().enumerate() {
-        let v = sign * raw;
-        let (lo, hi) = at(i);
-        if let Some(t0) = high_since {
-            // The pulse ends at the first of two samples in a row below the mid level (one is a noise dip).
-            let now_below = v < 0.5 * (lo + hi);
-            if now_below && below {
-                if let Some(e) = edges.last_mut() {
-                    e.width = (i - 1) as f64 / fs - t0;
-                }
-                high_since = None;
-            }
-            below = now_below;
+    let mut start = 0;
+    // Stretch by stretch of one line of the levels: no search per sample.
+    for (end, line) in levels.lines(tacho.len()) {
+        if end <= start {
+            continue;
         }
-        match armed_at {
-            None if v < lo => armed_at = Some(i),
-            Some(a) if v > hi => {
-                // The last mid-level crossing of this transition, between samples j and j + 1.
-                let mut mid = |k: usize| {
-                    let (l, h) = at(k);
-                    0.5 * (l + h)
-                };
-                let mut j = i - 1;
-                while j > a && sign * tacho[j] >= mid(j) {
-                    j -= 1;
+        // Bounds of the levels over the stretch (a line: at its ends), widened by far more than the rounding of
+        // `Line::at`: a sample beyond them takes the same branch as with the exact levels, which are computed
+        // only for the samples near a level (the transitions).
+        let ((la, ha), (lb, hb)) = (oriented(line.at(start)), oriented(line.at(end - 1)));
+        let margin = 1e-9 * (1.0 + la.abs().max(ha.abs()).max(lb.abs()).max(hb.abs()) + line.scale());
+        let (lo_min, lo_max) = (la.min(lb) - margin, la.max(lb) + margin);
+        let hi_min = ha.min(hb) - margin;
+        let mid_max = (0.5 * (la + ha)).max(0.5 * (lb + hb)) + margin;
+        for (i, &raw) in tacho.iter().enumerate().take(end).skip(start) {
+            let v = sign * raw;
+            if high_since.is_none() || v >= mid_max {
+                // Surely not below the mid level (so no pulse end), and surely below the low level (arm) or
+                // surely between the levels while armed, or above the low level while not armed.
+                if v < lo_min {
+                    below = false;
+                    armed_at = Some(i);
+                    continue;
                 }
-                let (x0, x1) = (sign * tacho[j] - mid(j), sign * tacho[j + 1] - mid(j + 1));
-                let frac = if x1 > x0 {
-                    (-x0 / (x1 - x0)).clamp(0.0, 1.0)
-                } else {
-                    1.0
-                };
-                let t = (j as f64 + frac) / fs;
-                edges.push(Crossing {
-                    t,
-                    width: f64::INFINITY,
-                });
-                high_since = Some(t);
-                below = false;
-                armed_at = None;
+                if v >= lo_max && (armed_at.is_none() || v <= hi_min) {
+                    below = false;
+                    continue;
+                }
             }
-            Some(_) if v < lo => armed_at = Some(i),
-            _ => {}
+            let (lo, hi) = oriented(line.at(i));
+            if let Some(t0) = high_since {
+                // The pulse ends at the first of two samples in a row below the mid level (one is a noise dip).
+                let now_below = v < 0.5 * (lo + hi);
+                if now_below && below {
+                    if let Some(e) = edges.last_mut() {
+                        e.width = (i - 1) as f64 / fs - t0;
+                    }
+                    high_since = None;
+                }
+                below = now_below;
+            }
+            match armed_at {
+                None if v < lo => armed_at = Some(i),
+                Some(a) if v > hi => {
+                    // The last mid-level crossing of this transition, between samples j and j + 1.
+                    let mut j = i - 1;
+                    while j > a && sign * tacho[j] >= mid(j) {
+                        j -= 1;
+                    }
+                    let (x0, x1) = (sign * tacho[j] - mid(j), sign * tacho[j + 1] - mid(j + 1));
+                    let frac = if x1 > x0 {
+                        (-x0 / (x1 - x0)).clamp(0.0, 1.0)
+                    } else {
+                        1.0
+                    };
+                    let t = (j as f64 + frac) / fs;
+                    edges.push(Crossing {
+                        t,
+                        width: f64::INFINITY,
+                    });
+                    high_since = Some(t);
+                    below = false;
+                    armed_at = None;
+                }
+                Some(_) if v < lo => armed_at = Some(i),
+                _ => {}
+            }
         }
+        start = start.max(end);
     }
     edges
 }
