@@ -135,7 +135,12 @@ impl Line {
 
     /// The largest magnitude among the line's knot values (the scale of its rounding).
     pub fn scale(&self) -> f64 {
-        self.lo.0.abs().max(self.lo.1.abs()).max(self.hi.0.abs()).max(self.hi.1.abs())
+        self.lo
+            .0
+            .abs()
+            .max(self.lo.1.abs())
+            .max(self.hi.0.abs())
+            .max(self.hi.1.abs())
     }
 
     /// The (low, high) levels at sample `i` (the arithmetic of [`Levels::at`]).
@@ -145,7 +150,10 @@ impl Line {
             return (self.lo.0, self.hi.0);
         }
         let w = (i as f64 - self.c0) / (self.c1 - self.c0);
-        (self.lo.0 + w * (self.lo.1 - self.lo.0), self.hi.0 + w * (self.hi.1 - self.hi.0))
+        (
+            self.lo.0 + w * (self.lo.1 - self.lo.0),
+            self.hi.0 + w * (self.hi.1 - self.hi.0),
+        )
     }
 }
 
@@ -291,8 +299,16 @@ fn order_stats(v: &[f64], groups: [(usize, usize); 2], s: &mut Scratch, out: &mu
             let lo = (a as f64 * ns as f64 / n as f64 - spread).floor();
             let hi = (b as f64 * ns as f64 / n as f64 + spread).ceil();
             bracket[g] = (
-                if lo < 1.0 { f64::NEG_INFINITY } else { s.sample[lo as usize] },
-                if hi > (ns - 2) as f64 { f64::INFINITY } else { s.sample[hi as usize] },
+                if lo < 1.0 {
+                    f64::NEG_INFINITY
+                } else {
+                    s.sample[lo as usize]
+                },
+                if hi > (ns - 2) as f64 {
+                    f64::INFINITY
+                } else {
+                    s.sample[hi as usize]
+                },
             );
         }
     }
@@ -433,7 +449,9 @@ mod tests {
         // Pulse trains with noise, drift, ties (quantised values), signed zeros, and orders that defeat a sample.
         let mut state = 7u64;
         let mut rnd = move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut cases: Vec<Vec<f64>> = Vec::new();
@@ -447,7 +465,11 @@ mod tests {
         ] {
             let x: Vec<f64> = (0..n)
                 .map(|i| {
-                    let pulse = if ((i % period) as f64) < duty * period as f64 { 5.0 } else { 0.0 };
+                    let pulse = if ((i % period) as f64) < duty * period as f64 {
+                        5.0
+                    } else {
+                        0.0
+                    };
                     pulse + noise * (rnd() - 0.5) + 0.5 * i as f64 / n as f64
                 })
                 .collect();
