@@ -95,7 +95,7 @@ pub fn refine(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Re
     let problems: Vec<GroupProblem> = groups
         .iter()
         .map(|g| GroupProblem::new(g, nm, opts))
-        .filter(|p| p.lines.len() * 2 >= p.n_unknowns() + 1)
+        .filter(|p| p.lines.len() * 2 > p.n_unknowns())
         .collect();
     if problems.is_empty() {
         return Err(Error::arg(
@@ -120,7 +120,7 @@ pub fn refine(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Re
         iterations += 1;
         let (h, g) = normal(&ev.jac, &ev.resid, np);
         let hmax = (0..np).map(|i| h[i * np + i]).fold(0.0, f64::max);
-        if !(hmax > 0.0) {
+        if hmax.is_nan() || hmax <= 0.0 {
             break;
         }
         let mut accepted = false;
@@ -268,7 +268,12 @@ fn check(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Result<
                 format!("group {i}: data must have n_rows × {nf} values, got {}", g.data.len()),
             ));
         }
-        if g.freq_hz[0] < 0.0 || g.freq_hz.windows(2).any(|w| !(w[1] > w[0])) || !g.freq_hz[nf - 1].is_finite() {
+        if g.freq_hz[0] < 0.0
+            || g.freq_hz
+                .windows(2)
+                .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+            || !g.freq_hz[nf - 1].is_finite()
+        {
             return Err(Error::arg(
                 "groups",
                 format!("group {i}: freq_hz must be finite, >= 0 and strictly increasing"),
@@ -319,7 +324,7 @@ impl GroupProblem {
     fn new(g: &RefineGroup, nm: usize, opts: &RefineOptions) -> Self {
         let nf = g.freq_hz.len();
         let lines: Vec<usize> = (0..nf)
-            .filter(|&k| g.weights.is_none_or(|w| w[k] > 0.0) && !(opts.residuals && g.freq_hz[k] == 0.0))
+            .filter(|&k| g.weights.map_or(true, |w| w[k] > 0.0) && !(opts.residuals && g.freq_hz[k] == 0.0))
             .collect();
         let omega: Vec<f64> = lines.iter().map(|&k| 2.0 * PI * g.freq_hz[k]).collect();
         let w: Vec<f64> = lines.iter().map(|&k| g.weights.map_or(1.0, |w| w[k])).collect();
@@ -416,7 +421,7 @@ impl GroupProblem {
     }
 
     /// The residual and Kaufman's Jacobian of every row at θ.
-    fn evaluate(&self, theta: &[f64]) -> Result<(f64, Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>)> {
+    fn evaluate(&self, theta: &[f64]) -> Result<RowEval> {
         let poles: Vec<c64> = theta.chunks(2).map(|c| c64::new(c[0], c[1])).collect();
         let (nl, nu, nm, rows) = (self.lines.len(), self.n_unknowns(), self.nm, self.y.len());
         let ne = 2 * nl;
@@ -470,6 +475,10 @@ impl GroupProblem {
         Ok((cost, resid, jac))
     }
 }
+
+/// One group's evaluation at θ: its cost ‖r‖², its residual per row, and Kaufman's Jacobian per row (parameter ×
+/// equation).
+type RowEval = (f64, Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>);
 
 fn evaluate(problems: &[GroupProblem], theta: &[f64], _opts: &RefineOptions) -> Result<Eval> {
     let mut ev = Eval {
@@ -600,7 +609,7 @@ mod tests {
             .iter()
             .map(|&(f, z)| {
                 let wn = 2.0 * PI * f;
-                c64::new(-z * wn, wn * (1.0 - z * z as f64).sqrt())
+                c64::new(-z * wn, wn * (1.0 - z * z).sqrt())
             })
             .collect();
         let f: Vec<f64> = (0..=600).map(|k| 600.0 + k as f64).collect();
@@ -724,7 +733,7 @@ mod tests {
             let mut rng = Normal(0x9e37_79b9_7f4a_7c15);
             let draws = 200;
             let mut est = vec![Vec::new(); 6];
-            let mut reported = vec![0.0; 6];
+            let mut reported = [0.0; 6];
             for _ in 0..draws {
                 let raw: Vec<c64> = (0..clean.len()).map(|_| c64::new(rng.next(), rng.next())).collect();
                 let noisy: Vec<c64> = (0..clean.len())
