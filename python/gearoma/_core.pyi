@@ -26,6 +26,7 @@ __all__ = [
     "OrderFamilyFit",
     "OrderFunctions",
     "OrderMap",
+    "Refinement",
     "Resampled",
     "Residues",
     "RidgeTrack",
@@ -56,6 +57,7 @@ __all__ = [
     "order_function",
     "order_map",
     "plscf",
+    "refine_poles",
     "resample_to_angle",
     "select_modes",
     "set_memory_limit",
@@ -277,6 +279,7 @@ def lsfd(
     residuals: bool,
     weights: _F64 | None,
 ) -> Residues: ...
+
 @final
 class Refinement:
     """Poles refined on the LSFD model and their covariance (see gearoma.refine_poles)."""

@@ -1,5 +1,5 @@
 """Strategy-table entries of modal analysis: mac, lsfd, plscf, lsce, obma, Stabilization, ModalResult,
-SweepRateWarning."""
+refine_poles, Refinement, SweepRateWarning."""
 
 from __future__ import annotations
 
@@ -324,6 +324,62 @@ def modal_result_views(modes):
 
 MODAL_RESULT = (Entry("ModalResult", modal_result_views, modal_result_args(), positional=("modes",), cost=2.0),)
 
+# --- refine_poles, Refinement -----------------------------------------------------------------------------------
+
+
+@st.composite
+def refine_args(draw):
+    """The exact modal data (1e-6 noise) and its true poles moved by up to 0.2 % in frequency and 10 % in damping:
+    the refinement comes back to the truth."""
+    m = draw(modal())
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    start = m.poles.real * rng.uniform(0.9, 1.1, m.poles.size) + 1j * m.poles.imag * rng.uniform(
+        0.998, 1.002, m.poles.size
+    )
+    args = {"data": [(m.freq_hz, frf_of(m, draw))], "poles": start}
+    if draw(st.booleans()):
+        args["residuals"] = draw(st.booleans())
+    if draw(st.booleans()):
+        args["max_iter"] = draw(st.integers(20, 200))
+    truth = m.poles
+
+    def check(r: gearoma.Refinement) -> None:
+        assert r.poles.shape == r.freq_std.shape == r.damping_std.shape == truth.shape
+        assert r.cov.shape == (2 * truth.size, 2 * truth.size)
+        assert r.cost <= r.cost_start * (1 + 1e-9), "the refinement raised the residual"
+        if r.converged:
+            err = np.abs(r.poles - truth) / np.abs(truth)
+            assert np.all(err < 1e-3), f"refined poles off the truth by {err.max():.2e}"
+
+    args["_check"] = check
+    return args
+
+
+REFINE_KINDS = {
+    "data": Bad(([], None, [(np.arange(3.0), np.ones(3))], [(np.arange(10.0)[::-1], np.ones((1, 10)))], "ab")),
+    "poles": Bad((np.array([]), np.array([1.0 + 5j]), np.array([np.nan + 1j]), "ab", None, [[1j]])),
+    "conjugate": Option(_core.OPTIONS["conjugate"]),
+    "residuals": Flag(),
+    "max_iter": Int(1),
+}
+
+REFINE_POLES = (
+    Entry("refine_poles", gearoma.refine_poles, refine_args(), REFINE_KINDS, positional=("data", "poles"), cost=2.0),
+)
+
+
+def refinement_views(refinement: gearoma.Refinement):
+    return refinement.freq_hz, refinement.damping, refinement.cov, refinement.converged
+
+
+@st.composite
+def refinement_args(draw):
+    args = {k: v for k, v in draw(refine_args()).items() if not k.startswith("_")}
+    return {"refinement": gearoma.refine_poles(**args)}
+
+
+REFINEMENT = (Entry("Refinement", refinement_views, refinement_args(), positional=("refinement",), cost=2.0),)
+
 # --- SweepRateWarning -------------------------------------------------------------------------------------------
 
 
@@ -368,4 +424,6 @@ ENTRIES = {
     "obma": OBMA,
     "Stabilization": STABILIZATION,
     "ModalResult": MODAL_RESULT,
+    "refine_poles": REFINE_POLES,
+    "Refinement": REFINEMENT,
 }

@@ -158,8 +158,11 @@ def _mac(
         idx = [i for i, (q, _) in enumerate(rows) if q is p]
         if p.harmonic is None or p.sideband is None or len(idx) < 2:
             continue
+        shape = ident.shapes[idx, j]
+        if not np.all(np.isfinite(shape)):  # an order whose lines could not resolve the poles: shape unknown
+            continue
         model = np.array([pred.modal_terms(p.harmonic, rows[i][1], p.sideband)[members].sum() for i in idx])
         weight = float(np.vdot(model, model).real)
-        num += weight * float(np.real(mac(ident.shapes[idx, j][:, None], model[:, None]))[0, 0])
+        num += weight * float(np.real(mac(shape[:, None], model[:, None]))[0, 0])
         den += weight
     return num / den if den > 0 else math.nan
