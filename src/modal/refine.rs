@@ -237,7 +237,7 @@ fn admissible(theta: &[f64]) -> bool {
 
 fn check(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Result<()> {
     if groups.is_empty() {
-        return Err(Error::arg("groups", "must hold at least one group"));
+        return Err(Error::arg("data", "must hold at least one (freq_hz, frf) group"));
     }
     if poles.is_empty() {
         return Err(Error::arg("poles", "must hold at least one pole"));
@@ -251,20 +251,23 @@ fn check(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Result<
     {
         return Err(Error::arg("poles", format!("must be finite with Im λ > 0, got {p}")));
     }
+    if let Some(p) = poles.iter().find(|p| p.re > 0.0) {
+        return Err(Error::arg(
+            "poles",
+            format!("{p} has Re λ > 0, a growing (unstable) mode: the poles of a stable structure have Re λ < 0"),
+        ));
+    }
     if !admissible(&poles.iter().flat_map(|p| [p.re, p.im]).collect::<Vec<_>>()) {
         return Err(Error::arg("poles", "give each mode once (two poles coincide)"));
     }
     for (i, g) in groups.iter().enumerate() {
         let nf = g.freq_hz.len();
         if nf < 2 {
-            return Err(Error::arg(
-                "groups",
-                format!("group {i} has {nf} lines, needs 2 or more"),
-            ));
+            return Err(Error::arg("data", format!("group {i} has {nf} lines, needs 2 or more")));
         }
         if g.n_rows == 0 || g.data.len() != g.n_rows * nf {
             return Err(Error::arg(
-                "groups",
+                "data",
                 format!("group {i}: data must have n_rows × {nf} values, got {}", g.data.len()),
             ));
         }
@@ -275,21 +278,21 @@ fn check(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Result<
             || !g.freq_hz[nf - 1].is_finite()
         {
             return Err(Error::arg(
-                "groups",
+                "data",
                 format!("group {i}: freq_hz must be finite, >= 0 and strictly increasing"),
             ));
         }
         if g.data.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
             return Err(Error::arg(
-                "groups",
+                "data",
                 format!("group {i}: data contain a non-finite value"),
             ));
         }
         if let Some(w) = g.weights {
             if w.len() != nf || w.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 return Err(Error::arg(
-                    "groups",
-                    format!("group {i}: weights must be {nf} finite values >= 0"),
+                    "weights",
+                    format!("group {i}: must be {nf} finite values >= 0"),
                 ));
             }
         }
@@ -788,18 +791,19 @@ mod tests {
         };
         let msg = |r: Result<Refined>| r.unwrap_err().to_string();
         let opts = RefineOptions::default();
-        assert!(msg(refine(&[], &poles, &opts)).starts_with("groups: "));
+        assert!(msg(refine(&[], &poles, &opts)).starts_with("data: "));
         assert!(msg(refine(&[ok], &[], &opts)).starts_with("poles: "));
         assert!(msg(refine(&[ok], &[poles[0], poles[0]], &opts)).starts_with("poles: "));
         assert!(msg(refine(&[ok], &[c64::new(-1.0, -5.0)], &opts)).starts_with("poles: "));
         let short = RefineGroup { n_rows: 3, ..ok };
-        assert!(msg(refine(&[short], &poles, &opts)).starts_with("groups: "));
+        assert!(msg(refine(&[short], &poles, &opts)).starts_with("data: "));
         let w = vec![-1.0; f.len()];
         let neg = RefineGroup {
             weights: Some(&w),
             ..ok
         };
-        assert!(msg(refine(&[neg], &poles, &opts)).starts_with("groups: "));
+        assert!(msg(refine(&[neg], &poles, &opts)).starts_with("weights: "));
+        assert!(msg(refine(&[ok], &[c64::new(1.0, 5.0)], &opts)).contains("Re λ > 0"));
         let few = RefineGroup {
             freq_hz: &f[..5],
             data: &data[..5],
