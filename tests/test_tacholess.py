@@ -147,9 +147,12 @@ def test_obma_frequencies_match_the_tacho_analysis(runup, request):
     """Every mode that the tacho-based analysis (orders from detect_orders) determines to within the bar (its
     reported σ_f under 0.3 %: the 646 and 810 Hz modes) within 0.3 % of the nearest tacholess one; the ~905 Hz mode
     (ζ ≈ 9 %, σ_f ≈ 0.6 %) is found with the tacho only. Over six simulated run-ups (benchmarks/bench_tacholess.py,
-    both profiles) see benchmarks/RESULTS.md for the differences."""
+    both profiles) see benchmarks/RESULTS.md for the differences. Both analyses keep pLSCF's poles (refine=False):
+    the test compares the angles, and the refinement treats the two differently (the tacholess analysis misses the
+    ~905 Hz mode, so the refinement's guard keeps its pLSCF poles, while the tacho analysis, with that mode, is
+    refined: 810.1 → 812.1 Hz on the 0 → 1000 rpm run-up, the model's pair being at 811.4 Hz)."""
     rec = request.getfixturevalue(runup).to_recording(list(CHANNELS))
-    with_tacho = gearoma.analyze(rec, band=(300.0, 1100.0))
+    with_tacho = gearoma.analyze(rec, band=(300.0, 1100.0), refine=False)
     orders = [p.order for p in with_tacho.orders]
     without = gearoma.analyze(
         rec.select(list(CHANNELS)),
@@ -158,6 +161,7 @@ def test_obma_frequencies_match_the_tacho_analysis(runup, request):
         tacholess=GMF,
         rpm_range=(50.0, 1100.0),
         sidebands=(CARRIER,),
+        refine=False,
     )
     assert not without.angle.zero_known and "tacholess" in without.summary()
     m = with_tacho.modes
