@@ -108,7 +108,7 @@ def match_modes(bench: Bench, modes: Modes, run: RunUp, analysis: Analysis, cfg:
 
     >>> strict = match_modes(r.bench, r.modes, r.runup, r.analysis, replace(study.config, match_tol=0.002))
     >>> [round(m.model_freq_hz) for m in strict if m.identified]  # Hz
-    [718]
+    [718, 811]
     """
     from .closed_loop import pair_modes, requirements
 

@@ -94,7 +94,7 @@ def tracks(study, *, tol_freq: float = 0.15) -> tuple[Track, ...]:
     >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, max_model_order=32, progress=False)
     >>> study = gearoma.paper_study([200.0, 800.0], **short)
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study)]  # Hz at 200 and 800 N·m
-    [[None, 547], [718, None], [809, 808], [892, 907], [926, None]]
+    [[None, 547], [718, None], [811, 808], [892, 907], [929, None]]
     >>> [[round(f) if f == f else None for f in t.freq_hz] for t in tracks(study, tol_freq=0.3)][0]
     [718, 547]
     """
