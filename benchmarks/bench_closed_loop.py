@@ -75,9 +75,16 @@ def studies(cfg: StudyConfig, sim: dict) -> dict[str, Study]:
 def run(h):
     # GEAROMA_CLOSED_LOOP_CACHE=DIR keeps each case's simulated run-ups as DIR/<case>.pkl (they take up to half an
     # hour to simulate on 2 cores); the analysis always runs, so a change of the chain is measured on the same data.
+    # GEAROMA_CLOSED_LOOP_CASES="soft;default" runs only the cases named (separated by ";"), all by default.
     cache = os.environ.get("GEAROMA_CLOSED_LOOP_CACHE")
+    chosen = os.environ.get("GEAROMA_CLOSED_LOOP_CASES")
+    names = [c.strip() for c in chosen.split(";")] if chosen else list(CASES)
+    unknown = [c for c in names if c not in CASES]
+    if unknown:
+        raise ValueError(f"GEAROMA_CLOSED_LOOP_CASES: unknown case(s) {unknown}; the cases are {list(CASES)}")
     all_studies = {}
-    for case, (variant, duration, rise) in CASES.items():
+    for case in names:
+        variant, duration, rise = CASES[case]
         cfg = config(variant, duration, rise, loads=(200.0, 800.0) if h.quick else seed.LOADS)
         path = os.path.join(cache, case.replace(", ", "-").replace(" ", "_") + ".pkl") if cache else None
         if path and os.path.exists(path):
