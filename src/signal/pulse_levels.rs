@@ -96,6 +96,23 @@ impl Levels {
         }
     }
 
+    /// Whether the low and the high levels each span less than `fraction` of the median pulse height (high − low)
+    /// over the blocks; fixed levels are flat.
+    pub fn flat_within(&self, fraction: f64) -> bool {
+        match self {
+            Levels::Fixed(..) => true,
+            Levels::Tracking { lo, hi, .. } => {
+                let span = |v: &[f64]| {
+                    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                        - v.iter().copied().fold(f64::INFINITY, f64::min)
+                };
+                let mut height: Vec<f64> = hi.iter().zip(lo).map(|(h, l)| h - l).collect();
+                let limit = fraction * median(&mut height);
+                span(lo) < limit && span(hi) < limit
+            }
+        }
+    }
+
     /// The median (low, high) levels over the blocks and the span of the low level (max − min) over a record of
     /// `n` samples, tacho unit.
     pub fn summary(&self, n: usize) -> ((f64, f64), f64) {
@@ -411,6 +428,21 @@ mod tests {
             let (lo, hi) = lv.at(i);
             assert!((lo - 1.5).abs() < 0.1 && (hi - 3.5).abs() < 0.1, "{i}: {lo} {hi}");
         }
+    }
+
+    #[test]
+    fn flat_levels_are_told_from_drifting_ones() {
+        let n = 20_000;
+        let pulses = |drift: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| drift * i as f64 / n as f64 + if i % 100 < 25 { 5.0 } else { 0.0 })
+                .collect()
+        };
+        assert!(tracking_levels(&pulses(0.0), n / 8).flat_within(0.005));
+        // 0.1 V over the record: the eighths' low levels span about 0.09 V, 1.8 % of the 5 V pulses.
+        assert!(!tracking_levels(&pulses(0.1), n / 8).flat_within(0.005));
+        assert!(tracking_levels(&pulses(0.1), n / 8).flat_within(0.02));
+        assert!(Levels::Fixed(0.0, 1.0).flat_within(0.005));
     }
 
     #[test]

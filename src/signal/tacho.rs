@@ -76,6 +76,10 @@ const MAX_RMS_DEVIATION: f64 = 0.15;
 /// Samples per pulse period below which edges cannot be timed (the fastest clean pulses may come 2.5 % closer).
 const MIN_SAMPLES_PER_PULSE: f64 = 4.0;
 
+/// Levels whose low and high values each vary by less than this fraction of the pulse height over the first
+/// pass's blocks are not refined by a second pass (see [`pulses_from_tacho`]).
+const FLAT_LEVELS: f64 = 0.005;
+
 /// Sub-sample edge times: one per armed low → high transition (or high → low for falling edges).
 fn detect_edges(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Vec<Crossing> {
     let rising = edge == Edge::Rising;
@@ -182,10 +186,17 @@ pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edg
     // First pass with blocks of an eighth of the record (a block that sees a single state borrows its
     // neighbour's levels), then blocks of two of the longest pulse periods found.
     let n = tacho.len();
-    let p = match clean(tacho, fs, &tracking_levels(tacho, n / 8), edge) {
+    let first = tracking_levels(tacho, n / 8);
+    let p = match clean(tacho, fs, &first, edge) {
         Ok(p) => p,
         Err(e) => return clean(tacho, fs, &tracking_levels(tacho, n), edge).map_err(|_| e),
     };
+    // Finer blocks matter only where the levels move. Levels flat over the record's eighths to FLAT_LEVELS of the
+    // pulse height move the mid level, and with it an edge of r samples' rise, by at most FLAT_LEVELS · r samples
+    // (0.01 samples for the two-sample edges of a simulated tacho): the first pass stands.
+    if first.flat_within(FLAT_LEVELS) {
+        return Ok(p);
+    }
     let longest = p
         .times
         .windows(2)
