@@ -74,4 +74,5 @@ def unit_max(s: np.ndarray) -> np.ndarray:
     mag = np.abs(s)
     idx = np.argmax(np.where(np.isnan(mag), -1.0, mag), axis=0)
     big = s[idx, np.arange(s.shape[1])]
-    return s / np.where(big == 0, 1.0, big)
+    with np.errstate(invalid="ignore"):  # a column of unknown (NaN) entries: complex NaN / NaN flags invalid
+        return s / np.where(big == 0, 1.0, big)
