@@ -199,3 +199,13 @@ def test_mac_refuses_empty_shapes_naming_them(shape):
         gearoma.mac(np.empty(shape))
     with pytest.raises(ValueError, match=r"^b: is empty"):
         gearoma.mac(np.ones((3, 1)), np.empty(shape))
+
+
+def test_unit_max_keeps_a_column_of_unknown_entries_nan_without_a_warning():
+    """Shapes of orders whose lines could not resolve the poles are NaN rows; scaling them (MAC, the diagram's
+    shapes) gave an invalid-value RuntimeWarning (an error under this suite's filterwarnings)."""
+    from gearoma.modal._arrays import unit_max
+
+    out = unit_max(np.array([[np.nan + 0j, 1 + 1j], [np.nan, 2.0]]))
+    assert np.all(np.isnan(out[:, 0]))
+    np.testing.assert_allclose(out[:, 1], [(1 + 1j) / 2, 1.0])
