@@ -10,7 +10,7 @@ import numpy as np
 import gearoma
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from bench_modal import load
+from harness import load_average
 from select_numpy import Reference
 from synthetic_frf import add_noise, frf_case
 
@@ -23,7 +23,7 @@ DIAGRAM = "gearoma diagram alone"
 def run(h):
     f, frf, model = frf_case()
     frf = add_noise(frf, 0.02)
-    loads = [load()]
+    loads = [load_average()]
     for threads in (1, 2):
         gearoma.set_num_threads(threads)
         tag = f", {threads} thread{'s' if threads > 1 else ''}"
@@ -53,7 +53,7 @@ def run(h):
             f"{t_unc / t_diag:.2f}); the NumPy reference selection alone costs {(t_ref - t_diag) * 1e3:.0f} ms, the "
             f"core selection {(t_sel - t_diag) * 1e3:.1f} ms (with shapes) and σ {(t_unc - t_sel) * 1e3:.1f} ms more."
         )
-        loads.append(load())
+        loads.append(load_average())
     gearoma.set_num_threads(0)
     st = gearoma.plscf(f, frf, max_order=ORDER)
     r = st.select()
