@@ -37,5 +37,6 @@ def run(h):
     h.note("stages of the last in-process run: " + ", ".join(f"{k} {v:.2f} s" for k, v in stages.items()))
     h.note(
         "goal: ≤ 20 s for the four default loads, excluding compilation (no reference implementation exists); "
-        "a whole `make demo` from a fresh clone (venv, pip, release build, run) took 2 min 22 s here"
+        "a whole `make demo` from a fresh clone (venv, pip, release build, run) took 3 min 26 s on 2026-12-22 "
+        "(AMD EPYC, load average 3.9 at its start; DEVELOPING.md)"
     )
