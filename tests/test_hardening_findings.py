@@ -209,3 +209,24 @@ def test_unit_max_keeps_a_column_of_unknown_entries_nan_without_a_warning():
     out = unit_max(np.array([[np.nan + 0j, 1 + 1j], [np.nan, 2.0]]))
     assert np.all(np.isnan(out[:, 0]))
     np.testing.assert_allclose(out[:, 1], [(1 + 1j) / 2, 1.0])
+
+
+def test_a_stage_whose_inertias_overflow_the_eigen_analysis_is_a_numerical_error():
+    """A carrier inertia of 1e-300 kg·m² gave two non-finite natural frequencies (make fuzz, Stage)."""
+    with pytest.raises(gearoma.NumericalError, match="non-finite modes"):
+        gearoma.Stage.paper(**{"carrier.inertia_diametral": 1e-300}).modes()
+
+
+def test_a_csv_cut_inside_its_last_number_is_refused(tmp_path):
+    """A CSV cut inside its last number read the shortened number without an error (make fuzz, io.csv)."""
+    from gearoma import io
+
+    rec = gearoma.Recording(np.array([[0.5, 1.25, -2.0], [0.0, 5.0, 0.0]]), 100.0, ["acc", "tacho"], ["m/s^2", "V"])
+    path = io.write_csv(rec, tmp_path / "run.csv")
+    data = path.read_bytes()
+    assert data.endswith(b"\n")
+    cut = tmp_path / "cut.csv"
+    cut.write_bytes(data[:-3])  # inside the last row's last number
+    with pytest.raises(ValueError, match="cut.csv: ends inside its last row"):
+        io.read_csv(cut)
+    np.testing.assert_array_equal(io.read_csv(path).data, rec.data)

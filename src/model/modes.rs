@@ -202,6 +202,20 @@ pub(crate) fn eigenpairs(s: &Assembly, energies: &Energies, planar: bool) -> Res
                 }
             }));
         }
+        // A mass or inertia many orders of magnitude below the others (1e-300 kg·m²) overflows M^-1/2 K M^-1/2:
+        // its modes come out non-finite, which is refused rather than returned.
+        if pairs
+            .iter()
+            .any(|p| !p.freq_hz.is_finite() || p.shape.iter().any(|v| !v.is_finite()))
+        {
+            let (lo, hi) = dofs
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(lo, hi), &g| (lo.min(m[g]), hi.max(m[g])));
+            return Err(Error::numerical(format!(
+                "the eigen-analysis gave non-finite modes: the masses and inertias span {lo:e} to {hi:e} (kg, \
+                 kg·m²), too far apart for double precision"
+            )));
+        }
         pairs.sort_by(|x, y| x.freq_hz.total_cmp(&y.freq_hz));
         out.push(pairs);
     }

@@ -201,7 +201,15 @@ def read_csv(path, *, fs: float | None = None, tacho: str | None = None, delimit
     fs = optional(positive, fs, "fs")
     if tacho is not None and not isinstance(tacho, str):
         raise TypeError(f"tacho: expected a column name (str), got {type(tacho).__name__}")
-    rows = list(csv.reader(_text(p).splitlines(), delimiter=delimiter))
+    text = _text(p)
+    if text and not text.endswith(("\n", "\r")):
+        # A cut file ends inside its last row; that row's last number may even parse, shortened (a writer,
+        # gearoma's included, ends every row with a line break).
+        raise ValueError(
+            f"{p}: ends inside its last row (no line break after it): the file may be truncated; if it is complete, "
+            "add a line break at its end"
+        )
+    rows = list(csv.reader(text.splitlines(), delimiter=delimiter))
     if len(rows) < 2:
         raise ValueError(f"{p}: needs a header row and at least one data row")
     header = []
