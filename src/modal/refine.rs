@@ -109,7 +109,7 @@ pub fn refine(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Re
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| (lo.min(f), hi.max(f)));
     let theta0: Vec<f64> = poles.iter().flat_map(|p| [p.re, p.im]).collect();
     let mut theta = theta0.clone();
-    let mut ev = evaluate(&problems, &theta, opts)?;
+    let mut ev = evaluate(&problems, &theta)?;
     let cost_start = ev.cost;
     let total = problems.iter().map(|p| p.norm2).sum::<f64>();
     let np = 2 * nm;
@@ -151,7 +151,7 @@ pub fn refine(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Re
                 break;
             }
             let next = if admissible(&trial) {
-                evaluate(&problems, &trial, opts).ok()
+                evaluate(&problems, &trial).ok()
             } else {
                 None
             };
@@ -191,7 +191,7 @@ pub fn refine(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Re
     let (poles_out, ev) = if ok {
         (refined, ev)
     } else {
-        (poles.to_vec(), evaluate(&problems, &theta0, opts)?)
+        (poles.to_vec(), evaluate(&problems, &theta0)?)
     };
     let cov = covariance(&problems, &ev, np, opts)?;
     let (mut freq_std, mut damping_std) = (Vec::with_capacity(nm), Vec::with_capacity(nm));
@@ -483,7 +483,8 @@ impl GroupProblem {
 /// equation).
 type RowEval = (f64, Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>);
 
-fn evaluate(problems: &[GroupProblem], theta: &[f64], _opts: &RefineOptions) -> Result<Eval> {
+/// Every group's residual and Jacobian at θ, and their summed cost.
+fn evaluate(problems: &[GroupProblem], theta: &[f64]) -> Result<Eval> {
     let mut ev = Eval {
         cost: 0.0,
         resid: Vec::with_capacity(problems.len()),
