@@ -230,3 +230,13 @@ def test_a_csv_cut_inside_its_last_number_is_refused(tmp_path):
     with pytest.raises(ValueError, match="cut.csv: ends inside its last row"):
         io.read_csv(cut)
     np.testing.assert_array_equal(io.read_csv(path).data, rec.data)
+
+
+@pytest.mark.parametrize("method, name", [("angle", "t"), ("rpm", "t"), ("time_at", "theta")])
+def test_shaft_angle_queries_refuse_a_ragged_list_by_name(method, name):
+    """A ragged list ([[1, 2], [3]]) reached np.ndim first and raised numpy's unnamed ValueError (make test's
+    hypothesis suite, ShaftAngle.query)."""
+    angle = gearoma.ShaftAngle.from_pulse_times(np.arange(10) * 0.2 + 0.1, ppr=1)
+    with pytest.raises(TypeError, match=f"^{name}: "):
+        getattr(angle, method)([[1.0, 2.0], [3.0]])
+    assert float(getattr(angle, method)(0.5)) == pytest.approx(float(getattr(angle, method)([0.5])[0]))

@@ -425,9 +425,9 @@ class ShaftAngle:
         return cls(core, 1, ("from_vibration", (x, fs), options), ridge)
 
     def _eval(self, fn, v, name):
-        scalar = np.ndim(v) == 0
-        a, b = fn(real_array(np.atleast_1d(v), name))
-        return (a[0], b[0]) if scalar else (a, b)
+        arr = real_array(v, name, ndim=(0, 1))  # first: a ragged list is refused by name, not by np.ndim
+        a, b = fn(np.ascontiguousarray(np.atleast_1d(arr)))
+        return (a[0], b[0]) if arr.ndim == 0 else (a, b)
 
     def angle(self, t):
         """Shaft angle θ(t), rev (scalar or array like ``t`` [s])."""
