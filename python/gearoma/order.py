@@ -426,8 +426,8 @@ class ShaftAngle:
 
     def _eval(self, fn, v, name):
         arr = real_array(v, name, ndim=(0, 1))  # first: a ragged list is refused by name, not by np.ndim
-        a, b = fn(np.ascontiguousarray(np.atleast_1d(arr)))
-        return (a[0], b[0]) if arr.ndim == 0 else (a, b)
+        a, b = fn(arr)  # 1-D (real_array makes a 0-D input 1-D)
+        return (a[0], b[0]) if np.ndim(v) == 0 else (a, b)
 
     def angle(self, t):
         """Shaft angle θ(t), rev (scalar or array like ``t`` [s])."""
