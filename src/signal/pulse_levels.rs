@@ -195,8 +195,9 @@ pub fn check_not_flat(tacho: &[f64]) -> Result<()> {
             votes -= 1;
         }
     }
-    let below = tacho.iter().filter(|&&v| v < candidate).count();
-    let above = tacho.iter().filter(|&&v| v > candidate).count();
+    let (below, above) = tacho.iter().fold((0usize, 0usize), |(b, a), &v| {
+        (b + (v < candidate) as usize, a + (v > candidate) as usize)
+    });
     if below <= rank(n, 0.01) && above <= n - 1 - rank(n, 0.99) {
         return Err(Error::arg(
             "tacho",

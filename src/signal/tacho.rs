@@ -182,17 +182,14 @@ pub fn pulses_from_tacho(tacho: &[f64], fs: f64, levels: Option<(f64, f64)>, edg
         }
         return clean(tacho, fs, &Levels::Fixed(lo, hi), edge);
     }
+    check_not_flat(tacho)?;
     // First pass with blocks of an eighth of the record (a block that sees a single state borrows its
-    // neighbour's levels), then blocks of two of the longest pulse periods found. A record that gives pulses is
-    // not flat; one that gives none is told whether it is flat before why its pulses failed.
+    // neighbour's levels), then blocks of two of the longest pulse periods found.
     let n = tacho.len();
     let first = tracking_levels(tacho, n / 8);
     let p = match clean(tacho, fs, &first, edge) {
         Ok(p) => p,
-        Err(e) => {
-            check_not_flat(tacho)?;
-            return clean(tacho, fs, &tracking_levels(tacho, n), edge).map_err(|_| e);
-        }
+        Err(e) => return clean(tacho, fs, &tracking_levels(tacho, n), edge).map_err(|_| e),
     };
     // Finer blocks matter only where the levels move. Levels flat over the record's eighths to FLAT_LEVELS of the
     // pulse height move the mid level, and with it an edge of r samples' rise, by at most FLAT_LEVELS · r samples
