@@ -403,6 +403,20 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("levels:"), "{e}");
+        // Ten pulses high for 0.5 % of the record: flat between its 1st and 99th percentiles, refused as such
+        // (levels from percentiles would be equal), and found with levels given.
+        let mut short = vec![0.0; 20_000];
+        for k in 0..10 {
+            short[1000 + 2000 * k..1010 + 2000 * k]
+                .iter_mut()
+                .for_each(|v| *v = 5.0);
+        }
+        let e = pulses_from_tacho(&short, 1000.0, None, Edge::Rising)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is flat between its 1st and 99th percentiles"), "{e}");
+        let p = pulses_from_tacho(&short, 1000.0, Some((1.5, 3.5)), Edge::Rising).unwrap();
+        assert_eq!(p.times.len(), 10);
     }
 
     #[test]
