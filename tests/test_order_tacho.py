@@ -135,3 +135,61 @@ def test_an_inconsistent_tacho_warns_and_a_non_pulse_channel_is_named():
     with pytest.raises(ValueError, match=r"^tacho: its pulses come [0-9.]+ samples apart"):
         fast = make_runup(fs=5000.0, duration=1.0, rpm=(1800.0, 1800.0), ppr=60, theta0=-0.4 / 60, resonance=None)
         gearoma.ShaftAngle.from_tacho(fast.tacho, fast.fs, ppr=60)
+
+
+def _raised_cosine_tacho(rise_samples, noise=0.0, fs=10_000.0, duration=30.0, seed=0):
+    """1 pulse/rev, θ = 2t + 0.6t² rev (120 → 2280 rpm), high for half a revolution, raised-cosine edges
+    `rise_samples` wide (the simulator's shape), Gaussian noise `noise` × the 1 V pulse height; rising-edge times."""
+    t = np.arange(int(fs * duration)) / fs
+    theta = 2.0 * t + 0.3 * t**2 + 0.2
+    t_at = lambda a: (-2.0 + np.sqrt(4.0 + 1.2 * (a - 0.2))) / 0.6  # noqa: E731
+    ramp = lambda x: 0.5 * (1 - np.cos(np.pi * np.clip(x / (rise_samples / fs) + 0.5, 0, 1)))  # noqa: E731
+    k = np.floor(theta)
+    x = np.zeros_like(t)
+    for j in (k - 1, k, k + 1):
+        ok = j >= 1
+        x += np.where(ok, ramp(t - t_at(np.maximum(j, 1))) - ramp(t - t_at(np.maximum(j, 1) + 0.5)), 0.0)
+    x += noise * np.random.default_rng(seed).standard_normal(t.size)
+    return x, fs, t_at(np.arange(1, np.floor(theta[-1]) + 1))
+
+
+def _edge_error(angle, truth, fs):
+    """Edge time error, samples, without the common delay (not an angle error): rms and worst."""
+    e = (np.asarray(angle.pulse_times) - truth[: len(angle.pulse_times)]) * fs
+    e -= e.mean()
+    return float(np.sqrt(np.mean(e**2))), float(np.max(np.abs(e)))
+
+
+def test_the_edge_correction_times_two_sample_edges_to_a_thousandth_of_a_sample():
+    # Linear interpolation of a raised-cosine edge two samples wide errs by up to 0.045 samples with where the
+    # edge falls between samples; the pulses' timing identifies that error and the correction removes it.
+    x, fs, truth = _raised_cosine_tacho(2.0)
+    plain = gearoma.ShaftAngle.from_tacho(x, fs, edge_correction=False)
+    fixed = gearoma.ShaftAngle.from_tacho(x, fs)
+    assert len(plain.pulse_times) == len(fixed.pulse_times) == truth.size
+    rms0, worst0 = _edge_error(plain, truth, fs)
+    rms1, worst1 = _edge_error(fixed, truth, fs)
+    assert rms0 > 0.025 and worst0 > 0.04
+    assert rms1 < 1e-3 and worst1 < 5e-3
+    assert plain.report.edge_correction == 0.0
+    assert fixed.report.edge_correction == pytest.approx(rms0, rel=0.2)
+
+
+@pytest.mark.parametrize(("rise", "noise"), [(2.0, 0.01), (8.0, 0.0), (8.0, 0.01)])
+def test_the_edge_correction_never_makes_the_timing_worse(rise, noise):
+    # With 1 % noise the two-sample edges' correction leaves the noise's own timing error; an eight-sample edge is
+    # timed well by the interpolation already, and what is left to correct is at most that small.
+    x, fs, truth = _raised_cosine_tacho(rise, noise)
+    rms0, _ = _edge_error(gearoma.ShaftAngle.from_tacho(x, fs, edge_correction=False), truth, fs)
+    fixed = gearoma.ShaftAngle.from_tacho(x, fs)
+    rms1, _ = _edge_error(fixed, truth, fs)
+    assert rms1 <= 1.02 * rms0 + 1e-4
+    if rise == 2.0:
+        assert rms1 < 0.8 * rms0
+    assert fixed.report.edge_correction < (0.04 if rise == 2.0 else 0.005)
+
+
+def test_the_edge_correction_is_a_flag():
+    x, fs, _ = _raised_cosine_tacho(2.0, duration=3.0)
+    with pytest.raises(TypeError, match="^edge_correction"):
+        gearoma.ShaftAngle.from_tacho(x, fs, edge_correction="yes")

@@ -228,10 +228,11 @@ def test_bad_settings_name_the_setting(options, name):
         StudyConfig(**options).validate()
 
 
-def test_a_longer_tacho_edge_gives_the_study_a_more_accurate_angle():
+def test_the_study_angle_is_timed_to_a_small_fraction_of_a_sample_with_either_tacho_edge():
     """The analysis times a tacho edge by the linear interpolation of its mid-level crossing: exact on a straight
     ramp, 0.03 samples off (rms) on the raised-cosine edge the simulation draws across two output samples, 0.002 on
-    one across eight. The angle's error at the true pulse instants falls accordingly (docs/science.md §6)."""
+    one across eight. The edge correction (the default) removes that interpolation error from the pulse timing;
+    the angle's error at the true pulse instants says how well (docs/science.md §6)."""
     from gearoma.study.paper import _simulation
 
     bench = gearoma.Bench.paper(400.0)
@@ -239,16 +240,18 @@ def test_a_longer_tacho_edge_gives_the_study_a_more_accurate_angle():
     for rise in (None, 8e-4):  # two output samples (the default), eight
         cfg = StudyConfig(loads=(400.0,), duration=2.0, fs=20_000.0, tacho_ppr=8, tacho_rise_time=rise)
         run = gearoma.simulate_many([bench], seed=0, progress=False, **_simulation(cfg))[0]
-        angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs, ppr=8)
-        t, true = np.asarray(run.pulse_times), np.asarray(run.pulse_angles)
-        inside = (t > angle.span[0]) & (t < angle.span[1])
-        e = angle.angle(t[inside]) - true[inside]
-        errors[rise] = float(np.std(e))
-        # rms timing error in output samples: the angle error over the speed (rev/s) at each pulse
-        rps = np.interp(t[inside], run.t, run.rpm) / 60
-        errors[(rise, "samples")] = float(np.std((e - np.mean(e)) / rps * run.fs))
-    assert errors[None] > 5 * errors[8e-4], errors
-    assert 0.01 < errors[(None, "samples")] < 0.05, errors
+        for corrected in (False, True):
+            angle = gearoma.ShaftAngle.from_tacho(run.tacho, run.fs, ppr=8, edge_correction=corrected)
+            t, true = np.asarray(run.pulse_times), np.asarray(run.pulse_angles)
+            inside = (t > angle.span[0]) & (t < angle.span[1])
+            e = angle.angle(t[inside]) - true[inside]
+            # rms timing error in output samples: the angle error over the speed (rev/s) at each pulse
+            rps = np.interp(t[inside], run.t, run.rpm) / 60
+            errors[rise, corrected] = float(np.std((e - np.mean(e)) / rps * run.fs))
+    assert 0.01 < errors[None, False] < 0.05, errors
+    assert errors[8e-4, False] < 0.2 * errors[None, False], errors
+    assert errors[None, True] < 0.002 and errors[8e-4, True] < 0.002, errors
+    assert errors[None, True] < 0.1 * errors[None, False], errors
 
 
 def test_cli_help_and_bad_arguments():

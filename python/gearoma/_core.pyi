@@ -538,7 +538,8 @@ class Stage:
 class CleaningReport:
     """What the tacho cleaning did: Schmitt-trigger levels (low, high; their median if they follow the baseline),
     the baseline drift, edges found, times [s] of the edges dropped, angle indices of the pulses inserted as
-    missing, the worst and rms deviation of the kept pulses from a smooth timing (pulse periods), the duty cycle."""
+    missing, the worst and rms deviation of the kept pulses from a smooth timing (pulse periods), the duty cycle,
+    the rms correction of the edge times for their interpolation error (samples)."""
 
     @property
     def levels(self) -> tuple[float, float]: ...
@@ -556,6 +557,8 @@ class CleaningReport:
     def rms_deviation(self) -> float: ...
     @property
     def duty(self) -> float: ...
+    @property
+    def edge_correction(self) -> float: ...
 
 @final
 class ShaftAngle:
@@ -571,6 +574,7 @@ class ShaftAngle:
         edge: str,
         delay: float,
         smoothing: float | None,
+        edge_correction: bool,
     ) -> ShaftAngle: ...
     @staticmethod
     def from_rpm(t: _F64, rpm: _F64) -> ShaftAngle: ...

@@ -61,8 +61,8 @@ class CleaningReport:
     inserted_times : ndarray
         Where the angle model puts those missing pulses, s.
     max_period_deviation : float
-        The largest distance of a kept pulse from where its neighbours put it (a quadratic in angle through three
-        pulses each side), in pulse periods. A clean tacho: under 0.01; a noisy one: 0.05 and more.
+        The largest distance of a kept pulse from where its neighbours put it (the cubic in angle through its
+        four nearest kept pulses), in pulse periods. A clean tacho: under 0.01; a noisy one: 0.05 and more.
     rms_period_deviation : float
         The rms of those distances, pulse periods.
     duty : float
@@ -72,6 +72,9 @@ class CleaningReport:
         How far the low level moves over the record (max − min), unit of the tacho signal; 0 for given levels.
     ppr : int
         Pulses per revolution.
+    edge_correction : float
+        Rms of the correction removed from the edge times for their sub-sample interpolation error, samples (0:
+        none applied: not identified from the pulse timing, not significant, or ``edge_correction=False``).
 
     Examples
     --------
@@ -103,6 +106,7 @@ class CleaningReport:
     duty: float = float("nan")
     baseline_drift: float = 0.0
     ppr: int = 1
+    edge_correction: float = 0.0
 
     @property
     def n_dropped(self) -> int:
@@ -218,6 +222,7 @@ class ShaftAngle:
         edge: str = "rising",
         delay: float = 0.0,
         smoothing: float | None = None,
+        edge_correction: bool = True,
     ) -> ShaftAngle:
         """Shaft angle from a tachometer pulse signal (zebra tape, LED/laser, TTL; any unit).
 
@@ -230,6 +235,13 @@ class ShaftAngle:
         advances by j; no knot is invented); a pulse more than 10 % of a period from where its neighbours put it
         is dropped. :attr:`report` says what was done and how consistent the kept pulses are; a warning is given
         when the worst of them is more than 5 % of a period off (the angle is then uncertain).
+
+        The interpolated crossing misses the true edge instant by an error that depends on where the edge falls
+        between two samples (up to 0.045 samples for edges two samples wide). With ``edge_correction`` (the
+        default) that error is estimated from the pulses' own timing, as a periodic function of the sub-sample
+        phase, and removed where it is identified: on a run-up, two-sample edges are then timed to about 10⁻⁴
+        samples instead of 0.03 (docs/algorithms.md §1). :attr:`CleaningReport.edge_correction` says how much
+        was removed.
 
         Parameters
         ----------
@@ -249,6 +261,9 @@ class ShaftAngle:
         smoothing : float, optional
             Rms pulse-timing jitter, s, to smooth away with a smoothing spline, >= 0 (default, or 0: no jitter,
             interpolate).
+        edge_correction : bool
+            Remove the edge times' sub-sample interpolation error where the pulse timing identifies it (default
+            True).
         """
         arr = real_array(tacho, "tacho")
         fs = real_scalar(fs, "fs")
@@ -266,6 +281,7 @@ class ShaftAngle:
             edge=edge,
             delay=real_scalar(delay, "delay"),
             smoothing=_optional_scalar(smoothing, "smoothing"),
+            edge_correction=flag(edge_correction, "edge_correction"),
         )
         angle = cls._build("from_tacho", (arr, fs), options, ppr)
         rep = angle.report
@@ -503,6 +519,7 @@ class ShaftAngle:
             rep.duty,
             rep.baseline_drift,
             self.ppr,
+            rep.edge_correction,
         )
 
     def __repr__(self) -> str:

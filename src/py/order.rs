@@ -23,7 +23,7 @@ type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 /// What the tacho cleaning did: Schmitt-trigger `levels` (low, high; their median if they follow the baseline)
 /// and the `baseline_drift` of the low level, `n_edges` found, the times [s] of the edges `dropped`, the angle
 /// indices of the pulses `inserted` as missing, the `max_deviation`/`rms_deviation` of the kept pulses from a
-/// smooth timing (pulse periods) and the `duty` cycle.
+/// smooth timing (pulse periods), the `duty` cycle and the rms `edge_correction` of the edge times (samples).
 #[pyclass(frozen, get_all, name = "CleaningReport", module = "gearoma._core")]
 pub(crate) struct PyCleaningReport {
     levels: (f64, f64),
@@ -34,13 +34,14 @@ pub(crate) struct PyCleaningReport {
     max_deviation: f64,
     rms_deviation: f64,
     duty: f64,
+    edge_correction: f64,
 }
 
 #[pymethods]
 impl ShaftAngle {
     /// From a tacho pulse signal (edges, cleaning, spline).
     #[staticmethod]
-    #[pyo3(signature = (tacho, fs, *, ppr, levels, edge, delay, smoothing))]
+    #[pyo3(signature = (tacho, fs, *, ppr, levels, edge, delay, smoothing, edge_correction))]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
     fn from_tacho(
         py: Python<'_>,
@@ -51,6 +52,7 @@ impl ShaftAngle {
         edge: &str,
         delay: f64,
         smoothing: Option<f64>,
+        edge_correction: bool,
     ) -> PyResult<Self> {
         let tacho = numpy_to_vec(&tacho);
         let opt = TachoOptions {
@@ -59,6 +61,7 @@ impl ShaftAngle {
             edge: parse("edge", edge)?,
             delay,
             smoothing,
+            edge_correction,
         };
         let inner = detached(py, move || CoreAngle::from_tacho(&tacho, fs, opt))?;
         Ok(ShaftAngle { inner: Arc::new(inner) })
@@ -162,6 +165,7 @@ impl ShaftAngle {
             max_deviation: r.max_deviation,
             rms_deviation: r.rms_deviation,
             duty: r.duty,
+            edge_correction: r.edge_correction,
         })
     }
 }

@@ -5,6 +5,7 @@
 //! a tenth of a revolution over a run-up, tens of degrees of order phase).
 
 use crate::error::{check, Error, Result};
+use crate::signal::edge_phase::correct_edge_phase;
 use crate::signal::spline::CubicSpline;
 use crate::signal::tacho::{pulses_from_tacho, CleaningReport, Edge};
 
@@ -39,6 +40,8 @@ pub struct TachoOptions {
     pub delay: f64,
     /// Rms pulse-timing jitter to smooth away, s (None: interpolate the pulses).
     pub smoothing: Option<f64>,
+    /// Correct the edge times for their interpolation error (see [`edge_phase`](super::edge_phase)).
+    pub edge_correction: bool,
 }
 
 impl ShaftAngle {
@@ -46,7 +49,10 @@ impl ShaftAngle {
     pub fn from_tacho(tacho: &[f64], fs: f64, opt: TachoOptions) -> Result<Self> {
         check_ppr(opt.ppr)?;
         check::finite("delay", opt.delay)?;
-        let pulses = pulses_from_tacho(tacho, fs, opt.levels, opt.edge)?;
+        let mut pulses = pulses_from_tacho(tacho, fs, opt.levels, opt.edge)?;
+        if opt.edge_correction {
+            pulses.report.edge_correction = correct_edge_phase(&mut pulses.times, &pulses.index, fs);
+        }
         let theta: Vec<f64> = pulses.index.iter().map(|&k| k as f64 / opt.ppr as f64).collect();
         let times: Vec<f64> = pulses.times.iter().map(|t| t - opt.delay).collect();
         let mut angle = Self::from_knots(&theta, &times, opt.smoothing, "tacho")?;

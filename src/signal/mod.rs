@@ -13,6 +13,7 @@
 mod angle;
 mod banded;
 mod detect;
+mod edge_phase;
 mod halfband;
 mod kaiser;
 mod order;

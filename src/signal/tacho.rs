@@ -59,6 +59,8 @@ pub struct CleaningReport {
     pub rms_deviation: f64,
     /// Median fraction of a pulse period the signal spends past the mid level after an edge (NaN if unmeasured).
     pub duty: f64,
+    /// Rms of the interpolation-error correction applied to the edge times, samples (0: none applied).
+    pub edge_correction: f64,
 }
 
 /// Clean pulses: edge times (s, delay not yet removed) and the angle index of each.
@@ -310,6 +312,7 @@ fn clean(tacho: &[f64], fs: f64, levels: &Levels, edge: Edge) -> Result<Pulses> 
             max_deviation,
             rms_deviation,
             duty,
+            edge_correction: 0.0,
         },
     })
 }
