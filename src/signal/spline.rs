@@ -28,11 +28,11 @@ impl CubicSpline {
         let n = x.len();
         let target = n as f64 * sigma * sigma;
         // Residual sum of squares grows monotonically with λ: bisect on log λ. λ is scaled by the knot
-        // spacing so that the bracket is independent of the units of x.
+        // spacing so that the bracket is independent of the units of x; its top is LOG_LAMBDA_MAX.
         let h_mean = (x[n - 1] - x[0]) / (n - 1) as f64;
         let ones = vec![1.0; n];
         let fit = |log_lambda: f64| reinsch(x, y, 10f64.powf(log_lambda) * h_mean.powi(3), &ones);
-        let (mut lo, mut hi) = (-20.0f64, 20.0f64);
+        let (mut lo, mut hi) = (-20.0f64, LOG_LAMBDA_MAX);
         if rss(y, &fit(hi)?.0) <= target {
             lo = hi; // Even the straightest fit leaves less residual than asked: take it.
         }
@@ -73,7 +73,7 @@ impl CubicSpline {
         let h_mean = (x[n - 1] - x[0]) / (n - 1) as f64;
         let fit = |log_lambda: f64| reinsch(x, y, 10f64.powf(log_lambda) * h_mean.powi(3), &d);
         let chi2 = |g: &[f64]| -> f64 { y.iter().zip(g).zip(&d).map(|((a, b), w)| (a - b) * (a - b) / w).sum() };
-        let (mut lo, mut hi) = (-20.0f64, 20.0f64);
+        let (mut lo, mut hi) = (-20.0f64, LOG_LAMBDA_MAX);
         if chi2(&fit(hi)?.0) <= target {
             lo = hi;
         }
@@ -376,6 +376,14 @@ fn not_a_knot_curvatures(x: &[f64], y: &[f64]) -> Vec<f64> {
     m
 }
 
+/// Top of the bracket of log₁₀(λ/h³), h the mean knot spacing. The system R + λQᵀQ has eigenvalues from about
+/// h/3 (R's smallest, where λQᵀQ's smallest, (λ/h²)(π/n)⁴, is below it) to h + 16λ/h²: at λ = 10¹⁰h³ its condition
+/// number is about 5·10¹¹, which the banded Cholesky with one refinement step solves to about 10⁻⁸. A
+/// larger λ gains nothing a few thousand knots would show, and over tens of thousands of knots it made the system
+/// numerically indefinite (λ = 10²⁰h³, 54 000 knots: condition 10¹⁸). Below a few hundred knots λ = 10¹⁰h³ is
+/// already the least-squares line.
+const LOG_LAMBDA_MAX: f64 = 10.0;
+
 /// Reinsch's smoothing spline for penalty λ and relative data variances `d` (Green & Silverman's formulation):
 /// (R + λQᵀDQ)γ = Qᵀy, g = y − λDQγ; returns the knot values g and the second derivatives (natural ends: zero).
 fn reinsch(x: &[f64], y: &[f64], lambda: f64, d: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
@@ -498,5 +506,33 @@ mod tests {
         sig[100] = 0.5;
         let w = CubicSpline::smoothing_weighted(&x, &yb, &sig).unwrap().knot_values();
         assert!((w[100] - truth(x[100])).abs() < 0.02, "{}", w[100] - truth(x[100]));
+    }
+
+    #[test]
+    fn smoothing_runs_over_the_pulses_of_a_60_pulse_tacho_on_a_90_s_run_up() {
+        // 54 000 pulses, t(θ) = √(2θ/a) from θ = 1 rev (0 → 1000 rpm in 90 s), 2 µs of timing jitter: the
+        // system was refused as not positive definite at the bracket's old top (λ = 10²⁰h³).
+        let a = 1000.0 / 60.0 / 90.0;
+        let x: Vec<f64> = (60..54_060).map(|k| k as f64 / 60.0).collect();
+        let mut seed = 11u64;
+        let mut jitter = || {
+            let mut s = 0.0;
+            for _ in 0..12 {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s += (seed >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            2e-6 * (s - 6.0)
+        };
+        let truth: Vec<f64> = x.iter().map(|&v| (2.0 * v / a).sqrt()).collect();
+        let y: Vec<f64> = truth.iter().map(|&t| t + jitter()).collect();
+        let smooth = CubicSpline::smoothing(&x, &y, 2e-6).unwrap();
+        let g = smooth.knot_values();
+        let resid = (rss(&y, &g) / x.len() as f64).sqrt();
+        assert!((resid / 2e-6 - 1.0).abs() < 0.01, "{resid}");
+        // Below the jitter, though one λ for the whole ramp leaves a bias where t(θ) bends most (the first
+        // revolutions) and so smooths the rest less than it could: about half the jitter there.
+        let err = (rss(&truth, &g) / x.len() as f64).sqrt();
+        let later = (rss(&truth[600..], &g[600..]) / (x.len() - 600) as f64).sqrt();
+        assert!(err < 0.85 * 2e-6 && later < 0.55 * 2e-6, "{err} {later}");
     }
 }
