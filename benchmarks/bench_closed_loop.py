@@ -23,19 +23,24 @@ from gearoma.study.paper import Study, _load_study, _simulation
 NAME = "Closed loop mode by mode: default and soft-support bench, 4 loads, long run-ups (Study.closed_loop)"
 
 TANGENTIAL = ("T.ring.tangential", "R.ring.tangential")
+VOLD_KALMAN = {"method": "vold_kalman", "bandwidth_orders": 0.1}
 ALL_SENSORS = FOUR_RING_SENSORS
 
-#: The cases: bench variant, run-up length [s] and the simulated tacho's edge duration [s] (None: two output
-#: samples, the study's default). The lengths are what the slowest mode that an analysed order crosses and the
-#: sensors see needs at η ≤ 0.1 (the 80 Hz torsional mode at 200 N·m on the default bench; the 228 Hz pair at
-#: 200 N·m on the soft one). A two-sample edge is timed by the tacho's linear interpolation to 0.03 samples rms, an
-#: eight-sample one (0.8 ms at 10 kHz, a slow optical or magnetic pickup) to 0.002: on the soft bench the angle's
-#: timing error is what loses the weak modes (docs/science.md §6), so both are measured.
+#: The cases: bench variant, run-up length [s], the simulated tacho's edge duration [s] (None: two output
+#: samples, the study's default) and settings of the analysis that differ from the study's. The lengths are what
+#: the slowest mode that an analysed order crosses and the sensors see needs at η ≤ 0.1 (the 80 Hz torsional mode
+#: at 200 N·m on the default bench; the 228 Hz pair at 200 N·m on the soft one). A two-sample edge is timed by the
+#: tacho's linear interpolation to 0.03 samples rms, an eight-sample one (0.8 ms at 10 kHz, a slow optical or
+#: magnetic pickup) to 0.002, and either to about 1e-4 with the edge correction (docs/algorithms.md §1). The
+#: Vold–Kalman cases analyse the same run-ups as the first two with the order functions of the carrier-sideband
+#: families estimated jointly (docs/science.md §6).
 CASES = {
-    "default": ("default", 300.0, None),
-    "soft": ("soft", 90.0, None),
-    "soft, 8-sample tacho edges": ("soft", 90.0, 8e-4),
-    "default, 8-sample tacho edges": ("default", 300.0, 8e-4),
+    "default": ("default", 300.0, None, {}),
+    "soft": ("soft", 90.0, None, {}),
+    "soft, 8-sample tacho edges": ("soft", 90.0, 8e-4, {}),
+    "default, 8-sample tacho edges": ("default", 300.0, 8e-4, {}),
+    "soft, Vold-Kalman 0.1 orders": ("soft", 90.0, None, VOLD_KALMAN),
+    "default, Vold-Kalman 0.1 orders": ("default", 300.0, None, VOLD_KALMAN),
 }
 
 
@@ -60,11 +65,11 @@ def simulate(cfg: StudyConfig) -> dict:
     return {"benches": benches, "runs": runs, "simulation_s": time.perf_counter() - t0, "load_average": load_average()}
 
 
-def studies(cfg: StudyConfig, sim: dict) -> dict[str, Study]:
-    """The simulated run-ups analysed with the tangential pair and with all four sensors."""
+def studies(cfg: StudyConfig, sim: dict, analysis: dict) -> dict[str, Study]:
+    """The simulated run-ups analysed with the tangential pair and with all four sensors (and `analysis`)."""
     out = {}
     for label, channels in (("2 tangential", TANGENTIAL), ("4 (tangential + radial)", ALL_SENSORS)):
-        c = dataclasses.replace(cfg, analysis=dataclasses.replace(cfg.analysis, channels=channels))
+        c = dataclasses.replace(cfg, analysis=dataclasses.replace(cfg.analysis, channels=channels, **analysis))
         t1 = time.perf_counter()
         results = tuple(_load_study(b, r, c) for b, r in zip(sim["benches"], sim["runs"]))
         timings = {k: sim[k] for k in ("simulation_s", "load_average")}
@@ -84,9 +89,11 @@ def run(h):
         raise ValueError(f"GEAROMA_CLOSED_LOOP_CASES: unknown case(s) {unknown}; the cases are {list(CASES)}")
     all_studies = {}
     for case in names:
-        variant, duration, rise = CASES[case]
+        variant, duration, rise, analysis = CASES[case]
         cfg = config(variant, duration, rise, loads=(200.0, 800.0) if h.quick else seed.LOADS)
-        path = os.path.join(cache, case.replace(", ", "-").replace(" ", "_") + ".pkl") if cache else None
+        # One cached simulation per bench, run-up and tacho (the name of the first case that simulates it).
+        sim_case = next(n for n, c in CASES.items() if c[:3] == (variant, duration, rise))
+        path = os.path.join(cache, sim_case.replace(", ", "-").replace(" ", "_") + ".pkl") if cache else None
         if path and os.path.exists(path):
             with open(path, "rb") as fh:
                 sim = pickle.load(fh)
@@ -95,7 +102,7 @@ def run(h):
             if path:
                 with open(path, "wb") as fh:
                     pickle.dump(sim, fh)
-        all_studies[case] = studies(cfg, sim)
+        all_studies[case] = studies(cfg, sim, analysis)
         del sim
     for name, by_sensors in all_studies.items():
         for sensors, s in by_sensors.items():
@@ -120,7 +127,7 @@ def run(h):
             )
             h.note("\n\n" + closed_loop_table(s, rows) + "\n")
     h.note(
-        "cases (bench, run-up s, tacho edge s; None = two output samples): "
+        "cases (bench, run-up s, tacho edge s (None = two output samples), analysis settings besides the study's): "
         f"{CASES} (0 → 1000 rpm, linear), fs 40 kHz → 10 kHz, no sensor noise, seed 0"
     )
 

@@ -81,7 +81,7 @@ def _ratio_bounds(n_draws: int, p: float = 0.995):
     return np.sqrt(dof / chi2.ppf(p, dof)), np.sqrt(dof / chi2.ppf(1 - p, dof))
 
 
-def _check_scatter(runs, truth_hz, conservative: bool = False):
+def _check_scatter(runs, truth_hz):
     est, rep = [], []
     for r in runs:
         assert np.all(r.refined)
@@ -93,8 +93,6 @@ def _check_scatter(runs, truth_hz, conservative: bool = False):
     lo, hi = _ratio_bounds(len(runs))
     # ±30 % with 100 draws or more (the χ² bounds are tighter than that there), the χ² bounds with fewer.
     lo, hi = (0.7, 1.3) if len(runs) >= 100 else (lo, hi)
-    if conservative:
-        hi = np.inf
     assert np.all((ratio > lo) & (ratio < hi)), np.round(ratio, 3)
 
 
@@ -142,13 +140,19 @@ def test_refine_poles_refuses_bad_input_naming_the_argument():
         gearoma.refine_poles([(f, h)], lam, conjugate="both")
     with pytest.raises(TypeError, match="refine"):
         gearoma.plscf(f, h, max_order=4).select(refine=1)
+    with pytest.raises(ValueError, match="^noise_lags"):
+        gearoma.refine_poles([(f, h)], lam, noise_lags=-1)
+    with pytest.raises(TypeError, match="^noise_lags"):
+        gearoma.plscf(f, h, max_order=4).select(noise_lags=2.5)
 
 
 @pytest.fixture(scope="module")
 def clean_runup():
-    """A 10 s, 0 → 1000 rpm run-up of the paper bench at 400 N·m at the two ring sensors, noise-free."""
+    """A 60 s, 0 → 1000 rpm run-up of the paper bench at 400 N·m at the two ring sensors, noise-free: long enough
+    for the sweep-rate criterion (η ≤ 0.1) at the 645, 810 and 900 Hz modes that orders 4·GMF + c and 5·GMF − c
+    cross."""
     return gearoma.simulate_runup(
-        400.0, duration=10.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.0, seed=3, progress=False
+        400.0, duration=60.0, outputs=["T.ring.tangential", "R.ring.tangential"], noise=0.0, seed=3, progress=False
     )
 
 
@@ -156,18 +160,19 @@ def clean_runup():
 def test_reported_sigma_agrees_with_the_scatter_over_noisy_runups(clean_runup):
     """One simulated run-up, noise-free, plus independent white sensor noise per draw (10 % of each accelerometer
     signal's rms): re-tracked and analysed (orders 4·GMF + c and 5·GMF − c, OBMA with the refinement) draw by
-    draw. For every mode found in every draw, the reported σ of f and ζ is never below the scatter's lower bound
-    (0.7 with 100 draws, the χ² bound with GEAROMA_FAST's 12). Only a bound: the order functions of a simulated
-    run-up carry a deterministic misfit (sweep, tracking leakage) that is the same in every draw but counts as
-    noise in the residual; measured, σ/scatter was 0.8–2.2 at this noise level and 6–24 at 1 %
-    (docs/algorithms.md §3.6)."""
+    draw. For every mode found in every draw, the reported σ of f and ζ agrees with the scatter: within ±30 % with
+    100 draws (measured 0.87–1.02), the χ² bounds with GEAROMA_FAST's 30. That needs the noise correlation limited
+    to the lags at which the COT blocks overlap (`noise_lags`, which analyze passes): estimated up to 16 lags, the
+    run-up's deterministic misfit (the same in every draw) counted as correlated noise and σ/scatter was
+    1.15–1.41. With less noise that misfit dominates the residual and σ is conservative (1.1–1.5 at 3 %, 2.3–3.6
+    at 1 %; docs/algorithms.md §3.6)."""
     bench = gearoma.Bench.paper(400.0)
     gmf, c = bench.gear_mesh_order(), bench.orders()["carrier"]
     rec = clean_runup.to_recording()
     accel = [i for i, n in enumerate(rec.names) if n != "tacho"]
     orders = [4 * gmf + c, 5 * gmf - c]
     ref = gearoma.analyze(rec, orders=orders).modes
-    n_draws = 12 if FAST else 100
+    n_draws = 30 if FAST else 100
     runs = []
     for i in range(n_draws):
         rng = np.random.default_rng(900 + i)
@@ -178,5 +183,5 @@ def test_reported_sigma_agrees_with_the_scatter_over_noisy_runups(clean_runup):
         runs.append(gearoma.analyze(noisy, orders=orders).modes)
     # The modes of the noise-free analysis that every draw finds again (within 1 %).
     found = [f0 for f0 in ref.freq_hz if all(np.min(np.abs(r.freq_hz / f0 - 1)) < 0.01 for r in runs)]
-    assert found, ref.freq_hz
-    _check_scatter(runs, np.array(found), conservative=True)
+    assert len(found) == 3, ref.freq_hz
+    _check_scatter(runs, np.array(found))

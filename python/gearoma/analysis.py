@@ -480,6 +480,14 @@ def _order_functions(x, fs, angle, picked: list[AnalysedOrder], s: AnalysisSetti
     return out
 
 
+def _block_lags(s: AnalysisSettings) -> int | None:
+    """Lags (in blocks) at which two order-function blocks share samples: ⌈1/(1 − overlap)⌉ − 1; beyond them the
+    noise of the lines is uncorrelated. None for Vold–Kalman, whose envelope lines are not blocks."""
+    if s.method == "vold_kalman":
+        return None
+    return math.ceil(1.0 / (1.0 - s.overlap) - 1e-9) - 1
+
+
 def _block_means(a: np.ndarray, where: np.ndarray, count: np.ndarray) -> np.ndarray:
     """The mean of the columns of `a` (rows × blocks) over the blocks that share a group `where` (count each)."""
     return np.stack([np.bincount(where, r.real) + 1j * np.bincount(where, r.imag) for r in a]) / count
@@ -642,7 +650,13 @@ def analyze(recording: Recording, settings: AnalysisSettings | None = None, **op
         warnings.simplefilter("always", SweepRateWarning)
         try:
             stab, modes = obma(
-                inputs, max_order=model_order, band=s.band, compensate=False, tol_mac=0.1, refine=s.refine
+                inputs,
+                max_order=model_order,
+                band=s.band,
+                compensate=False,
+                tol_mac=0.1,
+                refine=s.refine,
+                noise_lags=_block_lags(s),
             )
         except ValueError as exc:  # obma's max_order is analyze's max_model_order
             if str(exc).startswith("max_order:"):

@@ -11,15 +11,10 @@ import numpy as np
 from .. import _core
 from .._validate import flag, integer, real_array, real_scalar
 from ._arrays import unit_max
-from .refine import refine_poles
+from .refine import NOISE_HALF_WIDTH, noise_max_lag, refine_poles
 from .result import ModalResult, lsfd
 
 LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vector, all three
-
-#: Noise estimate of the uncertainty (docs/algorithms.md §3.6): |residual|² averaged over ±20 lines of each
-#: output, line-to-line correlation up to 16 lags.
-NOISE_HALF_WIDTH = 20
-NOISE_MAX_LAG = 16
 
 
 def _tolerances(tol_freq, tol_damping, tol_mac, levels) -> dict:
@@ -167,6 +162,7 @@ class Stabilization:
         pick_tol: float = 0.02,
         uncertainty: bool = True,
         refine: bool = False,
+        noise_lags: int | None = None,
     ) -> ModalResult:
         """Modes from the diagram.
 
@@ -179,7 +175,8 @@ class Stabilization:
 
         Frequency and damping are the cluster medians, `spread` their standard deviations over the cluster; with
         `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the cluster's member of the
-        highest model order (docs/algorithms.md §3.6). Shapes come from an LSFD on the stored data (with residuals).
+        highest model order (docs/algorithms.md §3.6); `noise_lags` (optional) is the lag beyond which the lines'
+        noise is uncorrelated (:func:`gearoma.obma`). Shapes come from an LSFD on the stored data (with residuals).
 
         With `refine`, the selected poles are refined by nonlinear least squares on the LSFD model of the stored data
         (:func:`refine_poles`, docs/algorithms.md §3.3): frequency, damping, `freq_std` and `damping_std` are then the
@@ -190,6 +187,7 @@ class Stabilization:
             raise ValueError(f"min_fraction: must be in (0, 1], got {min_fraction}")
         if freqs is not None:
             freqs = real_array(freqs, "freqs")
+        lags = noise_max_lag(noise_lags)
         sel = _core.select_modes(
             self._diagram,
             **_tolerances(tol_freq, tol_damping, tol_mac, levels),
@@ -198,18 +196,18 @@ class Stabilization:
             freqs=freqs,
             uncertainty=bool(uncertainty),
             noise_half_width=NOISE_HALF_WIDTH,
-            noise_max_lag=NOISE_MAX_LAG,
+            noise_max_lag=lags,
         )
         modes = self._result(sel)
-        return self._refined(modes) if flag(refine, "refine") and len(modes) else modes
+        return self._refined(modes, noise_lags) if flag(refine, "refine") and len(modes) else modes
 
-    def _refined(self, modes: ModalResult) -> ModalResult:
+    def _refined(self, modes: ModalResult, noise_lags: int | None = None) -> ModalResult:
         """`modes` with poles, σ and shapes from :func:`refine_poles` on the stored data, or unchanged (and
         ``refined`` False) when there are none or the refinement does not converge."""
         if not self._data:
             return modes
         try:
-            fit = refine_poles(self._data, modes.poles, conjugate=self._lsfd_conjugate)
+            fit = refine_poles(self._data, modes.poles, conjugate=self._lsfd_conjugate, noise_lags=noise_lags)
         except ValueError:
             return replace(modes, refined=np.zeros(len(modes), bool))  # too many modes for the data's lines
         if not fit.converged:

@@ -148,6 +148,7 @@ def obma(
     min_order: int = 1,
     freqs=None,
     refine: bool = True,
+    noise_lags: int | None = None,
     **select_options,
 ):
     """Order-based modal analysis: pLSCF on order functions, then LSFD with complex participation.
@@ -186,6 +187,13 @@ def obma(
         (independent λ and λ* residues; :func:`refine_poles`, docs/algorithms.md §3.3), which removes the bias of
         the linearised pLSCF on heavily damped, overlapping modes; σ is then the refined model's (§3.6). False: the
         cluster medians of the diagram and the pLSCF σ.
+    noise_lags : int, optional
+        Lines (blocks) of an order function further apart than this share no samples, so their noise is
+        uncorrelated: ⌈1/(1 − overlap)⌉ − 1 for blocks that overlap by `overlap` (3 at the default 75 %), as
+        :func:`gearoma.analyze` passes. The σ's line-to-line noise correlation is then estimated up to this lag
+        only, and a smooth misfit of the model (a simulated run-up's sweep and tracking leakage, the same in every
+        noise realisation) no longer counts as correlated noise (docs/algorithms.md §3.6). Default: estimated up
+        to 16 lags.
     **select_options :
         Passed to `Stabilization.select` (tol_freq, tol_damping, tol_mac, levels, min_fraction, uncertainty).
 
@@ -277,7 +285,7 @@ def obma(
     diagram = replace(diagram, _shapes=tuple(s * back if s.size else s for s in diagram._shapes))
     if max_order == "auto":
         diagram = auto_order(diagram, **{k: v for k, v in select_options.items() if k != "uncertainty"})
-    modes = diagram.select(freqs, refine=flag(refine, "refine"), **select_options)
+    modes = diagram.select(freqs, refine=flag(refine, "refine"), noise_lags=noise_lags, **select_options)
     eta, need = sweep_rates(modes, [(f, *sw) for _, f, _, sw in groups if sw is not None])
     modes = replace(modes, sweep_rate=eta, min_duration_s=need)
     fast = np.flatnonzero(eta > MAX_SWEEP_RATE)

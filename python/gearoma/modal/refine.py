@@ -10,9 +10,15 @@ from .. import _core
 from .._validate import choice, flag, integer, real_array
 from ._arrays import complex_array
 
-#: Noise estimate of the refined model's covariance: as the pLSCF uncertainty's (docs/algorithms.md §3.6).
+#: Noise estimate of the uncertainty, of the pLSCF poles and of the refined ones (docs/algorithms.md §3.6):
+#: |residual|² averaged over ±20 lines of each output, line-to-line correlation up to 16 lags (or `noise_lags`).
 NOISE_HALF_WIDTH = 20
 NOISE_MAX_LAG = 16
+
+
+def noise_max_lag(noise_lags) -> int:
+    """The highest lag of the noise correlation estimate: `noise_lags` (checked, >= 0) or NOISE_MAX_LAG."""
+    return NOISE_MAX_LAG if noise_lags is None else integer(noise_lags, "noise_lags", minimum=0)
 
 
 @dataclass(frozen=True)
@@ -50,7 +56,14 @@ class Refinement:
 
 
 def refine_poles(
-    data, poles, *, conjugate: str = "real", residuals: bool = True, max_iter: int = 100, weights=None
+    data,
+    poles,
+    *,
+    conjugate: str = "real",
+    residuals: bool = True,
+    max_iter: int = 100,
+    weights=None,
+    noise_lags: int | None = None,
 ) -> Refinement:
     """Refine `poles` by nonlinear least squares on the LSFD model of `data`, with their covariance.
 
@@ -75,6 +88,12 @@ def refine_poles(
         Most iterations.
     weights : sequence of array_like (n,), optional
         Weight per line of each group.
+    noise_lags : int, optional
+        Lines further apart than this carry uncorrelated noise, >= 0: for order functions from overlapping blocks,
+        ⌈1/(1 − overlap)⌉ − 1 (3 at 75 % overlap), the lags at which two blocks share samples. The line-to-line
+        correlation of the noise is estimated from the residual up to this lag only, so a smooth misfit of the
+        model (which correlates the residual over many lines) does not count as correlated noise. Default: up to
+        16 lags, while the estimate stands above its own noise.
 
     Returns
     -------
@@ -121,7 +140,7 @@ def refine_poles(
         residuals=flag(residuals, "residuals"),
         max_iter=integer(max_iter, "max_iter", minimum=1),
         noise_half_width=NOISE_HALF_WIDTH,
-        noise_max_lag=NOISE_MAX_LAG,
+        noise_max_lag=noise_max_lag(noise_lags),
     )
     return Refinement(
         np.asarray(r.poles),
