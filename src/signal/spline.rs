@@ -463,21 +463,23 @@ mod tests {
         }
     }
 
+    /// Roughly Gaussian, unit variance: the sum of 12 uniforms of a linear congruential sequence, minus 6.
+    fn gaussian(seed: &mut u64) -> f64 {
+        let mut s = 0.0;
+        for _ in 0..12 {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s += (*seed >> 11) as f64 / (1u64 << 53) as f64;
+        }
+        s - 6.0
+    }
+
     #[test]
     fn smoothing_spline_leaves_the_requested_residual_and_beats_interpolation() {
         let n = 200;
         let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.05).collect();
         let truth = |v: f64| (0.7 * v).sin();
         let mut seed = 7u64;
-        let mut noise = || {
-            // Sum of uniforms: roughly Gaussian with std 0.01.
-            let mut s = 0.0;
-            for _ in 0..12 {
-                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                s += (seed >> 11) as f64 / (1u64 << 53) as f64;
-            }
-            0.01 * (s - 6.0)
-        };
+        let mut noise = || 0.01 * gaussian(&mut seed);
         let y: Vec<f64> = x.iter().map(|&v| truth(v) + noise()).collect();
         let smooth = CubicSpline::smoothing(&x, &y, 0.01).unwrap();
         let g = smooth.knot_values();
@@ -515,14 +517,7 @@ mod tests {
         let a = 1000.0 / 60.0 / 90.0;
         let x: Vec<f64> = (60..54_060).map(|k| k as f64 / 60.0).collect();
         let mut seed = 11u64;
-        let mut jitter = || {
-            let mut s = 0.0;
-            for _ in 0..12 {
-                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                s += (seed >> 11) as f64 / (1u64 << 53) as f64;
-            }
-            2e-6 * (s - 6.0)
-        };
+        let mut jitter = || 2e-6 * gaussian(&mut seed);
         let truth: Vec<f64> = x.iter().map(|&v| (2.0 * v / a).sqrt()).collect();
         let y: Vec<f64> = truth.iter().map(|&t| t + jitter()).collect();
         let smooth = CubicSpline::smoothing(&x, &y, 2e-6).unwrap();
