@@ -152,3 +152,21 @@ def test_the_shares_of_the_earlier_rule_are_deprecated_and_unused():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         dataclasses.replace(StudyConfig(), duration=5.0)  # the defaults, carried by replace, do not warn
+
+
+def test_an_identified_mode_is_not_paired_with_a_mode_the_data_cannot_contain():
+    """The soft bench at 200 N·m: a 761.9 Hz axial mode (out of plane: not excited by spur-gear mesh forces)
+    0.05 % below the required 762.3 Hz translational pair. The identified 762.0 Hz mode is the pair's, though the
+    axial mode is nearer; a mode no analysed order crosses takes none either."""
+    from types import SimpleNamespace
+
+    from gearoma.study.closed_loop import Requirement, pair_modes
+
+    def req(f, reason):
+        return Requirement(0, f, 0.047, "x", 1, (), 0.1, -30.0, 0.002, 2.0, reason)
+
+    reqs = (req(761.9, "not excited or not observed"), req(762.3, ""), req(770.0, "not crossed"), req(640.0, ""))
+    ident = SimpleNamespace(freq_hz=np.array([762.0, 769.9]))
+    assert pair_modes(reqs, ident, 0.03) == {1: 0}
+    # Among the modes the data can contain the nearest still wins: here the 640 Hz one is 18 % away.
+    assert pair_modes(reqs[1:2] + reqs[3:], ident, 0.03) == {0: 0}

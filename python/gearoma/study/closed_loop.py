@@ -254,10 +254,19 @@ def requirements(bench, modes, run, analysis, cfg) -> tuple[Requirement, ...]:
     return tuple(out)
 
 
+#: Modes the order functions cannot contain: no analysed order sweeps through them, or their excitation or
+#: observation is zero to rounding. An identified mode is never paired with one of them.
+_ABSENT = ("not crossed", "not excited or not observed")
+
+
 def pair_modes(reqs, ident, tol: float) -> dict[int, int]:
     """Row index in `reqs` → index of the identified mode (of :class:`~gearoma.ModalResult` `ident`) paired with
-    it: one to one, least total relative distance, within `tol` (relative)."""
-    return _pair(np.array([q.freq_hz for q in reqs]), np.asarray(ident.freq_hz, float), tol)
+    it: one to one, least total relative distance, within `tol` (relative), among the model modes the data can
+    contain (not those "not crossed" or "not excited or not observed": an out-of-plane mode 0.05 % from an
+    in-plane pair would otherwise take the pair's identified mode)."""
+    present = [i for i, q in enumerate(reqs) if q.reason not in _ABSENT]
+    pairs = _pair(np.array([reqs[i].freq_hz for i in present]), np.asarray(ident.freq_hz, float), tol)
+    return {present[i]: j for i, j in pairs.items()}
 
 
 def _load_rows(r, cfg) -> list[ClosedLoopRow]:
