@@ -33,7 +33,8 @@ ALL_SENSORS = FOUR_RING_SENSORS
 #: tacho's linear interpolation to 0.03 samples rms, an eight-sample one (0.8 ms at 10 kHz, a slow optical or
 #: magnetic pickup) to 0.002, and either to about 1e-4 with the edge correction (docs/algorithms.md §1). The
 #: Vold–Kalman cases analyse the same run-ups as the first two with the order functions of the carrier-sideband
-#: families estimated jointly (docs/science.md §6).
+#: families estimated jointly, the 8-revolution cases with COT blocks long enough to nearly resolve the carrier
+#: sidebands (0.1975 orders apart; the study's blocks are one revolution) (docs/science.md §6).
 CASES = {
     "default": ("default", 300.0, None, {}),
     "soft": ("soft", 90.0, None, {}),
@@ -41,6 +42,8 @@ CASES = {
     "default, 8-sample tacho edges": ("default", 300.0, 8e-4, {}),
     "soft, Vold-Kalman 0.1 orders": ("soft", 90.0, None, VOLD_KALMAN),
     "default, Vold-Kalman 0.1 orders": ("default", 300.0, None, VOLD_KALMAN),
+    "soft, COT 8-revolution blocks": ("soft", 90.0, None, {"revs_per_block": 8.0}),
+    "default, COT 8-revolution blocks": ("default", 300.0, None, {"revs_per_block": 8.0}),
 }
 
 
