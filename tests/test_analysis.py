@@ -128,3 +128,25 @@ def test_cli_analyze_errors(recording, tmp_path):
     proc = run_cli(str(path.with_suffix(".wav")), "--tacho", "tacho", "--out", str(tmp_path / "o"))
     assert proc.returncode == 2 and "unknown format" in proc.stderr
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("overlap", "method", "lags"),
+    [
+        (0.75, "cot", 3),
+        (0.5, "cot", 1),
+        (0.0, "cot", 0),
+        (0.7, "tvdft", 3),
+        (0.8, "cot", 4),
+        (0.75, "vold_kalman", None),
+    ],
+)
+def test_the_noise_lags_are_the_lags_at_which_blocks_share_samples(overlap, method, lags):
+    """Blocks hop by (1 − overlap) of their length: two blocks d hops apart share samples while d·(1 − overlap) < 1.
+    OBMA estimates the noise correlation only up to that lag (docs/algorithms.md §3.6); Vold–Kalman lines are not
+    blocks."""
+    from gearoma.analysis import AnalysisSettings, _block_lags
+
+    assert _block_lags(AnalysisSettings(overlap=overlap, method=method)) == lags
+    if lags is not None:
+        assert lags * (1 - overlap) < 1 - 1e-9 <= (lags + 1) * (1 - overlap)
