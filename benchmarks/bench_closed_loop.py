@@ -121,12 +121,19 @@ def run(h):
                 for load, (ok, n) in summary.items()
             )
             ok_all = all(n and ok >= 0.9 * n for ok, n in summary.values())
+            # Whose poles and σ the identified modes carry: the refinement is accepted or rejected per load.
+            refined = "; ".join(
+                f"{load:g} N·m {sum(r.refined for r in rows if r.load == load)}/"
+                f"{sum(r.identified for r in rows if r.load == load)}"
+                for load in s.loads
+            )
             h.note(
                 f"{case}: 1-minute load average after the simulation {s.timings.get('load_average', 'not recorded')}"
             )
             h.note(
                 f"**{case}**: required modes identified within 1 % in f and 10 % in ζ: {per_load} — the ≥ 90 % "
-                f"criterion at every load is {'met' if ok_all else 'NOT met'}"
+                f"criterion at every load is {'met' if ok_all else 'NOT met'}; paired modes with refined poles "
+                f"(the others pLSCF's, docs/science.md §6): {refined}"
             )
             h.note("\n\n" + closed_loop_table(s, rows) + "\n")
     h.note(

@@ -92,7 +92,11 @@ def test_rows_cover_every_model_mode_in_the_band_with_a_reason(soft):
             assert r.sweep_rate <= soft.config.max_sweep_rate
             assert r.min_duration_s <= soft.config.duration
         if not r.identified:
-            assert math.isnan(r.freq_error) and math.isnan(r.freq_std)
+            assert math.isnan(r.freq_error) and math.isnan(r.freq_std) and not r.refined
+        else:  # whose poles they are: the refined model's or the pLSCF diagram's, as the identified mode says
+            ident = next(x for x in soft.results if x.load == r.load).analysis.modes
+            j = int(np.argmin(np.abs(ident.freq_hz - r.identified_freq_hz)))
+            assert r.refined == bool(ident.refined[j])
 
 
 @slow

@@ -73,6 +73,10 @@ class ClosedLoopRow:
         none sees it); NaN when not crossed.
     min_duration_s : float
         Run-up length (the same speed profile, stretched) at which η = ``max_sweep_rate``, s.
+    refined : bool
+        The identified frequency, damping and σ are those of the nonlinear refinement on the LSFD model
+        (``ModalResult.refined``, docs/algorithms.md §3.3); False: the pLSCF diagram's (the refinement was not
+        accepted, or no mode was paired), whose σ is the linearised estimator's (§3.6).
 
     Examples
     --------
@@ -100,6 +104,7 @@ class ClosedLoopRow:
     share: float = 0.0
     sweep_rate: float = math.nan
     min_duration_s: float = math.nan
+    refined: bool = False
 
     @property
     def identified(self) -> bool:
@@ -281,6 +286,7 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
             if j is not None
             else (math.nan,) * 4
         )
+        refined = j is not None and bool(ident.refined[j])
         f, z = q.freq_hz, q.damping
         out.append(
             ClosedLoopRow(
@@ -302,6 +308,7 @@ def _load_rows(r, cfg) -> list[ClosedLoopRow]:
                 share=q.share,
                 sweep_rate=q.sweep_rate,
                 min_duration_s=q.min_duration_s,
+                refined=refined,
             )
         )
     return out
@@ -357,6 +364,7 @@ TABLE_HEADER = (
     "needs s",
     "ident. Hz ± σ",
     "ζ % ± σ",
+    "poles",
     "f err %",
     "ζ err %",
     "pass",
@@ -365,7 +373,8 @@ TABLE_HEADER = (
 
 def closed_loop_cells(study, rows=None) -> list[list[str]]:
     """The closed-loop rows as text cells (columns :data:`TABLE_HEADER`): model Hz and ζ %, class, required or why
-    not, η and the needed run-up length (s), the identified Hz ± σ, ζ % ± σ, the errors in % and whether it passed
+    not, η and the needed run-up length (s), the identified Hz ± σ, ζ % ± σ, whose poles they are (``refined`` or
+    ``pLSCF``), the errors in % and whether it passed
     (``yes``; ``NO`` for a required mode that did not; ``–`` for a mode not required)."""
     cfg = study.config
     rows = closed_loop(study) if rows is None else rows
@@ -376,11 +385,12 @@ def closed_loop_cells(study, rows=None) -> list[list[str]]:
             [
                 f"{r.identified_freq_hz:.1f} ± {r.freq_std:.1f}",
                 f"{100 * r.identified_damping:.2f} ± {100 * r.damping_std:.2f}",
+                "refined" if r.refined else "pLSCF",
                 f"{100 * r.freq_error:+.2f}",
                 f"{100 * r.damping_error:+.1f}",
             ]
             if r.identified
-            else ["–"] * 4
+            else ["–"] * 5
         )
         out.append(
             [
