@@ -55,18 +55,32 @@ pub fn pole_std(d: &Diagram, poles: &[PoleRef], opts: &NoiseOptions) -> Result<V
     let Some(state) = d.state.as_deref() else {
         return Ok(vec![None; poles.len()]);
     };
-    // The noise from the residual of the highest order the diagram fitted (kept beyond a truncation): the one with
-    // the least model error in its residual.
-    let Some((top, top_fit)) = state
+    // The noise from the fitted order (kept beyond a truncation) whose output-error residual, corrected for the
+    // coefficients it absorbs, is least: the model that explains the data best. Not simply the highest order: one
+    // well above what the data hold places spurious poles beside the lines, its output error B A⁻¹ − H peaks
+    // there, and σ came out up to 10³ times the Monte Carlo scatter (docs/algorithms.md §3.6).
+    let fitted: Vec<(usize, &Fit)> = state
         .orders
         .iter()
         .enumerate()
-        .rev()
-        .find_map(|(k, o)| o.fit.as_ref().map(|f| (k, f)))
-    else {
+        .filter_map(|(k, o)| o.fit.as_ref().map(|f| (k, f)))
+        .collect();
+    // Every fitted order would cost ten times the rest of σ: a grid of about NOISE_CANDIDATES orders and the top.
+    let step = fitted.len().div_ceil(NOISE_CANDIDATES).max(1);
+    let mut candidates: Vec<(usize, &Fit)> = fitted.iter().copied().step_by(step).collect();
+    if let Some(&last) = fitted.last() {
+        if candidates.last().map(|c| c.0) != Some(last.0) {
+            candidates.push(last);
+        }
+    }
+    let noises: Vec<Noise> = candidates
+        .par_iter()
+        .map(|&(k, f)| Noise::of(state, k, f, opts))
+        .collect();
+    let Some(noise) = noises.into_iter().min_by(|a, b| a.power().total_cmp(&b.power())) else {
         return Ok(vec![None; poles.len()]);
     };
-    let noise = Noise::of(state, top, top_fit, opts);
+    let top = fitted.last().map_or(0, |&(k, _)| k);
     let width = state.orders[top].n + state.extra + 1;
     let lines: Vec<Mat<c64>> = groups(state).map(|(_, g)| line_powers(state, g, width)).collect();
     poles
@@ -82,14 +96,58 @@ pub fn pole_std(d: &Diagram, poles: &[PoleRef], opts: &NoiseOptions) -> Result<V
         .collect()
 }
 
-/// Standard deviations (frequency [Hz], damping ratio) of selected modes: those of each mode's member of the
-/// highest model order: its estimate carries the least model error (docs/algorithms.md §3.6).
+/// Standard deviations (frequency [Hz], damping ratio) of selected modes: for each, the medians over up to
+/// [`STD_MEMBERS`] members spread evenly over the cluster's model orders (the mode's estimate is the cluster's
+/// median). One member's first-order σ can be far off where its root is ill-conditioned: at the highest orders
+/// spurious roots crowd the physical one (docs/algorithms.md §3.6).
 pub fn mode_std(d: &Diagram, modes: &[Selected], opts: &NoiseOptions) -> Result<Vec<Option<(f64, f64)>>> {
-    let top: Vec<PoleRef> = modes
+    let picks: Vec<Vec<PoleRef>> = modes
         .iter()
-        .map(|m| *m.members.iter().max_by_key(|r| r.0).unwrap_or(&m.representative))
+        .map(|m| {
+            let n = m.members.len();
+            if n == 0 {
+                return vec![m.representative];
+            }
+            let k = n.min(STD_MEMBERS);
+            let mut idx: Vec<usize> = (0..k)
+                .map(|i| if k == 1 { n / 2 } else { i * (n - 1) / (k - 1) })
+                .collect();
+            idx.dedup();
+            idx.into_iter().map(|i| m.members[i]).collect()
+        })
         .collect();
-    pole_std(d, &top, opts)
+    let flat: Vec<PoleRef> = picks.iter().flatten().copied().collect();
+    let stds = pole_std(d, &flat, opts)?;
+    let mut at = 0;
+    Ok(picks
+        .iter()
+        .map(|p| {
+            let some: Vec<(f64, f64)> = stds[at..at + p.len()].iter().flatten().copied().collect();
+            at += p.len();
+            (!some.is_empty()).then(|| {
+                (
+                    median(some.iter().map(|v| v.0).collect()),
+                    median(some.iter().map(|v| v.1).collect()),
+                )
+            })
+        })
+        .collect())
+}
+
+/// About how many fitted orders the noise is estimated at, to take the one of least output error.
+const NOISE_CANDIDATES: usize = 8;
+
+/// Most cluster members whose σ a mode's σ is the median of.
+pub const STD_MEMBERS: usize = 5;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 /// z_k^j of every line k of the group `g` (rows) for j < `width` (columns).
@@ -214,6 +272,20 @@ impl Noise {
             .collect();
         let rho = correlation(&resid, &sigma, &weights, opts.max_lag);
         Noise { sigma, rho }
+    }
+
+    /// The mean noise power σ² over every output and line.
+    fn power(&self) -> f64 {
+        let (sum, n) = self
+            .sigma
+            .iter()
+            .flatten()
+            .fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+        if n == 0 {
+            f64::INFINITY
+        } else {
+            sum / n as f64
+        }
     }
 
     /// var x = ½ Re Σ_{k,k′} γ_k γ*_{k′} σ_k σ_{k′} r(k′ − k) for one real quantity's sensitivity `g`
