@@ -13,12 +13,12 @@
 //! var x = ½ Re Σ_{k,k′} γ_k γ*_{k′} E[δH_k δH*_{k′}]. The frequency |λ|/2π and the damping −Re λ/|λ| are linear in
 //! (Re λ, Im λ) to first order.
 //!
-//! The noise: the output-error residual ε = H − B A⁻¹ of the highest order the diagram fitted, |ε|² averaged over ±`half_width` lines of
-//! each output (noise may change with frequency, as that of an order function with the block length) and scaled by
+//! The noise: the output-error residual ε = H − B A⁻¹ of the fitted order whose residual power is least (see
+//! [`pole_std`]), |ε|² averaged over ±`half_width` lines of each output (noise may change with frequency, as that of an order function with the block length) and scaled by
 //! N/(N − p) for the p coefficients each output's fit absorbs; r(d) pooled over outputs from the normalised
 //! residuals, kept while above its own noise floor 2/√(pairs) (overlapping order-tracking blocks correlate
-//! neighbouring lines). Model error shows as residual and inflates σ: the estimate is conservative when even the
-//! highest order cannot represent the data (order functions of a rotating force, whose independent λ and λ*
+//! neighbouring lines). Model error shows as residual and inflates σ: the estimate is conservative when no order
+//! represents the data (order functions of a rotating force, whose independent λ and λ*
 //! residues a real-coefficient numerator only approximates).
 
 use crate::error::Result;

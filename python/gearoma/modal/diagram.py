@@ -174,8 +174,9 @@ class Stabilization:
         within `pick_tol` (relative) of it, one per order; if there are none, the poles of any label.
 
         Frequency and damping are the cluster medians, `spread` their standard deviations over the cluster; with
-        `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the cluster's member of the
-        highest model order (docs/algorithms.md §3.6); `noise_lags` (optional) is the lag beyond which the lines'
+        `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the cluster: the median over
+        up to 5 members spread over its model orders, with the noise from the fitted order of least output error
+        (docs/algorithms.md §3.6); `noise_lags` (optional) is the lag beyond which the lines'
         noise is uncorrelated (:func:`gearoma.obma`). Shapes come from an LSFD on the stored data (with residuals).
 
         With `refine`, the selected poles are refined by nonlinear least squares on the LSFD model of the stored data

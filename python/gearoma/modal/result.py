@@ -138,8 +138,9 @@ class ModalResult:
         Participation factors of the representative poles.
     freq_std, damping_std : ndarray (n_modes,)
         Standard deviation from the noise on the data, Hz and ratio: first-order propagation of the noise, estimated
-        from the fit's residuals, through the pLSCF estimate of the cluster's member of the highest model order
-        (lower orders carry model error, which inflates the residual). NaN for LSCE diagrams (no covariance).
+        from the residual of the fitted order of least output error, through the pLSCF estimate: the median over up
+        to 5 cluster members spread over the model orders (docs/algorithms.md §3.6); with ``refined``, the refined
+        model's. NaN for LSCE diagrams (no covariance).
     sweep_rate : ndarray (n_modes,)
         η = (df/dt)/(2ζf)² of the fastest order function through each mode (order-based analysis; quasi-stationary
         up to 0.1). NaN for FRFs and for order functions without times.
