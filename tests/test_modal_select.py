@@ -80,9 +80,13 @@ def _scatter(runs, truth_hz):
     return est.std(axis=0, ddof=1), np.sqrt((rep**2).mean(axis=0))
 
 
-def test_reported_sigma_agrees_with_the_scatter_over_noisy_frfs():
+@pytest.mark.parametrize("max_order", [40, 100])
+def test_reported_sigma_agrees_with_the_scatter_over_noisy_frfs(max_order):
     """40 draws of white complex noise (5 % of the mean |H|) on 1001 lines: for every mode, the reported σ of f and ζ
-    lies within the 99 % χ² bounds of the scatter of the automatic selection's estimates."""
+    lies within the 99 % χ² bounds of the scatter of the automatic selection's estimates; also fitted up to order
+    100, 2.5× what the 9 modes need (an order `max_order="auto"` may reach), where, before the noise came from the
+    order of least output error and σ from the median over cluster members, the highest order's spurious poles
+    beside the lines put σ at 2–2700× the scatter (docs/algorithms.md §3.6)."""
     f, h, m = frf_case(n_lines=1001)
     f, h = f[1:], h[..., 1:]
     n_draws, level = 40, 0.05 * np.abs(h).mean()
@@ -90,26 +94,7 @@ def test_reported_sigma_agrees_with_the_scatter_over_noisy_frfs():
     for i in range(n_draws):
         rng = np.random.default_rng(100 + i)
         noisy = h + level * (rng.standard_normal(h.shape) + 1j * rng.standard_normal(h.shape)) / np.sqrt(2)
-        runs.append(gearoma.plscf(f, noisy, max_order=40, min_order=20).select())
-    sample, reported = _scatter(runs, m.freq_hz)
-    lo, hi = _ratio_bounds(n_draws)
-    ratio = reported / sample
-    assert np.all((ratio > lo) & (ratio < hi)), np.round(ratio, 2)
-
-
-def test_reported_sigma_agrees_with_the_scatter_at_a_model_order_well_above_the_data():
-    """The same draws fitted up to order 100, 2.5× what the 9 modes need (the order `max_order="auto"` may reach):
-    σ within the same χ² bounds. Before the noise came from the order whose output error is least and σ from
-    the median over cluster members, the highest order's spurious poles beside the lines put σ at 2–2700× the
-    scatter (docs/algorithms.md §3.6)."""
-    f, h, m = frf_case(n_lines=1001)
-    f, h = f[1:], h[..., 1:]
-    n_draws, level = 40, 0.05 * np.abs(h).mean()
-    runs = []
-    for i in range(n_draws):
-        rng = np.random.default_rng(100 + i)
-        noisy = h + level * (rng.standard_normal(h.shape) + 1j * rng.standard_normal(h.shape)) / np.sqrt(2)
-        runs.append(gearoma.plscf(f, noisy, max_order=100, min_order=20).select())
+        runs.append(gearoma.plscf(f, noisy, max_order=max_order, min_order=20).select())
     sample, reported = _scatter(runs, m.freq_hz)
     lo, hi = _ratio_bounds(n_draws)
     ratio = reported / sample
