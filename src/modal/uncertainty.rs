@@ -14,12 +14,12 @@
 //! (Re λ, Im λ) to first order.
 //!
 //! The noise: the output-error residual ε = H − B A⁻¹ of the fitted order whose residual power is least (see
-//! [`pole_std`]), |ε|² averaged over ±`half_width` lines of each output (noise may change with frequency, as that of an order function with the block length) and scaled by
-//! N/(N − p) for the p coefficients each output's fit absorbs; r(d) pooled over outputs from the normalised
-//! residuals, kept while above its own noise floor 2/√(pairs) (overlapping order-tracking blocks correlate
-//! neighbouring lines). Model error shows as residual and inflates σ: the estimate is conservative when no order
-//! represents the data (order functions of a rotating force, whose independent λ and λ*
-//! residues a real-coefficient numerator only approximates).
+//! [`pole_std`]), |ε|² averaged over ±`half_width` lines of each output (noise may change with frequency, as that
+//! of an order function with the block length) and scaled by N/(N − p) for the p coefficients each output's fit
+//! absorbs; r(d) pooled over outputs from the normalised residuals, kept while above its own noise floor
+//! 2/√(pairs) (overlapping order-tracking blocks correlate neighbouring lines). Model error shows as residual and
+//! inflates σ: the estimate is conservative when no order represents the data (order functions of a rotating
+//! force, whose independent λ and λ* residues a real-coefficient numerator only approximates).
 
 use crate::error::Result;
 use crate::modal::data::Group;
@@ -138,7 +138,7 @@ pub fn mode_std(d: &Diagram, modes: &[Selected], opts: &NoiseOptions) -> Result<
 const NOISE_CANDIDATES: usize = 8;
 
 /// Most cluster members whose σ a mode's σ is the median of.
-pub const STD_MEMBERS: usize = 5;
+const STD_MEMBERS: usize = 5;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
