@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import pickle
+import time
 
 import numpy as np
 import pytest
@@ -133,6 +134,16 @@ def test_analyze_many_on_the_cluster_equals_local_and_reports_bad_files(client, 
         remote.modes(1)
 
 
+def _held_keys(client, within_s: float) -> dict:
+    """Keys each worker holds, read again until none holds any or `within_s` seconds have passed."""
+    deadline = time.monotonic() + within_s
+    while True:
+        held = client.run(lambda dask_worker: len(dask_worker.data))
+        if not any(held.values()) or time.monotonic() > deadline:
+            return held
+        time.sleep(0.1)
+
+
 def test_analyze_many_with_out_dir_writes_each_result_and_keeps_none_in_memory(client, tmp_path):
     paths = recording_files(tmp_path, 4)
     in_memory = gearoma.analyze_many(paths, progress=False, **ANALYSIS)
@@ -145,8 +156,10 @@ def test_analyze_many_with_out_dir_writes_each_result_and_keeps_none_in_memory(c
     for i in range(len(paths)):
         assert_modes_equal(batch.modes(i), in_memory.modes(i))
         assert doc["entries"][i]["freq_hz"] == [float(f) for f in in_memory.modes(i).freq_hz]
-    # Each task's result left the cluster once gathered: no worker keeps an analysis.
-    assert client.run(lambda dask_worker: len(dask_worker.data)) == {w: 0 for w in client.scheduler_info()["workers"]}
+    # Each task's result left the cluster once gathered: no worker keeps an analysis. Workers drop a gathered key
+    # when the scheduler's release reaches them, asynchronously: on a loaded machine that can lag the gather, so
+    # the count is read until it is zero or 30 s have passed.
+    assert _held_keys(client, within_s=30.0) == {w: 0 for w in client.scheduler_info()["workers"]}
     reread = gearoma.AnalysisBatch.load(tmp_path / "out")
     assert reread.entries == batch.entries
     assert_modes_equal(reread.modes(3), in_memory.modes(3))
