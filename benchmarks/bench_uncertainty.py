@@ -3,7 +3,9 @@
 sensors; per draw independent white sensor noise at a fraction of each accelerometer's rms, the recording
 re-tracked and analysed (``analyze``: COT, OBMA with the refinement). The σ of each draw comes with the noise
 correlation limited to the blocks' overlap (``noise_lags=3``, what ``analyze`` passes) and, from the same order
-functions, estimated up to 16 lags (``noise_lags=None``, before). ``python benchmarks/run.py --only uncertainty``.
+functions, estimated up to 16 lags (``noise_lags=None``, before); and the pLSCF estimate without the refinement
+(``refine=False``, what the closed loop falls back to), its σ against its own scatter.
+``python benchmarks/run.py --only uncertainty``.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ LEVELS = ((0.1, 100), (0.03, 40), (0.01, 40))
 
 
 def draws(rec, orders, ref_hz, noise: float, n: int):
-    """Per draw and mode found in every draw: (f, ζ, σ_f, σ_ζ with noise_lags=3, σ_f, σ_ζ with 16 lags)."""
+    """Per draw and mode found in every draw: (f, ζ, σ_f, σ_ζ with noise_lags=3, σ_f, σ_ζ with 16 lags, and the
+    pLSCF estimate without the refinement: f, ζ, σ_f, σ_ζ with noise_lags=3)."""
     accel = [i for i, name in enumerate(rec.names) if name != "tacho"]
     out = []
     for i in range(n):
@@ -44,15 +47,30 @@ def draws(rec, orders, ref_hz, noise: float, n: int):
                 tol_mac=0.1,
                 freqs=a.modes.freq_hz,
             )
-        out.append((a.modes, old))
-    found = [f0 for f0 in ref_hz if all(np.min(np.abs(m.freq_hz / f0 - 1)) < 0.01 for m, _ in out)]
+            _, diagram = gearoma.obma(
+                list(a.obma_inputs),
+                max_order=a.stabilization.orders.max().item(),
+                band=a.settings.band,
+                compensate=False,
+                tol_mac=0.1,
+                freqs=a.modes.freq_hz,
+                refine=False,
+                noise_lags=3,
+            )
+        out.append((a.modes, old, diagram))
+    found = [f0 for f0 in ref_hz if all(np.min(np.abs(m.freq_hz / f0 - 1)) < 0.01 for m, _, _ in out)]
     rows = []
-    for m, old in out:
+    for m, old, d in out:
         j = [int(np.argmin(np.abs(m.freq_hz - f0))) for f0 in found]
         k = [int(np.argmin(np.abs(old.freq_hz - m.freq_hz[i]))) for i in j]
+        q = [int(np.argmin(np.abs(d.freq_hz - m.freq_hz[i]))) for i in j]
         rows.append(
             np.column_stack(
-                [m.freq_hz[j], m.damping[j], m.freq_std[j], m.damping_std[j], old.freq_std[k], old.damping_std[k]]
+                [
+                    *(m.freq_hz[j], m.damping[j], m.freq_std[j], m.damping_std[j]),
+                    *(old.freq_std[k], old.damping_std[k]),
+                    *(d.freq_hz[q], d.damping[q], d.freq_std[q], d.damping_std[q]),
+                ]
             )
         )
     return np.array(found), np.array(rows)
@@ -68,23 +86,31 @@ def run(h):
     h.note(f"1-minute load average at the start: {load_average()}")
     table = [
         "| noise | draws | mode | σ_f/scatter (noise_lags=3) | σ_ζ/scatter (noise_lags=3) | σ_f/scatter (16 lags) "
-        "| σ_ζ/scatter (16 lags) | scatter of f | scatter of ζ |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| σ_ζ/scatter (16 lags) | scatter of f | scatter of ζ | pLSCF σ_f/scatter | pLSCF σ_ζ/scatter |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for noise, n in LEVELS[:1] if h.quick else LEVELS:
         t0 = time.perf_counter()
         found, est = draws(rec, orders, ref.freq_hz, noise, 20 if h.quick else n)
         per_draw = (time.perf_counter() - t0) / est.shape[0]
         h.rows.append(
-            _row(f"{noise:.0%} sensor noise, {est.shape[0]} draws", "analyze + obma (16 lags), per draw", per_draw)
+            _row(
+                f"{noise:.0%} sensor noise, {est.shape[0]} draws",
+                "analyze + obma (16 lags) + obma (pLSCF), per draw",
+                per_draw,
+            )
         )
         scatter = est[:, :, :2].std(axis=0, ddof=1)
-        rms = np.sqrt((est[:, :, 2:] ** 2).mean(axis=0))
+        rms = np.sqrt((est[:, :, 2:6] ** 2).mean(axis=0))
+        # The pLSCF estimate (refine=False): its own scatter against its own σ.
+        p_scatter = est[:, :, 6:8].std(axis=0, ddof=1)
+        p_rms = np.sqrt((est[:, :, 8:10] ** 2).mean(axis=0))
         for i, f0 in enumerate(found):
             r = rms[i] / np.tile(scatter[i], 2)
+            rp = p_rms[i] / p_scatter[i]
             table.append(
                 f"| {noise:.0%} | {est.shape[0]} | {f0:.1f} Hz | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {r[3]:.2f} "
-                f"| {scatter[i, 0]:.3f} Hz | {100 * scatter[i, 1]:.4f} % |"
+                f"| {scatter[i, 0]:.3f} Hz | {100 * scatter[i, 1]:.4f} % | {rp[0]:.2f} | {rp[1]:.2f} |"
             )
     h.note("\n\n" + "\n".join(table) + "\n")
     h.note(
