@@ -39,7 +39,7 @@ def draws(rec, orders, ref_hz, noise: float, n: int):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             a = gearoma.analyze(replace(rec, data=data), orders=orders)
-            _, old = gearoma.obma(
+            stab, old = gearoma.obma(
                 list(a.obma_inputs),
                 max_order=a.stabilization.orders.max().item(),
                 band=a.settings.band,
@@ -47,16 +47,8 @@ def draws(rec, orders, ref_hz, noise: float, n: int):
                 tol_mac=0.1,
                 freqs=a.modes.freq_hz,
             )
-            _, diagram = gearoma.obma(
-                list(a.obma_inputs),
-                max_order=a.stabilization.orders.max().item(),
-                band=a.settings.band,
-                compensate=False,
-                tol_mac=0.1,
-                freqs=a.modes.freq_hz,
-                refine=False,
-                noise_lags=3,
-            )
+            # The pLSCF estimate from the same diagram, without the refinement.
+            diagram = stab.select(a.modes.freq_hz, tol_mac=0.1, refine=False, noise_lags=3)
         out.append((a.modes, old, diagram))
     found = [f0 for f0 in ref_hz if all(np.min(np.abs(m.freq_hz / f0 - 1)) < 0.01 for m, _, _ in out)]
     rows = []
@@ -96,7 +88,7 @@ def run(h):
         h.rows.append(
             _row(
                 f"{noise:.0%} sensor noise, {est.shape[0]} draws",
-                "analyze + obma (16 lags) + obma (pLSCF), per draw",
+                "analyze + obma (16 lags) + pLSCF selection, per draw",
                 per_draw,
             )
         )
