@@ -311,6 +311,31 @@ def refine_poles(
     noise_half_width: int,
     noise_max_lag: int,
 ) -> Refinement: ...
+@final
+class BandRefinement:
+    """Poles refined band by band (the fallback of the joint refinement, see Stabilization.select)."""
+
+    @property
+    def poles(self) -> _C128: ...
+    @property
+    def refined(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def freq_std(self) -> _F64: ...
+    @property
+    def damping_std(self) -> _F64: ...
+    @property
+    def bands(self) -> list[list[int]]: ...
+
+def refine_bands(
+    groups: list[tuple[_F64, _C128, _F64 | None]],
+    poles: _C128,
+    *,
+    conjugate: str,
+    residuals: bool,
+    max_iter: int,
+    noise_half_width: int,
+    noise_max_lag: int,
+) -> BandRefinement: ...
 
 # --- selection (src/py/selection.rs) ---
 

@@ -235,7 +235,8 @@ fn admissible(theta: &[f64]) -> bool {
             .all(|(i, a)| p[..i].iter().all(|b| (a - b).norm() > 1e-9 * a.norm()))
 }
 
-fn check(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Result<()> {
+/// Refuse inputs [`refine`] (and [`crate::modal::refine_bands`]) cannot take, naming the argument.
+pub(super) fn check(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions) -> Result<()> {
     if groups.is_empty() {
         return Err(Error::arg("data", "must hold at least one (freq_hz, frf) group"));
     }
@@ -602,7 +603,7 @@ fn covariance(problems: &[GroupProblem], ev: &Eval, np: usize, opts: &RefineOpti
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// Three heavily damped, overlapping modes (810/895/933 Hz, ζ 9–10 %) with independent λ and λ* residues
@@ -651,7 +652,7 @@ mod tests {
     }
 
     /// Standard normal numbers from a fixed seed (xorshift and Box–Muller).
-    struct Normal(u64);
+    pub(crate) struct Normal(pub(crate) u64);
 
     impl Normal {
         fn uniform(&mut self) -> f64 {
@@ -661,7 +662,7 @@ mod tests {
             ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
         }
 
-        fn next(&mut self) -> f64 {
+        pub(crate) fn next(&mut self) -> f64 {
             let (u, v) = (self.uniform(), self.uniform());
             (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
         }

@@ -3,8 +3,9 @@
 use super::convert::{array_to_numpy, numpy_to_array2, numpy_to_array3, numpy_to_vec, vec_to_numpy};
 use super::detached;
 use crate::modal::{
-    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, refine as core_refine, Diagram, FrfSet, GroupData,
-    NoiseOptions, PlscfOptions, RefineGroup, RefineOptions,
+    lsce as core_lsce, lsfd as core_lsfd, plscf as core_plscf, refine as core_refine,
+    refine_bands as core_refine_bands, Diagram, FrfSet, GroupData, NoiseOptions, PlscfOptions, RefineGroup,
+    RefineOptions,
 };
 use crate::named::parse;
 use numpy::{Complex64, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
@@ -204,51 +205,37 @@ pub(crate) struct PyRefinement {
     cov: Py<PyArray2<f64>>,
 }
 
-/// Nonlinear least-squares refinement of `poles` [rad/s] on the LSFD model of `groups` ((freq_hz (n,), data
-/// (n_rows, n), weights (n,) or None) per group), with the covariance of the refined poles.
-#[pyfunction]
-#[pyo3(signature = (groups, poles, *, conjugate, residuals, max_iter, noise_half_width, noise_max_lag))]
-#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
-#[allow(clippy::type_complexity)] // the groups as Python gives them
-fn refine_poles(
-    py: Python<'_>,
-    groups: Vec<(
-        PyReadonlyArray1<'_, f64>,
-        PyReadonlyArray2<'_, Complex64>,
-        Option<PyReadonlyArray1<'_, f64>>,
-    )>,
-    poles: PyReadonlyArray1<'_, Complex64>,
-    conjugate: &str,
-    residuals: bool,
-    max_iter: usize,
-    noise_half_width: usize,
-    noise_max_lag: usize,
-) -> PyResult<PyRefinement> {
-    let owned: Vec<(Vec<f64>, Vec<Complex64>, usize, Option<Vec<f64>>)> = groups
-        .iter()
-        .map(|(f, d, w)| {
-            let d = numpy_to_array2(d);
-            let rows = d.nrows();
-            (
-                numpy_to_vec(f),
-                d.into_raw_vec_and_offset().0,
-                rows,
-                w.as_ref().map(numpy_to_vec),
-            )
-        })
-        .collect();
-    let p = numpy_to_vec(&poles);
-    let opts = RefineOptions {
-        conjugate: parse("conjugate", conjugate)?,
-        residuals,
-        max_iter,
-        noise: NoiseOptions {
-            half_width: noise_half_width,
-            max_lag: noise_max_lag,
-        },
-    };
-    let r = detached(py, move || {
-        let gs: Vec<RefineGroup> = owned
+/// The groups of the refinements as Python gives them: (freq_hz (n,), data (n_rows, n), weights (n,) or None).
+type PyRefineGroups<'py> = Vec<(
+    PyReadonlyArray1<'py, f64>,
+    PyReadonlyArray2<'py, Complex64>,
+    Option<PyReadonlyArray1<'py, f64>>,
+)>;
+
+/// Owned copies of the groups (freq_hz, data row-major, n_rows, weights), to leave the GIL with.
+struct OwnedGroups(Vec<(Vec<f64>, Vec<Complex64>, usize, Option<Vec<f64>>)>);
+
+impl OwnedGroups {
+    fn new(groups: &PyRefineGroups<'_>) -> Self {
+        OwnedGroups(
+            groups
+                .iter()
+                .map(|(f, d, w)| {
+                    let d = numpy_to_array2(d);
+                    let rows = d.nrows();
+                    (
+                        numpy_to_vec(f),
+                        d.into_raw_vec_and_offset().0,
+                        rows,
+                        w.as_ref().map(numpy_to_vec),
+                    )
+                })
+                .collect(),
+        )
+    }
+
+    fn groups(&self) -> Vec<RefineGroup<'_>> {
+        self.0
             .iter()
             .map(|(f, d, rows, w)| RefineGroup {
                 freq_hz: f,
@@ -256,9 +243,47 @@ fn refine_poles(
                 n_rows: *rows,
                 weights: w.as_deref(),
             })
-            .collect();
-        core_refine(&gs, &p, &opts)
-    })?;
+            .collect()
+    }
+}
+
+fn refine_options(
+    conjugate: &str,
+    residuals: bool,
+    max_iter: usize,
+    noise_half_width: usize,
+    noise_max_lag: usize,
+) -> PyResult<RefineOptions> {
+    Ok(RefineOptions {
+        conjugate: parse("conjugate", conjugate)?,
+        residuals,
+        max_iter,
+        noise: NoiseOptions {
+            half_width: noise_half_width,
+            max_lag: noise_max_lag,
+        },
+    })
+}
+
+/// Nonlinear least-squares refinement of `poles` [rad/s] on the LSFD model of `groups` ((freq_hz (n,), data
+/// (n_rows, n), weights (n,) or None) per group), with the covariance of the refined poles.
+#[pyfunction]
+#[pyo3(signature = (groups, poles, *, conjugate, residuals, max_iter, noise_half_width, noise_max_lag))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
+fn refine_poles(
+    py: Python<'_>,
+    groups: PyRefineGroups<'_>,
+    poles: PyReadonlyArray1<'_, Complex64>,
+    conjugate: &str,
+    residuals: bool,
+    max_iter: usize,
+    noise_half_width: usize,
+    noise_max_lag: usize,
+) -> PyResult<PyRefinement> {
+    let owned = OwnedGroups::new(&groups);
+    let p = numpy_to_vec(&poles);
+    let opts = refine_options(conjugate, residuals, max_iter, noise_half_width, noise_max_lag)?;
+    let r = detached(py, move || core_refine(&owned.groups(), &p, &opts))?;
     let np = 2 * r.poles.len();
     Ok(PyRefinement {
         poles: vec_to_numpy(py, r.poles),
@@ -275,9 +300,50 @@ fn refine_poles(
     })
 }
 
+/// Poles refined band by band: `poles` [rad/s] (the start where not `refined`), `refined` per mode, `freq_std`
+/// [Hz] and `damping_std` (NaN where not refined), `bands` (the modes of each band).
+#[pyclass(frozen, get_all, name = "BandRefinement", module = "gearoma._core")]
+pub(crate) struct PyBandRefinement {
+    poles: Py<PyArray1<Complex64>>,
+    refined: Py<PyArray1<bool>>,
+    freq_std: Py<PyArray1<f64>>,
+    damping_std: Py<PyArray1<f64>>,
+    bands: Vec<Vec<usize>>,
+}
+
+/// Band-by-band refinement of `poles` [rad/s] on the LSFD model of `groups` (as `refine_poles`), the fallback
+/// where the joint refinement is rejected.
+#[pyfunction]
+#[pyo3(signature = (groups, poles, *, conjugate, residuals, max_iter, noise_half_width, noise_max_lag))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call, one to one
+fn refine_bands(
+    py: Python<'_>,
+    groups: PyRefineGroups<'_>,
+    poles: PyReadonlyArray1<'_, Complex64>,
+    conjugate: &str,
+    residuals: bool,
+    max_iter: usize,
+    noise_half_width: usize,
+    noise_max_lag: usize,
+) -> PyResult<PyBandRefinement> {
+    let owned = OwnedGroups::new(&groups);
+    let p = numpy_to_vec(&poles);
+    let opts = refine_options(conjugate, residuals, max_iter, noise_half_width, noise_max_lag)?;
+    let r = detached(py, move || core_refine_bands(&owned.groups(), &p, &opts))?;
+    Ok(PyBandRefinement {
+        poles: vec_to_numpy(py, r.poles),
+        refined: vec_to_numpy(py, r.refined),
+        freq_std: vec_to_numpy(py, r.freq_std),
+        damping_std: vec_to_numpy(py, r.damping_std),
+        bands: r.bands,
+    })
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRefinement>()?;
     m.add_function(wrap_pyfunction!(refine_poles, m)?)?;
+    m.add_class::<PyBandRefinement>()?;
+    m.add_function(wrap_pyfunction!(refine_bands, m)?)?;
     m.add_class::<PyFrfGroup>()?;
     m.add_class::<PyDiagram>()?;
     m.add_class::<PyResidues>()?;

@@ -11,7 +11,7 @@ import numpy as np
 from .. import _core
 from .._validate import flag, integer, real_array, real_scalar
 from ._arrays import unit_max
-from .refine import NOISE_HALF_WIDTH, noise_max_lag, refine_poles
+from .refine import NOISE_HALF_WIDTH, _refine_in_bands, noise_max_lag, refine_poles
 from .result import ModalResult, lsfd
 
 LETTERS = "ofdvs"  # new/unstable, frequency, frequency+damping, frequency+vector, all three
@@ -181,8 +181,11 @@ class Stabilization:
 
         With `refine`, the selected poles are refined by nonlinear least squares on the LSFD model of the stored data
         (:func:`refine_poles`, docs/algorithms.md §3.3): frequency, damping, `freq_std` and `damping_std` are then the
-        refined model's, and the shapes its residues. When the refinement does not converge the pLSCF result stays
-        (`refined` False).
+        refined model's, and the shapes its residues. Where that joint fit is rejected (a pole leaves: a spurious
+        pole of the selection has nothing to fit), the modes are refined band by band (groups of modes within two
+        half-power half-widths of each other, each on its own lines after the other modes' LSFD terms are
+        subtracted), and a band is kept only where a fit on a narrower band agrees; the modes of the other bands
+        keep the pLSCF result. `refined` says which modes were refined.
         """
         if not (0 < real_scalar(min_fraction, "min_fraction") <= 1):
             raise ValueError(f"min_fraction: must be in (0, 1], got {min_fraction}")
@@ -203,26 +206,35 @@ class Stabilization:
         return self._refined(modes, noise_lags) if flag(refine, "refine") and len(modes) else modes
 
     def _refined(self, modes: ModalResult, noise_lags: int | None = None) -> ModalResult:
-        """`modes` with poles, σ and shapes from :func:`refine_poles` on the stored data, or unchanged (and
-        ``refined`` False) when there are none or the refinement does not converge."""
+        """`modes` with poles, σ and shapes from :func:`refine_poles` on the stored data; where that joint fit is
+        rejected, from the band-by-band refinement (docs/algorithms.md §3.3) for the bands it accepts; ``refined``
+        says which modes were refined."""
         if not self._data:
             return modes
+        conj = self._lsfd_conjugate
         try:
-            fit = refine_poles(self._data, modes.poles, conjugate=self._lsfd_conjugate, noise_lags=noise_lags)
-        except ValueError:
-            return replace(modes, refined=np.zeros(len(modes), bool))  # too many modes for the data's lines
-        if not fit.converged:
-            return replace(modes, refined=np.zeros(len(modes), bool))
-        lam = fit.poles
+            fit = refine_poles(self._data, modes.poles, conjugate=conj, noise_lags=noise_lags)
+        except ValueError:  # too many modes for the data's lines together: band by band
+            fit = None
+        if fit is not None and fit.converged:
+            lam, fstd, zstd, done = fit.poles, fit.freq_std, fit.damping_std, np.ones(len(modes), bool)
+        else:
+            bands = _refine_in_bands(self._data, modes.poles, conjugate=conj, noise_lags=noise_lags)
+            done = np.asarray(bands.refined, bool)
+            if not done.any():
+                return replace(modes, refined=done)
+            lam = np.asarray(bands.poles)
+            fstd = np.where(done, bands.freq_std, modes.freq_std)
+            zstd = np.where(done, bands.damping_std, modes.damping_std)
         shapes = self._lsfd_shapes(lam)
         return replace(
             modes,
-            freq_hz=np.abs(lam) / (2 * np.pi),
-            damping=-lam.real / np.abs(lam),
-            freq_std=fit.freq_std,
-            damping_std=fit.damping_std,
+            freq_hz=np.where(done, np.abs(lam) / (2 * np.pi), modes.freq_hz),
+            damping=np.where(done, -lam.real / np.abs(lam), modes.damping),
+            freq_std=fstd,
+            damping_std=zstd,
             shapes=modes.shapes if shapes is None else shapes,
-            refined=np.ones(len(modes), bool),
+            refined=done,
         )
 
     def _result(self, sel) -> ModalResult:

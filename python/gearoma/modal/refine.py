@@ -118,20 +118,7 @@ def refine_poles(
     >>> fit.converged, fit.freq_hz.round(4).tolist(), (100 * fit.damping).round(4).tolist()
     (True, [100.0, 112.0], [8.0, 9.0])
     """
-    if isinstance(data, (str, bytes)) or not isinstance(data, (list, tuple)):
-        raise TypeError(f"data: expected a sequence of (freq_hz, frf) groups, got {type(data).__name__}")
-    if weights is not None and (not isinstance(weights, (list, tuple)) or len(weights) != len(data)):
-        raise ValueError("weights: must give one array per group of data")
-    groups = []
-    for i, g in enumerate(data):
-        if not isinstance(g, (list, tuple)) or len(g) != 2:
-            raise TypeError(f"data[{i}]: expected a (freq_hz, frf) pair")
-        f = real_array(g[0], f"data[{i}] freq_hz")
-        h = complex_array(g[1], f"data[{i}] frf", (2, 3))
-        if h.shape[-1] != f.size:
-            raise ValueError(f"data[{i}] frf: has {h.shape[-1]} lines but freq_hz has {f.size}")
-        w = None if weights is None else real_array(weights[i], f"weights[{i}]")
-        groups.append((f, np.ascontiguousarray(h.reshape(-1, f.size), dtype=complex), w))
+    groups = _groups(data, weights)
     lam = complex_array(poles, "poles", (1,)).astype(complex)
     r = _core.refine_poles(
         groups,
@@ -151,4 +138,39 @@ def refine_poles(
         np.asarray(r.freq_std),
         np.asarray(r.damping_std),
         np.asarray(r.cov),
+    )
+
+
+def _groups(data, weights=None) -> list:
+    """`data` (and `weights`) of :func:`refine_poles` checked, as the core's (freq_hz, rows × lines, weights)."""
+    if isinstance(data, (str, bytes)) or not isinstance(data, (list, tuple)):
+        raise TypeError(f"data: expected a sequence of (freq_hz, frf) groups, got {type(data).__name__}")
+    if weights is not None and (not isinstance(weights, (list, tuple)) or len(weights) != len(data)):
+        raise ValueError("weights: must give one array per group of data")
+    groups = []
+    for i, g in enumerate(data):
+        if not isinstance(g, (list, tuple)) or len(g) != 2:
+            raise TypeError(f"data[{i}]: expected a (freq_hz, frf) pair")
+        f = real_array(g[0], f"data[{i}] freq_hz")
+        h = complex_array(g[1], f"data[{i}] frf", (2, 3))
+        if h.shape[-1] != f.size:
+            raise ValueError(f"data[{i}] frf: has {h.shape[-1]} lines but freq_hz has {f.size}")
+        w = None if weights is None else real_array(weights[i], f"weights[{i}]")
+        groups.append((f, np.ascontiguousarray(h.reshape(-1, f.size), dtype=complex), w))
+    return groups
+
+
+def _refine_in_bands(data, poles, *, conjugate: str = "real", noise_lags: int | None = None):
+    """The band-by-band refinement, the fallback of `Stabilization.select(refine=True)` where the joint one is
+    rejected (docs/algorithms.md §3.3): the core's BandRefinement (poles rad/s, `refined` per mode, `freq_std` Hz,
+    `damping_std`, NaN where not refined). `data` and the options as :func:`refine_poles`."""
+    lam = complex_array(poles, "poles", (1,)).astype(complex)
+    return _core.refine_bands(
+        _groups(data),
+        np.ascontiguousarray(lam),
+        conjugate=choice(conjugate, "conjugate"),
+        residuals=True,
+        max_iter=100,
+        noise_half_width=NOISE_HALF_WIDTH,
+        noise_max_lag=noise_max_lag(noise_lags),
     )
