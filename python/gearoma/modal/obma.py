@@ -185,8 +185,9 @@ def obma(
     refine : bool
         True (default): refine the selected poles by nonlinear least squares on the LSFD model of the order functions
         (independent λ and λ* residues; :func:`refine_poles`, docs/algorithms.md §3.3), which removes the bias of
-        the linearised pLSCF on heavily damped, overlapping modes; σ is then the refined model's (§3.6). False: the
-        cluster medians of the diagram and the pLSCF σ.
+        the linearised pLSCF on heavily damped, overlapping modes; σ is then the refined model's (§3.6). Where the
+        joint fit of all poles is rejected, band by band (`Stabilization.select`); ``ModalResult.refined`` says
+        which modes were refined. False: the cluster medians of the diagram and the pLSCF σ.
     noise_lags : int, optional
         Lines (blocks) of an order function further apart than this share no samples, so their noise is
         uncorrelated: ⌈1/(1 − overlap)⌉ − 1 for blocks that overlap by `overlap` (3 at the default 75 %), as

@@ -148,9 +148,10 @@ class ModalResult:
         Run-up length at which η would be 0.1 with the same speed profile, stretched: duration × η/0.1, s.
         The last four default to NaN (unknown) when a result is built by hand.
     refined : ndarray of bool (n_modes,)
-        True where frequency, damping, σ and shape come from the nonlinear least-squares refinement of the poles on
-        the LSFD model (``select(refine=True)``, :func:`gearoma.obma`'s default; docs/algorithms.md §3.3): σ is
-        then the refined model's (§3.6). False (the default) for the cluster medians of the diagram.
+        True where frequency, damping and σ come from the nonlinear least-squares refinement of the poles on the
+        LSFD model (``select(refine=True)``, :func:`gearoma.obma`'s default; docs/algorithms.md §3.3): of all modes
+        jointly, or, where that fit is rejected, of the mode's band; σ is then the refined model's (§3.6). False
+        (the default) for the cluster medians of the diagram.
 
     Examples
     --------
