@@ -203,10 +203,11 @@ def test_band_refined_sigma_agrees_with_the_scatter_over_noisy_runups():
     ref = res.analysis.modes
     assert ref.refined.sum() >= 8, ref.refined
     n_draws = 20 if FAST else 100
+    channels = res.runup.channels
     runs = []
     for i in range(n_draws):
         rng = np.random.default_rng(900 + i)
-        chans = {k: v + 0.03 * np.sqrt(np.mean(v**2)) * rng.standard_normal(v.size) for k, v in res.runup.channels.items()}
+        chans = {k: v + 0.03 * np.sqrt(np.mean(v**2)) * rng.standard_normal(v.size) for k, v in channels.items()}
         runs.append(gearoma.analyze(replace(res.runup, channels=chans).to_recording(), settings).modes)
 
     def kept(f0):

@@ -11,6 +11,7 @@ import numpy.typing as npt
 __all__ = [
     "MAX_THREADS",
     "OPTIONS",
+    "BandRefinement",
     "Bench",
     "Blocks",
     "CalibrationLoad",
@@ -57,6 +58,7 @@ __all__ = [
     "order_function",
     "order_map",
     "plscf",
+    "refine_bands",
     "refine_poles",
     "resample_to_angle",
     "select_modes",
@@ -311,6 +313,7 @@ def refine_poles(
     noise_half_width: int,
     noise_max_lag: int,
 ) -> Refinement: ...
+
 @final
 class BandRefinement:
     """Poles refined band by band (the fallback of the joint refinement, see Stabilization.select)."""

@@ -213,7 +213,10 @@ type PyRefineGroups<'py> = Vec<(
 )>;
 
 /// Owned copies of the groups (freq_hz, data row-major, n_rows, weights), to leave the GIL with.
-struct OwnedGroups(Vec<(Vec<f64>, Vec<Complex64>, usize, Option<Vec<f64>>)>);
+struct OwnedGroups(Vec<OwnedGroup>);
+
+/// freq_hz, data row-major, n_rows, weights.
+type OwnedGroup = (Vec<f64>, Vec<Complex64>, usize, Option<Vec<f64>>);
 
 impl OwnedGroups {
     fn new(groups: &PyRefineGroups<'_>) -> Self {
