@@ -4,7 +4,9 @@ sensors; per draw independent white sensor noise at a fraction of each accelerom
 re-tracked and analysed (``analyze``: COT, OBMA with the refinement). The σ of each draw comes with the noise
 correlation limited to the blocks' overlap (``noise_lags=3``, what ``analyze`` passes) and, from the same order
 functions, estimated up to 16 lags (``noise_lags=None``, before); and the pLSCF estimate without the refinement
-(``refine=False``, what the closed loop falls back to), its σ against its own scatter.
+(``refine=False``, what the closed loop falls back to), its σ against its own scatter. Then the band-by-band
+fallback of the refinement (docs/algorithms.md §3.3) on a run-up where the joint fit is rejected: the soft-support
+bench at 400 N·m, 90 s, 3 % sensor noise, the study's chain.
 ``python benchmarks/run.py --only uncertainty``.
 """
 
@@ -110,6 +112,53 @@ def run(h):
         "gives 1 (±30 % at 100 draws, the bar of issue 14). Below 10 % noise the run-up's deterministic misfit (the "
         "same in every draw) dominates the residual that σ is estimated from, and σ is conservative "
         "(docs/algorithms.md §3.6)."
+    )
+    band_fallback(h)
+
+
+def band_fallback(h):
+    """σ/scatter of the modes refined in every draw on the soft-bench run-up (the joint fit is rejected there)."""
+    p = gearoma.Bench.paper(200.0).params()
+    soft = {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
+    study = gearoma.paper_study([400.0], duration=90.0, bench_overrides=soft, progress=False)
+    res = study.results[0]
+    settings = study.config.analysis_for(res.bench)
+    ref = res.analysis.modes
+    n = 20 if h.quick else 100
+    t0 = time.perf_counter()
+    runs = []
+    for i in range(n):
+        rng = np.random.default_rng(900 + i)
+        chans = {
+            k: v + 0.03 * np.sqrt(np.mean(v**2)) * rng.standard_normal(v.size) for k, v in res.runup.channels.items()
+        }
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            runs.append(gearoma.analyze(replace(res.runup, channels=chans).to_recording(), settings).modes)
+    per_draw = (time.perf_counter() - t0) / n
+    h.rows.append(
+        _row(f"soft bench 400 N·m, 3% sensor noise, {n} draws", "analyze (band fallback), per draw", per_draw)
+    )
+    table = [
+        "| mode | draws refined | σ_f/scatter | σ_ζ/scatter | scatter of f | scatter of ζ |",
+        "|---|---|---|---|---|---|",
+    ]
+    for f0 in ref.freq_hz:
+        js = [int(np.argmin(np.abs(r.freq_hz / f0 - 1))) for r in runs]
+        if not all(abs(r.freq_hz[j] / f0 - 1) < 0.01 and r.refined[j] for r, j in zip(runs, js)):
+            continue
+        est = np.array([[r.freq_hz[j], r.damping[j]] for r, j in zip(runs, js)])
+        sig = np.array([[r.freq_std[j], r.damping_std[j]] for r, j in zip(runs, js)])
+        scatter = est.std(axis=0, ddof=1)
+        ratio = np.sqrt((sig**2).mean(axis=0)) / scatter
+        table.append(
+            f"| {f0:.1f} Hz | {n}/{n} | {ratio[0]:.2f} | {ratio[1]:.2f} | {scatter[0]:.3f} Hz "
+            f"| {100 * scatter[1]:.4f} % |"
+        )
+    h.note(
+        "band-by-band fallback (soft bench, 400 N·m, 90 s, two tangential sensors, 3 % noise; on this run-up the joint "
+        f"refinement is rejected, docs/science.md §6): {int(ref.refined.sum())} of {len(ref)} modes of the noise-free "
+        "run-up refined; the modes found within 1 % and refined in every draw:\n\n" + "\n".join(table) + "\n"
     )
 
 

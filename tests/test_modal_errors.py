@@ -74,3 +74,14 @@ def test_obma_rejects_objects_without_order_function_attributes():
     bad = type(of)(of.order, of.freq_hz, of.values[:, :-1], of.rpm)
     with pytest.raises(ValueError, match=r"order_functions\[0\]\.values"):
         gearoma.obma([bad], max_order=4)
+
+
+def test_manual_selection_refuses_two_frequencies_that_pick_the_same_pole():
+    """Two picks within `pick_tol` of one mode take the same poles: refused naming `freqs` (it used to surface as an
+    LSFD error about coinciding `poles`, an argument the caller never gave)."""
+    m = model()
+    stab = gearoma.plscf(F, H, max_order=20)
+    f0 = float(m.freq_hz[4])
+    assert len(stab.select([f0])) == 1
+    with pytest.raises(ValueError, match=r"^freqs: .* pick the same poles"):
+        stab.select([f0, f0 * 1.002])

@@ -186,34 +186,3 @@ def test_reported_sigma_agrees_with_the_scatter_over_noisy_runups(clean_runup):
     found = [f0 for f0 in ref.freq_hz if all(np.min(np.abs(r.freq_hz / f0 - 1)) < 0.01 for r in runs)]
     assert len(found) == 3, ref.freq_hz
     _check_scatter(runs, np.array(found))
-
-
-@pytest.mark.slow
-def test_band_refined_sigma_agrees_with_the_scatter_over_noisy_runups():
-    """The band-by-band fallback on a run-up where the joint refinement is rejected (soft bench, 400 N·m, 90 s,
-    the two tangential sensors: a pole of the selection leaves in the joint fit): noise-free simulation plus
-    white sensor noise per draw (3 % of each signal's rms), analysed draw by draw. For every mode found within
-    1 % and band-refined in every draw, the reported σ of f and ζ agrees with the scatter (χ² bounds; measured
-    0.89–1.46 over 30 draws on the 205–357 Hz modes)."""
-    p = gearoma.Bench.paper(200.0).params()
-    soft = {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
-    study = gearoma.paper_study([400.0], duration=90.0, bench_overrides=soft, progress=False)
-    res = study.results[0]
-    settings = study.config.analysis_for(res.bench)
-    ref = res.analysis.modes
-    assert ref.refined.sum() >= 8, ref.refined
-    n_draws = 20 if FAST else 100
-    channels = res.runup.channels
-    runs = []
-    for i in range(n_draws):
-        rng = np.random.default_rng(900 + i)
-        chans = {k: v + 0.03 * np.sqrt(np.mean(v**2)) * rng.standard_normal(v.size) for k, v in channels.items()}
-        runs.append(gearoma.analyze(replace(res.runup, channels=chans).to_recording(), settings).modes)
-
-    def kept(f0):
-        js = [int(np.argmin(np.abs(r.freq_hz / f0 - 1))) for r in runs]
-        return all(abs(r.freq_hz[j] / f0 - 1) < 0.01 and r.refined[j] for r, j in zip(runs, js))
-
-    found = [f0 for f0 in ref.freq_hz if kept(f0)]
-    assert len(found) >= 4, ref.freq_hz
-    _check_scatter(runs, np.array(found), all_refined=False)

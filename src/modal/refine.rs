@@ -618,22 +618,45 @@ pub(super) mod tests {
             })
             .collect();
         let f: Vec<f64> = (0..=600).map(|k| 600.0 + k as f64).collect();
-        let mut data = Vec::new();
-        for row in 0..4 {
+        let data = model_data(
+            &f,
+            &poles,
+            4,
+            |rf| (c64::new(1e-3 * (1.0 + rf), -2e-3), c64::new(-3e2, 1e2 * rf)),
+            |rf, rr| {
+                (
+                    c64::new(1.0 + 0.3 * rf - 0.2 * rr, 0.5 - 0.4 * rr + 0.1 * rf) * 100.0,
+                    c64::new(-0.3 + 0.2 * rr, 0.8 - 0.3 * rf) * 100.0,
+                )
+            },
+        );
+        (f, data, poles)
+    }
+
+    /// Rows `[row][line]` of Σ_r [A_r/(jω − λ_r) + B_r/(jω − λ_r*)] + LR/(jω)² + UR on `f` [Hz]:
+    /// `residuals(row)` = (UR, LR), `residues(row, mode)` = (A, B), row and mode as f64.
+    pub(crate) fn model_data(
+        f: &[f64],
+        poles: &[c64],
+        rows: usize,
+        residuals: impl Fn(f64) -> (c64, c64),
+        residues: impl Fn(f64, f64) -> (c64, c64),
+    ) -> Vec<c64> {
+        let mut data = Vec::with_capacity(rows * f.len());
+        for row in 0..rows {
             let rf = row as f64;
-            for fk in &f {
+            let (ur, lr) = residuals(rf);
+            for fk in f {
                 let jw = c64::new(0.0, 2.0 * PI * fk);
-                let mut v = c64::new(1e-3 * (1.0 + rf), -2e-3) + c64::new(-3e2, 1e2 * rf) / (jw * jw);
+                let mut v = ur + lr / (jw * jw);
                 for (r, p) in poles.iter().enumerate() {
-                    let rr = r as f64;
-                    let a = c64::new(1.0 + 0.3 * rf - 0.2 * rr, 0.5 - 0.4 * rr + 0.1 * rf) * 100.0;
-                    let b = c64::new(-0.3 + 0.2 * rr, 0.8 - 0.3 * rf) * 100.0;
+                    let (a, b) = residues(rf, r as f64);
                     v += a / (jw - p) + b / (jw - p.conj());
                 }
                 data.push(v);
             }
         }
-        (f, data, poles)
+        data
     }
 
     pub(super) fn truth_pub() -> (Vec<f64>, Vec<c64>, Vec<c64>) {

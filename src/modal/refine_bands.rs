@@ -239,7 +239,7 @@ impl Peeled {
 mod tests {
     use super::*;
     use crate::modal::lsfd::Conjugate;
-    use crate::modal::refine::tests::Normal;
+    use crate::modal::refine::tests::{model_data, Normal};
 
     fn pole(f: f64, z: f64) -> c64 {
         let wn = 2.0 * PI * f;
@@ -251,21 +251,18 @@ mod tests {
     fn truth() -> (Vec<f64>, Vec<c64>, Vec<c64>) {
         let poles = vec![pole(300.0, 0.03), pole(810.0, 0.05), pole(870.0, 0.06)];
         let f: Vec<f64> = (0..=1800).map(|k| 200.0 + 0.5 * k as f64).collect();
-        let mut data = Vec::new();
-        for row in 0..3 {
-            let rf = row as f64;
-            for fk in &f {
-                let jw = c64::new(0.0, 2.0 * PI * fk);
-                let mut v = c64::new(2e-3, -1e-3 * rf) + c64::new(-2e2, 50.0 * rf) / (jw * jw);
-                for (r, p) in poles.iter().enumerate() {
-                    let rr = r as f64;
-                    let a = c64::new(1.0 + 0.4 * rf - 0.3 * rr, 0.4 - 0.3 * rr + 0.2 * rf) * 60.0;
-                    let b = c64::new(-0.2 + 0.3 * rr, 0.6 - 0.2 * rf) * 60.0;
-                    v += a / (jw - p) + b / (jw - p.conj());
-                }
-                data.push(v);
-            }
-        }
+        let data = model_data(
+            &f,
+            &poles,
+            3,
+            |rf| (c64::new(2e-3, -1e-3 * rf), c64::new(-2e2, 50.0 * rf)),
+            |rf, rr| {
+                (
+                    c64::new(1.0 + 0.4 * rf - 0.3 * rr, 0.4 - 0.3 * rr + 0.2 * rf) * 60.0,
+                    c64::new(-0.2 + 0.3 * rr, 0.6 - 0.2 * rf) * 60.0,
+                )
+            },
+        );
         (f, data, poles)
     }
 
@@ -331,21 +328,16 @@ mod tests {
     fn covariance_matches_the_scatter_of_noisy_band_fits() {
         let (f, _, truth) = truth();
         let nf = f.len();
-        let clean: Vec<c64> = (0..3)
-            .flat_map(|row| {
-                let f = &f;
-                let truth = &truth;
-                f.iter().map(move |fk| {
-                    let jw = c64::new(0.0, 2.0 * PI * fk);
-                    let mut v = c64::new(1e-3 * (1.0 + row as f64), 0.0);
-                    for (r, p) in truth.iter().enumerate() {
-                        let a = c64::new(1.0 + r as f64 - 0.5 * row as f64, 0.5 + 0.3 * row as f64) * 60.0;
-                        v += a / (jw - p) + a.conj() / (jw - p.conj());
-                    }
-                    v
-                })
-            })
-            .collect();
+        let clean = model_data(
+            &f,
+            &truth,
+            3,
+            |rf| (c64::new(1e-3 * (1.0 + rf), 0.0), c64::new(0.0, 0.0)),
+            |rf, rr| {
+                let a = c64::new(1.0 + rr - 0.5 * rf, 0.5 + 0.3 * rf) * 60.0;
+                (a, a.conj())
+            },
+        );
         let level = 1e-3 * clean.iter().map(|v| v.norm()).fold(0.0, f64::max);
         let mut rng = Normal(0x2545_f491_4f6c_dd1d);
         let opts = RefineOptions {

@@ -250,14 +250,18 @@ impl OwnedGroups {
     }
 }
 
-fn refine_options(
+/// The inputs of both refinements, converted: the groups, the poles and the options.
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python calls, one to one
+fn refinement_inputs(
+    groups: &PyRefineGroups<'_>,
+    poles: &PyReadonlyArray1<'_, Complex64>,
     conjugate: &str,
     residuals: bool,
     max_iter: usize,
     noise_half_width: usize,
     noise_max_lag: usize,
-) -> PyResult<RefineOptions> {
-    Ok(RefineOptions {
+) -> PyResult<(OwnedGroups, Vec<Complex64>, RefineOptions)> {
+    let opts = RefineOptions {
         conjugate: parse("conjugate", conjugate)?,
         residuals,
         max_iter,
@@ -265,7 +269,8 @@ fn refine_options(
             half_width: noise_half_width,
             max_lag: noise_max_lag,
         },
-    })
+    };
+    Ok((OwnedGroups::new(groups), numpy_to_vec(poles), opts))
 }
 
 /// Nonlinear least-squares refinement of `poles` [rad/s] on the LSFD model of `groups` ((freq_hz (n,), data
@@ -283,9 +288,15 @@ fn refine_poles(
     noise_half_width: usize,
     noise_max_lag: usize,
 ) -> PyResult<PyRefinement> {
-    let owned = OwnedGroups::new(&groups);
-    let p = numpy_to_vec(&poles);
-    let opts = refine_options(conjugate, residuals, max_iter, noise_half_width, noise_max_lag)?;
+    let (owned, p, opts) = refinement_inputs(
+        &groups,
+        &poles,
+        conjugate,
+        residuals,
+        max_iter,
+        noise_half_width,
+        noise_max_lag,
+    )?;
     let r = detached(py, move || core_refine(&owned.groups(), &p, &opts))?;
     let np = 2 * r.poles.len();
     Ok(PyRefinement {
@@ -329,9 +340,15 @@ fn refine_bands(
     noise_half_width: usize,
     noise_max_lag: usize,
 ) -> PyResult<PyBandRefinement> {
-    let owned = OwnedGroups::new(&groups);
-    let p = numpy_to_vec(&poles);
-    let opts = refine_options(conjugate, residuals, max_iter, noise_half_width, noise_max_lag)?;
+    let (owned, p, opts) = refinement_inputs(
+        &groups,
+        &poles,
+        conjugate,
+        residuals,
+        max_iter,
+        noise_half_width,
+        noise_max_lag,
+    )?;
     let r = detached(py, move || core_refine_bands(&owned.groups(), &p, &opts))?;
     Ok(PyBandRefinement {
         poles: vec_to_numpy(py, r.poles),
