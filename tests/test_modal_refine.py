@@ -81,7 +81,9 @@ def _ratio_bounds(n_draws: int, p: float = 0.995):
     return np.sqrt(dof / chi2.ppf(p, dof)), np.sqrt(dof / chi2.ppf(1 - p, dof))
 
 
-def _check_scatter(runs, truth_hz, all_refined=True):
+def _check_scatter(runs, truth_hz, all_refined=True, conservative=None):
+    """Reported σ against the scatter of the estimates over `runs`, mode by mode. `conservative`: the largest
+    σ/scatter accepted where σ is known to be an upper bound (a run-up at low noise, docs/algorithms.md §3.6)."""
     est, rep = [], []
     for r in runs:
         assert np.all(r.refined) or not all_refined
@@ -94,6 +96,7 @@ def _check_scatter(runs, truth_hz, all_refined=True):
     lo, hi = _ratio_bounds(len(runs))
     # ±30 % with 100 draws or more (the χ² bounds are tighter than that there), the χ² bounds with fewer.
     lo, hi = (0.7, 1.3) if len(runs) >= 100 else (lo, hi)
+    hi = hi if conservative is None else max(hi, conservative)
     assert np.all((ratio > lo) & (ratio < hi)), np.round(ratio, 3)
 
 
