@@ -13,7 +13,8 @@
 //!    cancel each other, enters unpeeled). Without this the lower and
 //!    upper residuals of a narrow band cannot follow the tails of strong neighbours, and that misfit, counted as
 //!    noise, made σ 2–40 times the scatter (nine-mode accelerances, 1 % noise).
-//! 3. Each band is refined by [`refine`] on the peeled lines of its interval, and again on the narrower interval
+//! 3. Each band is refined by [`refine`] on the peeled lines of its interval (of the groups with at least
+//!    [`LINES_PER_HALF_WIDTH`] lines per half-width of its narrowest mode), and again on the narrower interval
 //!    K = [`CHECK_HALF_WIDTHS`]. A mode the selection missed inside or beside the band pulls its poles by an amount
 //!    that depends on the interval, so the band is accepted only when both fits converge and every pole of the two
 //!    agrees within [`AGREEMENT`]·|Re λ| + 3·σ_d, σ_d² = σ²_narrow − σ²_wide the variance of the difference of the two
@@ -33,6 +34,11 @@ use std::f64::consts::PI;
 pub const BAND_HALF_WIDTHS: f64 = 2.0;
 /// Half-widths of the narrower interval of the check fit.
 pub const CHECK_HALF_WIDTHS: f64 = 1.5;
+/// Fewest lines per half-power half-width (of the band's narrowest mode) of a group that enters a band: the check
+/// fit's interval is 0.5 half-widths shorter on each side, which must hold several lines (5 here) for the two fits
+/// to differ where a neighbour pulls. A 3 s run-up (lines 6–10 Hz apart, h 34–50 Hz) has 4–8 and was refined to
+/// ζ −42 % at 933 Hz (its pLSCF pole −8 %).
+pub const LINES_PER_HALF_WIDTH: f64 = 10.0;
 /// Rounds of peeling and fitting: the second peels with the first round's poles, so a band's fit no longer
 /// carries the error of its neighbours' starting poles.
 pub const PASSES: usize = 2;
@@ -73,13 +79,17 @@ pub fn refine_bands(groups: &[RefineGroup], poles: &[c64], opts: &RefineOptions)
         let peels: Vec<Peel> = groups.iter().map(|g| Peel::new(g, &current, opts)).collect();
         for band in &bands {
             let start: Vec<c64> = band.iter().map(|&r| current[r]).collect();
+            let h_min = start
+                .iter()
+                .map(|p| p.re.abs() / (2.0 * PI))
+                .fold(f64::INFINITY, f64::min);
             let fit = |k: f64| {
                 let (lo, hi) = interval(&start, k);
                 let peeled: Vec<Peeled> = groups
                     .iter()
                     .zip(&peels)
                     .filter_map(|(g, peel)| Peeled::new(g, peel, &current, band, lo, hi))
-                    .filter(|p| p.freq_hz.len() >= 4 * band.len() + 8)
+                    .filter(|p| p.freq_hz.len() >= 4 * band.len() + 8 && p.resolves(h_min))
                     .collect();
                 if peeled.is_empty() {
                     return None;
@@ -223,6 +233,12 @@ impl Peeled {
             n_rows: g.n_rows,
             weights: g.weights.map(|w| lines.iter().map(|&k| w[k]).collect()),
         })
+    }
+
+    /// Whether the lines are [`LINES_PER_HALF_WIDTH`] or more per half-width `h` [Hz] (mean spacing).
+    fn resolves(&self, h: f64) -> bool {
+        let n = self.freq_hz.len();
+        n >= 2 && (self.freq_hz[n - 1] - self.freq_hz[0]) / (n - 1) as f64 <= h / LINES_PER_HALF_WIDTH
     }
 
     fn group(&self) -> RefineGroup<'_> {
