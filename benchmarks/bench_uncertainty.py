@@ -17,6 +17,7 @@ import warnings
 from dataclasses import replace
 
 import numpy as np
+from bench_closed_loop import soft_overrides
 from harness import load_average
 
 import gearoma
@@ -118,9 +119,7 @@ def run(h):
 
 def band_fallback(h):
     """σ/scatter of the modes refined in every draw on the soft-bench run-up (the joint fit is rejected there)."""
-    p = gearoma.Bench.paper(200.0).params()
-    soft = {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
-    study = gearoma.paper_study([400.0], duration=90.0, bench_overrides=soft, progress=False)
+    study = gearoma.paper_study([400.0], duration=90.0, bench_overrides=soft_overrides(), progress=False)
     res = study.results[0]
     settings = study.config.analysis_for(res.bench)
     ref = res.analysis.modes

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from conftest import FAST
 from test_modal_refine import _check_scatter
+from test_study_closed_loop import soft_overrides
 
 import gearoma
 
@@ -19,9 +20,7 @@ def test_band_refined_sigma_agrees_with_the_scatter_over_noisy_runups():
     1 % and band-refined in every draw, the reported σ of f and ζ agrees with the scatter or is conservative: not
     below the χ² bound, not above 1.5 (measured over 100 draws, benchmarks/bench_uncertainty.py: 0.96–1.34 on the
     205–291 Hz modes; at 10 % noise only the 205 Hz mode stays band-refined in every draw)."""
-    p = gearoma.Bench.paper(200.0).params()
-    soft = {n: 0.1 * v for n, v in p.items() if n.endswith((".k_x", ".k_y", ".k_z"))}
-    study = gearoma.paper_study([400.0], duration=90.0, bench_overrides=soft, progress=False)
+    study = gearoma.paper_study([400.0], duration=90.0, bench_overrides=soft_overrides(), progress=False)
     res = study.results[0]
     settings = study.config.analysis_for(res.bench)
     ref = res.analysis.modes

@@ -241,7 +241,8 @@ fn median_sorted(s: &[f64]) -> f64 {
     }
 }
 
-fn median(v: &[f64]) -> f64 {
+/// Median (the mean of the two middle values for an even count).
+pub(super) fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     median_sorted(&s)
@@ -346,6 +347,16 @@ fn pick(d: &Diagram, labels: &[Vec<Label>], freqs_hz: &[f64], pick_tol: f64) -> 
             return Err(Error::arg(
                 "freqs",
                 format!("no pole within {} % of {f0} Hz in any order", 100.0 * pick_tol),
+            ));
+        }
+        // Two frequencies near one mode take the same poles: one mode twice, whose shapes no LSFD can separate.
+        if let Some(j) = out.iter().position(|r| *r == rows) {
+            return Err(Error::arg(
+                "freqs",
+                format!(
+                    "{} and {f0} Hz pick the same poles of the diagram: give each mode once",
+                    freqs_hz[j]
+                ),
             ));
         }
         out.push(rows);
@@ -479,6 +490,8 @@ mod tests {
         assert_eq!(picked[1].members, vec![(0, 0)]);
         let e = select(&d, &opts, Some(&[5000.0])).unwrap_err().to_string();
         assert!(e.starts_with("freqs: no pole"), "{e}");
+        let e = select(&d, &opts, Some(&[100.0, 100.5])).unwrap_err().to_string();
+        assert!(e.starts_with("freqs: 100 and 100.5 Hz pick the same poles"), "{e}");
         let e = select(
             &d,
             &SelectOptions {

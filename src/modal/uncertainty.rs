@@ -25,7 +25,7 @@ use crate::error::Result;
 use crate::modal::data::Group;
 use crate::modal::linalg::{lu_solve, null_vector};
 use crate::modal::plscf::{free_and_fixed, Diagram, Fit, Fitted};
-use crate::modal::select::{PoleRef, Selected};
+use crate::modal::select::{median, PoleRef, Selected};
 use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
@@ -126,8 +126,8 @@ pub fn mode_std(d: &Diagram, modes: &[Selected], opts: &NoiseOptions) -> Result<
             at += p.len();
             (!some.is_empty()).then(|| {
                 (
-                    median(some.iter().map(|v| v.0).collect()),
-                    median(some.iter().map(|v| v.1).collect()),
+                    median(&some.iter().map(|v| v.0).collect::<Vec<_>>()),
+                    median(&some.iter().map(|v| v.1).collect::<Vec<_>>()),
                 )
             })
         })
@@ -139,16 +139,6 @@ const NOISE_CANDIDATES: usize = 8;
 
 /// Most cluster members whose σ a mode's σ is the median of.
 const STD_MEMBERS: usize = 5;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
 
 /// z_k^j of every line k of the group `g` (rows) for j < `width` (columns).
 fn line_powers(state: &Fitted, g: &Group, width: usize) -> Mat<c64> {

@@ -315,14 +315,13 @@ fn refine_poles(
 }
 
 /// Poles refined band by band: `poles` [rad/s] (the start where not `refined`), `refined` per mode, `freq_std`
-/// [Hz] and `damping_std` (NaN where not refined), `bands` (the modes of each band).
+/// [Hz] and `damping_std` (NaN where not refined).
 #[pyclass(frozen, get_all, name = "BandRefinement", module = "gearoma._core")]
 pub(crate) struct PyBandRefinement {
     poles: Py<PyArray1<Complex64>>,
     refined: Py<PyArray1<bool>>,
     freq_std: Py<PyArray1<f64>>,
     damping_std: Py<PyArray1<f64>>,
-    bands: Vec<Vec<usize>>,
 }
 
 /// Band-by-band refinement of `poles` [rad/s] on the LSFD model of `groups` (as `refine_poles`), the fallback
@@ -355,7 +354,6 @@ fn refine_bands(
         refined: vec_to_numpy(py, r.refined),
         freq_std: vec_to_numpy(py, r.freq_std),
         damping_std: vec_to_numpy(py, r.damping_std),
-        bands: r.bands,
     })
 }
 

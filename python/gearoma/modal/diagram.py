@@ -202,15 +202,6 @@ class Stabilization:
             noise_half_width=NOISE_HALF_WIDTH,
             noise_max_lag=lags,
         )
-        if freqs is not None:
-            reps = [tuple(r) for r in sel.representative]
-            for i, r in enumerate(reps):
-                if r in reps[:i]:
-                    j = reps.index(r)
-                    raise ValueError(
-                        f"freqs: {freqs[j]:g} and {freqs[i]:g} Hz pick the same poles of the diagram "
-                        f"({sel.freq_hz[i]:.6g} Hz): give each mode once"
-                    )
         modes = self._result(sel)
         return self._refined(modes, noise_lags) if flag(refine, "refine") and len(modes) else modes
 
