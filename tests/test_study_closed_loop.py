@@ -7,6 +7,7 @@ within 1.2 half-power bandwidths) on a 30 s run-up, at 800 N·m (and 600 N·m wi
 
 import dataclasses
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -113,6 +114,28 @@ def test_a_short_run_up_sweeps_the_lowest_mode_too_fast_and_says_how_long_it_nee
 
 
 @slow
+def test_a_mode_whose_half_power_band_leaves_the_data_is_not_required(soft):
+    """Crossed means the resonance's half-power band f ± ζf is swept, both flanks: with the band's top moved to
+    f + ζf/2 the lowest required mode is crossed but not required, with it at f + 3ζf/2 it is required again."""
+    from gearoma.study.closed_loop import requirements
+
+    res = next(r for r in soft.results if r.load == soft.loads[-1])
+    req = next(q for q in requirements(res.bench, res.modes, res.runup, res.analysis, soft.config) if q.required)
+    h = req.damping * req.freq_hz
+
+    def with_top(top):
+        settings = dataclasses.replace(res.analysis.settings, band=(50.0, top))
+        a = SimpleNamespace(settings=settings, orders=res.analysis.orders, order_functions=res.analysis.order_functions)
+        return next(q for q in requirements(res.bench, res.modes, res.runup, a, soft.config) if q.index == req.index)
+
+    cut = with_top(req.freq_hz + 0.5 * h)
+    assert not cut.required and cut.reason.startswith("half-power band not swept")
+    assert cut.crossed_by == req.crossed_by and math.isnan(cut.sweep_rate)
+    assert f"{req.freq_hz + h:.0f} Hz; data" in cut.reason
+    assert with_top(req.freq_hz + 1.5 * h).required
+
+
+@slow
 def test_mode_matches_and_closed_loop_rows_are_one_rule(soft):
     """LoadStudy.matches (ModeMatch) and Study.closed_loop() (ClosedLoopRow) say the same per load and mode: required
     or not and why, and the same identified mode; the census and the headline count what the summary counts."""
@@ -162,8 +185,6 @@ def test_an_identified_mode_is_not_paired_with_a_mode_the_data_cannot_contain():
     """The soft bench at 200 N·m: a 761.9 Hz axial mode (out of plane: not excited by spur-gear mesh forces)
     0.05 % below the required 762.3 Hz translational pair. The identified 762.0 Hz mode is the pair's, though the
     axial mode is nearer; a mode no analysed order crosses takes none either."""
-    from types import SimpleNamespace
-
     from gearoma.study.closed_loop import Requirement, pair_modes
 
     def req(f, reason):

@@ -2,6 +2,10 @@
 identification must find it (an analysed order crosses it, the sensors see it, the run-up sweeps it slowly enough)
 and what it found (docs/science.md §6).
 
+"Crossed" means the whole half-power band f ± ζf of the resonance lies inside the span of an analysed order's
+function (its speed range times the order, cut to the analysis band): with one flank outside, the data do not hold
+the mode's damping, and the mode is "half-power band not swept".
+
 "Seen" is decided from the model alone, per analysed order and sensor, with the first-order prediction of the
 order functions (:class:`~gearoma.study.OrderResponseModel`): at its own resonance mode k responds with
 |(c·φ_k)(φ_kᵀF_l)|/(2ζ_k) (c the sensor's row, so c·φ_k is the mode shape at the sensor DOFs; F_l the order's
@@ -50,8 +54,9 @@ class ClosedLoopRow:
     required : bool
         Crossed by an analysed order, seen by a sensor there and swept slowly enough (module docstring).
     reason : str
-        Why a mode is not required (``""`` when it is): ``"not crossed"``, ``"not excited or not observed"``,
-        ``"too weak (L dB)"`` or ``"swept too fast (η …, needs T s)"``.
+        Why a mode is not required (``""`` when it is): ``"not crossed"``, ``"half-power band not swept (A–B Hz;
+        data C–D Hz)"`` (f ± ζf against the span of the order function that comes nearest to holding it),
+        ``"not excited or not observed"``, ``"too weak (L dB)"`` or ``"swept too fast (η …, needs T s)"``.
     identified_freq_hz, identified_damping : float
         The identified mode paired with it (within ``match_tol`` of the model frequency, one to one), Hz and
         ratio; NaN when none.
@@ -180,7 +185,8 @@ class Requirement:
 
 def requirements(bench, modes, run, analysis, cfg) -> tuple[Requirement, ...]:
     """Every model multiplet of `modes` (of `bench`) in the band of `analysis` and whether the closed loop
-    requires it (module docstring): crossed by an analysed order of `analysis` in its analysed speed range, seen
+    requires it (module docstring): crossed by an analysed order of `analysis` in its analysed speed range (the
+    half-power band f ± ζf inside the order function's span within the analysis band), seen
     by a sensor within ``cfg.visibility_level_db`` of the strongest predicted response, swept at
     η ≤ ``cfg.max_sweep_rate`` (`run`'s true speed). The one rule behind :class:`ClosedLoopRow` and
     :class:`~gearoma.study.ModeMatch`; by ascending frequency.
@@ -215,14 +221,20 @@ def requirements(bench, modes, run, analysis, cfg) -> tuple[Requirement, ...]:
     out = []
     for k in heads:
         f, z = float(modes.freq_hz[k]), float(zeta[k])
-        crossed, best, eta_seen, eta_any = [], None, math.inf, math.nan
+        h = z * f  # half-power half-width, Hz
+        crossed, best, eta_seen, eta_any, spans = [], None, math.inf, math.nan, []
         for p, of in zip(analysis.orders, analysis.order_functions):
             if p.harmonic is None or p.sideband is None:
                 continue
-            f_lo, f_hi = (p.harmonic * gmf * np.nanmin(of.rpm) / 60, p.harmonic * gmf * np.nanmax(of.rpm) / 60)
+            # the order function's frequency span inside the band, Hz (what the fit sees of it)
+            f_lo = max(p.harmonic * gmf * float(np.nanmin(of.rpm)) / 60, lo)
+            f_hi = min(p.harmonic * gmf * float(np.nanmax(of.rpm)) / 60, hi)
             if not f_lo <= f <= f_hi:
                 continue
             crossed.append(p.label)
+            spans.append((f_lo, f_hi))
+            if not (f_lo <= f - h and f + h <= f_hi):
+                continue  # crossed, but one flank of the resonance lies outside: its damping is not in the data
             t_cross = np.interp(60 * f / (p.harmonic * gmf), run.rpm, run.t)
             eta = float(p.harmonic * gmf / 60 * np.interp(t_cross, run.t, drpm) / (2 * z * f) ** 2)
             eta_any = eta if math.isnan(eta_any) else max(eta_any, eta)
@@ -236,8 +248,12 @@ def requirements(bench, modes, run, analysis, cfg) -> tuple[Requirement, ...]:
                 cand = (seen, level, share)
                 if best is None or cand[:2] > best[:2]:
                     best = cand
-        if best is None:
+        if not crossed:
             reason, share, level, eta = "not crossed", 0.0, -math.inf, math.nan
+        elif best is None:
+            a, b = max(spans, key=lambda s: min(f - s[0], s[1] - f))
+            reason = f"half-power band not swept ({f - h:.0f}–{f + h:.0f} Hz; data {a:.0f}–{b:.0f} Hz)"
+            share, level, eta = 0.0, -math.inf, math.nan
         else:
             seen, level, share = best
             eta = eta_seen if seen else eta_any
@@ -318,7 +334,8 @@ def closed_loop(study) -> tuple[ClosedLoopRow, ...]:
     """Every model mode in the analysis band at every load of `study` (a :class:`~gearoma.study.Study`), load by
     load and by ascending frequency, with whether the closed loop requires it and what was identified.
 
-    Required: crossed by an analysed order in its analysed speed range, seen by a sensor there (the module
+    Required: crossed by an analysed order in its analysed speed range (the whole half-power band), seen by a
+    sensor there (the module
     docstring; threshold ``visibility_level_db`` of the study's config) and swept at
     η ≤ ``max_sweep_rate`` (0.1) by the slowest order that sees it. Identified modes are paired with model modes
     one to one within ``match_tol`` (3 %) by least relative distance (a linear assignment).

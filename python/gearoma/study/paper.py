@@ -50,7 +50,7 @@ class LoadStudy:
     >>> [round(f) for f in result.identified.freq_hz]  # Hz
     [229, 718, 810, 893, 928]
     >>> [(round(m.model_freq_hz), m.status) for m in result.required]
-    [(718, 'identified'), (811, 'identified'), (900, 'identified'), (933, 'identified'), (1076, 'missed')]
+    [(718, 'identified'), (811, 'identified'), (900, 'identified'), (933, 'identified')]
     """
 
     load: float
@@ -125,7 +125,7 @@ class Study:
     >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
     >>> study = gearoma.paper_study([200.0], **short)
     >>> study
-    Study(loads [200.0] N·m, 4/5 required modes identified)
+    Study(loads [200.0] N·m, 4/4 required modes identified)
     >>> study.loads, study.config.duration
     ((200.0,), 3.0)
     >>> print(study.table().splitlines()[0])  # the seed's Table 5 layout, one row per model multiplet
@@ -311,8 +311,8 @@ def paper_study(
     rule: :func:`gearoma.study.closed_loop.requirements`, docs/science.md §6), decided from the model alone with
     its first-order prediction of the order functions (:class:`gearoma.study.OrderResponseModel`):
 
-    - **crossed**: an analysed order's excitation frequency l·f_m sweeps through the mode in that order function's
-      speed range;
+    - **crossed**: an analysed order's excitation frequency l·f_m sweeps through the mode's half-power band
+      f ± ζf in that order function's speed range (inside the analysis band);
     - **seen**: for a crossing order and a sensor, the mode's own resonance response is within
       ``visibility_level_db`` (40 dB) of the strongest such response of the load (a neighbour's overlap does not
       excuse a mode);
@@ -333,7 +333,7 @@ def paper_study(
     >>> short = dict(duration=3.0, fs=20_000.0, map_revs=8.0, progress=False)
     >>> study = gearoma.paper_study([200.0], **short)
     >>> study
-    Study(loads [200.0] N·m, 4/5 required modes identified)
+    Study(loads [200.0] N·m, 4/4 required modes identified)
     >>> identified = study.results[0].identified
     >>> [round(f) for f in identified.freq_hz], [round(100 * float(z), 1) for z in identified.damping]  # Hz, %
     ([229, 718, 810, 893, 928], [11.2, 4.7, 5.0, 5.5, 5.2])

@@ -253,7 +253,8 @@ def write_report(study, out_dir) -> Path:
         + "; ".join(f"{load:g} N·m {ok}/{n}" for load, (ok, n) in summary.items())
         + ". A model multiplet of the band is required when all three hold, decided from the model alone (its "
         "first-order prediction of the order functions, gearoma.study.OrderResponseModel): crossed (an analysed "
-        "mesh harmonic l's carrier-frame frequency l·f_m sweeps through it in that order function's speed range); "
+        "mesh harmonic l's carrier-frame frequency l·f_m sweeps through its half-power band f ± ζf in that order "
+        "function's speed range, inside the analysis band); "
         "seen (for a crossing order and a sensor, the mode's own resonance response |(c·φ)(φᵀF_l)|/(2ζ) lies "
         f"within {cfg.visibility_level_db:g} dB of the strongest such response of the load); swept slowly "
         f"(η = (df/dt)/(2ζf)² ≤ {cfg.max_sweep_rate:g} for the slowest order that sees it; needs s: the run-up "

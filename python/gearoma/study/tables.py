@@ -115,7 +115,13 @@ def status_rows(study) -> list[list[str]]:
 
 #: Why a model mode is not required (:func:`~gearoma.study.closed_loop.requirements`), without the figures a reason
 #: carries in parentheses ("too weak (−45 dB)").
-REASONS = ("not crossed", "not excited or not observed", "too weak", "swept too fast")
+REASONS = (
+    "not crossed",
+    "half-power band not swept",
+    "not excited or not observed",
+    "too weak",
+    "swept too fast",
+)
 
 
 def _why(reason: str) -> str:
