@@ -288,12 +288,42 @@ fn cluster(d: &Diagram, labels: &[Vec<Label>], opts: &LabelOptions, min_fraction
             None => clusters.push((vec![r], vec![f])),
         }
     }
+    merge_fragments(&mut clusters, opts.tol_freq);
     let need = 3usize.max((min_fraction * d.orders.len() as f64).ceil() as usize);
     clusters
         .into_iter()
         .map(|(members, _)| one_per_order(d, &members))
         .filter(|c| c.len() >= need)
         .collect()
+}
+
+/// Merge clusters that are fragments of one mode: within `tol_freq` of each other's median |λ| and without an order
+/// in common, nearest medians first. A mode has one pole per order, and its shape estimate drifts with the model
+/// order; sorted by |λ| the poles of different order ranges interleave, and where the shapes of two ranges differ
+/// more than the vector criterion allows each range grows its own cluster (the soft bench's 626 Hz mode at
+/// 800 N·m: orders 48–74 and 45–46, 75–96, 24 and 20 poles, each under the fraction of orders a mode needs). Two
+/// modes in one window share orders (each order has a pole of both), so they stay apart.
+fn merge_fragments(clusters: &mut Vec<(Vec<PoleRef>, Vec<f64>)>, tol_freq: f64) {
+    let disjoint = |a: &[PoleRef], b: &[PoleRef]| a.iter().all(|x| b.iter().all(|y| x.0 != y.0));
+    loop {
+        let medians: Vec<f64> = clusters.iter().map(|(_, m)| median_sorted(m)).collect();
+        let mut best: Option<(f64, usize, usize)> = None;
+        for a in 0..clusters.len() {
+            for b in a + 1..clusters.len() {
+                let gap = (medians[a] - medians[b]).abs() / medians[a].max(medians[b]);
+                if gap <= tol_freq && best.map_or(true, |(g, _, _)| gap < g) && disjoint(&clusters[a].0, &clusters[b].0)
+                {
+                    best = Some((gap, a, b));
+                }
+            }
+        }
+        let Some((_, a, b)) = best else { return };
+        let (members, moduli) = clusters.remove(b);
+        let (ma, fa) = &mut clusters[a];
+        ma.extend(members);
+        fa.extend(moduli);
+        fa.sort_by(f64::total_cmp);
+    }
 }
 
 /// The member of each order nearest the cluster's median |λ| (the first of equals), by ascending order.
@@ -503,6 +533,75 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.starts_with("min_fraction:"), "{e}");
+    }
+
+    /// Orders 1…12, two outputs: a 100 Hz mode whose shape estimate turns at order 7 (orders ≤ 6 shape (1, 0.1),
+    /// orders ≥ 7 (0.1, 1), MAC 0.04), its frequency interleaving between the two ranges, and, when `twin`, a second
+    /// mode 0.5 % above it at every order with the shape (1, −1) (MAC 0.40 with either).
+    fn drifting(twin: bool) -> Diagram {
+        let p = |f: f64| {
+            let w = 2.0 * PI * f;
+            c64::new(-0.02 * w, w * (1.0 - 0.0004f64).sqrt())
+        };
+        let (early, late) = (
+            [c64::new(1.0, 0.0), c64::new(0.1, 0.0)],
+            [c64::new(0.1, 0.0), c64::new(1.0, 0.0)],
+        );
+        let orders = (1..=12usize)
+            .map(|n| {
+                let mut poles = vec![(
+                    p(100.0 + 0.01 * (n % 6) as f64 + 0.005 * (n > 6) as u8 as f64),
+                    Some(n <= 6),
+                )];
+                if twin {
+                    poles.push((p(100.5 + 0.01 * n as f64), None));
+                }
+                let shapes = poles
+                    .iter()
+                    .flat_map(|&(_, e)| match e {
+                        Some(true) => early,
+                        Some(false) => late,
+                        None => [c64::new(1.0, 0.0), c64::new(-1.0, 0.0)],
+                    })
+                    .collect();
+                OrderPoles {
+                    order: n,
+                    poles: poles.iter().map(|q| q.0).collect(),
+                    participation: vec![c64::new(1.0, 0.0); poles.len()],
+                    shapes,
+                }
+            })
+            .collect();
+        Diagram {
+            dt: 1e-4,
+            n_out: 2,
+            n_ref: 1,
+            orders,
+            state: None,
+        }
+    }
+
+    #[test]
+    fn fragments_of_one_mode_in_different_orders_are_merged_and_two_modes_are_not() {
+        let opts = SelectOptions {
+            labels: OPTS,
+            min_fraction: 0.6,
+            pick_tol: 0.02,
+        };
+        // Stable: orders 2–6 (early shape) and 8–12 (late; order 7 changed shape). Sorted by |λ| they interleave
+        // and the vector criterion keeps them apart: two clusters of 5 poles, each under the 8 of 12 orders a
+        // mode needs here. They share no order, so they are one mode of 10 poles.
+        let m = select(&drifting(false), &opts, None).unwrap();
+        assert_eq!(m.len(), 1, "{m:?}");
+        let orders: Vec<usize> = m[0].members.iter().map(|r| r.0 + 1).collect();
+        assert_eq!(orders, vec![2, 3, 4, 5, 6, 8, 9, 10, 11, 12]);
+        // A second mode 0.5 % away with a pole at every order shares orders with both: it stays a mode of its own
+        // and the fragments still merge.
+        let m = select(&drifting(true), &opts, None).unwrap();
+        assert_eq!(m.len(), 2, "{m:?}");
+        assert!(m[0].freq_hz < 100.1 && m[1].freq_hz > 100.5, "{m:?}");
+        assert_eq!(m[0].members.len(), 10);
+        assert_eq!(m[1].members.len(), 11);
     }
 
     #[test]
