@@ -78,6 +78,24 @@ class Reference:
                 best[k] = (k, i)
         return [best[k] for k in sorted(best)]
 
+    @staticmethod
+    def _merge_fragments(clusters, moduli, tol_freq):
+        """Clusters within tol_freq of each other's median |λ| that share no order merge, nearest first."""
+        while True:
+            med = [statistics.median(fs) for fs in moduli]
+            best = None
+            for a in range(len(clusters)):
+                for b in range(a + 1, len(clusters)):
+                    gap = abs(med[a] - med[b]) / max(med[a], med[b])
+                    if gap <= tol_freq and (best is None or gap < best[0]):
+                        if not {k for k, _ in clusters[a]} & {k for k, _ in clusters[b]}:
+                            best = (gap, a, b)
+            if best is None:
+                return
+            _, a, b = best
+            clusters[a] += clusters.pop(b)
+            moduli[a] = sorted(moduli[a] + moduli.pop(b))
+
     def clusters(self, labels, tol_freq, tol_mac, min_fraction):
         rows = [(k, i) for k, lab in enumerate(labels) for i in np.flatnonzero(lab == "s")]
         rows.sort(key=lambda r: abs(self.poles[r[0]][r[1]]))
@@ -99,6 +117,7 @@ class Reference:
             else:
                 clusters.append([r])
                 moduli.append([f])
+        self._merge_fragments(clusters, moduli, tol_freq)
         need = max(3, int(np.ceil(min_fraction * self.n_orders)))
         kept = [self._one_per_order(c) for c in clusters]
         return [c for c in kept if len(c) >= need]

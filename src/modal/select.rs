@@ -250,7 +250,7 @@ pub(super) fn median(v: &[f64]) -> f64 {
 
 /// Clusters of stable poles, by ascending |λ|: a pole joins the latest of the last three clusters whose running
 /// median |λ| is within `tol_freq` and whose last member's vector has MAC ≥ 1 − 5·`tol_mac` with it, else it
-/// starts a new cluster. Each cluster then keeps one pole per order (the one nearest its median |λ|); those with
+/// starts a new cluster; fragments of one mode are merged ([`merge_fragments`]). Each cluster then keeps one pole per order (the one nearest its median |λ|); those with
 /// at least max(3, ⌈min_fraction · n_orders⌉) poles are modes.
 fn cluster(d: &Diagram, labels: &[Vec<Label>], opts: &LabelOptions, min_fraction: f64) -> Vec<Vec<PoleRef>> {
     let vec = Vectors::new(d);
