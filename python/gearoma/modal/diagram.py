@@ -166,13 +166,13 @@ class Stabilization:
     ) -> ModalResult:
         """Modes from the diagram.
 
-        Automatic (``freqs=None``): the stable poles ("s", see `labels`) of all orders are clustered by
-        frequency (a pole joins the latest of the last three clusters whose running median frequency is within
-        `tol_freq` and whose last member's shape has MAC ≥ 1 − 5·`tol_mac`, else starts a new one; clusters
-        within `tol_freq` of each other that share no model order are then merged, as fragments of one mode whose
-        shape estimate drifts with the order), each cluster keeps one pole per order (the nearest to its median), and clusters present in at least `min_fraction` of
-        the orders (and in 3) are modes. Manual (``freqs=[...]`` in Hz): for each frequency, the stable poles
-        within `pick_tol` (relative) of it, one per order; if there are none, the poles of any label.
+        Automatic (``freqs=None``): the stable poles ("s", see `labels`) of all orders are clustered by frequency (a
+        pole joins the latest of the last three clusters whose running median frequency is within `tol_freq` and whose
+        last member's shape has MAC ≥ 1 − 5·`tol_mac`, else starts a new one; clusters within `tol_freq` of each other
+        that share no model order are then merged, as fragments of one mode whose shape estimate drifts with the order),
+        each cluster keeps one pole per order (the nearest to its median), and clusters present in at least
+        `min_fraction` of the orders (and in 3) are modes. Manual (``freqs=[...]`` in Hz): for each frequency, the
+        stable poles within `pick_tol` (relative) of it, one per order; if there are none, the poles of any label.
 
         Frequency and damping are the cluster medians, `spread` their standard deviations over the cluster; with
         `uncertainty`, `freq_std` and `damping_std` are the noise standard deviations of the cluster: the median over

@@ -209,10 +209,10 @@ def write_report(study, out_dir) -> Path:
     )
     rep.heading("Summary")
     rep.paragraph(
-        tables.headline(study) + " A mode is required when an analysed order sweeps through it, a sensor sees it "
-        f"within {cfg.visibility_level_db:g} dB of the load's strongest predicted response and it is swept "
-        f"quasi-statically (η ≤ {cfg.max_sweep_rate:g}), all decided from the model alone (criteria and the table "
-        "mode by mode below); the reference is the model's own value (eigen-analysis at mean stiffness, Rayleigh "
+        tables.headline(study) + " A mode is required when an analysed order sweeps through its half-power band, a "
+        f"sensor sees it within {cfg.visibility_level_db:g} dB of the load's strongest predicted response and it is "
+        f"swept quasi-statically (η ≤ {cfg.max_sweep_rate:g}), all decided from the model alone (criteria and the "
+        "table mode by mode below); the reference is the model's own value (eigen-analysis at mean stiffness, Rayleigh "
         f"damping). Wall time {study.timings.get('total_s', float('nan')):.1f} s "
         f"(simulation {study.timings.get('simulation_s', float('nan')):.1f} s)."
     )
