@@ -250,8 +250,9 @@ pub(super) fn median(v: &[f64]) -> f64 {
 
 /// Clusters of stable poles, by ascending |λ|: a pole joins the latest of the last three clusters whose running
 /// median |λ| is within `tol_freq` and whose last member's vector has MAC ≥ 1 − 5·`tol_mac` with it, else it
-/// starts a new cluster; fragments of one mode are merged ([`merge_fragments`]). Each cluster then keeps one pole per order (the one nearest its median |λ|); those with
-/// at least max(3, ⌈min_fraction · n_orders⌉) poles are modes.
+/// starts a new cluster; fragments of one mode are merged ([`merge_fragments`]). Each cluster then keeps one pole
+/// per order (the one nearest its median |λ|); those with at least max(3, ⌈min_fraction · n_orders⌉) poles are
+/// modes.
 fn cluster(d: &Diagram, labels: &[Vec<Label>], opts: &LabelOptions, min_fraction: f64) -> Vec<Vec<PoleRef>> {
     let vec = Vectors::new(d);
     let mut rows: Vec<PoleRef> = labels
@@ -307,12 +308,19 @@ fn merge_fragments(clusters: &mut Vec<(Vec<PoleRef>, Vec<f64>)>, tol_freq: f64) 
     let disjoint = |a: &[PoleRef], b: &[PoleRef]| a.iter().all(|x| b.iter().all(|y| x.0 != y.0));
     loop {
         let medians: Vec<f64> = clusters.iter().map(|(_, m)| median_sorted(m)).collect();
+        // By ascending median, so that only neighbours within tol_freq are compared.
+        let mut by: Vec<usize> = (0..clusters.len()).collect();
+        by.sort_by(|&a, &b| medians[a].total_cmp(&medians[b]).then(a.cmp(&b)));
         let mut best: Option<(f64, usize, usize)> = None;
-        for a in 0..clusters.len() {
-            for b in a + 1..clusters.len() {
-                let gap = (medians[a] - medians[b]).abs() / medians[a].max(medians[b]);
-                if gap <= tol_freq && best.map_or(true, |(g, _, _)| gap < g) && disjoint(&clusters[a].0, &clusters[b].0)
-                {
+        for (i, &x) in by.iter().enumerate() {
+            for &y in &by[i + 1..] {
+                let gap = (medians[y] - medians[x]) / medians[y];
+                if gap > tol_freq {
+                    break;
+                }
+                let (a, b) = (x.min(y), x.max(y));
+                let better = best.map_or(true, |(g, ba, bb)| gap < g || (gap == g && (a, b) < (ba, bb)));
+                if better && disjoint(&clusters[a].0, &clusters[b].0) {
                     best = Some((gap, a, b));
                 }
             }

@@ -186,9 +186,9 @@ class Requirement:
 def requirements(bench, modes, run, analysis, cfg) -> tuple[Requirement, ...]:
     """Every model multiplet of `modes` (of `bench`) in the band of `analysis` and whether the closed loop
     requires it (module docstring): crossed by an analysed order of `analysis` in its analysed speed range (the
-    half-power band f ± ζf inside the order function's span within the analysis band), seen
-    by a sensor within ``cfg.visibility_level_db`` of the strongest predicted response, swept at
-    η ≤ ``cfg.max_sweep_rate`` (`run`'s true speed). The one rule behind :class:`ClosedLoopRow` and
+    half-power band f ± ζf inside the order function's span within the analysis band), seen by a sensor within
+    ``cfg.visibility_level_db`` of the strongest predicted response, swept at η ≤ ``cfg.max_sweep_rate`` (`run`'s
+    true speed). The one rule behind :class:`ClosedLoopRow` and
     :class:`~gearoma.study.ModeMatch`; by ascending frequency.
 
     Examples
@@ -335,8 +335,7 @@ def closed_loop(study) -> tuple[ClosedLoopRow, ...]:
     load and by ascending frequency, with whether the closed loop requires it and what was identified.
 
     Required: crossed by an analysed order in its analysed speed range (the whole half-power band), seen by a
-    sensor there (the module
-    docstring; threshold ``visibility_level_db`` of the study's config) and swept at
+    sensor there (the module docstring; threshold ``visibility_level_db`` of the study's config) and swept at
     η ≤ ``max_sweep_rate`` (0.1) by the slowest order that sees it. Identified modes are paired with model modes
     one to one within ``match_tol`` (3 %) by least relative distance (a linear assignment).
 
