@@ -83,11 +83,15 @@ class Reference:
         """Clusters within tol_freq of each other's median |λ| that share no order merge, nearest first."""
         while True:
             med = [statistics.median(fs) for fs in moduli]
+            by = sorted(range(len(clusters)), key=lambda c: (med[c], c))  # neighbours within tol_freq only
             best = None
-            for a in range(len(clusters)):
-                for b in range(a + 1, len(clusters)):
-                    gap = abs(med[a] - med[b]) / max(med[a], med[b])
-                    if gap <= tol_freq and (best is None or gap < best[0]):
+            for i, x in enumerate(by):
+                for y in by[i + 1 :]:
+                    gap = (med[y] - med[x]) / med[y]
+                    if gap > tol_freq:
+                        break
+                    a, b = min(x, y), max(x, y)
+                    if best is None or (gap, a, b) < best:
                         if not {k for k, _ in clusters[a]} & {k for k, _ in clusters[b]}:
                             best = (gap, a, b)
             if best is None:

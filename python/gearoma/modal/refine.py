@@ -14,6 +14,8 @@ from ._arrays import complex_array
 #: |residual|² averaged over ±20 lines of each output, line-to-line correlation up to 16 lags (or `noise_lags`).
 NOISE_HALF_WIDTH = 20
 NOISE_MAX_LAG = 16
+#: Levenberg–Marquardt iterations of :func:`refine_poles` by default, and of the band-by-band fallback.
+MAX_ITER = 100
 
 
 def noise_max_lag(noise_lags) -> int:
@@ -61,7 +63,7 @@ def refine_poles(
     *,
     conjugate: str = "real",
     residuals: bool = True,
-    max_iter: int = 100,
+    max_iter: int = MAX_ITER,
     weights=None,
     noise_lags: int | None = None,
 ) -> Refinement:
@@ -170,7 +172,7 @@ def _refine_in_bands(data, poles, *, conjugate: str = "real", noise_lags: int | 
         np.ascontiguousarray(lam),
         conjugate=choice(conjugate, "conjugate"),
         residuals=True,
-        max_iter=100,
+        max_iter=MAX_ITER,
         noise_half_width=NOISE_HALF_WIDTH,
         noise_max_lag=noise_max_lag(noise_lags),
     )
